@@ -1,0 +1,65 @@
+//! Proves that the algorithms allocate nothing once `Data` is built.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use eda::dynamics::{forward_dynamics, gravity_torques, inverse_dynamics, mass_matrix};
+use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::{Data, Model};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made on this thread while running `f`.
+pub fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+#[test]
+fn algorithms_allocate_nothing_after_data_is_built() {
+    let model = Model::iiwa14();
+    let mut data = Data::new(&model);
+    let mut jac = eda::Jacobian::zeros(7);
+    let tip = model.tip();
+    let q = [0.1, 0.5, -0.3, -1.2, 0.4, 0.8, -0.2];
+    let qd = [0.3; 7];
+    let tau = [1.0; 7];
+    let n = allocations_in(|| {
+        for _ in 0..10 {
+            forward_kinematics(&model, &mut data, &q);
+            let _ = frame_pose(&model, &data, tip);
+            frame_jacobian(&model, &data, tip, &mut jac);
+            inverse_dynamics(&model, &mut data, &q, &qd, &qd);
+            gravity_torques(&model, &mut data, &q);
+            mass_matrix(&model, &mut data, &q);
+            forward_dynamics(&model, &mut data, &q, &qd, &tau);
+        }
+    });
+    assert_eq!(n, 0, "{n} heap allocations in the algorithms");
+    // The counter works: a Vec allocates.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
+}

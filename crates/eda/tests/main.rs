@@ -1,0 +1,8 @@
+#![allow(missing_docs)]
+//! Integration tests of the core crate, built as one binary.
+
+mod alloc_count;
+mod common;
+mod dynamics;
+mod spatial;
+mod urdf;
