@@ -13,8 +13,12 @@ fn models() -> Vec<(&'static str, Model)> {
     let mut no_arm = Model::iiwa14();
     no_arm.set_armature(&[0.0; 7]).unwrap();
     let mut tool = Model::iiwa14();
-    tool.add_frame("pen", "flange", Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)))
-        .unwrap();
+    tool.add_frame(
+        "pen",
+        "flange",
+        Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
+    )
+    .unwrap();
     vec![
         ("iiwa14", tool),
         ("iiwa14 without armature", no_arm),
@@ -28,7 +32,13 @@ fn jacobian_matches_finite_differences_at_100_configurations() {
     for (name, model) in models() {
         let mut data = Data::new(&model);
         let mut rng = Rng(7);
-        let frame = model.frame_id(if name == "iiwa14" { "pen" } else { &model.frame(model.tip()).name }).unwrap();
+        let frame = model
+            .frame_id(if name == "iiwa14" {
+                "pen"
+            } else {
+                &model.frame(model.tip()).name
+            })
+            .unwrap();
         let n = model.dof();
         let mut jac = Jacobian::zeros(n);
         for _ in 0..100 {
@@ -83,7 +93,10 @@ fn rnea_equals_mass_matrix_plus_bias_and_aba_inverts_it() {
             let err = (&data.ddq - DVector::from_column_slice(&qdd)).amax();
             assert!(err <= 1e-9, "{name}: ABA(RNEA) vs q̈: {err:e}");
             // M symmetric positive definite
-            assert!((&m - m.transpose()).amax() <= 1e-12, "{name}: M not symmetric");
+            assert!(
+                (&m - m.transpose()).amax() <= 1e-12,
+                "{name}: M not symmetric"
+            );
             let eig = m.clone().symmetric_eigenvalues();
             assert!(eig.min() > 0.0, "{name}: M not positive definite: {eig:?}");
         }
@@ -100,7 +113,8 @@ fn mdot_minus_2c_is_skew() {
             let q = rng.config(&model);
             let qd = rng.vec(n, -1.5, 1.5);
             let h = 1e-6;
-            let shifted = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
+            let shifted =
+                |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
             let mut md = |qq: &[f64]| -> DMatrix<f64> {
                 mass_matrix(&model, &mut data, qq);
                 data.mass_matrix.clone()
@@ -131,8 +145,14 @@ fn gravity_torques_are_the_gradient_of_potential_energy() {
                 qp[j] += h;
                 let mut qm = q.clone();
                 qm[j] -= h;
-                let d = (potential_energy(&model, &mut data, &qp) - potential_energy(&model, &mut data, &qm)) / (2.0 * h);
-                assert!((d - g[j]).abs() < 1e-6 * g.amax().max(1.0), "{name}: joint {j}: dV/dq {d} vs g {}", g[j]);
+                let d = (potential_energy(&model, &mut data, &qp)
+                    - potential_energy(&model, &mut data, &qm))
+                    / (2.0 * h);
+                assert!(
+                    (d - g[j]).abs() < 1e-6 * g.amax().max(1.0),
+                    "{name}: joint {j}: dV/dq {d} vs g {}",
+                    g[j]
+                );
             }
         }
     }
@@ -161,7 +181,9 @@ fn rk4_step(model: &Model, data: &mut Data, q: &mut [f64], qd: &mut [f64], dt: f
         forward_dynamics(model, data, q, v, &zero);
         data.ddq.as_slice().to_vec()
     };
-    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + s * y).collect() };
+    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+    };
     let k1v = eval(q, qd);
     let k1q = qd.to_vec();
     let q2 = add(q, &k1q, dt / 2.0);
@@ -223,7 +245,12 @@ fn planar_two_link_matches_closed_form() {
         let m22 = m2 * lc2 * lc2 + i2;
         mass_matrix(&model, &mut data, &q);
         let mm = &data.mass_matrix;
-        assert!((mm[(0, 0)] - m11).abs() < 1e-12 && (mm[(0, 1)] - m12).abs() < 1e-12 && (mm[(1, 1)] - m22).abs() < 1e-12, "M {mm} vs {m11} {m12} {m22}");
+        assert!(
+            (mm[(0, 0)] - m11).abs() < 1e-12
+                && (mm[(0, 1)] - m12).abs() < 1e-12
+                && (mm[(1, 1)] - m22).abs() < 1e-12,
+            "M {mm} vs {m11} {m12} {m22}"
+        );
         // The arm lies in the xz plane, angles measured from +x towards +z (axis −y).
         let g1 = (m1 * lc1 + m2 * l1) * g * q[0].cos() + m2 * lc2 * g * (q[0] + q[1]).cos();
         let g2 = m2 * lc2 * g * (q[0] + q[1]).cos();
@@ -244,12 +271,23 @@ fn iiwa_horizontal_joint2_gravity_torque_is_80_6_nm() {
     let mut data = Data::new(&model);
     let q = [0.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0, 0.0];
     gravity_torques(&model, &mut data, &q);
-    assert!((data.gravity[1].abs() - 80.6).abs() < 0.05, "g2 = {}", data.gravity[1]);
+    assert!(
+        (data.gravity[1].abs() - 80.6).abs() < 0.05,
+        "g2 = {}",
+        data.gravity[1]
+    );
     // At q = 0 the arm is upright: the flange is 1.306 m above the base.
     forward_kinematics(&model, &mut data, &[0.0; 7]);
     let p = frame_pose(&model, &data, model.frame_id("flange").unwrap()).translation;
-    assert!((p - Vector3::new(0.0, 0.0, 1.306)).norm() < 1e-12, "flange {p:?}");
+    assert!(
+        (p - Vector3::new(0.0, 0.0, 1.306)).norm() < 1e-12,
+        "flange {p:?}"
+    );
     assert!((model.total_mass() - 30.61).abs() < 1e-9);
     let arm = model.armature();
-    assert!((arm[0] - 3.382).abs() < 1e-3 && (arm[4] - 1.321).abs() < 1e-3 && (arm[6] - 1.162).abs() < 1e-3);
+    assert!(
+        (arm[0] - 3.382).abs() < 1e-3
+            && (arm[4] - 1.321).abs() < 1e-3
+            && (arm[6] - 1.162).abs() < 1e-3
+    );
 }

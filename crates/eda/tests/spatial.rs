@@ -21,7 +21,13 @@ fn angle_strategy() -> impl Strategy<Value = f64> {
 }
 
 fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (axis_strategy(), angle_strategy(), -2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64)
+    (
+        axis_strategy(),
+        angle_strategy(),
+        -2.0..2.0f64,
+        -2.0..2.0f64,
+        -2.0..2.0f64,
+    )
         .prop_map(|(a, t, x, y, z)| Pose::new(so3::exp(&(a * t)), Vector3::new(x, y, z)))
 }
 
@@ -97,7 +103,10 @@ fn log_near_pi_from_rounded_matrices() {
     let m2 = nalgebra::Matrix3::new(-1.0 - 1e-15, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
     let phi2 = so3::log(&Rotation3::from_matrix_unchecked(m2));
     // diag(−1, −1, 1) is a half turn about z.
-    assert!((phi2.z.abs() - PI).abs() < 1e-7 && phi2.x.abs() < 1e-7 && phi2.y.abs() < 1e-7, "{phi2:?}");
+    assert!(
+        (phi2.z.abs() - PI).abs() < 1e-7 && phi2.x.abs() < 1e-7 && phi2.y.abs() < 1e-7,
+        "{phi2:?}"
+    );
 }
 
 #[test]

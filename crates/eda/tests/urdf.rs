@@ -29,7 +29,10 @@ pub const TREE: &str = r#"<?xml version="1.0"?>
 </robot>"#;
 
 pub fn tree_model(tip: Option<&str>) -> Model {
-    let options = UrdfOptions { tip: tip.map(str::to_owned), ..Default::default() };
+    let options = UrdfOptions {
+        tip: tip.map(str::to_owned),
+        ..Default::default()
+    };
     Model::from_urdf_str(TREE, "tree.urdf", &options).unwrap()
 }
 
@@ -39,8 +42,15 @@ fn chain_selection_locks_the_fingers() {
     assert_eq!(full.dof(), 5);
     let chain = tree_model(Some("hand"));
     assert_eq!(chain.dof(), 3);
-    assert!((chain.total_mass() - full.total_mass()).abs() < 1e-12, "merged mass is kept");
-    let options = UrdfOptions { tip: Some("hand".into()), locked_mass: LockedMass::Drop, ..Default::default() };
+    assert!(
+        (chain.total_mass() - full.total_mass()).abs() < 1e-12,
+        "merged mass is kept"
+    );
+    let options = UrdfOptions {
+        tip: Some("hand".into()),
+        locked_mass: LockedMass::Drop,
+        ..Default::default()
+    };
     let dropped = Model::from_urdf_str(TREE, "tree.urdf", &options).unwrap();
     assert!((dropped.dropped_mass() - 0.2).abs() < 1e-12);
     assert!((dropped.total_mass() - (full.total_mass() - 0.2)).abs() < 1e-12);
@@ -63,21 +73,65 @@ fn expect_err(text: &str, needles: &[&str]) {
 #[test]
 fn bad_urdfs_get_clear_errors() {
     let j = |parent: &str, child: &str| {
-        format!(r#"<joint name="j_{child}" type="revolute"><parent link="{parent}"/><child link="{child}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#)
+        format!(
+            r#"<joint name="j_{child}" type="revolute"><parent link="{parent}"/><child link="{child}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#
+        )
     };
-    let link = |name: &str| format!(r#"<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1"/></inertial></link>"#);
+    let link = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1"/></inertial></link>"#
+        )
+    };
     // missing parent link, with a suggestion
-    expect_err(&format!("<robot>{}{}{}</robot>", link("base"), link("arm"), j("bsae", "arm")), &["bad.urdf:1", "j_arm", "parent link 'bsae'", "did you mean 'base'"]);
+    expect_err(
+        &format!(
+            "<robot>{}{}{}</robot>",
+            link("base"),
+            link("arm"),
+            j("bsae", "arm")
+        ),
+        &[
+            "bad.urdf:1",
+            "j_arm",
+            "parent link 'bsae'",
+            "did you mean 'base'",
+        ],
+    );
     // a loop: a → b → a
-    expect_err(&format!("<robot>{}{}{}{}</robot>", link("a"), link("b"), j("a", "b"), j("b", "a")), &["loop"]);
+    expect_err(
+        &format!(
+            "<robot>{}{}{}{}</robot>",
+            link("a"),
+            link("b"),
+            j("a", "b"),
+            j("b", "a")
+        ),
+        &["loop"],
+    );
     // two parents
-    expect_err(&format!("<robot>{}{}{}{}{}</robot>", link("w"), link("a"), link("b"), j("w", "b"), j("a", "b")), &["child of two joints"]);
+    expect_err(
+        &format!(
+            "<robot>{}{}{}{}{}</robot>",
+            link("w"),
+            link("a"),
+            link("b"),
+            j("w", "b"),
+            j("a", "b")
+        ),
+        &["child of two joints"],
+    );
     // non-positive mass, with the line
     expect_err("<robot>\n<link name=\"w\"/>\n<link name=\"a\"><inertial><mass value=\"-1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n</robot>", &["link 'a'", "non-positive mass", "line 3"]);
     // non-positive-definite inertia
-    expect_err(r#"<robot><link name="a"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0.5"/></inertial></link></robot>"#, &["link 'a'", "not positive definite"]);
+    expect_err(
+        r#"<robot><link name="a"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0.5"/></inertial></link></robot>"#,
+        &["link 'a'", "not positive definite"],
+    );
     // not XML, with its line
-    expect_err("<robot>\n<link name='a'>\n</robot>", &["bad.urdf:3", "not well-formed"]);
+    expect_err(
+        "<robot>\n<link name='a'>\n</robot>",
+        &["bad.urdf:3", "not well-formed"],
+    );
     // unsupported joint type
     expect_err(&format!("<robot>{}{}<joint name=\"f\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>", link("a"), link("b")), &["'floating' is not supported"]);
     // malformed numbers
@@ -88,12 +142,24 @@ fn bad_urdfs_get_clear_errors() {
 fn unknown_frame_and_tip_are_errors_with_hints() {
     let model = Model::iiwa14();
     let e = model.frame_id("flang").unwrap_err().to_string();
-    assert!(e.contains("unknown frame 'flang'") && e.contains("did you mean 'flange'"), "{e}");
-    let options = UrdfOptions { tip: Some("iiwa_link_77".into()), ..Default::default() };
-    let e = Model::from_urdf_str(eda::model::IIWA14_URDF, "iiwa14.urdf", &options).unwrap_err().to_string();
+    assert!(
+        e.contains("unknown frame 'flang'") && e.contains("did you mean 'flange'"),
+        "{e}"
+    );
+    let options = UrdfOptions {
+        tip: Some("iiwa_link_77".into()),
+        ..Default::default()
+    };
+    let e = Model::from_urdf_str(eda::model::IIWA14_URDF, "iiwa14.urdf", &options)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("iiwa_link_77"), "{e}");
     let mut m = Model::iiwa14();
-    assert!(m.add_frame("flange", "iiwa_link_7", eda::Pose::identity()).is_err(), "duplicate names are refused");
+    assert!(
+        m.add_frame("flange", "iiwa_link_7", eda::Pose::identity())
+            .is_err(),
+        "duplicate names are refused"
+    );
 }
 
 #[test]

@@ -145,44 +145,47 @@ pub fn coriolis_torques(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
 
 /// The joint-space mass matrix M(q) by the composite rigid-body algorithm, into
 /// `data.mass_matrix` (full and symmetric, armature on the diagonal). Runs forward kinematics.
+///
+/// Works in world coordinates about the world origin: composite inertias then add without
+/// transforms, and M_ij = S_jᵀ I_i^c S_i with the world joint axes S.
 #[doc(alias = "crba")]
 pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64]) {
     forward_kinematics(model, data, q);
     let n = model.dof();
     for i in 0..n {
-        data.composite[i] = model.bodies()[i].inertia;
+        data.composite[i] = model.bodies()[i].inertia.transformed(&data.body_pose[i]);
+        data.velocity[i] = world_joint_axis(model, data, i);
     }
     for i in (0..n).rev() {
         if let Some(p) = model.joints()[i].parent {
-            let c = data.composite[i].transformed(&data.local_pose[i]);
+            let c = data.composite[i];
             data.composite[p] += c;
         }
     }
     for i in 0..n {
-        let kind = model.joints()[i].kind;
-        let ci = &data.composite[i];
-        // F = I_c S: the wrench needed to accelerate the composite body along the joint.
-        let mut f = match kind {
-            JointKind::Revolute => Wrench::new(
-                Vector3::z().cross(&ci.first_moment),
-                ci.rotational.column(2).into_owned(),
-            ),
-            JointKind::Prismatic => Wrench::new(
-                Vector3::new(0.0, 0.0, ci.mass),
-                ci.first_moment.cross(&Vector3::z()),
-            ),
-        };
-        data.mass_matrix[(i, i)] = joint_component(kind, &f) + model.joints()[i].armature;
+        // F = I_c S: the wrench that accelerates the composite body along joint i.
+        let f = data.composite[i].apply(&data.velocity[i]);
+        data.mass_matrix[(i, i)] = data.velocity[i].power(&f) + model.joints()[i].armature;
         let mut j = i;
         while let Some(p) = model.joints()[j].parent {
-            f = force_to_parent(&data.local_pose[j], &f);
             j = p;
-            let m = joint_component(model.joints()[j].kind, &f);
+            let m = data.velocity[j].power(&f);
             data.mass_matrix[(i, j)] = m;
             data.mass_matrix[(j, i)] = m;
         }
     }
     // Entries between bodies on different branches of a tree stay zero (never written).
+}
+
+/// The motion subspace of joint i in world coordinates about the world origin.
+#[inline(always)]
+fn world_joint_axis(model: &Model, data: &Data, i: usize) -> Twist {
+    let x = &data.body_pose[i];
+    let z: Vector3<f64> = x.rotation.matrix().column(2).into_owned();
+    match model.joints()[i].kind {
+        JointKind::Revolute => Twist::new(z, x.translation.cross(&z)),
+        JointKind::Prismatic => Twist::new(Vector3::zeros(), z),
+    }
 }
 
 /// Kinetic energy ½ q̇ᵀ M(q) q̇ (J), armature included, from body twists (runs kinematics).
@@ -197,7 +200,8 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> 
         v.angular += s.angular;
         v.linear += s.linear;
         data.velocity[i] = v;
-        e += 0.5 * v.power(&model.bodies()[i].inertia.apply(&v)) + 0.5 * joint.armature * qd[i] * qd[i];
+        e += 0.5 * v.power(&model.bodies()[i].inertia.apply(&v))
+            + 0.5 * joint.armature * qd[i] * qd[i];
     }
     e
 }
@@ -213,4 +217,3 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> f64 {
     }
     e
 }
-

@@ -61,14 +61,22 @@ impl RigidInertia {
     #[inline]
     pub fn transformed(&self, pose: &Pose) -> Self {
         let r = pose.rotation.matrix();
-        let p = skew(&pose.translation);
-        let h_r = r * self.first_moment;
-        let sh = skew(&h_r);
-        // I_o' = R I_o Rᵀ − [h]×[p]× − [p]×[h]× − m [p]×², with h = R h_B.
-        let rotational = r * self.rotational * r.transpose() - sh * p - p * sh - p * p * self.mass;
+        let p = &pose.translation;
+        let h = r * self.first_moment;
+        // I_o' = R I_o Rᵀ − [h]×[p]× − [p]×[h]× − m [p]×², expanded with
+        // [a]×[b]× = b aᵀ − (a·b) I into outer products.
+        let hp = h * p.transpose();
+        let diag = 2.0 * h.dot(p) + self.mass * p.norm_squared();
+        let mut rotational = r * self.rotational * r.transpose()
+            - hp
+            - hp.transpose()
+            - p * p.transpose() * self.mass;
+        for k in 0..3 {
+            rotational[(k, k)] += diag;
+        }
         Self {
             mass: self.mass,
-            first_moment: h_r + pose.translation * self.mass,
+            first_moment: h + p * self.mass,
             rotational,
         }
     }

@@ -152,20 +152,21 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
         None => None,
         Some(inode) => {
             let pose = ctx.origin_pose(inode)?;
-            let mnode = child(inode, "mass")
-                .ok_or_else(|| ctx.err(inode, format!("link '{name}': <inertial> without <mass>")))?;
+            let mnode = child(inode, "mass").ok_or_else(|| {
+                ctx.err(inode, format!("link '{name}': <inertial> without <mass>"))
+            })?;
             let mass = ctx.number(mnode, "value", None)?;
             if mass <= 0.0 {
                 return Err(Error::BadInertia {
                     link: name,
-                    message: format!(
-                        "non-positive mass {mass} kg (line {})",
-                        ctx.line(mnode)
-                    ),
+                    message: format!("non-positive mass {mass} kg (line {})", ctx.line(mnode)),
                 });
             }
             let inode2 = child(inode, "inertia").ok_or_else(|| {
-                ctx.err(inode, format!("link '{name}': <inertial> without <inertia>"))
+                ctx.err(
+                    inode,
+                    format!("link '{name}': <inertial> without <inertia>"),
+                )
             })?;
             let g = |k: &str| ctx.number(inode2, k, Some(0.0));
             let (ixx, iyy, izz) = (g("ixx")?, g("iyy")?, g("izz")?);
@@ -376,7 +377,14 @@ impl Model {
                 _ => {}
             }
         }
-        build(origin, robot.attribute("name").unwrap_or("robot"), links, joints, &armature, options)
+        build(
+            origin,
+            robot.attribute("name").unwrap_or("robot"),
+            links,
+            joints,
+            &armature,
+            options,
+        )
     }
 }
 
@@ -404,13 +412,16 @@ fn build(
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
     for (ji, j) in joints.iter().enumerate() {
         let find = |link: &str, role: &'static str| {
-            link_index.get(link).copied().ok_or_else(|| Error::MissingLink {
-                origin: format!("{origin}:{}", j.line),
-                joint: j.name.clone(),
-                role,
-                link: link.to_owned(),
-                hint: did_you_mean(link, names()),
-            })
+            link_index
+                .get(link)
+                .copied()
+                .ok_or_else(|| Error::MissingLink {
+                    origin: format!("{origin}:{}", j.line),
+                    joint: j.name.clone(),
+                    role,
+                    link: link.to_owned(),
+                    hint: did_you_mean(link, names()),
+                })
         };
         let p = find(&j.parent, "parent")?;
         let c = find(&j.child, "child")?;
@@ -423,14 +434,23 @@ fn build(
         parent_joint[c] = Some(ji);
         children[p].push(ji);
     }
-    let roots: Vec<usize> = (0..links.len()).filter(|&i| parent_joint[i].is_none()).collect();
+    let roots: Vec<usize> = (0..links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
     let root = match roots.as_slice() {
         [r] => *r,
-        [] => return Err(not_tree("every link has a parent joint: the joints form a loop".into())),
+        [] => {
+            return Err(not_tree(
+                "every link has a parent joint: the joints form a loop".into(),
+            ))
+        }
         many => {
             return Err(not_tree(format!(
                 "several root links ({}): the links must form one tree",
-                many.iter().map(|&i| links[i].name.as_str()).collect::<Vec<_>>().join(", ")
+                many.iter()
+                    .map(|&i| links[i].name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )))
         }
     };
@@ -439,10 +459,12 @@ fn build(
     let on_chain: Option<Vec<bool>> = match &options.tip {
         None => None,
         Some(tip) => {
-            let t = *link_index.get(tip.as_str()).ok_or_else(|| Error::UnknownFrame {
-                name: tip.clone(),
-                hint: did_you_mean(tip, names()),
-            })?;
+            let t = *link_index
+                .get(tip.as_str())
+                .ok_or_else(|| Error::UnknownFrame {
+                    name: tip.clone(),
+                    hint: did_you_mean(tip, names()),
+                })?;
             let mut mark = vec![false; links.len()];
             let mut l = t;
             mark[l] = true;
@@ -493,9 +515,7 @@ fn build(
         for &ji in children[li].iter().rev() {
             let j = &joints[ji];
             let ci = link_index[j.child.as_str()];
-            let active = j.kind.is_some()
-                && !locked
-                && on_chain.as_ref().is_none_or(|m| m[ci]);
+            let active = j.kind.is_some() && !locked && on_chain.as_ref().is_none_or(|m| m[ci]);
             if let (true, Some(kind)) = (active, j.kind) {
                 let r_axis = align_z_to(&j.axis);
                 let placement = x_bl * j.origin * Pose::new(r_axis, Vector3::zeros());
@@ -521,10 +541,19 @@ fn build(
                     inertia: RigidInertia::zero(),
                 });
                 let b = model.bodies.len() - 1;
-                stack.push((ci, Some(b), Pose::new(r_axis.inverse(), Vector3::zeros()), false));
+                stack.push((
+                    ci,
+                    Some(b),
+                    Pose::new(r_axis.inverse(), Vector3::zeros()),
+                    false,
+                ));
             } else {
                 // fixed, or locked at 0 clamped into its limits
-                let q = if j.kind.is_some() { 0.0_f64.clamp(j.lower, j.upper) } else { 0.0 };
+                let q = if j.kind.is_some() {
+                    0.0_f64.clamp(j.lower, j.upper)
+                } else {
+                    0.0
+                };
                 let motion = match j.kind {
                     Some(JointKind::Revolute) => Pose::new(
                         Rotation3::from_axis_angle(&Unit::new_unchecked(j.axis), q),

@@ -1,0 +1,284 @@
+//! `eda model`: load a robot description and print what eda makes of it.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context};
+use eda::dynamics::{forward_dynamics, gravity_torques, inverse_dynamics, mass_matrix};
+use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::model::{JointKind, LockedMass, UrdfOptions};
+use eda::spatial::so3;
+use eda::{Data, FrameId, Jacobian, Model, Pose};
+use nalgebra::{DMatrix, Vector3};
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use crate::Failure;
+
+/// Arguments of `eda model`.
+#[derive(clap::Args)]
+pub struct ModelArgs {
+    /// A URDF file; the built-in KUKA LBR iiwa14 when omitted.
+    urdf: Option<PathBuf>,
+    /// Keep only the chain from the root to this link (other joints are locked).
+    #[arg(long)]
+    tip: Option<String>,
+    /// Drop the mass of locked links instead of merging it into their parent body.
+    #[arg(long)]
+    drop_locked_mass: bool,
+    /// Ignore rotor inertia (armature).
+    #[arg(long)]
+    no_armature: bool,
+    /// Attach a tool frame to the tip: NAME=x,y,z (m) or NAME=x,y,z,roll,pitch,yaw (rad).
+    #[arg(long, value_name = "NAME=x,y,z")]
+    tool: Vec<String>,
+    /// A JSON list of states {q, qd, qdd, tau} (qd, qdd, tau default to zeros).
+    #[arg(long, value_name = "STATES.json")]
+    states: Option<PathBuf>,
+    /// Write everything as JSON to standard output.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct State {
+    q: Vec<f64>,
+    #[serde(default)]
+    qd: Option<Vec<f64>>,
+    #[serde(default)]
+    qdd: Option<Vec<f64>>,
+    #[serde(default)]
+    tau: Option<Vec<f64>>,
+}
+
+/// Parse `NAME=x,y,z[,roll,pitch,yaw]`.
+pub fn parse_tool(spec: &str) -> anyhow::Result<(String, Pose)> {
+    let (name, nums) = spec
+        .split_once('=')
+        .with_context(|| format!("--tool '{spec}': expected NAME=x,y,z"))?;
+    let v: Vec<f64> = nums
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--tool '{spec}': '{nums}' is not a list of numbers"))?;
+    if v.iter().any(|x| !x.is_finite()) {
+        bail!("--tool '{spec}': numbers must be finite");
+    }
+    match v.as_slice() {
+        [x, y, z] => Ok((
+            name.to_owned(),
+            Pose::from_translation(Vector3::new(*x, *y, *z)),
+        )),
+        [x, y, z, r, p, w] => Ok((
+            name.to_owned(),
+            Pose::from_xyz_rpy([*x, *y, *z], [*r, *p, *w]),
+        )),
+        _ => bail!("--tool '{spec}': expected 3 (x,y,z) or 6 (x,y,z,roll,pitch,yaw) numbers"),
+    }
+}
+
+fn matrix_rows(m: &DMatrix<f64>) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|r| json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+fn pose_json(x: &Pose) -> Value {
+    let r = x.rotation.matrix();
+    json!({
+        "position_m": [x.translation.x, x.translation.y, x.translation.z],
+        "rotation": (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect::<Vec<_>>(),
+        "rotation_vector_rad": so3::log(&x.rotation).as_slice(),
+    })
+}
+
+fn fmt_vec(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:10.4}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn fmt_limit(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else {
+        "none".into()
+    }
+}
+
+/// Run `eda model`.
+pub fn run(args: &ModelArgs) -> Result<(), Failure> {
+    let options = UrdfOptions {
+        tip: args.tip.clone(),
+        locked_mass: if args.drop_locked_mass {
+            LockedMass::Drop
+        } else {
+            LockedMass::Merge
+        },
+        armature: !args.no_armature,
+    };
+    let mut model = match &args.urdf {
+        Some(path) => Model::from_urdf_file(path, &options)?,
+        None if args.tip.is_some() => {
+            Model::from_urdf_str(eda::model::IIWA14_URDF, "models/iiwa14.urdf", &options)?
+        }
+        None => {
+            let mut m = Model::iiwa14();
+            if args.no_armature {
+                m.set_armature(&vec![0.0; m.dof()])?;
+            }
+            m
+        }
+    };
+    let tip_name = model.frame(model.tip()).name.clone();
+    let mut reported: Vec<FrameId> = vec![model.tip()];
+    for spec in &args.tool {
+        let (name, offset) = parse_tool(spec)?;
+        reported.push(model.add_frame(&name, &tip_name, offset)?);
+    }
+    let states: Vec<State> = match &args.states {
+        None => Vec::new(),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            serde_json::from_str(&text).map_err(|e| {
+                anyhow::anyhow!("{}:{}:{}: {e}", path.display(), e.line(), e.column())
+            })?
+        }
+    };
+    let n = model.dof();
+    let mut data = Data::new(&model);
+    let mut jac = Jacobian::zeros(n);
+    let mut text = String::new();
+    let mut out_states = Vec::new();
+
+    let _ = writeln!(text, "robot '{}': {} degrees of freedom", model.name, n);
+    let _ = writeln!(
+        text,
+        "{:<16} {:<9} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9}",
+        "joint", "kind", "lower", "upper", "vel limit", "effort", "armature", "mass kg"
+    );
+    for (j, b) in model.joints().iter().zip(model.bodies()) {
+        let kind = match j.kind {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        };
+        let _ = writeln!(
+            text,
+            "{:<16} {:<9} {:>9} {:>9} {:>10} {:>10} {:>9.4} {:>9.4}",
+            j.name,
+            kind,
+            fmt_limit(j.lower),
+            fmt_limit(j.upper),
+            fmt_limit(j.velocity_limit),
+            fmt_limit(j.effort_limit),
+            j.armature,
+            b.inertia.mass
+        );
+    }
+    let _ = writeln!(
+        text,
+        "total mass {:.4} kg (moving {:.4} kg, dropped {:.4} kg)",
+        model.total_mass(),
+        model.moving_mass(),
+        model.dropped_mass()
+    );
+    let frames: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
+    let _ = writeln!(text, "frames: {}", frames.join(", "));
+    let _ = writeln!(text, "tip: {tip_name}");
+
+    for (k, st) in states.iter().enumerate() {
+        let zeros = vec![0.0; n];
+        let qd = st.qd.as_deref().unwrap_or(&zeros);
+        let qdd = st.qdd.as_deref().unwrap_or(&zeros);
+        let tau = st.tau.as_deref().unwrap_or(&zeros);
+        model.check_vector(&format!("state {k}: q"), &st.q)?;
+        model.check_vector(&format!("state {k}: qd"), qd)?;
+        model.check_vector(&format!("state {k}: qdd"), qdd)?;
+        model.check_vector(&format!("state {k}: tau"), tau)?;
+        forward_kinematics(&model, &mut data, &st.q);
+        let _ = writeln!(text, "\nstate {k}: q = [{}]", fmt_vec(&st.q));
+        let mut frames_json = Vec::new();
+        for &f in &reported {
+            let x = frame_pose(&model, &data, f);
+            frame_jacobian(&model, &data, f, &mut jac);
+            let name = &model.frame(f).name;
+            let p = x.translation;
+            let _ = writeln!(
+                text,
+                "  {name} position [{:.6}, {:.6}, {:.6}] m, rotation vector [{}] rad",
+                p.x,
+                p.y,
+                p.z,
+                fmt_vec(so3::log(&x.rotation).as_slice())
+            );
+            let _ = writeln!(
+                text,
+                "  {name} Jacobian (6×{n}, world-aligned, [linear; angular]):"
+            );
+            for r in 0..6 {
+                let row: Vec<f64> = (0..n).map(|c| jac[(r, c)]).collect();
+                let _ = writeln!(text, "    {}", fmt_vec(&row));
+            }
+            let jm = DMatrix::from_fn(6, n, |r, c| jac[(r, c)]);
+            frames_json
+                .push(json!({"frame": name, "pose": pose_json(&x), "jacobian": matrix_rows(&jm)}));
+        }
+        mass_matrix(&model, &mut data, &st.q);
+        let m = data.mass_matrix.clone();
+        gravity_torques(&model, &mut data, &st.q);
+        let g = data.gravity.as_slice().to_vec();
+        inverse_dynamics(&model, &mut data, &st.q, qd, qdd);
+        let rnea = data.tau.as_slice().to_vec();
+        forward_dynamics(&model, &mut data, &st.q, qd, tau);
+        let aba = data.ddq.as_slice().to_vec();
+        let _ = writeln!(text, "  M(q) (kg·m²):");
+        for r in 0..n {
+            let row: Vec<f64> = (0..n).map(|c| m[(r, c)]).collect();
+            let _ = writeln!(text, "    {}", fmt_vec(&row));
+        }
+        let _ = writeln!(text, "  g(q) (N·m):            [{}]", fmt_vec(&g));
+        let _ = writeln!(text, "  RNEA(q, qd, qdd) (N·m): [{}]", fmt_vec(&rnea));
+        let _ = writeln!(text, "  ABA(q, qd, tau) (rad/s²): [{}]", fmt_vec(&aba));
+        out_states.push(json!({
+            "q": st.q, "qd": qd, "qdd": qdd, "tau": tau,
+            "frames": frames_json,
+            "mass_matrix": matrix_rows(&m),
+            "gravity": g, "rnea": rnea, "aba": aba,
+        }));
+    }
+
+    if args.json {
+        let joints: Vec<Value> = model
+            .joints()
+            .iter()
+            .zip(model.bodies())
+            .map(|(j, b)| {
+                let lim = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+                json!({
+                    "name": j.name, "kind": j.kind, "lower": lim(j.lower), "upper": lim(j.upper),
+                    "velocity_limit": lim(j.velocity_limit), "effort_limit": lim(j.effort_limit),
+                    "armature": j.armature, "body": b.name, "body_mass_kg": b.inertia.mass,
+                    "body_com_m": b.inertia.com().as_slice(),
+                })
+            })
+            .collect();
+        let doc = json!({
+            "robot": model.name, "dof": n, "joints": joints,
+            "total_mass_kg": model.total_mass(), "moving_mass_kg": model.moving_mass(),
+            "dropped_mass_kg": model.dropped_mass(),
+            "frames": frames, "tip": tip_name, "states": out_states,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).context("serialising JSON")?
+        );
+    } else {
+        print!("{text}");
+    }
+    Ok(())
+}
