@@ -85,6 +85,27 @@ pub enum Error {
         /// The expected length.
         expected: usize,
     },
+    /// A CSV file with a bad value, header or shape.
+    #[error("{path}:{line}: {message}")]
+    Csv {
+        /// The file.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong (names the column).
+        message: String,
+    },
+    /// A least-squares system without a unique solution.
+    #[error("singular regression: {0}")]
+    SingularRegression(String),
+    /// A JSON model that does not parse or is inconsistent.
+    #[error("{origin}: {message}")]
+    BadModelFile {
+        /// The file.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// `Result` with this crate's [`Error`].

@@ -63,3 +63,35 @@ fn algorithms_allocate_nothing_after_data_is_built() {
     // The counter works: a Vec allocates.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0);
 }
+
+#[test]
+fn evaluating_a_virtual_trajectory_allocates_nothing() {
+    use eda::primitives::{Basis, Oscillation, Plane, Primitive, Submovement, VirtualTrajectory};
+    use nalgebra::Vector3;
+    let mut x0 = VirtualTrajectory::new();
+    x0.add(
+        Submovement::from_to(
+            Vector3::zeros(),
+            Vector3::new(0.1, 0.2, 0.0),
+            0.5,
+            2.0,
+            Basis::MinimumJerk,
+        )
+        .unwrap(),
+    );
+    x0.add(
+        Submovement::displacement(Vector3::new(0.0, 0.1, -0.1), 1.5, 2.0, Basis::MinimumJerk)
+            .unwrap(),
+    );
+    x0.add(
+        Oscillation::circle(Plane::axes(1, 2).unwrap(), 0.03, 3.0 * std::f64::consts::PI).unwrap(),
+    );
+    let mut acc = Vector3::zeros();
+    let n = allocations_in(|| {
+        for k in 0..1000 {
+            acc += x0.eval(k as f64 * 0.004).position;
+        }
+    });
+    assert_eq!(n, 0);
+    assert!(acc.norm() > 0.0);
+}

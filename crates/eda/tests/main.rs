@@ -3,6 +3,8 @@
 
 mod alloc_count;
 mod common;
+mod dmp;
 mod dynamics;
+mod primitives;
 mod spatial;
 mod urdf;

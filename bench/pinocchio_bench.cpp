@@ -1,0 +1,107 @@
+// Side-by-side reference: Pinocchio's C++ on eda's iiwa14 URDF (same state set, same work as
+// crates/eda/benches/dynamics.rs). Built and run by bench/compare_pinocchio.sh; not part of the
+// product. Prints one line per row: "<name> <median µs>", then a value check at one state.
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+using namespace pinocchio;
+
+template <class F> double median_us(F f, int calls = 100000, int loops = 21) {
+  std::vector<double> t;
+  for (int l = 0; l < loops; ++l) {
+    auto a = std::chrono::steady_clock::now();
+    for (int i = 0; i < calls; ++i) f(i);
+    auto b = std::chrono::steady_clock::now();
+    t.push_back(std::chrono::duration<double, std::micro>(b - a).count() / calls);
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+int main(int argc, char** argv) {
+  // The model as Pinocchio's own URDF parser (Python bindings) read eda's iiwa14.urdf, dumped by
+  // compare_pinocchio.sh: per joint "parent R(9) p(3) mass com(3) I(6: xx xy yy xz yz zz) lo hi".
+  Model model;
+  std::ifstream in(argv[1]);
+  for (int i = 0; i < 7; ++i) {
+    int parent; double r[9], p[3], m, c[3], I[6], lo, hi;
+    in >> parent;
+    for (double& x : r) in >> x;
+    for (double& x : p) in >> x;
+    in >> m >> c[0] >> c[1] >> c[2];
+    for (double& x : I) in >> x;
+    in >> lo >> hi;
+    Eigen::Matrix3d R; R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+    JointIndex j = model.addJoint(parent, JointModelRZ(), SE3(R, Eigen::Vector3d(p[0], p[1], p[2])),
+                                  "j" + std::to_string(i + 1));
+    Eigen::Matrix3d Ic; Ic << I[0], I[1], I[3], I[1], I[2], I[4], I[3], I[4], I[5];
+    model.appendBodyToJoint(j, Inertia(m, Eigen::Vector3d(c[0], c[1], c[2]), Ic), SE3::Identity());
+    model.lowerPositionLimit[i] = lo;
+    model.upperPositionLimit[i] = hi;
+  }
+  model.addFrame(Frame("flange", 7, 0, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.045)), OP_FRAME));
+  // Drake's reflected rotor inertia, as eda's model applies it.
+  const double g1 = 160 * 160 * 1.321e-4, g5 = 100 * 100 * 1.321e-4, g6 = 160 * 160 * 4.54e-5;
+  double arm[7] = {g1, g1, g1, g1, g5, g6, g6};
+  for (int i = 0; i < 7; ++i) model.armature[i] = arm[i];
+  FrameIndex flange = model.getFrameId("flange");
+  SE3 offset(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.2));
+  FrameIndex pen = model.addFrame(Frame("pen", model.frames[flange].parentJoint, flange,
+                                        model.frames[flange].placement * offset, OP_FRAME));
+  Data data(model);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::VectorXd> q, v, a;
+  for (int k = 0; k < 64; ++k) {
+    Eigen::VectorXd qq(7), vv(7), aa(7);
+    for (int i = 0; i < 7; ++i) {
+      double lo = model.lowerPositionLimit[i], hi = model.upperPositionLimit[i];
+      qq[i] = 0.9 * (lo + (hi - lo) * u(rng));
+      vv[i] = 2 * u(rng) - 1;
+      aa[i] = 2 * u(rng) - 1;
+    }
+    q.push_back(qq); v.push_back(vv); a.push_back(aa);
+  }
+  Data::Matrix6x J(6, 7);
+  double sink = 0;
+  printf("fk_tool_pose_jacobian %.4f\n", median_us([&](int i) {
+    const auto& qq = q[i & 63];
+    forwardKinematics(model, data, qq);
+    updateFramePlacement(model, data, pen);
+    J.setZero();
+    computeFrameJacobian(model, data, qq, pen, LOCAL_WORLD_ALIGNED, J);
+    sink += J(0, 0);
+  }));
+  printf("rnea %.4f\n", median_us([&](int i) { sink += rnea(model, data, q[i & 63], v[i & 63], a[i & 63])[0]; }));
+  printf("crba %.4f\n", median_us([&](int i) { sink += crba(model, data, q[i & 63], Convention::WORLD)(0, 0); }));
+  printf("aba %.4f\n", median_us([&](int i) { sink += aba(model, data, q[i & 63], v[i & 63], a[i & 63], Convention::WORLD)[0]; }));
+  // Value check at one state, for eda's `model --json` to be compared against.
+  Eigen::VectorXd qc(7), vc(7), tc(7);
+  qc << 0.1, 0.5, -0.3, -1.2, 0.4, 0.8, -0.2;
+  vc << 0.3, -0.2, 0.5, 0.1, -0.4, 0.6, 0.2;
+  tc << 1, 2, 3, 4, 5, 6, 7;
+  crba(model, data, qc, Convention::WORLD);
+  data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  printf("check_M");
+  for (int r = 0; r < 7; ++r) for (int c = 0; c < 7; ++c) printf(" %.15g", data.M(r, c));
+  printf("\ncheck_rnea");
+  Eigen::VectorXd tau = rnea(model, data, qc, vc, tc);
+  for (int i = 0; i < 7; ++i) printf(" %.15g", tau[i]);
+  printf("\ncheck_aba");
+  Eigen::VectorXd dd = aba(model, data, qc, vc, tc, Convention::WORLD);
+  for (int i = 0; i < 7; ++i) printf(" %.15g", dd[i]);
+  printf("\nsink %g\n", sink);
+}
