@@ -27,12 +27,15 @@
 //!
 //! Algorithms are free functions that write into [`Data`] and allocate nothing once it is built.
 
+pub mod control;
 pub mod dmp;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod model;
 pub mod primitives;
+pub mod robot;
+pub mod run;
 pub mod spatial;
 
 pub use error::{Error, Result};

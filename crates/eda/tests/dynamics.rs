@@ -291,3 +291,117 @@ fn iiwa_horizontal_joint2_gravity_torque_is_80_6_nm() {
             && (arm[6] - 1.162).abs() < 1e-3
     );
 }
+
+#[test]
+fn controller_torque_equals_the_papers_formula_at_random_states() {
+    use eda::control::{Controller, DampingMode, OrientationReference};
+    use eda::primitives::{Basis, Primitive, Submovement, VirtualTrajectory};
+    use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+    let mut model = Model::iiwa14();
+    let pen = model
+        .add_frame(
+            "pen",
+            "flange",
+            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
+        )
+        .unwrap();
+    let mut rng = Rng(31);
+    let mut data = Data::new(&model);
+    for case in 0..200 {
+        let q = rng.config(&model);
+        let qd = rng.vec(7, -1.0, 1.0);
+        let t = rng.uniform(0.0, 3.0);
+        forward_kinematics(&model, &mut data, &q);
+        let x = frame_pose(&model, &data, pen);
+        // a reference orientation up to a half turn away (near π for a fifth of the cases)
+        let axis = nalgebra::Unit::new_normalize(Vector3::new(
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+        ));
+        let angle = if case % 5 == 0 {
+            std::f64::consts::PI - rng.uniform(0.0, 1e-6)
+        } else {
+            rng.uniform(0.0, 3.1)
+        };
+        let r0 = x.rotation * Rotation3::from_axis_angle(&axis, angle);
+        let kp = Matrix3::new(800.0, 50.0, 0.0, 50.0, 600.0, 20.0, 0.0, 20.0, 400.0);
+        let bp = kp / 10.0;
+        let kr = Matrix3::from_diagonal(&Vector3::new(50.0, 40.0, 30.0));
+        let br = Matrix3::identity() * 5.0;
+        let bq = DMatrix::from_diagonal(&nalgebra::DVector::from_element(7, 1.0));
+        let sub = Submovement::from_to(
+            x.translation,
+            x.translation + Vector3::new(0.1, -0.05, 0.02),
+            0.5,
+            2.0,
+            Basis::MinimumJerk,
+        )
+        .unwrap();
+        let mut c = Controller::new(model.clone());
+        c.add_joint_damping(bq.clone()).unwrap();
+        let mut x0 = VirtualTrajectory::new();
+        x0.add(sub);
+        c.add_position(pen, kp, bp, DampingMode::VelocityError, x0)
+            .unwrap();
+        c.add_orientation(
+            pen,
+            kr,
+            br,
+            DampingMode::Absolute,
+            OrientationReference::Constant(r0),
+        )
+        .unwrap();
+        let tau = c.step(t, &q, &qd).to_vec();
+        // independently: Jacobian by finite differences, orientation error through quaternions
+        let h = 1e-7;
+        let mut jp = DMatrix::zeros(3, 7);
+        let mut jr = DMatrix::zeros(3, 7);
+        for j in 0..7 {
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[j] += h;
+            qm[j] -= h;
+            forward_kinematics(&model, &mut data, &qp);
+            let xp = frame_pose(&model, &data, pen);
+            forward_kinematics(&model, &mut data, &qm);
+            let xm = frame_pose(&model, &data, pen);
+            let dp = (xp.translation - xm.translation) / (2.0 * h);
+            let dq = UnitQuaternion::from_rotation_matrix(&(xp.rotation * xm.rotation.inverse()));
+            let w = dq.scaled_axis() / (2.0 * h);
+            for a in 0..3 {
+                jp[(a, j)] = dp[a];
+                jr[(a, j)] = w[a];
+            }
+        }
+        let v = &jp * nalgebra::DVector::from_column_slice(&qd);
+        let w = &jr * nalgebra::DVector::from_column_slice(&qd);
+        let s = sub.eval(t);
+        let f =
+            kp * (s.position - x.translation) + bp * (s.velocity - Vector3::new(v[0], v[1], v[2]));
+        let err_q = UnitQuaternion::from_rotation_matrix(&(x.rotation.inverse() * r0));
+        let (w4, vec) = (err_q.w, err_q.vector().into_owned());
+        // Log via the quaternion: 2 atan2(|v|, w) v/|v|, with w ≥ 0 (the short way)
+        let (w4, vec) = if w4 < 0.0 { (-w4, -vec) } else { (w4, vec) };
+        let log = if vec.norm() > 0.0 {
+            vec.normalize() * 2.0 * vec.norm().atan2(w4)
+        } else {
+            Vector3::zeros()
+        };
+        let m = kr * (x.rotation * log) - br * Vector3::new(w[0], w[1], w[2]);
+        let expect = -(&bq * nalgebra::DVector::from_column_slice(&qd))
+            + jp.transpose() * nalgebra::DVector::from_column_slice(f.as_slice())
+            + jr.transpose() * nalgebra::DVector::from_column_slice(m.as_slice());
+        for i in 0..7 {
+            assert!(
+                (tau[i] - expect[i]).abs() < 1e-5 * (1.0 + expect[i].abs()),
+                "case {case} (angle {angle}), joint {i}: {} vs {}",
+                tau[i],
+                expect[i]
+            );
+        }
+        assert!(
+            (c.readings()[2].orientation_error_rad - angle).abs() < 1e-9 * (1.0 + angle),
+            "orientation error angle"
+        );
+    }
+}

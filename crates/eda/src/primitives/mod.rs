@@ -223,7 +223,7 @@ impl<const D: usize> Primitive<D> for Box<dyn Primitive<D>> {
 }
 
 /// A finite, non-NaN check for constructors.
-pub(crate) fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> crate::Result<()> {
+pub fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> crate::Result<()> {
     if values.into_iter().all(f64::is_finite) {
         Ok(())
     } else {
@@ -235,7 +235,7 @@ pub(crate) fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) ->
 }
 
 /// A strictly positive, finite check for durations and rates.
-pub(crate) fn check_positive(what: &str, x: f64) -> crate::Result<()> {
+pub fn check_positive(what: &str, x: f64) -> crate::Result<()> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
@@ -243,5 +243,32 @@ pub(crate) fn check_positive(what: &str, x: f64) -> crate::Result<()> {
             what: what.into(),
             message: format!("{x} must be positive and finite"),
         })
+    }
+}
+
+/// A 2-D primitive placed in 3-D: x(t) = origin + u·p₁(t) + v·p₂(t) (a drawing on a table).
+#[derive(Debug)]
+pub struct InPlane<P: Primitive<2>> {
+    /// The 2-D primitive.
+    pub inner: P,
+    /// Where its (0, 0) lies (m).
+    pub origin: nalgebra::Vector3<f64>,
+    /// The 3-D direction of its first coordinate.
+    pub u: nalgebra::Vector3<f64>,
+    /// The 3-D direction of its second coordinate.
+    pub v: nalgebra::Vector3<f64>,
+}
+
+impl<P: Primitive<2>> Primitive<3> for InPlane<P> {
+    fn eval(&self, t: f64) -> Sample<3> {
+        let s = self.inner.eval(t);
+        Sample {
+            position: self.origin + self.u * s.position.x + self.v * s.position.y,
+            velocity: self.u * s.velocity.x + self.v * s.velocity.y,
+            acceleration: self.u * s.acceleration.x + self.v * s.acceleration.y,
+        }
+    }
+    fn span(&self) -> (f64, f64) {
+        self.inner.span()
     }
 }

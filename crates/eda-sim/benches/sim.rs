@@ -1,0 +1,102 @@
+#![allow(missing_docs)]
+//! One control tick (FK + Jacobians + the three impedances), 1 ms of simulated robot time with
+//! the pen pressed on the table, and the whole of task 3 (drawing + erasing, 18 s at 1 kHz).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use eda::control::{Controller, DampingMode, OrientationReference};
+use eda::kinematics::{forward_kinematics, frame_pose};
+use eda::primitives::{Basis, Submovement, VirtualTrajectory};
+use eda::robot::{Robot, RobotState};
+use eda::{Data, Model, Pose};
+use eda_sim::runner::{run_task, TaskOptions};
+use eda_sim::task::TaskSpec;
+use eda_sim::{SimConfig, SimRobot, Table, Tool};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+fn bench(c: &mut Criterion) {
+    let mut model = Model::iiwa14();
+    let pen = model
+        .add_frame(
+            "pen",
+            "flange",
+            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
+        )
+        .unwrap();
+    let q0 = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
+    let mut data = Data::new(&model);
+    forward_kinematics(&model, &mut data, &q0);
+    let x = frame_pose(&model, &data, pen);
+    let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.02);
+    x0.add(
+        Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.0, 1e6, Basis::MinimumJerk)
+            .unwrap(),
+    );
+    let mut ctrl = Controller::new(model.clone());
+    ctrl.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
+    ctrl.add_position(
+        pen,
+        Matrix3::identity() * 400.0,
+        Matrix3::identity() * 40.0,
+        DampingMode::VelocityError,
+        x0,
+    )
+    .unwrap();
+    ctrl.add_orientation(
+        pen,
+        Matrix3::identity() * 50.0,
+        Matrix3::identity() * 5.0,
+        DampingMode::Absolute,
+        OrientationReference::Constant(x.rotation),
+    )
+    .unwrap();
+    let qd = [0.1, -0.2, 0.1, 0.05, -0.1, 0.2, 0.3];
+    let mut k = 0u64;
+    c.bench_function("control_step_iiwa14_joint_position_orientation", |b| {
+        b.iter(|| {
+            k += 1;
+            black_box(ctrl.step(black_box(k as f64 * 1e-6), black_box(&q0), black_box(&qd))[0])
+        })
+    });
+    // the pen pressed 2 cm into its target below the table: about 8 N of contact
+    let table = Table {
+        height_m: x.translation.z,
+        ..Default::default()
+    };
+    let mut sim = SimRobot::new(
+        model.clone(),
+        &q0,
+        SimConfig {
+            table: Some(table),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    sim.set_tool(pen, Tool::Pen);
+    let mut state = RobotState::new(7);
+    let mut tau = [0.0; 7];
+    for _ in 0..2000 {
+        sim.read(&mut state).unwrap();
+        tau.copy_from_slice(ctrl.step(state.time_s, &state.q, &[0.0; 7]));
+        sim.command(&tau).unwrap();
+    }
+    assert!(sim.contact_force().z > 1.0, "pen pressed");
+    c.bench_function("sim_1ms_pen_pressed_on_table", |b| {
+        b.iter(|| {
+            sim.command(black_box(&tau)).unwrap();
+        })
+    });
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tasks/task3_draw_erase.toml"
+    );
+    let spec = TaskSpec::from_file(path).unwrap();
+    let mut g = c.benchmark_group("task3");
+    g.sample_size(10);
+    g.bench_function("whole_task3_draw_erase_18s", |b| {
+        b.iter(|| black_box(run_task(&spec, &TaskOptions::default()).unwrap().log.rows()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,209 @@
+use nalgebra::{Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Where the canvas lies on the table and how ink is made.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CanvasConfig {
+    /// World x, y of the canvas corner with the smallest coordinates (m).
+    pub origin_m: [f64; 2],
+    /// Extent along world x and y (m).
+    pub size_m: [f64; 2],
+    /// Cell size (m).
+    pub resolution_m: f64,
+    /// Radius of the pen's stroke (m).
+    pub pen_radius_m: f64,
+    /// Normal force above which the pen leaves ink and the eraser removes it (N).
+    pub threshold_n: f64,
+}
+
+impl Default for CanvasConfig {
+    fn default() -> Self {
+        Self {
+            origin_m: [0.3, -0.3],
+            size_m: [0.6, 0.6],
+            resolution_m: 0.0005,
+            pen_radius_m: 0.001,
+            threshold_n: 0.5,
+        }
+    }
+}
+
+/// A grid of cells on the table: 1 where there is ink.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Canvas {
+    config: CanvasConfig,
+    nx: usize,
+    ny: usize,
+    cells: Vec<u8>,
+    /// Inked cells per block of BLOCK×BLOCK cells, so that erasing skips blank blocks.
+    blocks: Vec<u32>,
+    bx: usize,
+    last_pen: Option<Vector2<f64>>,
+    ever_inked: usize,
+}
+
+const BLOCK: usize = 16;
+
+impl Canvas {
+    /// A blank canvas.
+    pub fn new(config: CanvasConfig) -> Self {
+        let nx = (config.size_m[0] / config.resolution_m).ceil().max(1.0) as usize;
+        let ny = (config.size_m[1] / config.resolution_m).ceil().max(1.0) as usize;
+        let bx = nx.div_ceil(BLOCK);
+        let by = ny.div_ceil(BLOCK);
+        Self {
+            config,
+            nx,
+            ny,
+            cells: vec![0; nx * ny],
+            blocks: vec![0; bx * by],
+            bx,
+            last_pen: None,
+            ever_inked: 0,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CanvasConfig {
+        &self.config
+    }
+
+    fn cell(&self, p: &Vector2<f64>) -> (isize, isize) {
+        let r = self.config.resolution_m;
+        (
+            ((p.x - self.config.origin_m[0]) / r).floor() as isize,
+            ((p.y - self.config.origin_m[1]) / r).floor() as isize,
+        )
+    }
+
+    fn centre(&self, i: usize, j: usize) -> Vector2<f64> {
+        let r = self.config.resolution_m;
+        Vector2::new(
+            self.config.origin_m[0] + (i as f64 + 0.5) * r,
+            self.config.origin_m[1] + (j as f64 + 0.5) * r,
+        )
+    }
+
+    fn stamp(&mut self, c: &Vector2<f64>) {
+        let rad = self.config.pen_radius_m;
+        let k = (rad / self.config.resolution_m).ceil() as isize + 1;
+        let (ci, cj) = self.cell(c);
+        for i in ci - k..=ci + k {
+            for j in cj - k..=cj + k {
+                if i < 0 || j < 0 || i as usize >= self.nx || j as usize >= self.ny {
+                    continue;
+                }
+                let (iu, ju) = (i as usize, j as usize);
+                if (self.centre(iu, ju) - c).norm() <= rad {
+                    let cell = &mut self.cells[ju * self.nx + iu];
+                    if *cell == 0 {
+                        *cell = 1;
+                        self.ever_inked += 1;
+                        self.blocks[(ju / BLOCK) * self.bx + iu / BLOCK] += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The pen at world `tip` pressing with normal force `force_n`: ink along the segment from
+    /// its previous inking position.
+    pub fn pen(&mut self, tip: &Vector3<f64>, force_n: f64) {
+        let p = Vector2::new(tip.x, tip.y);
+        if force_n < self.config.threshold_n {
+            self.last_pen = None;
+            return;
+        }
+        let from = self.last_pen.unwrap_or(p);
+        let steps = ((p - from).norm() / (0.5 * self.config.resolution_m))
+            .ceil()
+            .max(1.0) as usize;
+        for s in 0..=steps {
+            let c = from + (p - from) * (s as f64 / steps as f64);
+            self.stamp(&c);
+        }
+        self.last_pen = Some(p);
+    }
+
+    /// The eraser pad (centre `centre`, its length axis `axis_x` in the table plane, size
+    /// length × width) pressing with total normal force `force_n`: removes the ink under it.
+    pub fn erase(
+        &mut self,
+        centre: &Vector3<f64>,
+        axis_x: &Vector3<f64>,
+        length_m: f64,
+        width_m: f64,
+        force_n: f64,
+    ) {
+        if force_n < self.config.threshold_n {
+            return;
+        }
+        let c = Vector2::new(centre.x, centre.y);
+        let ax = Vector2::new(axis_x.x, axis_x.y);
+        let ax = if ax.norm() > 1e-9 {
+            ax.normalize()
+        } else {
+            Vector2::x()
+        };
+        let ay = Vector2::new(-ax.y, ax.x);
+        let reach = 0.5 * (length_m.hypot(width_m));
+        let lo = self.cell(&(c - Vector2::new(reach, reach)));
+        let hi = self.cell(&(c + Vector2::new(reach, reach)));
+        let (i0, i1) = (lo.0.max(0) as usize, hi.0.min(self.nx as isize - 1));
+        let (j0, j1) = (lo.1.max(0) as usize, hi.1.min(self.ny as isize - 1));
+        if i1 < 0 || j1 < 0 {
+            return;
+        }
+        let (i1, j1) = (i1 as usize, j1 as usize);
+        for bj in j0 / BLOCK..=j1 / BLOCK {
+            for bi in i0 / BLOCK..=i1 / BLOCK {
+                if self.blocks[bj * self.bx + bi] == 0 {
+                    continue;
+                }
+                for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
+                    for i in (bi * BLOCK).max(i0)..=((bi + 1) * BLOCK - 1).min(i1) {
+                        let k = j * self.nx + i;
+                        if self.cells[k] == 0 {
+                            continue;
+                        }
+                        let d = self.centre(i, j) - c;
+                        if d.dot(&ax).abs() <= 0.5 * length_m && d.dot(&ay).abs() <= 0.5 * width_m {
+                            self.cells[k] = 0;
+                            self.blocks[bj * self.bx + bi] -= 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Number of cells with ink now.
+    pub fn ink_cells(&self) -> usize {
+        self.cells.iter().filter(|c| **c != 0).count()
+    }
+
+    /// Number of cells that ever held ink.
+    pub fn ever_inked_cells(&self) -> usize {
+        self.ever_inked
+    }
+
+    /// The centres (world x, y in m) of the cells with ink.
+    pub fn ink_points(&self) -> Vec<[f64; 2]> {
+        let mut v = Vec::new();
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                if self.cells[j * self.nx + i] != 0 {
+                    let c = self.centre(i, j);
+                    v.push([c.x, c.y]);
+                }
+            }
+        }
+        v
+    }
+
+    /// Cell counts (nx, ny) and the raw cells (row-major by y), for pictures.
+    pub fn raster(&self) -> (usize, usize, &[u8]) {
+        (self.nx, self.ny, &self.cells)
+    }
+}

@@ -1,0 +1,365 @@
+use eda::dynamics::{forward_dynamics, gravity_torques, kinetic_energy};
+use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::model::RigidInertia;
+use eda::robot::{Fault, Robot, RobotState};
+use eda::{Data, FrameId, Jacobian, Model};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::canvas::{Canvas, CanvasConfig};
+use crate::contact::{Table, Tool};
+
+/// How the simulated robot behaves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Control period (s): torque is held constant (zero-order hold) over it.
+    pub period_s: f64,
+    /// Physics substeps per control period (semi-implicit Euler).
+    pub substeps: usize,
+    /// Viscous joint friction (N·m·s/rad), every joint.
+    pub viscous_friction: f64,
+    /// Coulomb joint friction (N·m), every joint, regularised over `coulomb_velocity_rad_s`.
+    pub coulomb_friction: f64,
+    /// Velocity scale of the regularised Coulomb friction (rad/s).
+    pub coulomb_velocity_rad_s: f64,
+    /// The robot's built-in gravity compensation of the modelled arm and tool.
+    pub gravity_compensation: bool,
+    /// Standard deviation of the noise on measured q (rad).
+    pub q_noise_rad: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Clamp commanded torques to the model's effort limits, as the drives do.
+    pub torque_limits: bool,
+    /// The table, if any.
+    pub table: Option<Table>,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            period_s: 0.001,
+            substeps: 1,
+            viscous_friction: 0.0,
+            coulomb_friction: 0.0,
+            coulomb_velocity_rad_s: 0.01,
+            gravity_compensation: true,
+            q_noise_rad: 0.0,
+            seed: 1,
+            torque_limits: true,
+            table: None,
+        }
+    }
+}
+
+/// A simulated torque-controlled arm with a table and a tool.
+#[derive(Debug)]
+pub struct SimRobot {
+    plant: Model,
+    compensation: Model,
+    plant_data: Data,
+    compensation_data: Data,
+    /// The plant's gravity and the built-in compensation cancel exactly (no payload mismatch):
+    /// both are left out, which is the same dynamics for less work.
+    gravity_cancels: bool,
+    config: SimConfig,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    time_s: f64,
+    tau_command: Vec<f64>,
+    tau_total: Vec<f64>,
+    tau_contact: Vec<f64>,
+    tool_frame: Option<FrameId>,
+    tool: Tool,
+    tool_points: Vec<Vector3<f64>>,
+    jacobian: Jacobian,
+    contact_force: Vector3<f64>,
+    contact_moment: Vector3<f64>,
+    canvas: Option<Canvas>,
+    signals: [f64; 4],
+    rng: u64,
+}
+
+impl SimRobot {
+    /// A robot of `model` at rest at `q0`, with `tool` on `tool_frame` (tool frames must exist
+    /// in the model).
+    pub fn new(model: Model, q0: &[f64], config: SimConfig) -> eda::Result<Self> {
+        model.check_vector("initial q", q0)?;
+        if config.substeps == 0 {
+            return Err(eda::Error::InvalidValue {
+                what: "substeps".into(),
+                message: "must be at least 1".into(),
+            });
+        }
+        let period = config.period_s;
+        if !(period.is_finite() && period > 0.0) {
+            return Err(eda::Error::InvalidValue {
+                what: "period_s".into(),
+                message: format!("{period} must be positive"),
+            });
+        }
+        let n = model.dof();
+        let mut plant = model.clone();
+        let gravity_cancels = config.gravity_compensation;
+        if gravity_cancels {
+            plant.gravity = Vector3::zeros();
+        }
+        Ok(Self {
+            plant_data: Data::new(&plant),
+            compensation_data: Data::new(&model),
+            plant,
+            compensation: model,
+            gravity_cancels,
+            q: q0.to_vec(),
+            qd: vec![0.0; n],
+            time_s: 0.0,
+            tau_command: vec![0.0; n],
+            tau_total: vec![0.0; n],
+            tau_contact: vec![0.0; n],
+            tool_frame: None,
+            tool: Tool::None,
+            tool_points: Vec::new(),
+            jacobian: Jacobian::zeros(n),
+            contact_force: Vector3::zeros(),
+            contact_moment: Vector3::zeros(),
+            canvas: None,
+            signals: [0.0; 4],
+            rng: config.seed,
+            config,
+        })
+    }
+
+    /// Put `tool` on `frame` (a pen, an eraser; swapped between phases).
+    pub fn set_tool(&mut self, frame: FrameId, tool: Tool) {
+        self.tool_points = tool.points();
+        self.tool = tool;
+        self.tool_frame = Some(frame);
+    }
+
+    /// Lay a canvas on the table.
+    pub fn set_canvas(&mut self, config: CanvasConfig) {
+        self.canvas = Some(Canvas::new(config));
+    }
+
+    /// The canvas, if any.
+    pub fn canvas(&self) -> Option<&Canvas> {
+        self.canvas.as_ref()
+    }
+
+    /// A payload on `frame` that the built-in gravity compensation does not know about (to
+    /// study model error).
+    pub fn add_unmodelled_payload(
+        &mut self,
+        frame: FrameId,
+        payload: RigidInertia,
+    ) -> eda::Result<()> {
+        self.plant.add_payload(frame, payload)?;
+        if self.gravity_cancels {
+            self.gravity_cancels = false;
+            self.plant.gravity = self.compensation.gravity;
+        }
+        Ok(())
+    }
+
+    /// The true joint positions (rad), without sensor noise.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// The true joint velocities (rad/s).
+    pub fn qd(&self) -> &[f64] {
+        &self.qd
+    }
+
+    /// Set the state (rad, rad/s).
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.q.copy_from_slice(q);
+        self.qd.copy_from_slice(qd);
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The contact force of the table on the tool at the last substep (N, world).
+    pub fn contact_force(&self) -> Vector3<f64> {
+        self.contact_force
+    }
+
+    /// The plant model.
+    pub fn model(&self) -> &Model {
+        &self.plant
+    }
+
+    /// Kinetic energy of the arm (J), rotors included.
+    pub fn kinetic_energy(&mut self) -> f64 {
+        kinetic_energy(&self.plant, &mut self.plant_data, &self.q, &self.qd)
+    }
+
+    fn noise(&mut self) -> f64 {
+        // SplitMix64 → two uniforms → Box–Muller
+        let mut next = || {
+            self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.rng;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (u1, u2) = (next().max(1e-300), next());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+
+    /// Contact wrench on the tool and its joint torques J_pᵀ f + J_rᵀ m into `tau_contact`.
+    fn contact(&mut self) {
+        self.tau_contact.fill(0.0);
+        self.contact_force = Vector3::zeros();
+        self.contact_moment = Vector3::zeros();
+        let (Some(table), Some(frame)) = (self.config.table, self.tool_frame) else {
+            return;
+        };
+        if self.tool_points.is_empty() {
+            return;
+        }
+        let x = frame_pose(&self.plant, &self.plant_data, frame);
+        frame_jacobian(&self.plant, &self.plant_data, frame, &mut self.jacobian);
+        let (mut v, mut w) = (Vector3::zeros(), Vector3::zeros());
+        for j in 0..self.q.len() {
+            v += self.jacobian.fixed_view::<3, 1>(0, j) * self.qd[j];
+            w += self.jacobian.fixed_view::<3, 1>(3, j) * self.qd[j];
+        }
+        // the table's stiffness and damping are per tool: a pad's points share them
+        let share = 1.0 / self.tool_points.len() as f64;
+        let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+        for pt in &self.tool_points {
+            let r = x.rotation * pt;
+            let p = x.translation + r;
+            let force = table.force(&p, &(v + w.cross(&r))) * share;
+            f += force;
+            m += r.cross(&force);
+        }
+        if f == Vector3::zeros() {
+            return;
+        }
+        for j in 0..self.q.len() {
+            self.tau_contact[j] = self.jacobian.fixed_view::<3, 1>(0, j).dot(&f)
+                + self.jacobian.fixed_view::<3, 1>(3, j).dot(&m);
+        }
+        self.contact_force = f;
+        self.contact_moment = m;
+    }
+
+    /// Advance one physics substep of length h with the held command.
+    fn substep(&mut self, h: f64) {
+        let n = self.q.len();
+        forward_kinematics(&self.plant, &mut self.plant_data, &self.q);
+        self.contact();
+        if self.config.gravity_compensation && !self.gravity_cancels {
+            gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
+        }
+        let eps = self.config.coulomb_velocity_rad_s;
+        for i in 0..n {
+            let qd = self.qd[i];
+            let mut t = self.tau_command[i] + self.tau_contact[i]
+                - self.config.viscous_friction * qd
+                - self.config.coulomb_friction * qd / (qd * qd + eps * eps).sqrt();
+            if self.config.gravity_compensation && !self.gravity_cancels {
+                t += self.compensation_data.gravity[i];
+            }
+            self.tau_total[i] = t;
+        }
+        forward_dynamics(
+            &self.plant,
+            &mut self.plant_data,
+            &self.q,
+            &self.qd,
+            &self.tau_total,
+        );
+        for i in 0..n {
+            self.qd[i] += h * self.plant_data.ddq[i];
+            self.q[i] += h * self.qd[i];
+        }
+    }
+
+    fn update_canvas(&mut self) {
+        let (Some(canvas), Some(frame)) = (self.canvas.as_mut(), self.tool_frame) else {
+            return;
+        };
+        forward_kinematics(&self.plant, &mut self.plant_data, &self.q);
+        let x = frame_pose(&self.plant, &self.plant_data, frame);
+        let fz = self.contact_force.z;
+        match self.tool {
+            Tool::Pen => canvas.pen(&x.translation, fz),
+            Tool::Eraser {
+                length_m, width_m, ..
+            } => {
+                let axis: Vector3<f64> = x.rotation.matrix().column(0).into_owned();
+                canvas.erase(&x.translation, &axis, length_m, width_m, fz)
+            }
+            Tool::None => {}
+        }
+    }
+}
+
+impl Robot for SimRobot {
+    fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    fn period_s(&self) -> f64 {
+        self.config.period_s
+    }
+
+    fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
+        state.time_s = self.time_s;
+        state.has_velocity = false;
+        for i in 0..self.q.len() {
+            let noise = if self.config.q_noise_rad > 0.0 {
+                self.config.q_noise_rad * self.noise()
+            } else {
+                0.0
+            };
+            state.q[i] = self.q[i] + noise;
+            state.qd[i] = 0.0;
+            state.tau_measured[i] = self.tau_command[i];
+            state.tau_external[i] = self.tau_contact[i];
+        }
+        Ok(())
+    }
+
+    fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        for (i, t) in tau.iter().enumerate() {
+            let e = self.plant.joints()[i].effort_limit;
+            self.tau_command[i] = if self.config.torque_limits {
+                t.clamp(-e, e)
+            } else {
+                *t
+            };
+        }
+        let h = self.config.period_s / self.config.substeps as f64;
+        for _ in 0..self.config.substeps {
+            self.substep(h);
+        }
+        self.time_s += self.config.period_s;
+        self.update_canvas();
+        let f = self.contact_force;
+        self.signals = [f.x, f.y, f.z, if f.z > 0.0 { 1.0 } else { 0.0 }];
+        if self.q.iter().chain(&self.qd).any(|x| !x.is_finite()) {
+            return Err(Fault::NonFinite {
+                joint: self.q.iter().position(|x| !x.is_finite()).unwrap_or(0),
+            });
+        }
+        Ok(())
+    }
+
+    fn signal_names(&self) -> Vec<String> {
+        ["fx_n", "fy_n", "fz_n", "contact"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    fn signals(&self) -> &[f64] {
+        &self.signals
+    }
+}

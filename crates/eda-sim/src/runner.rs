@@ -1,0 +1,938 @@
+//! Build a task's model, simulator and controllers, settle the start, run the phases, and
+//! measure what happened.
+
+use std::collections::BTreeMap;
+
+use eda::control::{Controller, OrientationReference};
+use eda::dmp::{Demonstration, Dmp, Preprocess, RolloutOptions};
+use eda::kinematics::{forward_kinematics, frame_pose};
+use eda::model::UrdfOptions;
+use eda::primitives::{
+    InPlane, OrientationSubmovement, Oscillation, Plane, Primitive, Reversed, SampledTrajectory,
+    Submovement, VirtualTrajectory,
+};
+use eda::robot::Fault;
+use eda::run::{run, Log, RunOptions, VelocitySource};
+use eda::spatial::so3;
+use eda::{Data, Model, Pose};
+use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+
+use crate::task::{PhaseSpec, TaskError, TaskSpec, TermSpec};
+use crate::{SimConfig, SimRobot, Tool};
+
+/// How to run a task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskOptions {
+    /// Multiply every phase duration by this (< 1 for short test runs; phases of a shortened
+    /// run that start away from their virtual trajectory are bridged over 0.5 s).
+    pub time_scale: f64,
+}
+
+impl Default for TaskOptions {
+    fn default() -> Self {
+        Self { time_scale: 1.0 }
+    }
+}
+
+/// The outcome of one phase.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhaseResult {
+    /// The phase's name.
+    pub name: String,
+    /// Robot time at its start and end (s).
+    pub span_s: (f64, f64),
+    /// Rows of the log belonging to it.
+    pub rows: (usize, usize),
+    /// Named figures (units in the names).
+    pub metrics: BTreeMap<String, f64>,
+}
+
+/// Everything a task run produced.
+#[derive(Debug)]
+pub struct TaskRun {
+    /// The task's name.
+    pub name: String,
+    /// One row per control tick of every phase.
+    pub log: Log,
+    /// The joint configuration the run started from (settled or given), rad.
+    pub start_q: Vec<f64>,
+    /// Per phase.
+    pub phases: Vec<PhaseResult>,
+    /// The fault that ended the run early, with its robot time.
+    pub fault: Option<(Fault, f64)>,
+    /// Demonstrated paths (world x, y in m) of the DMP terms, for figures and metrics.
+    pub demonstrations: Vec<Vec<[f64; 2]>>,
+    /// The DMP's reproduction of each demonstration (world x, y in m).
+    pub reproductions: Vec<Vec<[f64; 2]>>,
+    /// Ink on the canvas at the end of each phase (world x, y in m).
+    pub ink_after_phase: Vec<Vec<[f64; 2]>>,
+    /// World poses of every body at the log rows (sampled every `replay_stride` rows) for replay.
+    pub replay: Vec<Vec<[f64; 3]>>,
+    /// Rows between replay samples.
+    pub replay_stride: usize,
+}
+
+fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -> TaskError {
+    TaskError::Invalid {
+        path: spec.base_dir.display().to_string(),
+        key,
+        message: e.to_string(),
+    }
+}
+
+/// The task's model with its tool frames.
+pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
+    let mut model = if spec.robot.model == "iiwa14" {
+        Model::from_urdf_str(
+            eda::model::IIWA14_URDF,
+            "iiwa14",
+            &UrdfOptions {
+                tip: spec.robot.tip.clone(),
+                armature: spec.robot.armature,
+                ..Default::default()
+            },
+        )
+    } else {
+        Model::from_urdf_file(
+            spec.resolve(&spec.robot.model),
+            &UrdfOptions {
+                tip: spec.robot.tip.clone(),
+                armature: spec.robot.armature,
+                ..Default::default()
+            },
+        )
+    }
+    .map_err(|e| invalid(spec, "robot.model".into(), e))?;
+    for (i, t) in spec.robot.tools.iter().enumerate() {
+        model
+            .add_frame(
+                &t.name,
+                &t.parent,
+                Pose::from_xyz_rpy(t.offset_m, t.rpy_rad),
+            )
+            .map_err(|e| invalid(spec, format!("robot.tools[{i}]"), e))?;
+    }
+    Ok(model)
+}
+
+/// A demonstrated path and its DMP rollout (world x, y in m).
+type DrawnPath = (Vec<[f64; 2]>, Vec<[f64; 2]>);
+
+/// A built DMP term: the trajectory, the demonstrated path and its rollout (world xy).
+struct DmpTerm {
+    trajectory: InPlane<SampledTrajectory<2>>,
+    demo: Vec<[f64; 2]>,
+    rollout: Vec<[f64; 2]>,
+}
+
+fn build_dmp(
+    spec: &TaskSpec,
+    key: &str,
+    term: &TermSpec,
+    period: f64,
+) -> Result<DmpTerm, TaskError> {
+    let TermSpec::Dmp {
+        demo,
+        size_m,
+        centre_m,
+        samples,
+        duration_s,
+        smooth_window_s,
+        dmp,
+        ..
+    } = term
+    else {
+        unreachable!()
+    };
+    let err = |e: eda::Error| invalid(spec, key.to_owned(), e);
+    let raw = Demonstration::from_csv(spec.resolve(demo)).map_err(err)?;
+    if raw.dim() != 2 {
+        return Err(invalid(
+            spec,
+            key.into(),
+            format!(
+                "the demonstration has {} coordinates; a drawing needs 2 (t, x, y)",
+                raw.dim()
+            ),
+        ));
+    }
+    // resample to the requested count, stretch to τ, scale and centre on the table
+    let resampled = match samples {
+        Some(p) if *p >= 5 => raw
+            .preprocess(&Preprocess {
+                resample_dt_s: Some(raw.duration_s() / (*p - 1) as f64),
+                ..Default::default()
+            })
+            .map_err(err)?,
+        Some(p) => {
+            return Err(invalid(
+                spec,
+                format!("{key}.samples"),
+                format!("{p} is fewer than 5"),
+            ))
+        }
+        None => raw.clone(),
+    };
+    eda::primitives::check_positive(&format!("{key}.duration_s"), *duration_s).map_err(err)?;
+    eda::primitives::check_positive(&format!("{key}.size_m"), *size_m).map_err(err)?;
+    let stretch = duration_s / resampled.duration_s();
+    let t0 = resampled.times[0];
+    let times: Vec<f64> = resampled.times.iter().map(|t| (t - t0) * stretch).collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &resampled.positions {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let factor = size_m / (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let pos: Vec<Vec<f64>> = resampled
+        .positions
+        .iter()
+        .map(|p| {
+            (0..2)
+                .map(|d| (p[d] - 0.5 * (lo[d] + hi[d])) * factor + centre_m[d])
+                .collect()
+        })
+        .collect();
+    let demo_world: Vec<[f64; 2]> = pos.iter().map(|p| [p[0], p[1]]).collect();
+    let shaped = Demonstration::from_samples(resampled.names.clone(), times, pos).map_err(err)?;
+    let pre = shaped
+        .preprocess(&Preprocess {
+            smooth_window_s: *smooth_window_s,
+            ..Default::default()
+        })
+        .map_err(err)?;
+    let learned = Dmp::learn(&pre, dmp).map_err(err)?;
+    let r = learned
+        .rollout(&RolloutOptions::at_step(period))
+        .map_err(err)?;
+    let rollout: Vec<[f64; 2]> = r.positions.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+    let trajectory = InPlane {
+        inner: r.to_trajectory::<2>().map_err(err)?,
+        origin: Vector3::new(0.0, 0.0, centre_m[2]),
+        u: Vector3::x(),
+        v: Vector3::y(),
+    };
+    Ok(DmpTerm {
+        trajectory,
+        demo: demo_world,
+        rollout,
+    })
+}
+
+fn plane(spec: &TaskSpec, key: &str, name: &str) -> Result<Plane<3>, TaskError> {
+    let (i, j) = match name {
+        "xy" => (0, 1),
+        "yz" => (1, 2),
+        "xz" => (0, 2),
+        other => {
+            return Err(invalid(
+                spec,
+                format!("{key}.plane"),
+                format!("'{other}' is not one of \"xy\", \"yz\", \"xz\""),
+            ))
+        }
+    };
+    Plane::axes(i, j).map_err(|e| invalid(spec, key.into(), e))
+}
+
+/// The virtual trajectory of a position element, plus the DMP terms' paths.
+fn build_trajectory(
+    spec: &TaskSpec,
+    key: &str,
+    terms: &[TermSpec],
+    period: f64,
+    paths: &mut Vec<DrawnPath>,
+) -> Result<VirtualTrajectory<3>, TaskError> {
+    let mut x0 = VirtualTrajectory::new();
+    for (k, term) in terms.iter().enumerate() {
+        let key = format!("{key}.trajectory[{k}]");
+        let err = |e: eda::Error| invalid(spec, key.clone(), e);
+        match term {
+            TermSpec::Constant { position_m } => {
+                x0.add(eda::primitives::Constant(Vector3::from(*position_m)));
+            }
+            TermSpec::Submovement {
+                start_s,
+                duration_s,
+                from_m,
+                to_m,
+                amplitude_m,
+                basis,
+            } => {
+                let sub = match (from_m, to_m, amplitude_m) {
+                    (Some(a), Some(b), None) => Submovement::from_to(
+                        Vector3::from(*a),
+                        Vector3::from(*b),
+                        *start_s,
+                        *duration_s,
+                        *basis,
+                    ),
+                    (None, None, Some(a)) => {
+                        Submovement::displacement(Vector3::from(*a), *start_s, *duration_s, *basis)
+                    }
+                    _ => {
+                        return Err(invalid(
+                            spec,
+                            key,
+                            "give either from_m and to_m, or amplitude_m",
+                        ))
+                    }
+                }
+                .map_err(err)?;
+                x0.add(sub);
+            }
+            TermSpec::Oscillation {
+                radius_m,
+                radius2_m,
+                omega_rad_s,
+                plane: p,
+                phase_rad,
+                start_s,
+                stop_s,
+                ramp_s,
+            } => {
+                let pl = plane(spec, &key, p)?;
+                let osc = Oscillation::new(
+                    pl,
+                    *radius_m,
+                    radius2_m.unwrap_or(*radius_m),
+                    *omega_rad_s,
+                    *phase_rad,
+                    *start_s,
+                    stop_s.unwrap_or(f64::INFINITY),
+                    *ramp_s,
+                )
+                .map_err(err)?;
+                x0.add(osc);
+            }
+            TermSpec::Dmp {
+                reversed, start_s, ..
+            } => {
+                let d = build_dmp(spec, &key, term, period)?;
+                paths.push((d.demo, d.rollout));
+                if *reversed {
+                    let r = Reversed::new(d.trajectory, *start_s)
+                        .ok_or_else(|| invalid(spec, key.clone(), "cannot reverse"))?;
+                    x0.add(r);
+                } else {
+                    x0.add(eda::primitives::Shifted {
+                        inner: d.trajectory,
+                        delay_s: *start_s,
+                        offset: Vector3::zeros(),
+                    });
+                }
+            }
+            TermSpec::Sampled {
+                file,
+                speed,
+                start_s,
+            } => {
+                let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
+                if demo.dim() != 3 {
+                    return Err(invalid(
+                        spec,
+                        key,
+                        format!(
+                            "{} has {} position columns; expected 3 (x, y, z in m)",
+                            file,
+                            demo.dim()
+                        ),
+                    ));
+                }
+                let pos = demo
+                    .positions
+                    .iter()
+                    .map(|p| Vector3::new(p[0], p[1], p[2]))
+                    .collect();
+                let t = SampledTrajectory::from_positions(demo.times.clone(), pos)
+                    .map_err(err)?
+                    .played(*start_s, *speed)
+                    .map_err(err)?;
+                x0.add(t);
+            }
+        }
+    }
+    Ok(x0)
+}
+
+/// Build the controller of a phase for the robot at `q` (orientation "hold" and joint targets
+/// start from the measured pose).
+fn build_controller(
+    spec: &TaskSpec,
+    model: &Model,
+    index: usize,
+    phase: &PhaseSpec,
+    q: &[f64],
+    paths: &mut Vec<DrawnPath>,
+) -> Result<Controller, TaskError> {
+    let n = model.dof();
+    let key = |s: &str| format!("phases[{index}].{s}");
+    let period = spec.control_period_s;
+    let mut c = Controller::new(model.clone());
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    if let Some(b) = &phase.joint_damping {
+        let m = b
+            .matrix(n, &key("joint_damping"))
+            .map_err(|e| invalid(spec, key("joint_damping"), e))?;
+        c.add_joint_damping(m)
+            .map_err(|e| invalid(spec, key("joint_damping"), e))?;
+    }
+    for (k, j) in phase.joint_impedance.iter().enumerate() {
+        let kk = key(&format!("joint_impedance[{k}]"));
+        let err = |e: eda::Error| invalid(spec, kk.clone(), e);
+        let mut refs: Vec<VirtualTrajectory<1>> = q
+            .iter()
+            .map(|&qi| VirtualTrajectory::starting_at(nalgebra::Vector1::new(qi)))
+            .collect();
+        for (m, mv) in j.moves.iter().enumerate() {
+            if mv.amplitude_rad.len() != n {
+                return Err(invalid(
+                    spec,
+                    format!("{kk}.moves[{m}].amplitude_rad"),
+                    format!("has {} entries, expected {n}", mv.amplitude_rad.len()),
+                ));
+            }
+            for (i, r) in refs.iter_mut().enumerate() {
+                r.add(
+                    Submovement::displacement(
+                        nalgebra::Vector1::new(mv.amplitude_rad[i]),
+                        mv.start_s,
+                        mv.duration_s,
+                        mv.basis,
+                    )
+                    .map_err(err)?,
+                );
+            }
+        }
+        c.add_joint_impedance(
+            j.stiffness.matrix(n, &kk).map_err(err)?,
+            j.damping.matrix(n, &kk).map_err(err)?,
+            refs,
+        )
+        .map_err(err)?;
+    }
+    let m3 = |g: &crate::task::Gain, k: &str| -> Result<Matrix3<f64>, TaskError> {
+        let m = g.matrix(3, k).map_err(|e| invalid(spec, k.to_owned(), e))?;
+        Ok(Matrix3::from_fn(|i, j| m[(i, j)]))
+    };
+    for (k, p) in phase.position.iter().enumerate() {
+        let kk = key(&format!("position[{k}]"));
+        let frame = model
+            .frame_id(&p.frame)
+            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+        let x0 = build_trajectory(spec, &kk, &p.trajectory, period, paths)?;
+        c.add_position(
+            frame,
+            m3(&p.stiffness, &format!("{kk}.stiffness"))?,
+            m3(&p.damping, &format!("{kk}.damping"))?,
+            p.damping_mode,
+            x0,
+        )
+        .map_err(|e| invalid(spec, kk.clone(), e))?;
+    }
+    for (k, o) in phase.orientation.iter().enumerate() {
+        let kk = key(&format!("orientation[{k}]"));
+        let frame = model
+            .frame_id(&o.frame)
+            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+        let r0 = match (o.rpy_rad, o.matrix) {
+            (Some(rpy), None) => so3::from_rpy(rpy[0], rpy[1], rpy[2]),
+            (None, Some(m)) => {
+                let mm = Matrix3::from_fn(|i, j| m[i][j]);
+                if (mm.transpose() * mm - Matrix3::identity()).amax() > 1e-6
+                    || mm.determinant() < 0.0
+                {
+                    return Err(invalid(
+                        spec,
+                        format!("{kk}.matrix"),
+                        "is not a rotation (orthonormal, determinant +1)",
+                    ));
+                }
+                so3::orthonormalize(&mm)
+            }
+            (None, None) => frame_pose(model, &data, frame).rotation,
+            (Some(_), Some(_)) => {
+                return Err(invalid(spec, kk, "give rpy_rad or matrix, not both"))
+            }
+        };
+        let reference = match &o.turn {
+            None => OrientationReference::Constant(r0),
+            Some(t) => OrientationReference::Submovement(
+                OrientationSubmovement::new(
+                    r0,
+                    so3::from_rpy(t.to_rpy_rad[0], t.to_rpy_rad[1], t.to_rpy_rad[2]),
+                    t.start_s,
+                    t.duration_s,
+                    t.basis,
+                )
+                .map_err(|e| invalid(spec, format!("{kk}.turn"), e))?,
+            ),
+        };
+        c.add_orientation(
+            frame,
+            m3(&o.stiffness, &format!("{kk}.stiffness"))?,
+            m3(&o.damping, &format!("{kk}.damping"))?,
+            o.damping_mode,
+            reference,
+        )
+        .map_err(|e| invalid(spec, kk.clone(), e))?;
+    }
+    Ok(c)
+}
+
+/// Check the whole task without running it: model, tools, every phase's controller and
+/// trajectories (DMPs are learned).
+pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let q = start_guess(spec, &model)?;
+    let mut paths = Vec::new();
+    for (i, p) in spec.phases.iter().enumerate() {
+        build_controller(spec, &model, i, p, &q, &mut paths)?;
+    }
+    Ok(model)
+}
+
+fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
+    let pos = |k: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(invalid(spec, k.into(), format!("{v} must be positive")))
+        }
+    };
+    pos("control_period_s", spec.control_period_s)?;
+    if !(spec.velocity_filter_alpha > 0.0 && spec.velocity_filter_alpha <= 1.0) {
+        return Err(invalid(
+            spec,
+            "velocity_filter_alpha".into(),
+            "must be in (0, 1]",
+        ));
+    }
+    if spec.phases.is_empty() {
+        return Err(invalid(
+            spec,
+            "phases".into(),
+            "a task needs at least one phase",
+        ));
+    }
+    for (i, p) in spec.phases.iter().enumerate() {
+        pos(&format!("phases[{i}].duration_s"), p.duration_s)?;
+        if let Some(t) = &p.tool {
+            if !spec.robot.tools.iter().any(|x| &x.name == t) {
+                return Err(invalid(
+                    spec,
+                    format!("phases[{i}].tool"),
+                    format!("'{t}' is not one of robot.tools"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn start_guess(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+    let q = spec
+        .robot
+        .initial_q_rad
+        .clone()
+        .or_else(|| spec.robot.home_q_rad.clone())
+        .unwrap_or_else(|| vec![0.0; model.dof()]);
+    model
+        .check_vector("robot.initial_q_rad", &q)
+        .map_err(|e| invalid(spec, "robot.initial_q_rad".into(), e))?;
+    Ok(q)
+}
+
+fn sim_config(spec: &TaskSpec) -> SimConfig {
+    let mut c = spec.environment.sim.clone();
+    c.period_s = spec.control_period_s;
+    if spec.environment.table.is_some() {
+        c.table = spec.environment.table;
+    }
+    c
+}
+
+fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let mut sim = SimRobot::new(model.clone(), q, sim_config(spec))
+        .map_err(|e| invalid(spec, "environment.sim".into(), e))?;
+    if let Some(c) = spec.environment.canvas {
+        sim.set_canvas(c);
+    }
+    Ok(sim)
+}
+
+fn set_phase_tool(spec: &TaskSpec, model: &Model, sim: &mut SimRobot, phase: &PhaseSpec) {
+    match phase
+        .tool
+        .as_ref()
+        .and_then(|t| spec.robot.tools.iter().find(|x| &x.name == t))
+    {
+        Some(tool) => sim.set_tool(
+            model.frame_id(&tool.name).expect("tool frames exist"),
+            tool.contact.clone(),
+        ),
+        None => sim.set_tool(model.tip(), Tool::None),
+    }
+}
+
+/// Settle: hold the first virtual pose of phase 0 with its own gains from the home posture.
+fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+    let home = start_guess(spec, model)?;
+    let first = &spec.phases[0];
+    // the same elements, every trajectory frozen at its value at t = 0
+    let mut frozen = first.clone();
+    let mut paths = Vec::new();
+    let full = build_controller(spec, model, 0, first, &home, &mut paths)?;
+    drop(full);
+    for p in &mut frozen.position {
+        let x0 = build_trajectory(
+            spec,
+            "settle",
+            &p.trajectory,
+            spec.control_period_s,
+            &mut Vec::new(),
+        )?;
+        let start = x0.eval(0.0).position;
+        p.trajectory = vec![TermSpec::Constant {
+            position_m: [start.x, start.y, start.z],
+        }];
+    }
+    for o in &mut frozen.orientation {
+        o.turn = None;
+    }
+    frozen.joint_impedance.clear();
+    let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new())?;
+    let mut sim = make_sim(spec, model, &home)?;
+    set_phase_tool(spec, model, &mut sim, first);
+    let mut log = Log::for_run(&c, &sim);
+    let opts = RunOptions {
+        duration_s: spec.robot.settle_s,
+        phase: 0,
+        velocity: VelocitySource::FiniteDifference {
+            alpha: spec.velocity_filter_alpha,
+        },
+    };
+    let out = run(&mut sim, &mut c, &opts, &mut log)
+        .map_err(|e| invalid(spec, "robot.settle_s".into(), e))?;
+    if let Some(f) = out.fault {
+        return Err(invalid(
+            spec,
+            "robot.home_q_rad".into(),
+            format!("settling from the home posture faulted: {f}"),
+        ));
+    }
+    Ok(sim.q().to_vec())
+}
+
+/// Run a task in simulation.
+pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let start_q = match &spec.robot.initial_q_rad {
+        Some(q) => start_guess(spec, &model).map(|_| q.clone())?,
+        None => settle(spec, &model)?,
+    };
+    let mut sim = make_sim(spec, &model, &start_q)?;
+    let mut log = Log::default();
+    let mut phases = Vec::new();
+    let mut fault = None;
+    let mut paths = Vec::new();
+    let mut ink_after_phase = Vec::new();
+    for (i, phase) in spec.phases.iter().enumerate() {
+        let q_now = sim.q().to_vec();
+        let mut c = build_controller(spec, &model, i, phase, &q_now, &mut paths)?;
+        // a shortened run cuts phases short, so later phases may start away from where they
+        // expect: bridge them instead of refusing
+        let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
+        match bridge {
+            Some(b) => {
+                let (dp, _, _) = c.mismatch(0.0, &q_now);
+                if dp > phase.max_start_jump_m {
+                    c.bridge_from(0.0, &q_now, b)
+                        .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
+                }
+            }
+            None => c
+                .check_continuity(0.0, &q_now, phase.max_start_jump_m, 0.35, 0.35)
+                .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
+        }
+        set_phase_tool(spec, &model, &mut sim, phase);
+        if log.columns.is_empty() {
+            log = Log::for_run(&c, &sim);
+        } else if Log::for_run(&c, &sim).columns != log.columns {
+            return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
+        }
+        let ink_before = sim.canvas().map(|c| c.ink_cells()).unwrap_or(0);
+        let row0 = log.rows();
+        let t_start = sim.time_s();
+        let opts = RunOptions {
+            duration_s: phase.duration_s * options.time_scale,
+            phase: i,
+            velocity: VelocitySource::FiniteDifference {
+                alpha: spec.velocity_filter_alpha,
+            },
+        };
+        let out = run(&mut sim, &mut c, &opts, &mut log)
+            .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
+        let mut metrics = phase_metrics(&log, row0, log.rows());
+        if let Some(canvas) = sim.canvas() {
+            let ink = canvas.ink_points();
+            metrics.insert("ink_cells".into(), canvas.ink_cells() as f64);
+            let tool_kind = phase
+                .tool
+                .as_ref()
+                .and_then(|t| spec.robot.tools.iter().find(|x| &x.name == t))
+                .map(|t| t.contact.clone());
+            match tool_kind {
+                Some(Tool::Pen) => {
+                    if let Some((demo, _)) = paths.last() {
+                        let (mean, coverage) = ink_vs_path(&ink, demo, 0.002);
+                        metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
+                        metrics.insert("demo_covered_within_2mm".into(), coverage);
+                    }
+                }
+                Some(Tool::Eraser { .. }) if ink_before > 0 => {
+                    metrics.insert(
+                        "ink_erased_fraction".into(),
+                        1.0 - canvas.ink_cells() as f64 / ink_before as f64,
+                    );
+                }
+                _ => {}
+            }
+            ink_after_phase.push(ink);
+        }
+        phases.push(PhaseResult {
+            name: phase.name.clone(),
+            span_s: (t_start, sim.time_s()),
+            rows: (row0, log.rows()),
+            metrics,
+        });
+        if let Some(f) = out.fault {
+            fault = Some((f, out.end_time_s));
+            break;
+        }
+    }
+    let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
+    let replay = replay_frames(&model, &log, stride);
+    let (demonstrations, reproductions) = paths.into_iter().unzip();
+    Ok(TaskRun {
+        name: spec.name.clone(),
+        log,
+        start_q,
+        phases,
+        fault,
+        demonstrations,
+        reproductions,
+        ink_after_phase,
+        replay,
+        replay_stride: stride,
+    })
+}
+
+/// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
+fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
+    let n = model.dof();
+    let Some(q0) = log.index("q1_rad") else {
+        return Vec::new();
+    };
+    let mut data = Data::new(model);
+    (0..log.rows())
+        .step_by(stride)
+        .map(|k| {
+            let q = &log.row(k)[q0..q0 + n];
+            forward_kinematics(model, &mut data, q);
+            let mut pts = vec![[0.0, 0.0, 0.0]];
+            pts.extend(
+                data.body_pose
+                    .iter()
+                    .map(|x| [x.translation.x, x.translation.y, x.translation.z]),
+            );
+            let tip = frame_pose(model, &data, model.tip()).translation;
+            pts.push([tip.x, tip.y, tip.z]);
+            for f in model
+                .frames()
+                .iter()
+                .skip_while(|f| f.name != model.frame(model.tip()).name)
+                .skip(1)
+            {
+                let x = f
+                    .body
+                    .map_or(f.placement, |b| data.body_pose[b] * f.placement)
+                    .translation;
+                pts.push([x.x, x.y, x.z]);
+            }
+            pts
+        })
+        .collect()
+}
+
+/// Tracking and contact figures over rows [a, b).
+fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
+    let mut m = BTreeMap::new();
+    if b <= a {
+        return m;
+    }
+    let col = |name: &str| log.index(name);
+    if let (Some(px), Some(p0x)) = (col("p_x_m"), col("p0_x_m")) {
+        let err = |k: usize| {
+            let r = log.row(k);
+            Vector3::new(
+                r[px] - r[p0x],
+                r[px + 1] - r[p0x + 1],
+                r[px + 2] - r[p0x + 2],
+            )
+            .norm()
+        };
+        let rms = ((a..b).map(|k| err(k).powi(2)).sum::<f64>() / (b - a) as f64).sqrt();
+        m.insert("tracking_rms_m".into(), rms);
+        m.insert("tracking_max_m".into(), (a..b).map(err).fold(0.0, f64::max));
+        m.insert("tracking_final_m".into(), err(b - 1));
+        let last = log.row(b - 1);
+        for (i, ax) in ["x", "y", "z"].iter().enumerate() {
+            m.insert(format!("p_final_{ax}_m"), last[px + i]);
+            m.insert(format!("p0_final_{ax}_m"), last[p0x + i]);
+        }
+    }
+    if let Some(r) = col("rot_err_rad") {
+        m.insert(
+            "orientation_error_max_rad".into(),
+            (a..b).map(|k| log.row(k)[r]).fold(0.0, f64::max),
+        );
+    }
+    if let (Some(c), Some(fz)) = (col("contact"), col("fz_n")) {
+        let n_contact = (a..b).filter(|&k| log.row(k)[c] > 0.0).count();
+        m.insert("contact_fraction".into(), n_contact as f64 / (b - a) as f64);
+        if n_contact > 0 {
+            let forces: Vec<f64> = (a..b)
+                .filter(|&k| log.row(k)[c] > 0.0)
+                .map(|k| log.row(k)[fz])
+                .collect();
+            m.insert(
+                "contact_force_mean_n".into(),
+                forces.iter().sum::<f64>() / forces.len() as f64,
+            );
+            m.insert(
+                "contact_force_max_n".into(),
+                forces.iter().cloned().fold(0.0, f64::max),
+            );
+            m.insert(
+                "contact_force_min_n".into(),
+                forces.iter().cloned().fold(f64::INFINITY, f64::min),
+            );
+        }
+    }
+    if let Some(t0) = col("tau1_nm") {
+        let n = log
+            .columns
+            .iter()
+            .filter(|c| c.starts_with("tau") && c.ends_with("_nm"))
+            .count();
+        m.insert(
+            "torque_max_nm".into(),
+            (a..b)
+                .flat_map(|k| log.row(k)[t0..t0 + n].to_vec())
+                .fold(0.0, |acc: f64, x| acc.max(x.abs())),
+        );
+    }
+    m
+}
+
+/// Mean distance (m) from ink points to a polyline, and the fraction of the polyline's
+/// vertices that have ink within `radius_m`.
+pub fn ink_vs_path(ink: &[[f64; 2]], path: &[[f64; 2]], radius_m: f64) -> (f64, f64) {
+    if ink.is_empty() || path.len() < 2 {
+        return (f64::NAN, 0.0);
+    }
+    let seg_dist = |p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| {
+        let ab = b - a;
+        let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-30)).clamp(0.0, 1.0);
+        (a + ab * t - p).norm()
+    };
+    let v = |q: &[f64; 2]| Vector2::new(q[0], q[1]);
+    // nearest segment through a grid of the path's vertices (1 cm cells); brute force for
+    // points with no vertex nearby
+    let cell_m = 0.01;
+    let key = |q: &[f64; 2]| {
+        (
+            (q[0] / cell_m).floor() as i64,
+            (q[1] / cell_m).floor() as i64,
+        )
+    };
+    let mut vertices: std::collections::HashMap<(i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
+    for (k, q) in path.iter().enumerate() {
+        vertices.entry(key(q)).or_default().push(k);
+    }
+    let segments_near = |k: usize| [k.saturating_sub(1), k.min(path.len() - 2)];
+    let nearest = |p: &[f64; 2]| -> f64 {
+        let pv = v(p);
+        let (ci, cj) = key(p);
+        let mut best = f64::INFINITY;
+        // search rings of cells outwards; a ring of radius r holds every vertex within
+        // r·cell, and vertices are far closer together than a cell, so the search is exact once
+        // best ≤ (r − 1)·cell
+        for r in 1..=4i64 {
+            for i in ci - r..=ci + r {
+                for j in cj - r..=cj + r {
+                    if (i - ci).abs() < r && (j - cj).abs() < r {
+                        continue;
+                    }
+                    for &k in vertices.get(&(i, j)).map(Vec::as_slice).unwrap_or(&[]) {
+                        for s in segments_near(k) {
+                            best = best.min(seg_dist(pv, v(&path[s]), v(&path[s + 1])));
+                        }
+                    }
+                }
+            }
+            if r == 1 {
+                for &k in vertices.get(&(ci, cj)).map(Vec::as_slice).unwrap_or(&[]) {
+                    for s in segments_near(k) {
+                        best = best.min(seg_dist(pv, v(&path[s]), v(&path[s + 1])));
+                    }
+                }
+            }
+            if best <= (r - 1) as f64 * cell_m {
+                return best;
+            }
+        }
+        if best > 3.0 * cell_m {
+            best = path
+                .windows(2)
+                .map(|w| seg_dist(pv, v(&w[0]), v(&w[1])))
+                .fold(f64::INFINITY, f64::min);
+        }
+        best
+    };
+    let mean = ink.iter().map(nearest).sum::<f64>() / ink.len() as f64;
+    // coverage: a vertex is covered when some ink point lies within the radius (grid lookup)
+    let cell = radius_m;
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<Vector2<f64>>> =
+        std::collections::HashMap::new();
+    for p in ink {
+        grid.entry(((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64))
+            .or_default()
+            .push(v(p));
+    }
+    let covered = path
+        .iter()
+        .filter(|q| {
+            let (ci, cj) = ((q[0] / cell).floor() as i64, (q[1] / cell).floor() as i64);
+            (ci - 1..=ci + 1).any(|i| {
+                (cj - 1..=cj + 1).any(|j| {
+                    grid.get(&(i, j))
+                        .is_some_and(|pts| pts.iter().any(|p| (p - v(q)).norm() <= radius_m))
+                })
+            })
+        })
+        .count();
+    (mean, covered as f64 / path.len() as f64)
+}
+
+/// The rotation R0 = diag(−1, 1, −1): a tool pointing straight down.
+pub fn pointing_down() -> Rotation3<f64> {
+    Rotation3::from_matrix_unchecked(Matrix3::new(-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0))
+}

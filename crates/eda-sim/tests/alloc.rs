@@ -1,0 +1,128 @@
+//! Zero heap allocations per control step and per simulator step.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use eda::control::{Controller, DampingMode, OrientationReference};
+use eda::kinematics::{forward_kinematics, frame_pose};
+use eda::primitives::{Basis, Oscillation, Plane, Submovement, VirtualTrajectory};
+use eda::robot::{Robot, RobotState};
+use eda::{Data, Model, Pose};
+use eda_sim::{SimConfig, SimRobot, Table, Tool};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+struct Counting;
+thread_local! { static COUNT: Cell<usize> = const { Cell::new(0) }; }
+
+// SAFETY: forwards to the system allocator; only counts.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        System.realloc(p, l, n)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count(f: impl FnOnce()) -> usize {
+    let a = COUNT.with(|c| c.get());
+    f();
+    COUNT.with(|c| c.get()) - a
+}
+
+#[test]
+fn control_and_simulator_steps_allocate_nothing() {
+    let mut model = Model::iiwa14();
+    let pen = model
+        .add_frame(
+            "pen",
+            "flange",
+            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
+        )
+        .unwrap();
+    let q0 = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
+    let mut data = Data::new(&model);
+    forward_kinematics(&model, &mut data, &q0);
+    let x = frame_pose(&model, &data, pen);
+    let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.01);
+    x0.add(
+        Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.1, 1.0, Basis::MinimumJerk)
+            .unwrap(),
+    );
+    x0.add(Oscillation::circle(Plane::axes(0, 1).unwrap(), 0.01, 6.0).unwrap());
+    let mut c = Controller::new(model.clone());
+    c.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
+    c.add_position(
+        pen,
+        Matrix3::identity() * 400.0,
+        Matrix3::identity() * 40.0,
+        DampingMode::VelocityError,
+        x0,
+    )
+    .unwrap();
+    c.add_orientation(
+        pen,
+        Matrix3::identity() * 50.0,
+        Matrix3::identity() * 5.0,
+        DampingMode::Absolute,
+        OrientationReference::Constant(x.rotation),
+    )
+    .unwrap();
+    let table = Table {
+        height_m: x.translation.z,
+        ..Default::default()
+    };
+    let mut sim = SimRobot::new(
+        model,
+        &q0,
+        SimConfig {
+            table: Some(table),
+            substeps: 2,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    sim.set_tool(
+        pen,
+        Tool::Eraser {
+            length_m: 0.05,
+            width_m: 0.02,
+            points_x: 3,
+            points_y: 2,
+        },
+    );
+    sim.set_canvas(Default::default());
+    let mut state = RobotState::new(7);
+    let qd = [0.1; 7];
+    // warm up once (nothing lazily allocated later)
+    sim.read(&mut state).unwrap();
+    let _ = c.step(0.0, &state.q, &qd);
+    let mut tau = [0.0; 7];
+    let n_control = count(|| {
+        for k in 0..200 {
+            let t = c.step(k as f64 * 1e-3, &state.q, &qd);
+            tau.copy_from_slice(t);
+        }
+    });
+    assert_eq!(n_control, 0, "allocations in Controller::step");
+    let n_sim = count(|| {
+        for _ in 0..200 {
+            sim.read(&mut state).unwrap();
+            sim.command(&tau).unwrap();
+        }
+    });
+    assert_eq!(
+        n_sim, 0,
+        "allocations in SimRobot read/command with contact and canvas"
+    );
+    assert!(sim.contact_force().z > 0.0, "the eraser was pressed");
+}

@@ -1,0 +1,15 @@
+use eda_sim::runner::{run_task, TaskOptions, TaskRun};
+use eda_sim::task::TaskSpec;
+
+pub fn task_path(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks")).join(name)
+}
+
+pub fn run(name: &str, time_scale: f64) -> TaskRun {
+    let spec = TaskSpec::from_file(task_path(name)).unwrap();
+    let r = run_task(&spec, &TaskOptions { time_scale }).unwrap();
+    for p in &r.phases {
+        eprintln!("{name} / {}: {:?}", p.name, p.metrics);
+    }
+    r
+}

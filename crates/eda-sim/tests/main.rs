@@ -1,0 +1,7 @@
+#![allow(missing_docs)]
+//! Tests of the simulator and of the paper's tasks end to end.
+
+mod alloc;
+mod common;
+mod paper_tasks;
+mod sim;
