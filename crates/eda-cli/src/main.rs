@@ -1,12 +1,14 @@
 //! The `eda` command-line tool.
 //!
-//! Exit codes: 0 success, 1 a failed run, 2 bad input.
+//! Exit codes: 0 success, 1 a failed run (fault, NaN, limit), 2 bad input.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod learn_cmd;
 mod model_cmd;
+mod run_cmd;
 
 /// Modular robot control with Elementary Dynamic Actions.
 #[derive(Parser)]
@@ -21,6 +23,16 @@ enum Command {
     /// Check a robot description: joints, limits, masses, frames, and kinematics and dynamics
     /// at given states.
     Model(model_cmd::ModelArgs),
+    /// Simulate task files: write the log (CSV), metrics (JSON), figures (SVG) and a report.
+    Run(run_cmd::RunArgs),
+    /// Validate task files without running them.
+    Check(run_cmd::CheckArgs),
+    /// Redraw the figures of a log.
+    Plot(run_cmd::PlotArgs),
+    /// Run the paper's three tasks and write a report (the README's main job).
+    Reproduce(run_cmd::ReproduceArgs),
+    /// Learn a DMP from a CSV demonstration.
+    Learn(learn_cmd::LearnArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -29,7 +41,6 @@ pub enum Failure {
     /// Bad input: exit code 2.
     Input(anyhow::Error),
     /// A run that failed (fault, NaN, limit): exit code 1.
-    #[allow(dead_code)]
     Run(anyhow::Error),
 }
 
@@ -43,6 +54,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(args) => model_cmd::run(&args),
+        Command::Run(args) => run_cmd::run(&args),
+        Command::Check(args) => run_cmd::check(&args),
+        Command::Plot(args) => run_cmd::plot(&args),
+        Command::Reproduce(args) => run_cmd::reproduce(&args),
+        Command::Learn(args) => learn_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use eda::control::{Controller, OrientationReference};
+use eda::control::{Controller, Guarded, Limits, OrientationReference};
 use eda::dmp::{Demonstration, Dmp, Preprocess, RolloutOptions};
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::model::UrdfOptions;
@@ -636,14 +636,19 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
         Some(q) => start_guess(spec, &model).map(|_| q.clone())?,
         None => settle(spec, &model)?,
     };
-    let mut sim = make_sim(spec, &model, &start_q)?;
+    // the robot's own limits guard the run: a fault stops it with the log kept
+    let mut robot = Guarded::new(
+        make_sim(spec, &model, &start_q)?,
+        Limits::from_model(&model),
+    )
+    .map_err(|e| invalid(spec, "robot".into(), e))?;
     let mut log = Log::default();
     let mut phases = Vec::new();
     let mut fault = None;
     let mut paths = Vec::new();
     let mut ink_after_phase = Vec::new();
     for (i, phase) in spec.phases.iter().enumerate() {
-        let q_now = sim.q().to_vec();
+        let q_now = robot.inner().q().to_vec();
         let mut c = build_controller(spec, &model, i, phase, &q_now, &mut paths)?;
         // a shortened run cuts phases short, so later phases may start away from where they
         // expect: bridge them instead of refusing
@@ -660,15 +665,15 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
                 .check_continuity(0.0, &q_now, phase.max_start_jump_m, 0.35, 0.35)
                 .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
         }
-        set_phase_tool(spec, &model, &mut sim, phase);
+        set_phase_tool(spec, &model, robot.inner_mut(), phase);
         if log.columns.is_empty() {
-            log = Log::for_run(&c, &sim);
-        } else if Log::for_run(&c, &sim).columns != log.columns {
+            log = Log::for_run(&c, &robot);
+        } else if Log::for_run(&c, &robot).columns != log.columns {
             return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
         }
-        let ink_before = sim.canvas().map(|c| c.ink_cells()).unwrap_or(0);
+        let ink_before = robot.inner().canvas().map(|c| c.ink_cells()).unwrap_or(0);
         let row0 = log.rows();
-        let t_start = sim.time_s();
+        let t_start = robot.inner().time_s();
         let opts = RunOptions {
             duration_s: phase.duration_s * options.time_scale,
             phase: i,
@@ -676,10 +681,10 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
                 alpha: spec.velocity_filter_alpha,
             },
         };
-        let out = run(&mut sim, &mut c, &opts, &mut log)
+        let out = run(&mut robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
         let mut metrics = phase_metrics(&log, row0, log.rows());
-        if let Some(canvas) = sim.canvas() {
+        if let Some(canvas) = robot.inner().canvas() {
             let ink = canvas.ink_points();
             metrics.insert("ink_cells".into(), canvas.ink_cells() as f64);
             let tool_kind = phase
@@ -707,7 +712,7 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
         }
         phases.push(PhaseResult {
             name: phase.name.clone(),
-            span_s: (t_start, sim.time_s()),
+            span_s: (t_start, robot.inner().time_s()),
             rows: (row0, log.rows()),
             metrics,
         });

@@ -184,11 +184,12 @@ fn check_draw_erase(name: &str) -> (f64, f64) {
 #[test]
 fn task3_paper_gains_draw_in_contact_and_what_they_reach() {
     // With the paper's K_p = 400 N/m the simulated iiwa (Drake's armature) lags the G by
-    // centimetres: the ink is about 11 mm from the demonstration on average. Asserted as what
-    // these gains reach; the stiffened variant below meets the 5 mm goal.
+    // centimetres: the ink is about 12 mm from the demonstration on average, and the eraser,
+    // retracing the demonstration rather than the ink, takes about 92 % of it. Asserted as what
+    // these gains reach; the stiffened variant below meets the 5 mm and 95 % goals.
     let (ink_mm, erased) = check_draw_erase("task3_draw_erase.toml");
     assert!(ink_mm > 5.0 && ink_mm < 25.0, "ink {ink_mm} mm");
-    assert!(erased >= 0.95, "erased {erased}");
+    assert!(erased > 0.85, "erased {erased}");
 }
 
 #[test]

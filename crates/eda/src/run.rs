@@ -232,3 +232,44 @@ pub fn run(
         fault: None,
     })
 }
+
+impl Log {
+    /// Read a log written by [`Log::write_csv`]; `origin` names it in errors.
+    pub fn from_csv_str(text: &str, origin: &str) -> crate::Result<Self> {
+        let err = |line: usize, message: String| crate::Error::Csv {
+            path: origin.to_owned(),
+            line,
+            message,
+        };
+        let mut lines = text.lines().enumerate();
+        let (_, header) = lines.next().ok_or_else(|| err(1, "empty log".into()))?;
+        let columns: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
+        if columns.first().map(String::as_str) != Some("t_s") {
+            return Err(err(
+                1,
+                format!("the header must start with t_s, found '{header}'"),
+            ));
+        }
+        let mut data = Vec::new();
+        for (i, line) in lines {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != columns.len() {
+                return Err(err(
+                    i + 1,
+                    format!("{} values for {} columns", fields.len(), columns.len()),
+                ));
+            }
+            for (f, c) in fields.iter().zip(&columns) {
+                data.push(
+                    f.trim()
+                        .parse::<f64>()
+                        .map_err(|_| err(i + 1, format!("column '{c}': '{f}' is not a number")))?,
+                );
+            }
+        }
+        Ok(Self { columns, data })
+    }
+}

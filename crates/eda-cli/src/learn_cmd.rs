@@ -1,0 +1,111 @@
+//! `eda learn`: learn a DMP from a demonstration, report its reproduction error.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use eda::dmp::{
+    Demonstration, Differences, Dmp, DmpConfig, Preprocess, Regression, RolloutOptions,
+};
+
+use crate::Failure;
+
+/// Arguments of `eda learn`.
+#[derive(clap::Args)]
+pub struct LearnArgs {
+    /// Demonstration CSV: a header, a time column (s), then position columns.
+    demo: PathBuf,
+    /// Write the learned model here (JSON).
+    #[arg(short, long, value_name = "MODEL.json")]
+    output: PathBuf,
+    /// Number of basis functions N.
+    #[arg(long, default_value_t = 100)]
+    basis: usize,
+    /// α_z.
+    #[arg(long, default_value_t = 1000.0)]
+    alpha_z: f64,
+    /// β_z.
+    #[arg(long, default_value_t = 250.0)]
+    beta_z: f64,
+    /// α_s (canonical decay).
+    #[arg(long, default_value_t = 1.0)]
+    alpha_s: f64,
+    /// Ridge, relative to the mean diagonal of A Aᵀ.
+    #[arg(long, default_value_t = 0.0)]
+    ridge: f64,
+    /// Use locally weighted regression instead of least squares.
+    #[arg(long)]
+    lwr: bool,
+    /// Gaussian smoothing window of velocity and acceleration (s); the paper: 0.165.
+    #[arg(long)]
+    smooth_window_s: Option<f64>,
+    /// Central instead of the paper's forward differences.
+    #[arg(long)]
+    central: bool,
+    /// Also write the rollout at the demonstration's time stamps (CSV).
+    #[arg(long, value_name = "OUT.csv")]
+    rollout: Option<PathBuf>,
+}
+
+/// Run `eda learn`.
+pub fn run(a: &LearnArgs) -> Result<(), Failure> {
+    let demo = Demonstration::from_csv(&a.demo)?;
+    let pre = demo.preprocess(&Preprocess {
+        smooth_window_s: a.smooth_window_s,
+        differences: if a.central {
+            Differences::Central
+        } else {
+            Differences::Forward
+        },
+        ..Default::default()
+    })?;
+    let config = DmpConfig {
+        n_basis: a.basis,
+        alpha_z: a.alpha_z,
+        beta_z: a.beta_z,
+        alpha_s: a.alpha_s,
+        ridge: a.ridge,
+        regression: if a.lwr {
+            Regression::LocallyWeighted
+        } else {
+            Regression::LeastSquares
+        },
+        ..Default::default()
+    };
+    let dmp = Dmp::learn(&pre, &config)?;
+    for w in &dmp.warnings {
+        eprintln!("warning: {w}");
+    }
+    let dt = pre.duration_s() / (pre.len() - 1) as f64;
+    let r = dmp.rollout(&RolloutOptions {
+        duration_s: Some(pre.duration_s()),
+        ..RolloutOptions::at_step(dt)
+    })?;
+    let rms = r.rms_error(&pre);
+    println!(
+        "learned {} coordinates ({}) from {} samples over {:.3} s with N = {}",
+        dmp.dim(),
+        dmp.names.join(", "),
+        pre.len(),
+        dmp.tau_s,
+        config.n_basis
+    );
+    println!(
+        "reproduction error: RMS {rms:.6} ({:.4}% of the extent {:.6})",
+        100.0 * rms / pre.extent(),
+        pre.extent()
+    );
+    std::fs::write(&a.output, dmp.to_json())
+        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    println!("model written to {}", a.output.display());
+    if let Some(path) = &a.rollout {
+        let mut text = format!("t,{}\n", dmp.names.join(","));
+        for k in 0..r.len() {
+            let t = pre.times[k.min(pre.len() - 1)];
+            let row: Vec<String> = r.position(k).iter().map(|x| format!("{x}")).collect();
+            text.push_str(&format!("{t},{}\n", row.join(",")));
+        }
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("rollout written to {}", path.display());
+    }
+    Ok(())
+}
