@@ -166,6 +166,26 @@ fn series(log: &Log, x: &str, y: &str, name: &str, color: usize) -> Series {
 /// coordinates and speeds over time, the contact force. (file name, SVG) pairs.
 pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     let mut out = Vec::new();
+    let joints: Vec<Series> = (1..=log
+        .columns
+        .iter()
+        .filter(|c| c.starts_with('q') && c.ends_with("_rad") && !c.starts_with("qd"))
+        .count())
+        .map(|i| series(log, "t_s", &format!("q{i}_rad"), &format!("q{i}"), i - 1))
+        .collect();
+    if !joints.is_empty() {
+        out.push((
+            "joints.svg".into(),
+            chart(
+                "Joint positions",
+                "t (s)",
+                "q (rad)",
+                &joints,
+                shaded,
+                false,
+            ),
+        ));
+    }
     if log.index("p_x_m").is_none() {
         return out;
     }

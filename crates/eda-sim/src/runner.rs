@@ -1,7 +1,7 @@
 //! Build a task's model, simulator and controllers, settle the start, run the phases, and
 //! measure what happened.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use eda::control::{Controller, Guarded, Limits, OrientationReference};
 use eda::dmp::{Demonstration, Dmp, Preprocess, RolloutOptions};
@@ -657,7 +657,7 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
             Some(b) => {
                 let (dp, _, _) = c.mismatch(0.0, &q_now);
                 if dp > phase.max_start_jump_m {
-                    c.bridge_from(0.0, &q_now, b)
+                    c.bridge_from(0.0, &q_now, b, Vector3::new(0.0, 0.0, phase.bridge_lift_m))
                         .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
                 }
             }
@@ -683,7 +683,7 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
         };
         let out = run(&mut robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
-        let mut metrics = phase_metrics(&log, row0, log.rows());
+        let mut metrics = phase_metrics(&log, row0, log.rows(), spec.environment.table.is_some());
         if let Some(canvas) = robot.inner().canvas() {
             let ink = canvas.ink_points();
             metrics.insert("ink_cells".into(), canvas.ink_cells() as f64);
@@ -693,12 +693,12 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
                 .and_then(|t| spec.robot.tools.iter().find(|x| &x.name == t))
                 .map(|t| t.contact.clone());
             match tool_kind {
-                Some(Tool::Pen) => {
-                    if let Some((demo, _)) = paths.last() {
-                        let (mean, coverage) = ink_vs_path(&ink, demo, 0.002);
-                        metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
-                        metrics.insert("demo_covered_within_2mm".into(), coverage);
-                    }
+                Some(Tool::Pen) if !paths.is_empty() => {
+                    // all ink against every shape drawn so far (a word has several)
+                    let demos: Vec<&[[f64; 2]]> = paths.iter().map(|(d, _)| d.as_slice()).collect();
+                    let (mean, coverage) = ink_vs_paths(&ink, &demos, 0.002);
+                    metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
+                    metrics.insert("demo_covered_within_2mm".into(), coverage);
                 }
                 Some(Tool::Eraser { .. }) if ink_before > 0 => {
                     metrics.insert(
@@ -776,7 +776,7 @@ fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> 
 }
 
 /// Tracking and contact figures over rows [a, b).
-fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
+fn phase_metrics(log: &Log, a: usize, b: usize, table: bool) -> BTreeMap<String, f64> {
     let mut m = BTreeMap::new();
     if b <= a {
         return m;
@@ -808,7 +808,7 @@ fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
             (a..b).map(|k| log.row(k)[r]).fold(0.0, f64::max),
         );
     }
-    if let (Some(c), Some(fz)) = (col("contact"), col("fz_n")) {
+    if let (true, Some(c), Some(fz)) = (table, col("contact"), col("fz_n")) {
         let n_contact = (a..b).filter(|&k| log.row(k)[c] > 0.0).count();
         m.insert("contact_fraction".into(), n_contact as f64 / (b - a) as f64);
         if n_contact > 0 {
@@ -846,95 +846,121 @@ fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
     m
 }
 
+/// Mean distance (m) from ink points to the nearest of several polylines, and the fraction of
+/// all their vertices that have ink within `radius_m`.
+pub fn ink_vs_paths(ink: &[[f64; 2]], paths: &[&[[f64; 2]]], radius_m: f64) -> (f64, f64) {
+    let paths: Vec<&[[f64; 2]]> = paths.iter().copied().filter(|p| p.len() >= 2).collect();
+    if ink.is_empty() || paths.is_empty() {
+        return (f64::NAN, 0.0);
+    }
+    let index: Vec<PathIndex> = paths.iter().map(|p| PathIndex::new(p)).collect();
+    let mean = ink
+        .iter()
+        .map(|p| {
+            index
+                .iter()
+                .map(|i| i.distance(p))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum::<f64>()
+        / ink.len() as f64;
+    // coverage: a vertex is covered when some ink point lies within the radius (grid lookup)
+    let mut grid: HashMap<(i64, i64), Vec<[f64; 2]>> = HashMap::new();
+    for p in ink {
+        grid.entry((
+            (p[0] / radius_m).floor() as i64,
+            (p[1] / radius_m).floor() as i64,
+        ))
+        .or_default()
+        .push(*p);
+    }
+    let near = |q: &[f64; 2]| {
+        let (ci, cj) = (
+            (q[0] / radius_m).floor() as i64,
+            (q[1] / radius_m).floor() as i64,
+        );
+        (ci - 1..=ci + 1).any(|i| {
+            (cj - 1..=cj + 1).any(|j| {
+                grid.get(&(i, j)).is_some_and(|pts| {
+                    pts.iter()
+                        .any(|p| (p[0] - q[0]).hypot(p[1] - q[1]) <= radius_m)
+                })
+            })
+        })
+    };
+    let total: usize = paths.iter().map(|p| p.len()).sum();
+    let covered = paths
+        .iter()
+        .flat_map(|p| p.iter())
+        .filter(|q| near(q))
+        .count();
+    (mean, covered as f64 / total as f64)
+}
+
 /// Mean distance (m) from ink points to a polyline, and the fraction of the polyline's
 /// vertices that have ink within `radius_m`.
 pub fn ink_vs_path(ink: &[[f64; 2]], path: &[[f64; 2]], radius_m: f64) -> (f64, f64) {
-    if ink.is_empty() || path.len() < 2 {
-        return (f64::NAN, 0.0);
+    ink_vs_paths(ink, &[path], radius_m)
+}
+
+/// Nearest-segment queries on a polyline through a grid of its vertices (1 cm cells).
+struct PathIndex<'a> {
+    path: &'a [[f64; 2]],
+    cells: HashMap<(i64, i64), Vec<usize>>,
+}
+
+const PATH_CELL_M: f64 = 0.01;
+
+impl<'a> PathIndex<'a> {
+    fn new(path: &'a [[f64; 2]]) -> Self {
+        let mut cells: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (k, q) in path.iter().enumerate() {
+            cells.entry(Self::key(q)).or_default().push(k);
+        }
+        Self { path, cells }
     }
-    let seg_dist = |p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| {
+
+    fn key(q: &[f64; 2]) -> (i64, i64) {
+        (
+            (q[0] / PATH_CELL_M).floor() as i64,
+            (q[1] / PATH_CELL_M).floor() as i64,
+        )
+    }
+
+    fn segment(&self, s: usize, p: &[f64; 2]) -> f64 {
+        let (a, b) = (Vector2::from(self.path[s]), Vector2::from(self.path[s + 1]));
+        let p = Vector2::from(*p);
         let ab = b - a;
         let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-30)).clamp(0.0, 1.0);
         (a + ab * t - p).norm()
-    };
-    let v = |q: &[f64; 2]| Vector2::new(q[0], q[1]);
-    // nearest segment through a grid of the path's vertices (1 cm cells); brute force for
-    // points with no vertex nearby
-    let cell_m = 0.01;
-    let key = |q: &[f64; 2]| {
-        (
-            (q[0] / cell_m).floor() as i64,
-            (q[1] / cell_m).floor() as i64,
-        )
-    };
-    let mut vertices: std::collections::HashMap<(i64, i64), Vec<usize>> =
-        std::collections::HashMap::new();
-    for (k, q) in path.iter().enumerate() {
-        vertices.entry(key(q)).or_default().push(k);
     }
-    let segments_near = |k: usize| [k.saturating_sub(1), k.min(path.len() - 2)];
-    let nearest = |p: &[f64; 2]| -> f64 {
-        let pv = v(p);
-        let (ci, cj) = key(p);
+
+    /// Distance from p to the polyline. Rings of cells are searched outwards; a ring of radius
+    /// r holds every vertex within r cells, and vertices are far closer together than a cell,
+    /// so the search is exact once the best distance is within (r − 1) cells.
+    fn distance(&self, p: &[f64; 2]) -> f64 {
+        let (ci, cj) = Self::key(p);
+        let last = self.path.len() - 2;
         let mut best = f64::INFINITY;
-        // search rings of cells outwards; a ring of radius r holds every vertex within
-        // r·cell, and vertices are far closer together than a cell, so the search is exact once
-        // best ≤ (r − 1)·cell
-        for r in 1..=4i64 {
+        for r in 0..=4i64 {
             for i in ci - r..=ci + r {
                 for j in cj - r..=cj + r {
                     if (i - ci).abs() < r && (j - cj).abs() < r {
                         continue;
                     }
-                    for &k in vertices.get(&(i, j)).map(Vec::as_slice).unwrap_or(&[]) {
-                        for s in segments_near(k) {
-                            best = best.min(seg_dist(pv, v(&path[s]), v(&path[s + 1])));
-                        }
+                    for &k in self.cells.get(&(i, j)).map(Vec::as_slice).unwrap_or(&[]) {
+                        best = best
+                            .min(self.segment(k.saturating_sub(1), p))
+                            .min(self.segment(k.min(last), p));
                     }
                 }
             }
-            if r == 1 {
-                for &k in vertices.get(&(ci, cj)).map(Vec::as_slice).unwrap_or(&[]) {
-                    for s in segments_near(k) {
-                        best = best.min(seg_dist(pv, v(&path[s]), v(&path[s + 1])));
-                    }
-                }
-            }
-            if best <= (r - 1) as f64 * cell_m {
+            if r >= 1 && best <= (r - 1) as f64 * PATH_CELL_M {
                 return best;
             }
         }
-        if best > 3.0 * cell_m {
-            best = path
-                .windows(2)
-                .map(|w| seg_dist(pv, v(&w[0]), v(&w[1])))
-                .fold(f64::INFINITY, f64::min);
-        }
-        best
-    };
-    let mean = ink.iter().map(nearest).sum::<f64>() / ink.len() as f64;
-    // coverage: a vertex is covered when some ink point lies within the radius (grid lookup)
-    let cell = radius_m;
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<Vector2<f64>>> =
-        std::collections::HashMap::new();
-    for p in ink {
-        grid.entry(((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64))
-            .or_default()
-            .push(v(p));
+        (0..=last).map(|s| self.segment(s, p)).fold(best, f64::min)
     }
-    let covered = path
-        .iter()
-        .filter(|q| {
-            let (ci, cj) = ((q[0] / cell).floor() as i64, (q[1] / cell).floor() as i64);
-            (ci - 1..=ci + 1).any(|i| {
-                (cj - 1..=cj + 1).any(|j| {
-                    grid.get(&(i, j))
-                        .is_some_and(|pts| pts.iter().any(|p| (p - v(q)).norm() <= radius_m))
-                })
-            })
-        })
-        .count();
-    (mean, covered as f64 / path.len() as f64)
 }
 
 /// The rotation R0 = diag(−1, 1, −1): a tool pointing straight down.

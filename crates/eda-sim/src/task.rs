@@ -180,6 +180,9 @@ pub struct PhaseSpec {
     /// Bridge a larger jump with a submovement of this duration (s) instead of refusing.
     #[serde(default)]
     pub bridge_s: Option<f64>,
+    /// Lift the tool by this much (m, world z) while bridging (a pen moving between letters).
+    #[serde(default)]
+    pub bridge_lift_m: f64,
     /// Joint damping B_q (N·m·s/rad).
     #[serde(default)]
     pub joint_damping: Option<Gain>,

@@ -415,9 +415,17 @@ impl Controller {
     }
 
     /// Bridge the gap: superimpose on every position (and joint) trajectory a minimum-jerk
-    /// submovement that starts at the measured offset at t and fades to zero over `duration_s`;
-    /// orientation references that start elsewhere are turned from the measured orientation.
-    pub fn bridge_from(&mut self, t: f64, q: &[f64], duration_s: f64) -> Result<()> {
+    /// submovement that starts at the measured offset at t and fades to zero over `duration_s`,
+    /// plus a lift (m, world; zero for none) out and back over the same time (a pen moving to the
+    /// next letter); orientation references that start elsewhere are turned from the measured
+    /// orientation.
+    pub fn bridge_from(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        duration_s: f64,
+        lift: Vector3<f64>,
+    ) -> Result<()> {
         forward_kinematics(&self.model, &mut self.data, q);
         for e in &mut self.elements {
             match e {
