@@ -98,3 +98,320 @@ fn model_loads_a_urdf_and_selects_a_chain() {
         "{out}"
     );
 }
+
+fn tasks_dir() -> std::path::PathBuf {
+    std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks"))
+}
+
+fn out_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("eda-cli-out-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn run_writes_log_metrics_figures_and_report() {
+    let out = out_dir("run");
+    let task = tasks_dir().join("task2_rhythmic.toml");
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--time-scale",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("task2-rhythmic") && stdout.contains("tracking_rms_m"),
+        "{stdout}"
+    );
+    let dir = out.join("task2-rhythmic");
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let header = log.lines().next().unwrap();
+    assert!(
+        header.starts_with("t_s,phase,q1_rad")
+            && header.contains("p0_y_m")
+            && header.contains("tau7_nm"),
+        "{header}"
+    );
+    assert_eq!(log.lines().count(), 1 + 2000, "one row per control step");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert!(
+        m["phases"][0]["metrics"]["tracking_rms_m"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert!(m["fault"].is_null());
+    for f in [
+        "path.svg",
+        "position.svg",
+        "velocity.svg",
+        "joints.svg",
+        "report.html",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(text.len() > 1000, "{f}");
+    }
+    // redraw from the log
+    let (code, stdout, err) = eda(&[
+        "plot",
+        dir.join("log.csv").to_str().unwrap(),
+        "--out",
+        out.join("replot").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("path.svg") && out.join("replot/velocity.svg").exists());
+}
+
+#[test]
+fn check_accepts_every_task_file() {
+    let mut files: Vec<_> = std::fs::read_dir(tasks_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let args: Vec<&str> = std::iter::once("check")
+        .chain(files.iter().map(|f| f.to_str().unwrap()))
+        .collect();
+    let (code, stdout, err) = eda(&args);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout.matches(": ok").count(), files.len(), "{stdout}");
+}
+
+const GOOD: &str = r#"
+name = "t"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "hold"
+duration_s = 1.0
+joint_damping = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 800.0
+damping = 80.0
+trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.6] }]
+"#;
+
+#[test]
+fn malformed_task_files_get_clear_errors_and_exit_2() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("stifness = 800.0", "stiffness = 800.0", &["unknown field `stifness`", "did you mean `stiffness`", "bad.toml:11"]),
+        ("duration_ms = 1000.0", "duration_s = 1.0", &["unknown field `duration_ms`", "did you mean `duration_s`"]),
+        ("", "name = \"hold\"\nduration_s = 1.0", &["missing field `duration_s`"]),
+        ("stiffness = \"stiff\"", "stiffness = 800.0", &["stiffness", "bad.toml:11"]),
+        ("stiffness = [[800.0, 900.0, 0.0], [900.0, 800.0, 0.0], [0.0, 0.0, 800.0]]", "stiffness = 800.0", &["phases[0].position[0]", "not positive semi-definite"]),
+        ("duration_s = -1.0", "duration_s = 1.0", &["phases[0].duration_s", "must be positive"]),
+        ("trajectory = [{ type = \"dmp\", demo = \"missing.csv\", size_m = 0.3, centre_m = [0.6, 0.0, 0.1], duration_s = 7.0 }]", "trajectory = [{ type = \"constant\", position_m = [0.5, 0.0, 0.6] }]", &["phases[0].position[0].trajectory[0]", "missing.csv"]),
+        ("frame = \"flang\"", "frame = \"flange\"", &["unknown frame 'flang'", "did you mean 'flange'"]),
+        ("type = \"spiral\", position_m = [0.5, 0.0, 0.6]", "type = \"constant\", position_m = [0.5, 0.0, 0.6]", &["unknown variant `spiral`"]),
+        ("[[phases.position]\n", "[[phases.position]]\n", &["bad.toml:"]),
+    ];
+    for (bad, good, needles) in cases {
+        let text = if bad.is_empty() {
+            GOOD.replacen(good, "name = \"hold\"", 1)
+        } else {
+            GOOD.replacen(good, bad, 1)
+        };
+        assert_ne!(text, GOOD, "case {bad:?} did not change the file");
+        let path = tmp("bad.toml", &text);
+        let (code, _, err) = eda(&["check", path.to_str().unwrap()]);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{bad:?}: {err:?} lacks {n:?}");
+        }
+        let (code, _, _) = eda(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir("bad").to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2);
+    }
+    let (code, _, err) = eda(&["check", "/no/such/task.toml"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("/no/such/task.toml"));
+}
+
+#[test]
+fn a_run_that_faults_exits_1_with_its_log_complete_up_to_the_fault() {
+    // joint 1 is driven past its 170° limit: the guard stops the run
+    let text = r#"
+name = "faulting"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "swing"
+duration_s = 8.0
+[[phases.joint_impedance]]
+stiffness = [400.0, 400.0, 200.0, 200.0, 50.0, 30.0, 20.0]
+damping = [60.0, 60.0, 30.0, 30.0, 8.0, 5.0, 3.0]
+moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
+"#;
+    let path = tmp("faulting.toml", text);
+    let out = out_dir("fault");
+    let (code, _, err) = eda(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("joint 1") && err.contains("outside its limits"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(out.join("faulting/log.csv")).unwrap();
+    let rows: Vec<&str> = log.lines().collect();
+    let width = rows[0].split(',').count();
+    assert!(
+        rows[1..].iter().all(|r| r.split(',').count() == width),
+        "every row complete"
+    );
+    let last_t: f64 = rows
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("faulting/metrics.json")).unwrap())
+            .unwrap();
+    let fault_t = m["fault"]["time_s"].as_f64().unwrap();
+    assert!(
+        last_t > 1.0 && (last_t - fault_t).abs() < 2e-3,
+        "log ends at {last_t} s, fault at {fault_t} s"
+    );
+    assert!(rows.len() < 8001, "stopped early");
+}
+
+#[test]
+fn learn_writes_a_model_and_reports_the_reproduction_error() {
+    let demo = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/lasa/Angle_1.csv"
+    );
+    let dir = out_dir("learn");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("angle.json");
+    let rollout = dir.join("rollout.csv");
+    let (code, stdout, err) = eda(&[
+        "learn",
+        demo,
+        "-o",
+        model.to_str().unwrap(),
+        "--smooth-window-s",
+        "0.165",
+        "--rollout",
+        rollout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("reproduction error") && stdout.contains("% of the extent"),
+        "{stdout}"
+    );
+    let dmp =
+        eda::dmp::Dmp::from_json(&std::fs::read_to_string(&model).unwrap(), "angle.json").unwrap();
+    assert_eq!(dmp.config.n_basis, 100);
+    assert_eq!(
+        std::fs::read_to_string(&rollout).unwrap().lines().count(),
+        1001
+    );
+    let bad = tmp("demo.csv", "t,x\n0,1\n1,2\n");
+    let (code, _, err) = eda(&[
+        "learn",
+        bad.to_str().unwrap(),
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("demo.csv:1") && err.contains("at least 5"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_html_report_loads_and_draws_in_a_real_browser() {
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists());
+    let Some(chromium) = chromium else {
+        eprintln!("NOTICE: chromium is not installed; the browser check of the HTML report is skipped (apt-get install chromium)");
+        return;
+    };
+    let out = out_dir("browser");
+    let task = tasks_dir().join("task3b_draw_erase_stiff.toml");
+    let (code, _, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--time-scale",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let report = out.join("task3-draw-erase-stiff/report.html");
+    let profile = out.join("chromium-profile");
+    let shot = out.join("shot.png");
+    let common = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--window-size=1200,1600",
+        "--virtual-time-budget=3000",
+    ];
+    let url = format!("file://{}", report.display());
+    let dom = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.contains("data-status=\"drawn\""),
+        "the replay did not draw: {}",
+        &dom[..dom.len().min(400)]
+    );
+    assert!(
+        dom.contains("data-errors=\"0\""),
+        "console errors on the page"
+    );
+    let nonblank: usize = dom
+        .split("data-nonblank=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    assert!(
+        nonblank > 2000,
+        "the replay canvas is nearly blank: {nonblank} pixels"
+    );
+    let status = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(status.status.success());
+    let png = std::fs::read(&shot).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 30_000,
+        "screenshot of {} bytes",
+        png.len()
+    );
+}

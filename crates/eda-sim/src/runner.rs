@@ -174,6 +174,12 @@ fn build_dmp(
         None => raw.clone(),
     };
     eda::primitives::check_positive(&format!("{key}.duration_s"), *duration_s).map_err(err)?;
+    if *duration_s > MAX_PHASE_S
+        || samples.is_some_and(|p| p > 1_000_000)
+        || duration_s / period > 1e7
+    {
+        return Err(invalid(spec, key.into(), format!("duration_s must be at most {MAX_PHASE_S} s (and 1e7 control periods), samples at most 1e6")));
+    }
     eda::primitives::check_positive(&format!("{key}.size_m"), *size_m).map_err(err)?;
     let stretch = duration_s / resampled.duration_s();
     let t0 = resampled.times[0];
@@ -495,6 +501,9 @@ pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
     }
     Ok(model)
 }
+
+/// The longest phase (s) a simulated run accepts (its log is kept in memory).
+pub const MAX_PHASE_S: f64 = 600.0;
 
 fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     let pos = |k: &str, v: f64| {

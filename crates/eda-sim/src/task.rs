@@ -11,7 +11,7 @@ use eda::dmp::DmpConfig;
 use eda::primitives::Basis;
 
 /// A gain: a scalar (× identity), a diagonal, or a full symmetric matrix.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Gain {
     /// k · I.
@@ -20,6 +20,24 @@ pub enum Gain {
     Diagonal(Vec<f64>),
     /// Rows of a full matrix.
     Full(Vec<Vec<f64>>),
+}
+
+impl<'de> Deserialize<'de> for Gain {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Scalar(f64),
+            Diagonal(Vec<f64>),
+            Full(Vec<Vec<f64>>),
+        }
+        match Raw::deserialize(d) {
+            Ok(Raw::Scalar(k)) => Ok(Gain::Scalar(k)),
+            Ok(Raw::Diagonal(v)) => Ok(Gain::Diagonal(v)),
+            Ok(Raw::Full(m)) => Ok(Gain::Full(m)),
+            Err(_) => Err(serde::de::Error::custom("a gain must be a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)")),
+        }
+    }
 }
 
 impl Gain {
@@ -533,6 +551,17 @@ impl TaskSpec {
                 None => (1, 1),
             };
             let mut message = e.message().to_owned();
+            // name the key of the offending line when the parser's message does not
+            if let Some(key) = text
+                .lines()
+                .nth(line - 1)
+                .and_then(|l| l.split_once('='))
+                .map(|(k, _)| k.trim())
+            {
+                if !key.is_empty() && !message.contains(key) && !key.starts_with('[') {
+                    message = format!("key `{key}`: {message}");
+                }
+            }
             if let Some(unknown) = message
                 .strip_prefix("unknown field `")
                 .and_then(|m| m.split('`').next())

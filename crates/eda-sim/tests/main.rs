@@ -3,5 +3,6 @@
 
 mod alloc;
 mod common;
+mod fuzz;
 mod paper_tasks;
 mod sim;

@@ -441,6 +441,21 @@ impl Controller {
                         duration_s,
                         Basis::MinimumJerk,
                     )?);
+                    if lift != Vector3::zeros() {
+                        let half = 0.5 * duration_s;
+                        reference.add(Submovement::displacement(
+                            lift,
+                            t,
+                            half,
+                            Basis::MinimumJerk,
+                        )?);
+                        reference.add(Submovement::displacement(
+                            -lift,
+                            t + half,
+                            half,
+                            Basis::MinimumJerk,
+                        )?);
+                    }
                 }
                 Element::JointImpedance { reference, .. } => {
                     for (i, r) in reference.iter_mut().enumerate() {

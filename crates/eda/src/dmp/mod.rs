@@ -36,6 +36,26 @@ use crate::primitives::{check_finite, check_positive, SampledTrajectory};
 use crate::{Error, Result};
 use discretize::SecondOrderStep;
 
+/// The most samples a rollout may produce.
+pub const MAX_ROLLOUT_SAMPLES: f64 = 1e8;
+
+/// Steps of a rollout of `duration` at `dt`, refusing absurd counts.
+pub(crate) fn rollout_steps(duration: f64, dt: f64) -> Result<usize> {
+    let steps = (duration / dt).round();
+    if !(steps.is_finite() && steps <= MAX_ROLLOUT_SAMPLES) {
+        return Err(Error::InvalidValue {
+            what: "rollout".into(),
+            message: format!(
+                "{duration} s at {dt} s steps is more than {MAX_ROLLOUT_SAMPLES:e} samples"
+            ),
+        });
+    }
+    Ok(steps as usize)
+}
+
+/// The most basis functions a DMP may have (the normal equations are N×N).
+pub const MAX_BASIS: usize = 2000;
+
 /// How the forcing weights are fitted.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -472,7 +492,7 @@ impl Dmp {
             check_finite("changed goal", g.iter().copied())?;
             check_positive("goal_filter_alpha", options.goal_filter_alpha)?;
         }
-        let steps = (duration / options.dt_s).round() as usize;
+        let steps = rollout_steps(duration, options.dt_s)?;
         let (az, bz) = (self.config.alpha_z, self.config.beta_z);
         let stiffness = az * bz / (tau * tau);
         let damping = az / tau;

@@ -180,7 +180,7 @@ impl RhythmicDmp {
                 u[d] = (az * bz * self.anchor[d] + f) / (tau * tau);
             }
         };
-        let steps = (duration_s / dt_s).round() as usize;
+        let steps = super::rollout_steps(duration_s, dt_s)?;
         let mut out = Rollout::with_capacity(dim, steps + 1);
         let (mut x, mut v) = (self.initial.clone(), self.initial_velocity.clone());
         let (mut u, mut u1) = (vec![0.0; dim], vec![0.0; dim]);
