@@ -10,7 +10,11 @@
 //! - [`model`]: a constant [`Model`] from a URDF (or the built-in KUKA LBR iiwa14) and its
 //!   preallocated [`Data`];
 //! - [`kinematics`]: forward kinematics, frame poses and world-aligned Jacobians;
-//! - [`dynamics`]: RNEA, CRBA, ABA, gravity and Coriolis torques, energies.
+//! - [`dynamics`]: RNEA, CRBA, ABA, gravity and Coriolis torques, energies;
+//! - [`primitives`] and [`dmp`]: submovements, oscillations, orientation submovements, sampled
+//!   trajectories, DMPs learned by imitation, and their sum, the virtual trajectory;
+//! - [`control`]: the impedance controller and the safety guard; [`robot`]: the `Robot`
+//!   boundary; [`run`]: the control loop and its log.
 //!
 //! ## Check a robot model
 //! ```
@@ -23,6 +27,36 @@
 //! let q = [0.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0, 0.0];
 //! gravity_torques(&model, &mut data, &q);
 //! assert!((data.gravity[1].abs() - 80.6).abs() < 0.1);
+//! ```
+//!
+//! ## Drive a pen with superimposed impedances
+//! ```
+//! use eda::{Data, Model, Pose};
+//! use eda::control::{Controller, DampingMode, OrientationReference};
+//! use eda::primitives::{Basis, Oscillation, Plane, Submovement, VirtualTrajectory};
+//! use eda::kinematics::{forward_kinematics, frame_pose};
+//! use nalgebra::{DMatrix, Matrix3, Vector3};
+//!
+//! let mut model = Model::iiwa14();
+//! let pen = model.add_frame("pen", "flange", Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)))?;
+//! let q = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
+//! let mut data = Data::new(&model);
+//! forward_kinematics(&model, &mut data, &q);
+//! let x = frame_pose(&model, &data, pen);
+//!
+//! // x0(t): a submovement plus a circle, superimposed (Eq. 5)
+//! let mut x0 = VirtualTrajectory::starting_at(x.translation);
+//! x0.add(Submovement::displacement(Vector3::new(0.0, 0.2, 0.1), 0.5, 2.0, Basis::MinimumJerk)?);
+//! x0.add(Oscillation::circle(Plane::axes(1, 2)?, 0.03, 3.0 * std::f64::consts::PI)?);
+//!
+//! let mut c = Controller::new(model);
+//! c.add_joint_damping(DMatrix::identity(7, 7))?;
+//! c.add_position(pen, Matrix3::identity() * 800.0, Matrix3::identity() * 80.0, DampingMode::VelocityError, x0)?;
+//! c.add_orientation(pen, Matrix3::identity() * 50.0, Matrix3::identity() * 5.0, DampingMode::Absolute, OrientationReference::Constant(x.rotation))?;
+//! let tau = c.step(0.0, &q, &[0.0; 7]);
+//! // at t = 0 the circle's start puts p0 3 cm from the pen: the spring pulls with 24 N
+//! assert!(tau.iter().all(|t| t.is_finite()) && tau.iter().any(|t| t.abs() > 1.0));
+//! # Ok::<(), eda::Error>(())
 //! ```
 //!
 //! Algorithms are free functions that write into [`Data`] and allocate nothing once it is built.

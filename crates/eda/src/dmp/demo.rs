@@ -218,8 +218,8 @@ impl Demonstration {
         self.times[self.len() - 1] - self.times[0]
     }
 
-    /// The largest extent (max − min) over the coordinates, for relative error figures.
-    pub fn extent(&self) -> f64 {
+    /// The extent (max − min) of each coordinate.
+    pub fn extents(&self) -> Vec<f64> {
         (0..self.dim())
             .map(|d| {
                 let (lo, hi) = self
@@ -230,7 +230,12 @@ impl Demonstration {
                     });
                 hi - lo
             })
-            .fold(0.0, f64::max)
+            .collect()
+    }
+
+    /// The largest extent over the coordinates, for relative error figures.
+    pub fn extent(&self) -> f64 {
+        self.extents().into_iter().fold(0.0, f64::max)
     }
 
     /// Multiply positions by `factor` (e.g. 0.001 for mm → m) and add `offset` per coordinate.

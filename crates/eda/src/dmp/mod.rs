@@ -293,17 +293,7 @@ impl Dmp {
         check_positive("demonstration duration", tau)?;
         let start = demo.positions[0].clone();
         let goal = demo.positions[p - 1].clone();
-        let extent: Vec<f64> = (0..dim)
-            .map(|d| {
-                let (lo, hi) = demo
-                    .positions
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                        (a.min(x[d]), b.max(x[d]))
-                    });
-                hi - lo
-            })
-            .collect();
+        let extent = demo.extents();
         let mut unscaled = vec![false; dim];
         let mut warnings = Vec::new();
         for d in 0..dim {
