@@ -1,0 +1,19 @@
+//! # eda-fri: the KUKA Fast Robot Interface wire protocol
+//!
+//! The FRI 1.x messages (`FRIMonitoringMessage` from the robot, `FRICommandMessage` to it) as
+//! proto2 structs written by hand for prost from the documented field tables (no protoc, no code
+//! from KUKA's SDK), with the encodings that KUKA's own encoder produces: joint values unpacked,
+//! Cartesian vectors packed, required fields always present. [`codec`] builds command datagrams
+//! and decodes monitoring datagrams, rejecting anything malformed with an error, never a panic.
+//!
+//! Not here yet: the UDP client (`FriRobot`), the simulated FRI robot and the position-actuated
+//! mode (see the project's issue notes).
+
+pub mod codec;
+pub mod messages;
+
+pub use codec::{
+    decode_command, decode_monitoring, encode_command, Command, FriError, Monitoring,
+    COMMAND_MESSAGE_ID, MAX_DATAGRAM, MONITOR_MESSAGE_ID,
+};
+pub use messages::{ClientCommandMode, ConnectionQuality, SessionState};
