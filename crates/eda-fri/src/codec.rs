@@ -242,11 +242,19 @@ pub fn encode_command(cmd: &Command, out: &mut Vec<u8>) -> Result<(), FriError> 
     Ok(())
 }
 
+/// A command as the robot side reads it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecodedCommand {
+    /// The client's counters.
+    pub header: MessageHeader,
+    /// Joint positions (rad), when sent.
+    pub joint_position: Option<Vec<f64>>,
+    /// Joint torques (N·m), when sent.
+    pub joint_torque: Option<Vec<f64>>,
+}
+
 /// Decode a command datagram (the robot side, e.g. a simulated FRI robot).
-pub fn decode_command(
-    bytes: &[u8],
-    n_joints: usize,
-) -> Result<(MessageHeader, Option<Vec<f64>>, Option<Vec<f64>>), FriError> {
+pub fn decode_command(bytes: &[u8], n_joints: usize) -> Result<DecodedCommand, FriError> {
     if bytes.len() > MAX_DATAGRAM {
         return Err(FriError::Oversized(bytes.len()));
     }
@@ -258,15 +266,17 @@ pub fn decode_command(
         });
     }
     let data = m.command_data.as_ref();
-    let q = joints(
-        "jointPosition",
-        data.and_then(|d| d.joint_position.as_ref()),
-        n_joints,
-    )?;
-    let tau = joints(
-        "jointTorque",
-        data.and_then(|d| d.joint_torque.as_ref()),
-        n_joints,
-    )?;
-    Ok((m.header, q, tau))
+    Ok(DecodedCommand {
+        joint_position: joints(
+            "jointPosition",
+            data.and_then(|d| d.joint_position.as_ref()),
+            n_joints,
+        )?,
+        joint_torque: joints(
+            "jointTorque",
+            data.and_then(|d| d.joint_torque.as_ref()),
+            n_joints,
+        )?,
+        header: m.header,
+    })
 }

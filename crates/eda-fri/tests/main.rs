@@ -103,10 +103,16 @@ fn torque_command_matches_the_encoding_rules_byte_for_byte() {
     );
     // joint values are unpacked: tag 0x09 before every double
     assert_eq!(&out[13..16], &[0x0a, 0x3f, 0x09]);
-    let (h, q, tau) = decode_command(&out, 7).unwrap();
-    assert_eq!((h.sequence_counter, h.reflected_sequence_counter), (5, 77));
-    assert_eq!(q.unwrap(), Q.to_vec());
-    assert_eq!(tau.unwrap(), TAU.to_vec());
+    let c = decode_command(&out, 7).unwrap();
+    assert_eq!(
+        (
+            c.header.sequence_counter,
+            c.header.reflected_sequence_counter
+        ),
+        (5, 77)
+    );
+    assert_eq!(c.joint_position.unwrap(), Q.to_vec());
+    assert_eq!(c.joint_torque.unwrap(), TAU.to_vec());
 }
 
 #[test]
