@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod fri_cmd;
 mod learn_cmd;
 mod model_cmd;
 mod run_cmd;
@@ -33,6 +34,8 @@ enum Command {
     Reproduce(run_cmd::ReproduceArgs),
     /// Learn a DMP from a CSV demonstration.
     Learn(learn_cmd::LearnArgs),
+    /// Serve a task's simulated robot over FRI (the robot side), for a client elsewhere.
+    SimRobot(run_cmd::SimRobotArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => run_cmd::plot(&args),
         Command::Reproduce(args) => run_cmd::reproduce(&args),
         Command::Learn(args) => learn_cmd::run(&args),
+        Command::SimRobot(args) => run_cmd::sim_robot(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -26,6 +26,27 @@ pub struct RunArgs {
     /// Multiply every phase's duration (< 1 for a quick look).
     #[arg(long, default_value_t = 1.0)]
     time_scale: f64,
+    /// `sim` (eda's simulator, default), `fri[:ADDR:PORT]` (a KUKA robot over FRI; the client
+    /// binds ADDR:PORT, default 0.0.0.0:30200, and answers the robot), or `fri-sim` (the same
+    /// client against eda's simulated FRI robot on loopback, in real time).
+    #[arg(long, default_value = "sim")]
+    robot: String,
+}
+
+/// Arguments of `eda sim-robot`.
+#[derive(clap::Args)]
+pub struct SimRobotArgs {
+    /// The task whose world to simulate (robot, tools, table; the settled start).
+    task: PathBuf,
+    /// Where the FRI client listens (ADDR:PORT).
+    #[arg(long, default_value = "127.0.0.1:30200")]
+    client: String,
+    /// Send period (ms).
+    #[arg(long, default_value_t = 1)]
+    period_ms: u32,
+    /// How long to stay in COMMANDING_ACTIVE (s).
+    #[arg(long, default_value_t = 60.0)]
+    active_s: f64,
 }
 
 /// Arguments of `eda check`.
@@ -189,7 +210,44 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             a.time_scale
         )));
     }
-    run_files(&a.tasks, &a.out, a.time_scale).map(|_| ())
+    match a.robot.as_str() {
+        "sim" => run_files(&a.tasks, &a.out, a.time_scale).map(|_| ()),
+        other => {
+            let target = crate::fri_cmd::target(other)?;
+            for f in &a.tasks {
+                let spec = load(f)?;
+                let start = Instant::now();
+                let run = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale)?;
+                let dir = write_outputs(&spec, &run, &a.out, start.elapsed().as_secs_f64())
+                    .map_err(Failure::Run)?;
+                println!("{} over {other} → {}", run.name, dir.display());
+                print!("{}", summary(&run));
+                if let Some((f, t)) = run.fault {
+                    return Err(Failure::Run(anyhow!(
+                        "{}: {f} at t = {t:.3} s (log kept in {})",
+                        run.name,
+                        dir.display()
+                    )));
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+/// `eda sim-robot`.
+pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
+    let spec = load(&a.task)?;
+    let client = a
+        .client
+        .parse()
+        .map_err(|e| Failure::Input(anyhow!("--client '{}': {e}", a.client)))?;
+    let report = crate::fri_cmd::serve_task(&spec, client, a.period_ms, a.active_s)?;
+    println!(
+        "session ended: {} ({} active cycles, {} missed replies)",
+        report.ended, report.active_cycles, report.missed
+    );
+    Ok(())
 }
 
 /// `eda check`.

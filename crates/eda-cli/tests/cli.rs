@@ -415,3 +415,33 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         png.len()
     );
 }
+
+#[test]
+fn run_over_fri_against_the_simulated_fri_robot() {
+    let out = out_dir("frisim");
+    let task = tasks_dir().join("task1_submovements.toml");
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--robot",
+        "fri-sim",
+        "--time-scale",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("over fri-sim"), "{stdout}");
+    let log = std::fs::read_to_string(out.join("task1-submovements/log.csv")).unwrap();
+    assert_eq!(
+        log.lines().count(),
+        1 + 1800,
+        "1.8 s at 1 ms, every period commanded"
+    );
+    let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--robot", "kuka"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected sim, fri, fri:ADDR:PORT or fri-sim"),
+        "{err}"
+    );
+}

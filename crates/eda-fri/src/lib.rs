@@ -6,11 +6,16 @@
 //! Cartesian vectors packed, required fields always present. [`codec`] builds command datagrams
 //! and decodes monitoring datagrams, rejecting anything malformed with an error, never a panic.
 //!
-//! Not here yet: the UDP client (`FriRobot`), the simulated FRI robot and the position-actuated
-//! mode (see the project's issue notes).
+//! [`FriRobot`] is the UDP client behind eda's `Robot` trait; [`sim_robot::serve`] is the robot
+//! side around eda's simulator, so that clients are tested over the real protocol on loopback.
+//! Not here yet: the position-actuated mode (see the project's issue notes).
 
+mod client;
 pub mod codec;
 pub mod messages;
+pub mod sim_robot;
+
+pub use client::{FriConfig, FriRobot, SessionReport};
 
 pub use codec::{
     decode_command, decode_monitoring, encode_command, Command, FriError, Monitoring,

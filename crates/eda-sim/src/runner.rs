@@ -489,6 +489,44 @@ fn build_controller(
     Ok(c)
 }
 
+/// The pieces of a task for driving another robot (the FRI loopback): the model with tools, the
+/// start configuration (settled in simulation unless the file gives one), and a simulator at it.
+pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let q = match &spec.robot.initial_q_rad {
+        Some(q) => start_guess(spec, &model).map(|_| q.clone())?,
+        None => settle(spec, &model)?,
+    };
+    Ok((model, q))
+}
+
+/// A simulator of the task's environment at `q`, with the first phase's tool.
+pub fn simulator(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let mut sim = make_sim(spec, model, q)?;
+    set_phase_tool(spec, model, &mut sim, &spec.phases[0]);
+    Ok(sim)
+}
+
+/// The controller of phase `index` for the robot at `q`.
+pub fn phase_controller(
+    spec: &TaskSpec,
+    model: &Model,
+    index: usize,
+    q: &[f64],
+) -> Result<Controller, TaskError> {
+    let phase = spec
+        .phases
+        .get(index)
+        .ok_or_else(|| invalid(spec, "phases".into(), format!("no phase {index}")))?;
+    build_controller(spec, model, index, phase, q, &mut Vec::new())
+}
+
+/// Tracking and contact metrics of log rows [a, b).
+pub fn log_metrics(log: &Log, a: usize, b: usize, table: bool) -> BTreeMap<String, f64> {
+    phase_metrics(log, a, b, table)
+}
+
 /// Check the whole task without running it: model, tools, every phase's controller and
 /// trajectories (DMPs are learned).
 pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
@@ -748,7 +786,7 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
 }
 
 /// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
-fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
+pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
     let n = model.dof();
     let Some(q0) = log.index("q1_rad") else {
         return Vec::new();

@@ -164,24 +164,30 @@ pub fn run(
         });
     }
     crate::primitives::check_positive("run duration_s", options.duration_s)?;
-    let period = robot.period_s();
-    let ticks = (options.duration_s / period).round() as usize;
     let alpha = match options.velocity {
         VelocitySource::FiniteDifference { alpha } => alpha,
         VelocitySource::Measured => 1.0,
     };
-    let mut estimator = VelocityEstimator::new(n, period, alpha)?;
+    // a real robot reports its period with its first message: count ticks after that read
+    let mut estimator = VelocityEstimator::new(n, robot.period_s(), alpha)?;
     let mut state = RobotState::new(n);
-    log.data.reserve(ticks * log.width());
     let mut t0 = None;
     let mut end = 0.0;
-    for k in 0..ticks {
+    let mut ticks = usize::MAX;
+    let mut k = 0;
+    while k < ticks {
         if let Err(f) = robot.read(&mut state) {
             return Ok(RunOutcome {
                 ticks: k,
                 end_time_s: end,
                 fault: Some(f),
             });
+        }
+        if k == 0 {
+            let period = robot.period_s();
+            ticks = (options.duration_s / period).round() as usize;
+            estimator = VelocityEstimator::new(n, period, alpha)?;
+            log.data.reserve(ticks * log.width());
         }
         let start = *t0.get_or_insert(state.time_s);
         let t = state.time_s - start;
@@ -225,9 +231,10 @@ pub fn run(
                 fault: Some(f),
             });
         }
+        k += 1;
     }
     Ok(RunOutcome {
-        ticks,
+        ticks: k,
         end_time_s: end,
         fault: None,
     })

@@ -1,0 +1,299 @@
+//! `FriRobot`: the client side of FRI over UDP, behind eda's [`Robot`] trait.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use eda::robot::{Fault, Robot, RobotState};
+
+use crate::codec::{decode_monitoring, encode_command, Command, MAX_DATAGRAM};
+use crate::messages::{ClientCommandMode, SessionState};
+
+/// How the client connects and what it sends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FriConfig {
+    /// Local address to bind (the robot sends first; we reply to the sender). Default
+    /// 0.0.0.0:30200.
+    pub bind: SocketAddr,
+    /// Joints of the robot.
+    pub joints: usize,
+    /// The send period assumed until the robot reports one (s).
+    pub period_s: f64,
+    /// A receive gap longer than this many send periods is a fault.
+    pub timeout_periods: f64,
+    /// How long to wait for the session to reach COMMANDING_ACTIVE (s).
+    pub connect_timeout_s: f64,
+    /// Low-pass α ∈ (0, 1] of the joint position sent with torques (1: the measured position).
+    pub position_filter_alpha: f64,
+    /// Consecutive malformed datagrams tolerated before faulting.
+    pub max_bad_datagrams: u32,
+}
+
+impl Default for FriConfig {
+    fn default() -> Self {
+        Self {
+            bind: "0.0.0.0:30200".parse().expect("valid address"),
+            joints: 7,
+            period_s: 0.001,
+            timeout_periods: 20.0,
+            connect_timeout_s: 10.0,
+            position_filter_alpha: 1.0,
+            max_bad_datagrams: 10,
+        }
+    }
+}
+
+/// Why the session stopped, for the run's report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SessionReport {
+    /// Monitoring messages received.
+    pub received: u64,
+    /// Commands sent.
+    pub sent: u64,
+    /// Malformed or foreign datagrams ignored.
+    pub bad_datagrams: u64,
+    /// Why it ended, if it did.
+    pub ended: Option<String>,
+}
+
+/// A KUKA LBR over FRI in torque mode (or the simulated FRI robot).
+///
+/// `read` blocks until a monitoring message arrives. Before COMMANDING_ACTIVE it answers by
+/// itself as the protocol requires (nothing in IDLE; the commanded position in the monitoring
+/// states; the interpolator position and a dummy zero torque in COMMANDING_WAIT) and returns only
+/// once commanding is active. `command` then sends the joint position (measured, optionally
+/// low-pass filtered) and the controller's torque. A receive timeout or a drop out of
+/// COMMANDING_ACTIVE is a fault: the run loop stops and keeps its log.
+#[derive(Debug)]
+pub struct FriRobot {
+    socket: UdpSocket,
+    config: FriConfig,
+    peer: Option<SocketAddr>,
+    buf: Vec<u8>,
+    out: Vec<u8>,
+    sequence: u32,
+    reflected: u32,
+    receive_multiplier: u32,
+    since_reply: u32,
+    period_s: f64,
+    time_s: f64,
+    q: Vec<f64>,
+    q_command: Vec<f64>,
+    tau_measured: Vec<f64>,
+    tau_external: Vec<f64>,
+    active: bool,
+    bad_in_a_row: u32,
+    report: SessionReport,
+}
+
+impl FriRobot {
+    /// Bind the socket (nothing is sent until the robot sends).
+    pub fn bind(config: FriConfig) -> std::io::Result<Self> {
+        let socket = UdpSocket::bind(config.bind)?;
+        let n = config.joints;
+        Ok(Self {
+            socket,
+            peer: None,
+            buf: vec![0; MAX_DATAGRAM + 1],
+            out: Vec::with_capacity(MAX_DATAGRAM),
+            sequence: 0,
+            reflected: 0,
+            receive_multiplier: 1,
+            since_reply: 0,
+            period_s: config.period_s,
+            time_s: 0.0,
+            q: vec![0.0; n],
+            q_command: vec![0.0; n],
+            tau_measured: vec![0.0; n],
+            tau_external: vec![0.0; n],
+            active: false,
+            bad_in_a_row: 0,
+            report: SessionReport {
+                received: 0,
+                sent: 0,
+                bad_datagrams: 0,
+                ended: None,
+            },
+            config,
+        })
+    }
+
+    /// The local address (useful with port 0).
+    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// What happened on the wire.
+    pub fn report(&self) -> &SessionReport {
+        &self.report
+    }
+
+    fn end<T>(&mut self, why: &str, fault: Fault) -> Result<T, Fault> {
+        self.report.ended.get_or_insert_with(|| why.to_owned());
+        Err(fault)
+    }
+
+    fn send(&mut self, q: Option<&[f64]>, tau: Option<&[f64]>) -> Result<(), Fault> {
+        self.since_reply += 1;
+        if self.since_reply < self.receive_multiplier {
+            return Ok(());
+        }
+        self.since_reply = 0;
+        let cmd = Command {
+            sequence_counter: self.sequence,
+            reflected_sequence_counter: self.reflected,
+            joint_position: q,
+            joint_torque: tau,
+            wrench: None,
+        };
+        if encode_command(&cmd, &mut self.out).is_err() {
+            return self.end(
+                "refused to encode a non-finite command",
+                Fault::NonFinite { joint: 0 },
+            );
+        }
+        let Some(peer) = self.peer else { return Ok(()) };
+        if self.socket.send_to(&self.out, peer).is_err() {
+            return self.end("sending failed", Fault::Communication);
+        }
+        self.sequence = self.sequence.wrapping_add(1);
+        self.report.sent += 1;
+        Ok(())
+    }
+
+    /// Wait for one valid monitoring message; answer it by protocol unless commanding is active.
+    fn receive(&mut self, deadline: Instant) -> Result<SessionState, Fault> {
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                return self.end("receive timeout", Fault::Communication);
+            }
+            let _ = self
+                .socket
+                .set_read_timeout(Some((deadline - now).max(Duration::from_micros(50))));
+            let (len, from) = match self.socket.recv_from(&mut self.buf) {
+                Ok(x) => x,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    continue
+                }
+                Err(_) => return self.end("receive failed", Fault::Communication),
+            };
+            let m = match decode_monitoring(&self.buf[..len], self.config.joints) {
+                Ok(m) => m,
+                Err(_) => {
+                    self.report.bad_datagrams += 1;
+                    self.bad_in_a_row += 1;
+                    if self.bad_in_a_row > self.config.max_bad_datagrams {
+                        return self.end("too many malformed datagrams", Fault::Communication);
+                    }
+                    continue;
+                }
+            };
+            self.bad_in_a_row = 0;
+            self.report.received += 1;
+            self.peer = Some(from);
+            self.reflected = m.sequence_counter;
+            self.receive_multiplier = m.receive_multiplier;
+            if let Some(p) = m.send_period_ms {
+                self.period_s = p.max(1) as f64 * 1e-3;
+            }
+            self.q.copy_from_slice(&m.measured_q);
+            if let Some(t) = &m.measured_torque {
+                self.tau_measured.copy_from_slice(t);
+            }
+            if let Some(t) = &m.external_torque {
+                self.tau_external.copy_from_slice(t);
+            }
+            self.time_s += self.period_s;
+            match m.session_state {
+                SessionState::Idle => {
+                    if self.active {
+                        return self.end("the robot closed the session", Fault::Stopped);
+                    }
+                }
+                SessionState::MonitoringWait | SessionState::MonitoringReady => {
+                    if self.active {
+                        return self.end(
+                            "the session left COMMANDING_ACTIVE (connection quality)",
+                            Fault::Communication,
+                        );
+                    }
+                    let q = m.commanded_q.clone();
+                    self.send(q.as_deref(), None)?;
+                }
+                SessionState::CommandingWait => {
+                    if self.active {
+                        return self
+                            .end("the session left COMMANDING_ACTIVE", Fault::Communication);
+                    }
+                    // mirror the interpolator; a dummy torque for KUKA's consistency check
+                    let q = m.ipo_q.clone().unwrap_or_else(|| m.measured_q.clone());
+                    self.q_command.copy_from_slice(&q);
+                    let torque_mode = m.client_command_mode == Some(ClientCommandMode::Torque);
+                    let zeros = vec![0.0; self.config.joints];
+                    self.send(Some(&q), torque_mode.then_some(&zeros[..]))?;
+                }
+                SessionState::CommandingActive => {
+                    if !self.active {
+                        self.active = true;
+                        self.q_command.copy_from_slice(&m.measured_q);
+                    }
+                    return Ok(SessionState::CommandingActive);
+                }
+            }
+        }
+    }
+}
+
+impl FriRobot {
+    /// Block until the session reaches COMMANDING_ACTIVE (answering the robot as the protocol
+    /// requires), answer that first message with the measured position and zero torque, and
+    /// return the measured joint positions (rad): controllers are then built from where the
+    /// robot really is.
+    pub fn wait_for_commanding(&mut self) -> Result<Vec<f64>, Fault> {
+        self.receive(Instant::now() + Duration::from_secs_f64(self.config.connect_timeout_s))?;
+        let zeros = vec![0.0; self.config.joints];
+        self.command(&zeros)?;
+        Ok(self.q.clone())
+    }
+}
+
+impl Robot for FriRobot {
+    fn dof(&self) -> usize {
+        self.config.joints
+    }
+
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
+        let wait = if self.active {
+            self.config.timeout_periods * self.period_s
+        } else {
+            self.config.connect_timeout_s
+        };
+        self.receive(Instant::now() + Duration::from_secs_f64(wait))?;
+        state.time_s = self.time_s;
+        state.q.copy_from_slice(&self.q);
+        state.has_velocity = false;
+        state.tau_measured.copy_from_slice(&self.tau_measured);
+        state.tau_external.copy_from_slice(&self.tau_external);
+        Ok(())
+    }
+
+    fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        let a = self.config.position_filter_alpha;
+        for (c, q) in self.q_command.iter_mut().zip(&self.q) {
+            *c += a * (q - *c);
+        }
+        let q = std::mem::take(&mut self.q_command);
+        let r = self.send(Some(&q), Some(tau));
+        self.q_command = q;
+        r
+    }
+}

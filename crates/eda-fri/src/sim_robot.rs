@@ -1,0 +1,261 @@
+//! The robot side of FRI around eda's simulator, for testing clients without a robot.
+//!
+//! Every send period it sends a monitoring message, waits (up to 90 % of the period) for the
+//! reply, and in COMMANDING_ACTIVE steps the simulation one period with the commanded torque
+//! (its own gravity compensation added, as the real controller does; the last torque is held
+//! over a missed reply). It walks IDLE → MONITORING_WAIT → MONITORING_READY → COMMANDING_WAIT →
+//! COMMANDING_ACTIVE and ends with an IDLE message.
+//!
+//! Connection-quality policy (KUKA's thresholds are not public): over the last 100 cycles, a
+//! cycle is *missed* when no reply reflecting its sequence counter arrived within 90 % of the
+//! period. EXCELLENT: no miss; GOOD: at most 2; FAIR: at most 10; POOR: more. Commanding needs
+//! GOOD or better: below it the session drops from COMMANDING_ACTIVE to MONITORING_WAIT and the
+//! run is over.
+
+use std::collections::VecDeque;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use eda::robot::{Robot, RobotState};
+use eda_sim::SimRobot;
+use prost::Message;
+
+use crate::codec::{decode_command, MAX_DATAGRAM, MONITOR_MESSAGE_ID};
+use crate::messages::*;
+
+/// Faults to inject, for tests.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Injection {
+    /// From this many active cycles on, ignore every reply (as if the client died or the network
+    /// dropped them).
+    pub drop_replies_after: Option<u64>,
+    /// Send this datagram (garbage) instead of the monitoring message at this active cycle.
+    pub malformed_at: Option<u64>,
+}
+
+/// How the simulated robot runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimFriConfig {
+    /// Where the client listens.
+    pub client: SocketAddr,
+    /// Local address (port 0: any).
+    pub bind: SocketAddr,
+    /// Send period (ms, 1–5 recommended).
+    pub send_period_ms: u32,
+    /// One reply expected every this many messages.
+    pub receive_multiplier: u32,
+    /// Time in the monitoring states before the overlay starts (s).
+    pub monitoring_s: f64,
+    /// Time in COMMANDING_WAIT (s).
+    pub commanding_wait_s: f64,
+    /// How long COMMANDING_ACTIVE lasts before the session is closed (s).
+    pub active_s: f64,
+    /// Injected faults.
+    pub inject: Injection,
+}
+
+/// What the simulated robot saw.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimFriReport {
+    /// Cycles in COMMANDING_ACTIVE.
+    pub active_cycles: u64,
+    /// Missed replies while active.
+    pub missed: u64,
+    /// Why the session ended.
+    pub ended: String,
+    /// The simulated joint positions at the end (rad).
+    pub final_q: Vec<f64>,
+}
+
+fn quality(misses: usize) -> ConnectionQuality {
+    match misses {
+        0 => ConnectionQuality::Excellent,
+        1..=2 => ConnectionQuality::Good,
+        3..=10 => ConnectionQuality::Fair,
+        _ => ConnectionQuality::Poor,
+    }
+}
+
+/// Serve one session with `sim` (blocking; run it in a thread).
+pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFriReport> {
+    let socket = UdpSocket::bind(config.bind)?;
+    let n = sim.dof();
+    let period = Duration::from_micros(config.send_period_ms.max(1) as u64 * 1000);
+    let mut state = RobotState::new(n);
+    let mut buf = vec![0u8; MAX_DATAGRAM + 1];
+    let mut session = SessionState::MonitoringWait;
+    let mut window: VecDeque<bool> = VecDeque::with_capacity(101);
+    let mut report = SimFriReport::default();
+    let mut tau = vec![0.0; n];
+    let mut client_seq = 0u32;
+    let mut held_q: Option<Vec<f64>> = None;
+    let (mut in_state_s, mut cycle) = (0.0, 0u64);
+    let mut linger = 0u32;
+    let dt = config.send_period_ms as f64 * 1e-3;
+    let start = Instant::now();
+    loop {
+        let deadline = start + period * (cycle as u32 + 1);
+        let _ = sim.read(&mut state);
+        let commanding = matches!(
+            session,
+            SessionState::CommandingWait | SessionState::CommandingActive
+        );
+        if commanding && held_q.is_none() {
+            held_q = Some(state.q.clone());
+        }
+        let jv = |v: &[f64]| Some(JointValues { value: v.to_vec() });
+        let misses = window.iter().filter(|m| **m).count();
+        let msg = FriMonitoringMessage {
+            header: MessageHeader {
+                message_identifier: MONITOR_MESSAGE_ID,
+                sequence_counter: cycle as u32,
+                reflected_sequence_counter: client_seq,
+            },
+            robot_info: Some(RobotInfo {
+                number_of_joints: Some(n as i32),
+                safety_state: Some(0),
+                drive_state: vec![2; n],
+                operation_mode: Some(2),
+                control_mode: Some(2),
+            }),
+            monitor_data: Some(MessageMonitorData {
+                measured_joint_position: jv(&state.q),
+                measured_torque: jv(&tau),
+                commanded_joint_position: jv(held_q.as_deref().unwrap_or(&state.q)),
+                commanded_torque: jv(&tau),
+                external_torque: jv(&state.tau_external),
+                timestamp: None,
+            }),
+            connection_info: Some(ConnectionInfo {
+                session_state: session as i32,
+                quality: quality(misses) as i32,
+                send_period: Some(config.send_period_ms),
+                receive_multiplier: Some(config.receive_multiplier),
+            }),
+            ipo_data: Some(MessageIpoData {
+                joint_position: if commanding {
+                    held_q.as_deref().and_then(jv)
+                } else {
+                    None
+                },
+                client_command_mode: Some(ClientCommandMode::Torque as i32),
+                overlay_type: Some(1),
+                tracking_performance: Some(if session == SessionState::CommandingActive {
+                    1.0
+                } else {
+                    0.0
+                }),
+            }),
+            end_of_message_data: None,
+        };
+        let active_cycle = report.active_cycles;
+        let bytes = if session == SessionState::CommandingActive
+            && config.inject.malformed_at == Some(active_cycle)
+        {
+            vec![0xff, 0x01, 0x02]
+        } else {
+            msg.encode_to_vec()
+        };
+        socket.send_to(&bytes, config.client)?;
+        // wait for the reply to this message, up to 90 % of the period
+        let expects_reply = (cycle + 1) % config.receive_multiplier.max(1) as u64 == 0;
+        let reply_by = Instant::now() + period.mul_f64(0.9);
+        let mut got = false;
+        while expects_reply && Instant::now() < reply_by {
+            let now = Instant::now();
+            socket.set_read_timeout(Some((reply_by - now).max(Duration::from_micros(10))))?;
+            let Ok((len, _)) = socket.recv_from(&mut buf) else {
+                break;
+            };
+            let Ok(c) = decode_command(&buf[..len], n) else {
+                continue;
+            };
+            if config
+                .inject
+                .drop_replies_after
+                .is_some_and(|k| session == SessionState::CommandingActive && active_cycle >= k)
+            {
+                continue;
+            }
+            client_seq = c.header.sequence_counter;
+            if c.header.reflected_sequence_counter == cycle as u32 {
+                if let (SessionState::CommandingActive, Some(t)) = (session, c.joint_torque) {
+                    tau.copy_from_slice(&t);
+                }
+                got = true;
+                break;
+            }
+        }
+        if expects_reply {
+            window.push_back(!got);
+            if window.len() > 100 {
+                window.pop_front();
+            }
+        }
+        let misses = window.iter().filter(|m| **m).count();
+        if session == SessionState::CommandingActive {
+            report.active_cycles += 1;
+            report.missed += u64::from(expects_reply && !got);
+            // the robot applies the client torque (plus its own gravity compensation) for a period
+            if sim.command(&tau).is_err() {
+                report.ended = "the simulation faulted".into();
+                break;
+            }
+        }
+        in_state_s += dt;
+        cycle += 1;
+        let good = quality(misses) >= ConnectionQuality::Good;
+        session = match session {
+            SessionState::MonitoringWait if good && in_state_s > 0.02 => {
+                SessionState::MonitoringReady
+            }
+            SessionState::MonitoringReady if !good => SessionState::MonitoringWait,
+            SessionState::MonitoringReady if in_state_s > config.monitoring_s => {
+                SessionState::CommandingWait
+            }
+            SessionState::CommandingWait
+                if in_state_s > config.monitoring_s + config.commanding_wait_s =>
+            {
+                SessionState::CommandingActive
+            }
+            SessionState::CommandingActive if !good => {
+                report.ended = format!("connection quality dropped below GOOD ({misses} missed replies in the last 100 cycles)");
+                SessionState::MonitoringWait
+            }
+            s => s,
+        };
+        let done_active = report.active_cycles as f64 * dt >= config.active_s;
+        // after a drop, stay in MONITORING_WAIT for a few cycles (the client sees the drop), then close
+        if !report.ended.is_empty() {
+            linger += 1;
+        }
+        let dropped = linger > 10;
+        // a client that never answers: give up after 2 s of monitoring
+        let silent = session == SessionState::MonitoringWait
+            && in_state_s > 2.0
+            && report.active_cycles == 0;
+        if done_active || dropped || silent {
+            if report.ended.is_empty() {
+                report.ended = if silent {
+                    "no client answered".into()
+                } else {
+                    "session closed after its active time".into()
+                };
+            }
+            // close the session: one IDLE message
+            let mut idle = msg;
+            idle.header.sequence_counter = cycle as u32;
+            if let Some(ci) = idle.connection_info.as_mut() {
+                ci.session_state = SessionState::Idle as i32;
+            }
+            let _ = socket.send_to(&idle.encode_to_vec(), config.client);
+            break;
+        }
+        let now = Instant::now();
+        if now < deadline {
+            std::thread::sleep(deadline - now);
+        }
+    }
+    report.final_q = sim.q().to_vec();
+    Ok(report)
+}
