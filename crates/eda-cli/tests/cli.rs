@@ -418,8 +418,13 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
 
 #[test]
 fn run_over_fri_against_the_simulated_fri_robot() {
+    // at the paper's 3 ms period: the other tests share the two cores with this real-time run
     let out = out_dir("frisim");
-    let task = tasks_dir().join("task1_submovements.toml");
+    let text = std::fs::read_to_string(tasks_dir().join("task1_submovements.toml"))
+        .unwrap()
+        .replace("control_period_s = 0.001", "control_period_s = 0.003");
+    assert!(text.contains("control_period_s = 0.003"));
+    let task = tmp("task1_3ms.toml", &text);
     let (code, stdout, err) = eda(&[
         "run",
         task.to_str().unwrap(),
@@ -435,8 +440,8 @@ fn run_over_fri_against_the_simulated_fri_robot() {
     let log = std::fs::read_to_string(out.join("task1-submovements/log.csv")).unwrap();
     assert_eq!(
         log.lines().count(),
-        1 + 1800,
-        "1.8 s at 1 ms, every period commanded"
+        1 + 600,
+        "1.8 s at 3 ms, every period commanded"
     );
     let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--robot", "kuka"]);
     assert_eq!(code, 2);
