@@ -2,9 +2,8 @@
 //! faults and allocations.
 
 use eda::control::{Controller, DampingMode, Guarded, Limits, OrientationReference};
-use eda::dynamics::potential_energy;
 use eda::kinematics::{forward_kinematics, frame_pose};
-use eda::primitives::{Constant, VirtualTrajectory};
+use eda::primitives::VirtualTrajectory;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::run::{run, Log, RunOptions, VelocitySource};
 use eda::spatial::so3;
@@ -362,7 +361,6 @@ fn impossible_gains_are_refused_when_built() {
     assert!(c
         .add_joint_damping(DMatrix::identity(7, 7) * f64::NAN)
         .is_err());
-    let _ = Constant(Vector3::<f64>::zeros());
 }
 
 #[test]
@@ -402,8 +400,6 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
         (dz - expect).abs() < 0.15 * expect.abs(),
         "sag {dz} m vs {expect} m"
     );
-    let mut data = Data::new(&model);
-    let _ = potential_energy(&model, &mut data, &HOME);
 }
 
 #[test]

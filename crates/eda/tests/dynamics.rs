@@ -45,7 +45,6 @@ fn jacobian_matches_finite_differences_at_100_configurations() {
             let q = rng.config(&model);
             forward_kinematics(&model, &mut data, &q);
             frame_jacobian(&model, &data, frame, &mut jac);
-            let x0 = frame_pose(&model, &data, frame);
             let h = 1e-6;
             let mut fd = Jacobian::zeros(n);
             for j in 0..n {
@@ -65,7 +64,6 @@ fn jacobian_matches_finite_differences_at_100_configurations() {
             }
             let rel = (&jac - &fd).norm() / jac.norm();
             assert!(rel <= 1e-6, "{name}: relative error {rel:e} at {q:?}");
-            let _ = x0;
         }
     }
 }
