@@ -301,6 +301,23 @@ impl SimRobot {
     }
 }
 
+impl SimRobot {
+    /// Position mode, an ideal position-controlled robot: one control period later the arm is
+    /// at `q_cmd` (rad), moving at the slope (q_cmd − q)/Δt. Contact and friction are not
+    /// simulated in this mode.
+    pub fn command_position(&mut self, q_cmd: &[f64]) -> Result<(), Fault> {
+        if let Some(i) = q_cmd.iter().position(|x| !x.is_finite()) {
+            return Err(Fault::NonFinite { joint: i });
+        }
+        for i in 0..self.q.len() {
+            self.qd[i] = (q_cmd[i] - self.q[i]) / self.config.period_s;
+            self.q[i] = q_cmd[i];
+        }
+        self.time_s += self.config.period_s;
+        Ok(())
+    }
+}
+
 impl Robot for SimRobot {
     fn dof(&self) -> usize {
         self.q.len()

@@ -423,3 +423,63 @@ fn every_task_file_runs() {
         );
     }
 }
+
+#[test]
+fn position_actuated_mode_reproduces_the_torque_mode_task() {
+    use eda::control::PositionActuation;
+    use eda_sim::runner::{
+        log_metrics, phase_controller, prepare, run_task, simulator, TaskOptions,
+    };
+    use eda_sim::PositionActuated;
+    let spec = eda_sim::task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
+    let direct = run_task(&spec, &TaskOptions::default()).unwrap();
+    let d = &direct.phases[0].metrics;
+    let through_positions = |substeps: usize| {
+        let (model, q0) = prepare(&spec).unwrap();
+        let sim = simulator(&spec, &model, &q0).unwrap();
+        let map = PositionActuation::new(&model, spec.control_period_s, substeps).unwrap();
+        // an ideal position-controlled robot: it is where it was told to be a period later
+        let mut robot = PositionActuated::new(sim, map);
+        let mut c = phase_controller(&spec, &model, 0, &q0).unwrap();
+        let mut log = Log::for_run(&c, &robot);
+        let out = run(
+            &mut robot,
+            &mut c,
+            &RunOptions {
+                duration_s: spec.phases[0].duration_s,
+                phase: 0,
+                velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+            },
+            &mut log,
+        )
+        .unwrap();
+        assert!(out.fault.is_none(), "{:?}", out.fault);
+        log_metrics(&log, 0, log.rows(), false)
+    };
+    // one semi-implicit Euler step per period: q⁺ = q + (q̇ + M⁻¹(τ − c) Δt) Δt, so the next
+    // finite-difference q̇ carries the whole intended acceleration
+    let one = through_positions(1);
+    // finer integration within the period lands at q + q̇Δt + ½ M⁻¹(τ − c)Δt²: the finite
+    // difference then sees half the acceleration, as if the arm were twice as heavy
+    let fine = through_positions(8);
+    eprintln!(
+        "task 1 tracking RMS / final: torque mode {:.4} / {:.4} m; position-actuated (1 step) {:.4} / {:.4} m; (8 substeps) {:.4} / {:.4} m",
+        d["tracking_rms_m"], d["tracking_final_m"], one["tracking_rms_m"], one["tracking_final_m"], fine["tracking_rms_m"], fine["tracking_final_m"]
+    );
+    // (the torque-mode plant has joint friction; the ideal position robot and the model have none)
+    assert!(
+        (one["tracking_rms_m"] - d["tracking_rms_m"]).abs() < 0.2 * d["tracking_rms_m"],
+        "rms {} vs {}",
+        one["tracking_rms_m"],
+        d["tracking_rms_m"]
+    );
+    assert!(
+        one["tracking_final_m"] < 0.005,
+        "final {}",
+        one["tracking_final_m"]
+    );
+    assert!(
+        fine["tracking_rms_m"] > 1.5 * d["tracking_rms_m"],
+        "the halved acceleration shows"
+    );
+}

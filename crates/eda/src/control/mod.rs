@@ -3,10 +3,12 @@
 
 mod guard;
 mod impedance;
+mod position;
 mod velocity;
 
 pub use guard::{Guarded, Limits};
 pub use impedance::{Controller, DampingMode, ElementReading, OrientationReference};
+pub use position::PositionActuation;
 pub use velocity::VelocityEstimator;
 
 use nalgebra::DMatrix;
