@@ -631,14 +631,12 @@ fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
     let home = start_guess(spec, model)?;
     let first = &spec.phases[0];
     // the same elements, every trajectory frozen at its value at t = 0
+    // (the phase's own controller is built, and fully checked, when the phase starts)
     let mut frozen = first.clone();
-    let mut paths = Vec::new();
-    let full = build_controller(spec, model, 0, first, &home, &mut paths)?;
-    drop(full);
-    for p in &mut frozen.position {
+    for (k, p) in frozen.position.iter_mut().enumerate() {
         let x0 = build_trajectory(
             spec,
-            "settle",
+            &format!("phases[0].position[{k}]"),
             &p.trajectory,
             spec.control_period_s,
             &mut Vec::new(),

@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use super::demo::{Demonstration, Differences};
+use super::demo::Demonstration;
 use super::discretize::SecondOrderStep;
 use super::Rollout;
 use crate::primitives::{check_finite, check_positive};
@@ -112,7 +112,6 @@ impl RhythmicDmp {
                     .collect()
             })
             .collect();
-        let _ = Differences::Central;
         let anchor: Vec<f64> = (0..dim)
             .map(|d| x.iter().map(|r| r[d]).sum::<f64>() / p as f64)
             .collect();
