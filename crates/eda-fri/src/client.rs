@@ -5,7 +5,9 @@ use std::time::{Duration, Instant};
 
 use eda::robot::{Fault, Robot, RobotState};
 
-use crate::codec::{decode_monitoring, encode_command, Command, MAX_DATAGRAM};
+use crate::codec::{
+    decode_monitoring, encode_command, Command, FriError, MAX_DATAGRAM, MAX_JOINTS,
+};
 use crate::messages::{ClientCommandMode, SessionState};
 
 /// How the client connects and what it sends.
@@ -70,6 +72,9 @@ pub struct FriRobot {
     peer: Option<SocketAddr>,
     buf: Vec<u8>,
     out: Vec<u8>,
+    zeros: Vec<f64>,
+    received_at: Instant,
+    latency: Option<Duration>,
     sequence: u32,
     reflected: u32,
     receive_multiplier: u32,
@@ -86,15 +91,25 @@ pub struct FriRobot {
 }
 
 impl FriRobot {
-    /// Bind the socket (nothing is sent until the robot sends).
+    /// Bind the socket (nothing is sent until the robot sends). More joints than
+    /// [`MAX_JOINTS`] are refused.
     pub fn bind(config: FriConfig) -> std::io::Result<Self> {
-        let socket = UdpSocket::bind(config.bind)?;
         let n = config.joints;
+        if n == 0 || n > MAX_JOINTS {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                FriError::TooManyJoints(n),
+            ));
+        }
+        let socket = UdpSocket::bind(config.bind)?;
         Ok(Self {
             socket,
             peer: None,
             buf: vec![0; MAX_DATAGRAM + 1],
-            out: Vec::with_capacity(MAX_DATAGRAM),
+            out: vec![0; MAX_DATAGRAM],
+            zeros: vec![0.0; n],
+            received_at: Instant::now(),
+            latency: None,
             sequence: 0,
             reflected: 0,
             receive_multiplier: 1,
@@ -127,6 +142,12 @@ impl FriRobot {
         &self.report
     }
 
+    /// Of the last command sent: the time from its monitoring datagram's arrival (`recv`
+    /// returning) to the command's `send` returning, decoding, control and encoding included.
+    pub fn last_latency(&self) -> Option<Duration> {
+        self.latency
+    }
+
     fn end<T>(&mut self, why: &str, fault: Fault) -> Result<T, Fault> {
         self.report.ended.get_or_insert_with(|| why.to_owned());
         Err(fault)
@@ -145,16 +166,21 @@ impl FriRobot {
             joint_torque: tau,
             wrench: None,
         };
-        if encode_command(&cmd, &mut self.out).is_err() {
-            return self.end(
-                "refused to encode a non-finite command",
-                Fault::NonFinite { joint: 0 },
-            );
-        }
+        let len = match encode_command(&cmd, &mut self.out) {
+            Ok(len) => len,
+            Err(FriError::NonFinite { index, .. }) => {
+                return self.end(
+                    "refused to encode a non-finite command",
+                    Fault::NonFinite { joint: index },
+                )
+            }
+            Err(_) => return self.end("the command does not fit a datagram", Fault::Communication),
+        };
         let Some(peer) = self.peer else { return Ok(()) };
-        if self.socket.send_to(&self.out, peer).is_err() {
+        if self.socket.send_to(&self.out[..len], peer).is_err() {
             return self.end("sending failed", Fault::Communication);
         }
+        self.latency = Some(self.received_at.elapsed());
         self.sequence = self.sequence.wrapping_add(1);
         self.report.sent += 1;
         Ok(())
@@ -182,6 +208,7 @@ impl FriRobot {
                 }
                 Err(_) => return self.end("receive failed", Fault::Communication),
             };
+            self.received_at = Instant::now();
             let m = match decode_monitoring(&self.buf[..len], self.config.joints) {
                 Ok(m) => m,
                 Err(_) => {
@@ -222,8 +249,7 @@ impl FriRobot {
                             Fault::Communication,
                         );
                     }
-                    let q = m.commanded_q.clone();
-                    self.send(q.as_deref(), None)?;
+                    self.send(m.commanded_q.as_deref(), None)?;
                 }
                 SessionState::CommandingWait => {
                     if self.active {
@@ -231,11 +257,13 @@ impl FriRobot {
                             .end("the session left COMMANDING_ACTIVE", Fault::Communication);
                     }
                     // mirror the interpolator; a dummy torque for KUKA's consistency check
-                    let q = m.ipo_q.clone().unwrap_or_else(|| m.measured_q.clone());
+                    let q = m.ipo_q.unwrap_or(m.measured_q);
                     self.q_command.copy_from_slice(&q);
                     let torque_mode = m.client_command_mode == Some(ClientCommandMode::Torque);
-                    let zeros = vec![0.0; self.config.joints];
-                    self.send(Some(&q), torque_mode.then_some(&zeros[..]))?;
+                    let zeros = std::mem::take(&mut self.zeros);
+                    let sent = self.send(Some(&q), torque_mode.then_some(&zeros[..]));
+                    self.zeros = zeros;
+                    sent?;
                 }
                 SessionState::CommandingActive => {
                     if !self.active {
@@ -256,8 +284,10 @@ impl FriRobot {
     /// robot really is.
     pub fn wait_for_commanding(&mut self) -> Result<Vec<f64>, Fault> {
         self.receive(Instant::now() + Duration::from_secs_f64(self.config.connect_timeout_s))?;
-        let zeros = vec![0.0; self.config.joints];
-        self.command(&zeros)?;
+        let zeros = std::mem::take(&mut self.zeros);
+        let sent = self.command(&zeros);
+        self.zeros = zeros;
+        sent?;
         Ok(self.q.clone())
     }
 }

@@ -1,11 +1,10 @@
 //! Building command datagrams and decoding monitoring datagrams, with validation.
 
-use prost::Message;
+use std::fmt;
+use std::ops::Deref;
 
-use crate::messages::{
-    CartesianVector, ClientCommandMode, ConnectionQuality, FriCommandMessage, FriMonitoringMessage,
-    JointValues, MessageCommandData, MessageHeader, SessionState,
-};
+use crate::messages::{ClientCommandMode, ConnectionQuality, SessionState};
+use crate::wire::{varint_len, Reader, Wire, Writer};
 
 /// `header.messageIdentifier` of an LBR monitoring message.
 pub const MONITOR_MESSAGE_ID: u32 = 0x24_5142;
@@ -13,6 +12,8 @@ pub const MONITOR_MESSAGE_ID: u32 = 0x24_5142;
 pub const COMMAND_MESSAGE_ID: u32 = 0x3_4001;
 /// The largest datagram either side sends (the SDK's buffer size, bytes).
 pub const MAX_DATAGRAM: usize = 1500;
+/// The most joints a message may carry (an LBR has 7; the fixed-size vectors hold this many).
+pub const MAX_JOINTS: usize = 12;
 
 /// Why a datagram was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,6 +54,9 @@ pub enum FriError {
     /// A field the client needs is absent.
     #[error("missing {0}")]
     Missing(&'static str),
+    /// More joints than [`MAX_JOINTS`] were asked for.
+    #[error("{0} joints exceed the supported {MAX_JOINTS}")]
+    TooManyJoints(usize),
     /// An enum value this schema does not know.
     #[error("unknown {field} value {value}")]
     UnknownEnum {
@@ -63,8 +67,69 @@ pub enum FriError {
     },
 }
 
-/// What a client needs from one monitoring message.
-#[derive(Clone, Debug, PartialEq)]
+/// Joint values in a fixed-size array (no allocation); derefs to the slice of its values.
+#[derive(Clone, Copy, PartialEq)]
+pub struct JointVec {
+    /// Values seen on the wire (may exceed [`MAX_JOINTS`] before validation).
+    len: usize,
+    values: [f64; MAX_JOINTS],
+}
+
+impl JointVec {
+    const EMPTY: Self = Self {
+        len: 0,
+        values: [0.0; MAX_JOINTS],
+    };
+
+    /// The values of `v` (at most [`MAX_JOINTS`]; more are an error).
+    pub fn from_slice(v: &[f64]) -> Result<Self, FriError> {
+        if v.len() > MAX_JOINTS {
+            return Err(FriError::TooManyJoints(v.len()));
+        }
+        let mut j = Self::EMPTY;
+        j.values[..v.len()].copy_from_slice(v);
+        j.len = v.len();
+        Ok(j)
+    }
+
+    fn push(&mut self, x: f64) {
+        if let Some(slot) = self.values.get_mut(self.len) {
+            *slot = x;
+        }
+        self.len += 1;
+    }
+
+    /// Check the count and finiteness (the values are complete only when the count fits).
+    fn validate(self, field: &'static str, n: usize) -> Result<Self, FriError> {
+        if self.len != n {
+            return Err(FriError::WrongJointCount {
+                field,
+                got: self.len,
+                expected: n,
+            });
+        }
+        if let Some(index) = self.iter().position(|x| !x.is_finite()) {
+            return Err(FriError::NonFinite { field, index });
+        }
+        Ok(self)
+    }
+}
+
+impl Deref for JointVec {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.values[..self.len.min(MAX_JOINTS)]
+    }
+}
+
+impl fmt::Debug for JointVec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+/// What a client needs from one monitoring message (fixed size: decoding allocates nothing).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Monitoring {
     /// The robot's sequence counter (to reflect).
     pub sequence_counter: u32,
@@ -79,82 +144,224 @@ pub struct Monitoring {
     /// One reply every this many messages (default 1).
     pub receive_multiplier: u32,
     /// Measured joint positions (rad).
-    pub measured_q: Vec<f64>,
+    pub measured_q: JointVec,
     /// Measured joint torques (N·m), when present.
-    pub measured_torque: Option<Vec<f64>>,
+    pub measured_torque: Option<JointVec>,
     /// External joint torques (N·m), when present.
-    pub external_torque: Option<Vec<f64>>,
+    pub external_torque: Option<JointVec>,
     /// Commanded joint positions (rad; FRI 1.x only).
-    pub commanded_q: Option<Vec<f64>>,
+    pub commanded_q: Option<JointVec>,
     /// The interpolator's joint positions (rad; commanding states only).
-    pub ipo_q: Option<Vec<f64>>,
+    pub ipo_q: Option<JointVec>,
     /// The command mode the robot application expects.
     pub client_command_mode: Option<ClientCommandMode>,
     /// Robot time stamp (s, ns), when present.
     pub timestamp: Option<(u32, u32)>,
 }
 
-fn joints(
-    field: &'static str,
-    v: Option<&JointValues>,
-    n: usize,
-) -> Result<Option<Vec<f64>>, FriError> {
-    let Some(v) = v else { return Ok(None) };
-    if v.value.len() != n {
-        return Err(FriError::WrongJointCount {
-            field,
-            got: v.value.len(),
-            expected: n,
-        });
-    }
-    if let Some(index) = v.value.iter().position(|x| !x.is_finite()) {
-        return Err(FriError::NonFinite { field, index });
-    }
-    Ok(Some(v.value.clone()))
+/// The monitoring message's fields as parsed, before validation (proto2 merge semantics: a
+/// repeated message field merges, repeated values append, the last scalar wins).
+#[derive(Default)]
+struct RawMonitoring {
+    id: u32,
+    seq: u32,
+    reflected: u32,
+    has_info: bool,
+    session_state: i32,
+    quality: i32,
+    send_period: Option<u32>,
+    receive_multiplier: Option<u32>,
+    has_data: bool,
+    measured_q: Option<JointVec>,
+    measured_torque: Option<JointVec>,
+    commanded_q: Option<JointVec>,
+    commanded_torque: Option<JointVec>,
+    external_torque: Option<JointVec>,
+    timestamp: Option<(u32, u32)>,
+    ipo_q: Option<JointVec>,
+    client_command_mode: Option<i32>,
 }
 
-/// Decode a monitoring datagram from a robot with `n_joints` joints. Never panics: anything
-/// truncated, oversized, of another message type, with a wrong joint count or non-finite values
-/// is an error. Fields of FRI 2.x that this schema does not know are skipped.
-pub fn decode_monitoring(bytes: &[u8], n_joints: usize) -> Result<Monitoring, FriError> {
+type Parsed = Result<(), &'static str>;
+
+fn header(mut r: Reader, id: &mut u32, seq: &mut u32, reflected: &mut u32) -> Parsed {
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => *id = r.scalar(w)? as u32,
+            (2, w) => *seq = r.scalar(w)? as u32,
+            (3, w) => *reflected = r.scalar(w)? as u32,
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+/// A JointValues message (field 1: repeated double), merged into `slot`.
+fn joint_values(r: &mut Reader, wire: Wire, slot: &mut Option<JointVec>) -> Parsed {
+    let mut m = r.message(wire)?;
+    let v = slot.get_or_insert(JointVec::EMPTY);
+    while !m.is_empty() {
+        match m.key()? {
+            (1, w) => m.repeated_double(w, |x| v.push(x))?,
+            (f, w) => m.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn robot_info(mut r: Reader) -> Parsed {
+    while !r.is_empty() {
+        match r.key()? {
+            (1 | 2 | 6 | 7, w) => drop(r.scalar(w)?),
+            (5, w) => r.repeated_varint(w)?,
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn monitor_data(mut r: Reader, m: &mut RawMonitoring) -> Parsed {
+    m.has_data = true;
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => joint_values(&mut r, w, &mut m.measured_q)?,
+            (2, w) => joint_values(&mut r, w, &mut m.measured_torque)?,
+            (3, w) => joint_values(&mut r, w, &mut m.commanded_q)?,
+            (4, w) => joint_values(&mut r, w, &mut m.commanded_torque)?,
+            (5, w) => joint_values(&mut r, w, &mut m.external_torque)?,
+            (15, w) => {
+                let mut t = r.message(w)?;
+                let ts = m.timestamp.get_or_insert((0, 0));
+                while !t.is_empty() {
+                    match t.key()? {
+                        (1, w) => ts.0 = t.scalar(w)? as u32,
+                        (2, w) => ts.1 = t.scalar(w)? as u32,
+                        (f, w) => t.skip(f, w)?,
+                    }
+                }
+            }
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn connection_info(mut r: Reader, m: &mut RawMonitoring) -> Parsed {
+    m.has_info = true;
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => m.session_state = r.scalar(w)? as i32,
+            (2, w) => m.quality = r.scalar(w)? as i32,
+            (3, w) => m.send_period = Some(r.scalar(w)? as u32),
+            (4, w) => m.receive_multiplier = Some(r.scalar(w)? as u32),
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn ipo_data(mut r: Reader, m: &mut RawMonitoring) -> Parsed {
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => joint_values(&mut r, w, &mut m.ipo_q)?,
+            (10, w) => m.client_command_mode = Some(r.scalar(w)? as i32),
+            (11, w) => drop(r.scalar(w)?),
+            (12, Wire::Fixed64) => drop(r.double()?),
+            (12, _) => return Err("wrong wire type for a double field"),
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn end_of_message(mut r: Reader) -> Parsed {
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => drop(r.scalar(w)?),
+            (2, w) => {
+                let mut c = r.message(w)?;
+                while !c.is_empty() {
+                    match c.key()? {
+                        (1, w) => drop(c.scalar(w)?),
+                        (f, w) => c.skip(f, w)?,
+                    }
+                }
+            }
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn parse_monitoring(bytes: &[u8], m: &mut RawMonitoring) -> Parsed {
+    let mut r = Reader::new(bytes);
+    while !r.is_empty() {
+        match r.key()? {
+            (1, w) => header(r.message(w)?, &mut m.id, &mut m.seq, &mut m.reflected)?,
+            (2, w) => robot_info(r.message(w)?)?,
+            (3, w) => monitor_data(r.message(w)?, m)?,
+            (4, w) => connection_info(r.message(w)?, m)?,
+            (5, w) => ipo_data(r.message(w)?, m)?,
+            (15, w) => end_of_message(r.message(w)?)?,
+            (f, w) => r.skip(f, w)?,
+        }
+    }
+    Ok(())
+}
+
+fn check_size(bytes: &[u8]) -> Result<(), FriError> {
     if bytes.len() > MAX_DATAGRAM {
         return Err(FriError::Oversized(bytes.len()));
     }
     if bytes.is_empty() {
         return Err(FriError::Malformed("empty datagram".into()));
     }
-    let m = FriMonitoringMessage::decode(bytes).map_err(|e| FriError::Malformed(e.to_string()))?;
-    if m.header.message_identifier != MONITOR_MESSAGE_ID {
+    Ok(())
+}
+
+fn optional_joints(
+    field: &'static str,
+    v: Option<JointVec>,
+    n: usize,
+) -> Result<Option<JointVec>, FriError> {
+    v.map(|v| v.validate(field, n)).transpose()
+}
+
+/// Decode a monitoring datagram from a robot with `n_joints` joints, allocating nothing (the
+/// error path aside). Never panics: anything truncated, oversized, of another message type, with
+/// a wrong joint count or non-finite values is an error. Fields of FRI 2.x that this schema does
+/// not know are skipped.
+pub fn decode_monitoring(bytes: &[u8], n_joints: usize) -> Result<Monitoring, FriError> {
+    check_size(bytes)?;
+    if n_joints > MAX_JOINTS {
+        return Err(FriError::TooManyJoints(n_joints));
+    }
+    let mut m = RawMonitoring::default();
+    parse_monitoring(bytes, &mut m).map_err(|e| FriError::Malformed(e.into()))?;
+    if m.id != MONITOR_MESSAGE_ID {
         return Err(FriError::WrongIdentifier {
-            got: m.header.message_identifier,
+            got: m.id,
             expected: MONITOR_MESSAGE_ID,
         });
     }
-    let info = m
-        .connection_info
-        .as_ref()
-        .ok_or(FriError::Missing("connectionInfo"))?;
+    if !m.has_info {
+        return Err(FriError::Missing("connectionInfo"));
+    }
     let session_state =
-        SessionState::try_from(info.session_state).map_err(|_| FriError::UnknownEnum {
+        SessionState::try_from(m.session_state).map_err(|_| FriError::UnknownEnum {
             field: "sessionState",
-            value: info.session_state,
+            value: m.session_state,
         })?;
-    let quality = ConnectionQuality::try_from(info.quality).map_err(|_| FriError::UnknownEnum {
+    let quality = ConnectionQuality::try_from(m.quality).map_err(|_| FriError::UnknownEnum {
         field: "quality",
-        value: info.quality,
+        value: m.quality,
     })?;
-    let data = m
-        .monitor_data
-        .as_ref()
-        .ok_or(FriError::Missing("monitorData"))?;
-    let measured_q = joints(
-        "measuredJointPosition",
-        data.measured_joint_position.as_ref(),
-        n_joints,
-    )?
-    .ok_or(FriError::Missing("monitorData.measuredJointPosition"))?;
-    let ipo = m.ipo_data.as_ref();
-    let client_command_mode = match ipo.and_then(|i| i.client_command_mode) {
+    if !m.has_data {
+        return Err(FriError::Missing("monitorData"));
+    }
+    let measured_q = optional_joints("measuredJointPosition", m.measured_q, n_joints)?
+        .ok_or(FriError::Missing("monitorData.measuredJointPosition"))?;
+    let client_command_mode = match m.client_command_mode {
         None => None,
         Some(v) => Some(
             ClientCommandMode::try_from(v).map_err(|_| FriError::UnknownEnum {
@@ -164,27 +371,19 @@ pub fn decode_monitoring(bytes: &[u8], n_joints: usize) -> Result<Monitoring, Fr
         ),
     };
     Ok(Monitoring {
-        sequence_counter: m.header.sequence_counter,
-        reflected_sequence_counter: m.header.reflected_sequence_counter,
+        sequence_counter: m.seq,
+        reflected_sequence_counter: m.reflected,
         session_state,
         quality,
-        send_period_ms: info.send_period,
-        receive_multiplier: info.receive_multiplier.unwrap_or(1).max(1),
+        send_period_ms: m.send_period,
+        receive_multiplier: m.receive_multiplier.unwrap_or(1).max(1),
         measured_q,
-        measured_torque: joints("measuredTorque", data.measured_torque.as_ref(), n_joints)?,
-        external_torque: joints("externalTorque", data.external_torque.as_ref(), n_joints)?,
-        commanded_q: joints(
-            "commandedJointPosition",
-            data.commanded_joint_position.as_ref(),
-            n_joints,
-        )?,
-        ipo_q: joints(
-            "ipoData.jointPosition",
-            ipo.and_then(|i| i.joint_position.as_ref()),
-            n_joints,
-        )?,
+        measured_torque: optional_joints("measuredTorque", m.measured_torque, n_joints)?,
+        external_torque: optional_joints("externalTorque", m.external_torque, n_joints)?,
+        commanded_q: optional_joints("commandedJointPosition", m.commanded_q, n_joints)?,
+        ipo_q: optional_joints("ipoData.jointPosition", m.ipo_q, n_joints)?,
         client_command_mode,
-        timestamp: data.timestamp.as_ref().map(|t| (t.sec, t.nanosec)),
+        timestamp: m.timestamp,
     })
 }
 
@@ -203,80 +402,132 @@ pub struct Command<'a> {
     pub wrench: Option<&'a [f64; 6]>,
 }
 
-/// Encode a command into `out` (cleared first). Non-finite values are refused.
-pub fn encode_command(cmd: &Command, out: &mut Vec<u8>) -> Result<(), FriError> {
+/// Body length of a length-delimited field with a body of `body` bytes, key included.
+fn field_len(field: u32, body: usize) -> usize {
+    varint_len(u64::from(field) << 3) + varint_len(body as u64) + body
+}
+
+/// Encode a command into `out`, returning its length; allocates nothing. The bytes are what
+/// KUKA's encoder writes: the header's three required fields always, joint values unpacked, the
+/// wrench packed. Non-finite values are refused, and so is a message that does not fit.
+pub fn encode_command(cmd: &Command, out: &mut [u8]) -> Result<usize, FriError> {
     for (field, v) in [
         ("jointPosition", cmd.joint_position),
         ("jointTorque", cmd.joint_torque),
         ("cartesianWrenchFeedForward", cmd.wrench.map(|w| &w[..])),
     ] {
-        if let Some(i) = v.and_then(|v| v.iter().position(|x| !x.is_finite())) {
-            return Err(FriError::NonFinite { field, index: i });
+        if let Some(index) = v.and_then(|v| v.iter().position(|x| !x.is_finite())) {
+            return Err(FriError::NonFinite { field, index });
         }
     }
+    let header_len = 3
+        + varint_len(u64::from(COMMAND_MESSAGE_ID))
+        + varint_len(u64::from(cmd.sequence_counter))
+        + varint_len(u64::from(cmd.reflected_sequence_counter));
+    // JointValues: one key (1 byte) and 8 bytes per value; CartesianVector: one packed field
+    let joints_len = |v: &[f64]| 9 * v.len();
+    let wrench_body = field_len(1, 48);
+    let data_len = cmd
+        .joint_position
+        .map_or(0, |v| field_len(1, joints_len(v)))
+        + cmd.wrench.map_or(0, |_| field_len(2, wrench_body))
+        + cmd.joint_torque.map_or(0, |v| field_len(3, joints_len(v)));
     let has_data =
         cmd.joint_position.is_some() || cmd.joint_torque.is_some() || cmd.wrench.is_some();
-    let msg = FriCommandMessage {
-        header: MessageHeader {
-            message_identifier: COMMAND_MESSAGE_ID,
-            sequence_counter: cmd.sequence_counter,
-            reflected_sequence_counter: cmd.reflected_sequence_counter,
-        },
-        command_data: has_data.then(|| MessageCommandData {
-            joint_position: cmd
-                .joint_position
-                .map(|v| JointValues { value: v.to_vec() }),
-            cartesian_wrench_feed_forward: cmd.wrench.map(|w| CartesianVector {
-                element: w.to_vec(),
-            }),
-            joint_torque: cmd.joint_torque.map(|v| JointValues { value: v.to_vec() }),
-        }),
-        end_of_message_data: None,
-    };
-    out.clear();
-    msg.encode(out)
-        .map_err(|e| FriError::Malformed(e.to_string()))?;
-    if out.len() > MAX_DATAGRAM {
-        return Err(FriError::Oversized(out.len()));
+    let total = field_len(1, header_len) + if has_data { field_len(2, data_len) } else { 0 };
+    if total > MAX_DATAGRAM.min(out.len()) {
+        return Err(FriError::Oversized(total));
     }
-    Ok(())
+    let mut w = Writer::new(out);
+    let joints = |w: &mut Writer, field: u32, v: &[f64]| {
+        w.begin(field, joints_len(v))?;
+        v.iter().try_for_each(|x| w.double(1, *x))
+    };
+    let written = (|| {
+        w.begin(1, header_len)?;
+        w.uint(1, u64::from(COMMAND_MESSAGE_ID))?;
+        w.uint(2, u64::from(cmd.sequence_counter))?;
+        w.uint(3, u64::from(cmd.reflected_sequence_counter))?;
+        if has_data {
+            w.begin(2, data_len)?;
+            if let Some(v) = cmd.joint_position {
+                joints(&mut w, 1, v)?;
+            }
+            if let Some(v) = cmd.wrench {
+                w.begin(2, wrench_body)?;
+                w.begin(1, 48)?;
+                v.iter().try_for_each(|x| w.raw_double(*x))?;
+            }
+            if let Some(v) = cmd.joint_torque {
+                joints(&mut w, 3, v)?;
+            }
+        }
+        Ok(w.len())
+    })();
+    debug_assert_eq!(written, Ok(total), "size computed before writing");
+    written.map_err(|crate::wire::Full| FriError::Oversized(total))
 }
 
 /// A command as the robot side reads it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DecodedCommand {
-    /// The client's counters.
-    pub header: MessageHeader,
+    /// The client's sequence counter.
+    pub sequence_counter: u32,
+    /// The robot sequence counter the client reflects.
+    pub reflected_sequence_counter: u32,
     /// Joint positions (rad), when sent.
-    pub joint_position: Option<Vec<f64>>,
+    pub joint_position: Option<JointVec>,
     /// Joint torques (N·m), when sent.
-    pub joint_torque: Option<Vec<f64>>,
+    pub joint_torque: Option<JointVec>,
+    /// Cartesian wrench feed-forward, when sent.
+    pub wrench: Option<[f64; 6]>,
 }
 
-/// Decode a command datagram (the robot side, e.g. a simulated FRI robot).
+/// Decode a command datagram (the robot side, e.g. a simulated FRI robot), allocating nothing
+/// (the error path aside), with the same checks as [`decode_monitoring`].
 pub fn decode_command(bytes: &[u8], n_joints: usize) -> Result<DecodedCommand, FriError> {
-    if bytes.len() > MAX_DATAGRAM {
-        return Err(FriError::Oversized(bytes.len()));
+    check_size(bytes)?;
+    if n_joints > MAX_JOINTS {
+        return Err(FriError::TooManyJoints(n_joints));
     }
-    let m = FriCommandMessage::decode(bytes).map_err(|e| FriError::Malformed(e.to_string()))?;
-    if m.header.message_identifier != COMMAND_MESSAGE_ID {
+    let (mut id, mut seq, mut reflected) = (0, 0, 0);
+    let (mut q, mut tau, mut wrench) = (None, None, None::<JointVec>);
+    let parsed = (|| {
+        let mut r = Reader::new(bytes);
+        while !r.is_empty() {
+            match r.key()? {
+                (1, w) => header(r.message(w)?, &mut id, &mut seq, &mut reflected)?,
+                (2, w) => {
+                    let mut d = r.message(w)?;
+                    while !d.is_empty() {
+                        match d.key()? {
+                            (1, w) => joint_values(&mut d, w, &mut q)?,
+                            (2, w) => joint_values(&mut d, w, &mut wrench)?,
+                            (3, w) => joint_values(&mut d, w, &mut tau)?,
+                            (f, w) => d.skip(f, w)?,
+                        }
+                    }
+                }
+                (15, w) => end_of_message(r.message(w)?)?,
+                (f, w) => r.skip(f, w)?,
+            }
+        }
+        Ok(())
+    })();
+    parsed.map_err(|e: &str| FriError::Malformed(e.into()))?;
+    if id != COMMAND_MESSAGE_ID {
         return Err(FriError::WrongIdentifier {
-            got: m.header.message_identifier,
+            got: id,
             expected: COMMAND_MESSAGE_ID,
         });
     }
-    let data = m.command_data.as_ref();
+    let wrench = optional_joints("cartesianWrenchFeedForward", wrench, 6)?
+        .map(|w| <[f64; 6]>::try_from(&w[..]).expect("six values"));
     Ok(DecodedCommand {
-        joint_position: joints(
-            "jointPosition",
-            data.and_then(|d| d.joint_position.as_ref()),
-            n_joints,
-        )?,
-        joint_torque: joints(
-            "jointTorque",
-            data.and_then(|d| d.joint_torque.as_ref()),
-            n_joints,
-        )?,
-        header: m.header,
+        sequence_counter: seq,
+        reflected_sequence_counter: reflected,
+        joint_position: optional_joints("jointPosition", q, n_joints)?,
+        joint_torque: optional_joints("jointTorque", tau, n_joints)?,
+        wrench,
     })
 }

@@ -14,11 +14,12 @@ mod client;
 pub mod codec;
 pub mod messages;
 pub mod sim_robot;
+mod wire;
 
 pub use client::{FriConfig, FriRobot, SessionReport};
 
 pub use codec::{
-    decode_command, decode_monitoring, encode_command, Command, FriError, Monitoring,
-    COMMAND_MESSAGE_ID, MAX_DATAGRAM, MONITOR_MESSAGE_ID,
+    decode_command, decode_monitoring, encode_command, Command, DecodedCommand, FriError, JointVec,
+    Monitoring, COMMAND_MESSAGE_ID, MAX_DATAGRAM, MAX_JOINTS, MONITOR_MESSAGE_ID,
 };
 pub use messages::{ClientCommandMode, ConnectionQuality, SessionState};

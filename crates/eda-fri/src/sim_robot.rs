@@ -177,8 +177,8 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
             {
                 continue;
             }
-            client_seq = c.header.sequence_counter;
-            if c.header.reflected_sequence_counter == cycle as u32 {
+            client_seq = c.sequence_counter;
+            if c.reflected_sequence_counter == cycle as u32 {
                 if let (SessionState::CommandingActive, Some(t)) = (session, c.joint_torque) {
                     tau.copy_from_slice(&t);
                 }

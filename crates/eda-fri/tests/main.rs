@@ -4,7 +4,7 @@
 use eda_fri::messages::*;
 use eda_fri::{
     decode_command, decode_monitoring, encode_command, Command, FriError, COMMAND_MESSAGE_ID,
-    MONITOR_MESSAGE_ID,
+    MAX_DATAGRAM, MONITOR_MESSAGE_ID,
 };
 use prost::Message;
 
@@ -52,22 +52,25 @@ fn header(id: u32, seq: u32, refl: u32) -> Vec<u8> {
     b
 }
 
+/// The encoder's bytes, through a buffer of the datagram size.
+fn encode(cmd: &Command) -> Result<Vec<u8>, FriError> {
+    let mut buf = [0u8; MAX_DATAGRAM];
+    let len = encode_command(cmd, &mut buf)?;
+    Ok(buf[..len].to_vec())
+}
+
 const Q: [f64; 7] = [0.1, -0.5, 0.25, -1.5, 0.05, 1.0, -0.3];
 const TAU: [f64; 7] = [1.5, -20.0, 3.25, 10.0, -0.5, 0.125, 0.0];
 
 #[test]
 fn header_only_command_is_the_documented_10_bytes() {
-    let mut out = Vec::new();
-    encode_command(
-        &Command {
-            sequence_counter: 0,
-            reflected_sequence_counter: 0,
-            joint_position: None,
-            joint_torque: None,
-            wrench: None,
-        },
-        &mut out,
-    )
+    let out = encode(&Command {
+        sequence_counter: 0,
+        reflected_sequence_counter: 0,
+        joint_position: None,
+        joint_torque: None,
+        wrench: None,
+    })
     .unwrap();
     assert_eq!(
         out,
@@ -83,17 +86,13 @@ fn torque_command_matches_the_encoding_rules_byte_for_byte() {
     nested(1, &joint_values(&Q), &mut data);
     nested(3, &joint_values(&TAU), &mut data);
     nested(2, &data, &mut expect);
-    let mut out = Vec::new();
-    encode_command(
-        &Command {
-            sequence_counter: 5,
-            reflected_sequence_counter: 77,
-            joint_position: Some(&Q),
-            joint_torque: Some(&TAU),
-            wrench: None,
-        },
-        &mut out,
-    )
+    let out = encode(&Command {
+        sequence_counter: 5,
+        reflected_sequence_counter: 77,
+        joint_position: Some(&Q),
+        joint_torque: Some(&TAU),
+        wrench: None,
+    })
     .unwrap();
     assert_eq!(out, expect);
     assert_eq!(
@@ -104,31 +103,21 @@ fn torque_command_matches_the_encoding_rules_byte_for_byte() {
     // joint values are unpacked: tag 0x09 before every double
     assert_eq!(&out[13..16], &[0x0a, 0x3f, 0x09]);
     let c = decode_command(&out, 7).unwrap();
-    assert_eq!(
-        (
-            c.header.sequence_counter,
-            c.header.reflected_sequence_counter
-        ),
-        (5, 77)
-    );
-    assert_eq!(c.joint_position.unwrap(), Q.to_vec());
-    assert_eq!(c.joint_torque.unwrap(), TAU.to_vec());
+    assert_eq!((c.sequence_counter, c.reflected_sequence_counter), (5, 77));
+    assert_eq!(&*c.joint_position.unwrap(), &Q[..]);
+    assert_eq!(&*c.joint_torque.unwrap(), &TAU[..]);
 }
 
 #[test]
 fn wrench_is_packed() {
     let w = [1.0, 2.0, 3.0, 0.1, 0.2, 0.3];
-    let mut out = Vec::new();
-    encode_command(
-        &Command {
-            sequence_counter: 1,
-            reflected_sequence_counter: 1,
-            joint_position: None,
-            joint_torque: None,
-            wrench: Some(&w),
-        },
-        &mut out,
-    )
+    let out = encode(&Command {
+        sequence_counter: 1,
+        reflected_sequence_counter: 1,
+        joint_position: None,
+        joint_torque: None,
+        wrench: Some(&w),
+    })
     .unwrap();
     let mut vec = Vec::new();
     key(1, 2, &mut vec);
@@ -234,7 +223,7 @@ fn full_monitoring_message_round_trips_and_decodes() {
     assert_eq!(m.session_state, SessionState::CommandingActive);
     assert_eq!(m.quality, ConnectionQuality::Excellent);
     assert_eq!(m.sequence_counter, 42);
-    assert_eq!(m.measured_q, Q.to_vec());
+    assert_eq!(&*m.measured_q, &Q[..]);
     assert_eq!(m.ipo_q.as_deref(), Some(&Q[..]));
     assert_eq!(m.client_command_mode, Some(ClientCommandMode::Torque));
     assert_eq!(m.timestamp, Some((1_765_000_000, 123_456_789)));
@@ -254,10 +243,7 @@ fn full_monitoring_message_round_trips_and_decodes() {
     uint(1, 1, &mut info);
     uint(2, 2, &mut info);
     nested(4, &info, &mut packed);
-    assert_eq!(
-        decode_monitoring(&packed, 7).unwrap().measured_q,
-        Q.to_vec()
-    );
+    assert_eq!(&*decode_monitoring(&packed, 7).unwrap().measured_q, &Q[..]);
     // an FRI 2.x field (monitorData.measuredCartesianPose = 9) is skipped
     let mut v2 = monitoring_bytes(2, 7, &Q);
     let mut extra = Vec::new();
@@ -318,36 +304,35 @@ fn the_decoder_rejects_bad_datagrams() {
             value: 9
         })
     ));
-    let mut out = Vec::new();
     assert!(
-        encode_command(
-            &Command {
-                sequence_counter: 0,
-                reflected_sequence_counter: 0,
-                joint_position: Some(&Q),
-                joint_torque: Some(&nan),
-                wrench: None
-            },
-            &mut out
-        )
+        encode(&Command {
+            sequence_counter: 0,
+            reflected_sequence_counter: 0,
+            joint_position: Some(&Q),
+            joint_torque: Some(&nan),
+            wrench: None
+        })
         .is_err(),
         "NaN torque is never sent"
     );
 }
 
-#[test]
-fn random_and_mutated_datagrams_never_panic() {
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = move || {
+/// xorshift64: a reproducible stream of test bytes.
+fn rng(seed: u64) -> impl FnMut() -> u64 {
+    let mut s = seed;
+    move || {
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
         s
-    };
-    let good = monitoring_bytes(4, 9, &Q);
-    let (mut ok, mut err) = (0, 0);
-    for i in 0..40_000 {
-        let bytes: Vec<u8> = if i % 2 == 0 {
+    }
+}
+
+/// Random bytes (even cases) or a valid message with 1–4 byte edits, truncations or insertions.
+fn datagrams(good: Vec<u8>, seed: u64, count: usize) -> impl Iterator<Item = Vec<u8>> {
+    let mut next = rng(seed);
+    (0..count).map(move |i| {
+        if i % 2 == 0 {
             let len = (next() % 600) as usize;
             (0..len).map(|_| next() as u8).collect()
         } else {
@@ -356,9 +341,7 @@ fn random_and_mutated_datagrams_never_panic() {
                 let k = (next() as usize) % b.len();
                 match next() % 3 {
                     0 => b[k] = next() as u8,
-                    1 => {
-                        b.truncate(k);
-                    }
+                    1 => b.truncate(k),
                     _ => b.insert(k, next() as u8),
                 }
                 if b.is_empty() {
@@ -366,15 +349,196 @@ fn random_and_mutated_datagrams_never_panic() {
                 }
             }
             b
-        };
-        match std::panic::catch_unwind(|| decode_monitoring(&bytes, 7)) {
-            Ok(Ok(m)) => {
+        }
+    })
+}
+
+fn values(v: &Option<JointValues>) -> Option<&[f64]> {
+    v.as_ref().map(|v| &v.value[..])
+}
+
+/// The allocation-free decoder against prost's, on 40 000 random and mutated datagrams: the
+/// same accept/reject decision on structure, the same values when both accept, and validation
+/// errors consistent with what prost parsed. Never a panic.
+#[test]
+fn monitoring_decoder_agrees_with_prost_on_random_and_mutated_datagrams() {
+    let (mut ok, mut invalid, mut malformed) = (0, 0, 0);
+    for bytes in datagrams(monitoring_bytes(4, 9, &Q), 0x9e37_79b9_7f4a_7c15, 40_000) {
+        let hand = std::panic::catch_unwind(|| decode_monitoring(&bytes, 7))
+            .unwrap_or_else(|_| panic!("decoder panicked on {bytes:02x?}"));
+        if bytes.is_empty() {
+            assert!(hand.is_err());
+            continue;
+        }
+        let reference = FriMonitoringMessage::decode(&bytes[..]);
+        match (&hand, &reference) {
+            (Err(FriError::Malformed(_)), Err(_)) => malformed += 1,
+            (Ok(m), Ok(p)) => {
                 ok += 1;
+                let d = p.monitor_data.as_ref().unwrap();
+                assert_eq!(m.sequence_counter, p.header.sequence_counter);
+                assert_eq!(
+                    m.reflected_sequence_counter,
+                    p.header.reflected_sequence_counter
+                );
+                let info = p.connection_info.as_ref().unwrap();
+                assert_eq!(m.session_state as i32, info.session_state);
+                assert_eq!(m.quality as i32, info.quality);
+                assert_eq!(m.send_period_ms, info.send_period);
+                assert_eq!(Some(&*m.measured_q), values(&d.measured_joint_position));
+                assert_eq!(m.measured_torque.as_deref(), values(&d.measured_torque));
+                assert_eq!(m.external_torque.as_deref(), values(&d.external_torque));
+                assert_eq!(
+                    m.commanded_q.as_deref(),
+                    values(&d.commanded_joint_position)
+                );
+                let ipo = p.ipo_data.as_ref();
+                assert_eq!(
+                    m.ipo_q.as_deref(),
+                    ipo.and_then(|i| values(&i.joint_position))
+                );
+                assert_eq!(
+                    m.client_command_mode.map(|c| c as i32),
+                    ipo.and_then(|i| i.client_command_mode)
+                );
+                assert_eq!(
+                    m.timestamp,
+                    d.timestamp.as_ref().map(|t| (t.sec, t.nanosec))
+                );
                 assert!(m.measured_q.iter().all(|x| x.is_finite()));
             }
-            Ok(Err(_)) => err += 1,
-            Err(_) => panic!("decoder panicked on {bytes:02x?}"),
+            (Err(e), Ok(p)) if !matches!(e, FriError::Malformed(_)) => {
+                invalid += 1;
+                match e {
+                    FriError::WrongIdentifier { got, .. } => {
+                        assert_eq!(*got, p.header.message_identifier)
+                    }
+                    FriError::Missing("connectionInfo") => assert!(p.connection_info.is_none()),
+                    FriError::Missing("monitorData") => assert!(p.monitor_data.is_none()),
+                    FriError::WrongJointCount {
+                        field: "measuredJointPosition",
+                        got,
+                        ..
+                    } => assert_eq!(
+                        values(&p.monitor_data.as_ref().unwrap().measured_joint_position)
+                            .map(<[f64]>::len),
+                        Some(*got)
+                    ),
+                    _ => {}
+                }
+            }
+            _ => panic!("decoders disagree on {bytes:02x?}: eda {hand:?}, prost {reference:?}"),
         }
     }
-    assert!(err > 30_000 && ok > 0, "ok {ok}, err {err}");
+    eprintln!("monitoring: {ok} accepted, {invalid} invalid, {malformed} malformed");
+    assert!(ok > 1000 && invalid > 100 && malformed > 20_000);
+}
+
+#[test]
+fn command_decoder_agrees_with_prost() {
+    let good = encode(&Command {
+        sequence_counter: 3,
+        reflected_sequence_counter: 4,
+        joint_position: Some(&Q),
+        joint_torque: Some(&TAU),
+        wrench: Some(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
+    })
+    .unwrap();
+    let (mut ok, mut rejected) = (0, 0);
+    for bytes in datagrams(good, 0x1234_5678_9abc_def1, 20_000) {
+        let hand = std::panic::catch_unwind(|| decode_command(&bytes, 7))
+            .unwrap_or_else(|_| panic!("decoder panicked on {bytes:02x?}"));
+        if bytes.is_empty() {
+            continue;
+        }
+        match (&hand, FriCommandMessage::decode(&bytes[..])) {
+            (Err(FriError::Malformed(_)), Err(_)) => rejected += 1,
+            (Err(e), Ok(_)) if !matches!(e, FriError::Malformed(_)) => rejected += 1,
+            (Ok(c), Ok(p)) => {
+                ok += 1;
+                let d = p.command_data.as_ref();
+                assert_eq!(c.sequence_counter, p.header.sequence_counter);
+                assert_eq!(
+                    c.joint_position.as_deref(),
+                    d.and_then(|d| values(&d.joint_position))
+                );
+                assert_eq!(
+                    c.joint_torque.as_deref(),
+                    d.and_then(|d| values(&d.joint_torque))
+                );
+                assert_eq!(
+                    c.wrench.as_ref().map(|w| &w[..]),
+                    d.and_then(|d| d.cartesian_wrench_feed_forward.as_ref())
+                        .map(|w| &w.element[..])
+                );
+            }
+            (h, p) => panic!("decoders disagree on {bytes:02x?}: eda {h:?}, prost {p:?}"),
+        }
+    }
+    assert!(ok > 500 && rejected > 5000, "ok {ok}, rejected {rejected}");
+}
+
+/// The hand-written encoder writes exactly prost's bytes, for random counters and values.
+#[test]
+fn encoder_agrees_with_prost() {
+    let mut next = rng(42);
+    for _ in 0..5000 {
+        let mut vals = [[0.0f64; 7]; 3];
+        for v in vals.iter_mut().flatten() {
+            *v = match next() % 4 {
+                0 => 0.0,
+                1 => -0.0,
+                2 => f64::from_bits(next() >> 2) * if next() % 2 == 0 { 1.0 } else { -1.0 },
+                _ => (next() % 2000) as f64 * 1e-3 - 1.0,
+            };
+        }
+        let counter = |x: u64| match x % 3 {
+            0 => x as u32 % 128,
+            1 => x as u32 % 70_000,
+            _ => x as u32,
+        };
+        let flags = next();
+        let wrench: [f64; 6] = vals[2][..6].try_into().unwrap();
+        let cmd = Command {
+            sequence_counter: counter(next()),
+            reflected_sequence_counter: counter(next()),
+            joint_position: (flags & 1 != 0).then_some(&vals[0][..]),
+            joint_torque: (flags & 2 != 0).then_some(&vals[1][..]),
+            wrench: (flags & 4 != 0).then_some(&wrench),
+        };
+        let has_data = flags & 7 != 0;
+        let reference = FriCommandMessage {
+            header: MessageHeader {
+                message_identifier: COMMAND_MESSAGE_ID,
+                sequence_counter: cmd.sequence_counter,
+                reflected_sequence_counter: cmd.reflected_sequence_counter,
+            },
+            command_data: has_data.then(|| MessageCommandData {
+                joint_position: cmd
+                    .joint_position
+                    .map(|v| JointValues { value: v.to_vec() }),
+                cartesian_wrench_feed_forward: cmd.wrench.map(|w| CartesianVector {
+                    element: w.to_vec(),
+                }),
+                joint_torque: cmd.joint_torque.map(|v| JointValues { value: v.to_vec() }),
+            }),
+            end_of_message_data: None,
+        };
+        assert_eq!(encode(&cmd).unwrap(), reference.encode_to_vec(), "{cmd:?}");
+    }
+    // a buffer too small is an error, not a panic or a reallocation
+    let mut small = [0u8; 20];
+    assert!(matches!(
+        encode_command(
+            &Command {
+                sequence_counter: 0,
+                reflected_sequence_counter: 0,
+                joint_position: Some(&Q),
+                joint_torque: None,
+                wrench: None,
+            },
+            &mut small
+        ),
+        Err(FriError::Oversized(_))
+    ));
 }

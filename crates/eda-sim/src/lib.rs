@@ -13,12 +13,10 @@
 
 mod canvas;
 mod contact;
-mod position;
 mod robot;
 
 pub use canvas::{Canvas, CanvasConfig};
 pub use contact::{Table, Tool};
-pub use position::PositionActuated;
 pub use robot::{SimConfig, SimRobot};
 
 pub mod runner;

@@ -301,11 +301,11 @@ impl SimRobot {
     }
 }
 
-impl SimRobot {
+impl eda::robot::PositionRobot for SimRobot {
     /// Position mode, an ideal position-controlled robot: one control period later the arm is
-    /// at `q_cmd` (rad), moving at the slope (q_cmd − q)/Δt. Contact and friction are not
-    /// simulated in this mode.
-    pub fn command_position(&mut self, q_cmd: &[f64]) -> Result<(), Fault> {
+    /// at `q_cmd` (rad), moving at the slope (q_cmd − q)/Δt. Contact, friction and the canvas
+    /// are not simulated in this mode.
+    fn command_position(&mut self, q_cmd: &[f64]) -> Result<(), Fault> {
         if let Some(i) = q_cmd.iter().position(|x| !x.is_finite()) {
             return Err(Fault::NonFinite { joint: i });
         }

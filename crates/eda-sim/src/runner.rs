@@ -3,7 +3,9 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use eda::control::{Controller, Guarded, Limits, OrientationReference};
+use eda::control::{
+    Controller, Guarded, Limits, OrientationReference, PositionActuated, PositionActuation,
+};
 use eda::dmp::{Demonstration, Dmp, Preprocess, RolloutOptions};
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::model::UrdfOptions;
@@ -11,13 +13,13 @@ use eda::primitives::{
     InPlane, OrientationSubmovement, Oscillation, Plane, Primitive, Reversed, SampledTrajectory,
     Submovement, VirtualTrajectory,
 };
-use eda::robot::Fault;
+use eda::robot::{Fault, Robot};
 use eda::run::{run, Log, RunOptions, VelocitySource};
 use eda::spatial::so3;
-use eda::{Data, Model, Pose};
+use eda::{Data, FrameId, Model, Pose};
 use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 
-use crate::task::{PhaseSpec, TaskError, TaskSpec, TermSpec};
+use crate::task::{Actuation, PhaseSpec, TaskError, TaskSpec, TermSpec};
 use crate::{SimConfig, SimRobot, Tool};
 
 /// How to run a task.
@@ -116,7 +118,8 @@ pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
 }
 
 /// A demonstrated path and its DMP rollout (world x, y in m).
-type DrawnPath = (Vec<[f64; 2]>, Vec<[f64; 2]>);
+/// A DMP term's demonstration and its reproduction (world x, y in m).
+pub type DrawnPath = (Vec<[f64; 2]>, Vec<[f64; 2]>);
 
 /// A built DMP term: the trajectory, the demonstrated path and its rollout (world xy).
 struct DmpTerm {
@@ -494,17 +497,14 @@ fn build_controller(
 pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
     validate(spec)?;
     let model = build_model(spec)?;
-    let q = match &spec.robot.initial_q_rad {
-        Some(q) => start_guess(spec, &model).map(|_| q.clone())?,
-        None => settle(spec, &model)?,
-    };
+    let q = start_configuration(spec, &model)?;
     Ok((model, q))
 }
 
 /// A simulator of the task's environment at `q`, with the first phase's tool.
 pub fn simulator(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
     let mut sim = make_sim(spec, model, q)?;
-    set_phase_tool(spec, model, &mut sim, &spec.phases[0]);
+    SimStage::new(spec, model).mount(&mut sim, &spec.phases[0]);
     Ok(sim)
 }
 
@@ -612,20 +612,6 @@ fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskE
     Ok(sim)
 }
 
-fn set_phase_tool(spec: &TaskSpec, model: &Model, sim: &mut SimRobot, phase: &PhaseSpec) {
-    match phase
-        .tool
-        .as_ref()
-        .and_then(|t| spec.robot.tools.iter().find(|x| &x.name == t))
-    {
-        Some(tool) => sim.set_tool(
-            model.frame_id(&tool.name).expect("tool frames exist"),
-            tool.contact.clone(),
-        ),
-        None => sim.set_tool(model.tip(), Tool::None),
-    }
-}
-
 /// Settle: hold the first virtual pose of phase 0 with its own gains from the home posture.
 fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
     let home = start_guess(spec, model)?;
@@ -652,7 +638,7 @@ fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
     frozen.joint_impedance.clear();
     let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new())?;
     let mut sim = make_sim(spec, model, &home)?;
-    set_phase_tool(spec, model, &mut sim, first);
+    SimStage::new(spec, model).mount(&mut sim, first);
     let mut log = Log::for_run(&c, &sim);
     let opts = RunOptions {
         duration_s: spec.robot.settle_s,
@@ -673,28 +659,205 @@ fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
     Ok(sim.q().to_vec())
 }
 
-/// Run a task in simulation.
-pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
-    validate(spec)?;
-    let model = build_model(spec)?;
-    let start_q = match &spec.robot.initial_q_rad {
-        Some(q) => start_guess(spec, &model).map(|_| q.clone())?,
-        None => settle(spec, &model)?,
-    };
-    // the robot's own limits guard the run: a fault stops it with the log kept
-    let mut robot = Guarded::new(
-        make_sim(spec, &model, &start_q)?,
-        Limits::from_model(&model),
-    )
-    .map_err(|e| invalid(spec, "robot".into(), e))?;
+/// The parts of a task run that depend on the robot it runs on: the simulator mounts each
+/// phase's tool and measures its canvas; a real robot has nothing to add.
+pub trait Stage<R> {
+    /// The joint positions (rad) the robot is at now, when known without reading a tick (the
+    /// runner otherwise uses the last logged measurement).
+    fn q_now(&self, _robot: &R) -> Option<Vec<f64>> {
+        None
+    }
+    /// Before phase `index` starts.
+    fn begin_phase(&mut self, _robot: &mut R, _index: usize, _phase: &PhaseSpec) {}
+    /// After phase `index`: add the stage's own figures to its metrics.
+    fn end_phase(
+        &mut self,
+        _robot: &R,
+        _phase: &PhaseSpec,
+        _paths: &[DrawnPath],
+        _metrics: &mut BTreeMap<String, f64>,
+    ) {
+    }
+}
+
+/// A stage with nothing to add (a real robot).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoStage;
+
+impl<R> Stage<R> for NoStage {}
+
+/// Robots backed by the simulator: directly, or through position actuation.
+pub trait Simulated {
+    /// The simulator.
+    fn sim(&self) -> &SimRobot;
+    /// The simulator, mutably.
+    fn sim_mut(&mut self) -> &mut SimRobot;
+}
+
+impl Simulated for SimRobot {
+    fn sim(&self) -> &SimRobot {
+        self
+    }
+    fn sim_mut(&mut self) -> &mut SimRobot {
+        self
+    }
+}
+
+impl Simulated for PositionActuated<SimRobot> {
+    fn sim(&self) -> &SimRobot {
+        self.inner()
+    }
+    fn sim_mut(&mut self) -> &mut SimRobot {
+        self.inner_mut()
+    }
+}
+
+/// The simulator's stage: tools per phase, ink after each phase and the drawing metrics.
+#[derive(Clone, Debug)]
+pub struct SimStage {
+    spec_tools: Vec<(String, FrameId, Tool)>,
+    tip: FrameId,
+    ink_before: usize,
+    /// Ink on the canvas at the end of each phase (world x, y in m).
+    pub ink_after_phase: Vec<Vec<[f64; 2]>>,
+}
+
+impl SimStage {
+    /// For a task's tools on `model`.
+    pub fn new(spec: &TaskSpec, model: &Model) -> Self {
+        Self {
+            spec_tools: spec
+                .robot
+                .tools
+                .iter()
+                .map(|t| {
+                    let frame = model.frame_id(&t.name).expect("tool frames exist");
+                    (t.name.clone(), frame, t.contact.clone())
+                })
+                .collect(),
+            tip: model.tip(),
+            ink_before: 0,
+            ink_after_phase: Vec::new(),
+        }
+    }
+
+    /// Mount the tool of `phase` on `sim`.
+    pub fn mount(&self, sim: &mut SimRobot, phase: &PhaseSpec) {
+        match phase
+            .tool
+            .as_ref()
+            .and_then(|t| self.spec_tools.iter().find(|x| &x.0 == t))
+        {
+            Some((_, frame, tool)) => sim.set_tool(*frame, tool.clone()),
+            None => sim.set_tool(self.tip, Tool::None),
+        }
+    }
+}
+
+impl<R: Simulated> Stage<R> for SimStage {
+    fn q_now(&self, robot: &R) -> Option<Vec<f64>> {
+        Some(robot.sim().q().to_vec())
+    }
+    fn begin_phase(&mut self, robot: &mut R, _index: usize, phase: &PhaseSpec) {
+        self.mount(robot.sim_mut(), phase);
+        self.ink_before = robot.sim().canvas().map_or(0, |c| c.ink_cells());
+    }
+    fn end_phase(
+        &mut self,
+        robot: &R,
+        phase: &PhaseSpec,
+        paths: &[DrawnPath],
+        metrics: &mut BTreeMap<String, f64>,
+    ) {
+        if let Some(canvas) = robot.sim().canvas() {
+            let ink = canvas.ink_points();
+            let tool = phase
+                .tool
+                .as_ref()
+                .and_then(|t| self.spec_tools.iter().find(|x| &x.0 == t))
+                .map(|t| &t.2);
+            canvas_metrics(
+                tool,
+                paths,
+                self.ink_before,
+                &ink,
+                canvas.ink_cells(),
+                metrics,
+            );
+            self.ink_after_phase.push(ink);
+        }
+    }
+}
+
+/// The drawing figures of a phase: ink against every shape drawn so far (with a pen), or the
+/// fraction of the ink erased (with an eraser).
+pub fn canvas_metrics(
+    tool: Option<&Tool>,
+    paths: &[DrawnPath],
+    ink_before: usize,
+    ink: &[[f64; 2]],
+    ink_cells: usize,
+    metrics: &mut BTreeMap<String, f64>,
+) {
+    metrics.insert("ink_cells".into(), ink_cells as f64);
+    match tool {
+        Some(Tool::Pen) if !paths.is_empty() => {
+            // all ink against every shape drawn so far (a word has several)
+            let demos: Vec<&[[f64; 2]]> = paths.iter().map(|(d, _)| d.as_slice()).collect();
+            let (mean, coverage) = ink_vs_paths(ink, &demos, 0.002);
+            metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
+            metrics.insert("demo_covered_within_2mm".into(), coverage);
+        }
+        Some(Tool::Eraser { .. }) if ink_before > 0 => {
+            metrics.insert(
+                "ink_erased_fraction".into(),
+                1.0 - ink_cells as f64 / ink_before as f64,
+            );
+        }
+        _ => {}
+    }
+}
+
+/// What running a task's phases on a robot produced.
+#[derive(Debug)]
+pub struct PhasesRun {
+    /// One row per control tick of every phase.
+    pub log: Log,
+    /// Per phase.
+    pub phases: Vec<PhaseResult>,
+    /// The fault that ended the run early, with its robot time.
+    pub fault: Option<(Fault, f64)>,
+    /// The DMP terms' demonstrations and reproductions (world x, y in m).
+    pub paths: Vec<DrawnPath>,
+}
+
+/// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
+/// where the robot is, its start checked for continuity or bridged, and run for the phase's
+/// duration; a fault stops the run with the log kept. The same code drives the simulator and a
+/// robot over FRI; `stage` adds what only the simulator has.
+pub fn run_phases<R: Robot, S: Stage<R>>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    start_q: &[f64],
+    options: &TaskOptions,
+    stage: &mut S,
+) -> Result<PhasesRun, TaskError> {
     let mut log = Log::default();
     let mut phases = Vec::new();
     let mut fault = None;
     let mut paths = Vec::new();
-    let mut ink_after_phase = Vec::new();
+    let n = model.dof();
     for (i, phase) in spec.phases.iter().enumerate() {
-        let q_now = robot.inner().q().to_vec();
-        let mut c = build_controller(spec, &model, i, phase, &q_now, &mut paths)?;
+        let q_now = match stage.q_now(robot.inner()) {
+            Some(q) => q,
+            None if log.rows() > 0 => {
+                let q0 = log.index("q1_rad").expect("q columns");
+                log.row(log.rows() - 1)[q0..q0 + n].to_vec()
+            }
+            None => start_q.to_vec(),
+        };
+        let mut c = build_controller(spec, model, i, phase, &q_now, &mut paths)?;
         // a shortened run cuts phases short, so later phases may start away from where they
         // expect: bridge them instead of refusing
         let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
@@ -710,15 +873,13 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
                 .check_continuity(0.0, &q_now, phase.max_start_jump_m, 0.35, 0.35)
                 .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
         }
-        set_phase_tool(spec, &model, robot.inner_mut(), phase);
+        stage.begin_phase(robot.inner_mut(), i, phase);
         if log.columns.is_empty() {
-            log = Log::for_run(&c, &robot);
-        } else if Log::for_run(&c, &robot).columns != log.columns {
+            log = Log::for_run(&c, robot);
+        } else if Log::for_run(&c, robot).columns != log.columns {
             return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
         }
-        let ink_before = robot.inner().canvas().map(|c| c.ink_cells()).unwrap_or(0);
         let row0 = log.rows();
-        let t_start = robot.inner().time_s();
         let opts = RunOptions {
             duration_s: phase.duration_s * options.time_scale,
             phase: i,
@@ -726,38 +887,19 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
                 alpha: spec.velocity_filter_alpha,
             },
         };
-        let out = run(&mut robot, &mut c, &opts, &mut log)
+        let out = run(robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
         let mut metrics = phase_metrics(&log, row0, log.rows(), spec.environment.table.is_some());
-        if let Some(canvas) = robot.inner().canvas() {
-            let ink = canvas.ink_points();
-            metrics.insert("ink_cells".into(), canvas.ink_cells() as f64);
-            let tool_kind = phase
-                .tool
-                .as_ref()
-                .and_then(|t| spec.robot.tools.iter().find(|x| &x.name == t))
-                .map(|t| t.contact.clone());
-            match tool_kind {
-                Some(Tool::Pen) if !paths.is_empty() => {
-                    // all ink against every shape drawn so far (a word has several)
-                    let demos: Vec<&[[f64; 2]]> = paths.iter().map(|(d, _)| d.as_slice()).collect();
-                    let (mean, coverage) = ink_vs_paths(&ink, &demos, 0.002);
-                    metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
-                    metrics.insert("demo_covered_within_2mm".into(), coverage);
-                }
-                Some(Tool::Eraser { .. }) if ink_before > 0 => {
-                    metrics.insert(
-                        "ink_erased_fraction".into(),
-                        1.0 - canvas.ink_cells() as f64 / ink_before as f64,
-                    );
-                }
-                _ => {}
-            }
-            ink_after_phase.push(ink);
-        }
+        stage.end_phase(robot.inner(), phase, &paths, &mut metrics);
+        let t = |k: usize| log.row(k)[0];
+        let span_s = if log.rows() > row0 {
+            (t(row0), t(log.rows() - 1) + robot.period_s())
+        } else {
+            (out.end_time_s, out.end_time_s)
+        };
         phases.push(PhaseResult {
             name: phase.name.clone(),
-            span_s: (t_start, robot.inner().time_s()),
+            span_s,
             rows: (row0, log.rows()),
             metrics,
         });
@@ -766,21 +908,78 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
             break;
         }
     }
-    let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
-    let replay = replay_frames(&model, &log, stride);
-    let (demonstrations, reproductions) = paths.into_iter().unzip();
-    Ok(TaskRun {
-        name: spec.name.clone(),
+    Ok(PhasesRun {
         log,
-        start_q,
         phases,
         fault,
+        paths,
+    })
+}
+
+/// The start of a run in simulation: the configuration given, or settled from home.
+fn start_configuration(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+    match &spec.robot.initial_q_rad {
+        Some(q) => start_guess(spec, model).map(|_| q.clone()),
+        None => settle(spec, model),
+    }
+}
+
+/// The robot's own limits guard every run: a fault stops it with the log kept.
+fn guarded<R: Robot>(spec: &TaskSpec, model: &Model, robot: R) -> Result<Guarded<R>, TaskError> {
+    Guarded::new(robot, Limits::from_model(model)).map_err(|e| invalid(spec, "robot".into(), e))
+}
+
+/// Run a task in simulation, torque- or position-actuated as the task says.
+pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let start_q = start_configuration(spec, &model)?;
+    let sim = make_sim(spec, &model, &start_q)?;
+    let mut stage = SimStage::new(spec, &model);
+    let run = match spec.actuation {
+        Actuation::Torque => {
+            let mut robot = guarded(spec, &model, sim)?;
+            run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
+        }
+        Actuation::Position => {
+            let map = position_actuation(spec, &model)?;
+            let mut robot = guarded(spec, &model, PositionActuated::new(sim, map))?;
+            run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
+        }
+    };
+    Ok(task_run(spec, &model, start_q, run, stage.ink_after_phase))
+}
+
+/// The torque → position map of a position-actuated run (one semi-implicit step per period:
+/// the next finite-difference q̇ then carries the whole intended acceleration).
+pub fn position_actuation(spec: &TaskSpec, model: &Model) -> Result<PositionActuation, TaskError> {
+    PositionActuation::new(model, spec.control_period_s, 1)
+        .map_err(|e| invalid(spec, "control_period_s".into(), e))
+}
+
+/// Assemble a task run's results, with the replay frames.
+pub fn task_run(
+    spec: &TaskSpec,
+    model: &Model,
+    start_q: Vec<f64>,
+    run: PhasesRun,
+    ink_after_phase: Vec<Vec<[f64; 2]>>,
+) -> TaskRun {
+    let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
+    let replay = replay_frames(model, &run.log, stride);
+    let (demonstrations, reproductions) = run.paths.into_iter().unzip();
+    TaskRun {
+        name: spec.name.clone(),
+        log: run.log,
+        start_q,
+        phases: run.phases,
+        fault: run.fault,
         demonstrations,
         reproductions,
         ink_after_phase,
         replay,
         replay_stride: stride,
-    })
+    }
 }
 
 /// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.

@@ -79,6 +79,9 @@ pub struct TaskSpec {
     /// Low-pass α of the finite-difference q̇ (1: unfiltered, the paper's).
     #[serde(default = "one")]
     pub velocity_filter_alpha: f64,
+    /// How the controller's torque reaches the robot.
+    #[serde(default)]
+    pub actuation: Actuation,
     /// The robot.
     pub robot: RobotSpec,
     /// The world around it.
@@ -89,6 +92,18 @@ pub struct TaskSpec {
     /// Paths in this file are relative to this directory (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
+}
+
+/// How the controller's torque reaches the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Actuation {
+    /// Joint torques (the paper's torque-controlled iiwa).
+    #[default]
+    Torque,
+    /// Joint positions: each torque becomes the position the model reaches in one period (paper
+    /// Sec. V; `eda::control::PositionActuation`).
+    Position,
 }
 
 fn default_period() -> f64 {

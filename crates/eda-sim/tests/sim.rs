@@ -426,11 +426,11 @@ fn every_task_file_runs() {
 
 #[test]
 fn position_actuated_mode_reproduces_the_torque_mode_task() {
+    use eda::control::PositionActuated;
     use eda::control::PositionActuation;
     use eda_sim::runner::{
         log_metrics, phase_controller, prepare, run_task, simulator, TaskOptions,
     };
-    use eda_sim::PositionActuated;
     let spec = eda_sim::task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
     let direct = run_task(&spec, &TaskOptions::default()).unwrap();
     let d = &direct.phases[0].metrics;
@@ -481,5 +481,17 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
     assert!(
         fine["tracking_rms_m"] > 1.5 * d["tracking_rms_m"],
         "the halved acceleration shows"
+    );
+    // the same run selected by the task file's `actuation = "position"`
+    let mut by_file = spec.clone();
+    by_file.actuation = eda_sim::task::Actuation::Position;
+    let r = run_task(&by_file, &TaskOptions::default()).unwrap();
+    assert!(r.fault.is_none());
+    let m = &r.phases[0].metrics;
+    assert!(
+        (m["tracking_rms_m"] - one["tracking_rms_m"]).abs() < 1e-9,
+        "{} vs {}",
+        m["tracking_rms_m"],
+        one["tracking_rms_m"]
     );
 }

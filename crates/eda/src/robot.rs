@@ -112,3 +112,10 @@ pub trait Robot {
         &[]
     }
 }
+
+/// A robot that also takes joint position commands (FRI's POSITION client mode, a position
+/// servo). Torque controllers drive it through [`crate::control::PositionActuated`].
+pub trait PositionRobot: Robot {
+    /// Send the joint position command (rad) for this tick; a simulator advances one period.
+    fn command_position(&mut self, q: &[f64]) -> Result<(), Fault>;
+}

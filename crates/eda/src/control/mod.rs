@@ -8,7 +8,7 @@ mod velocity;
 
 pub use guard::{Guarded, Limits};
 pub use impedance::{Controller, DampingMode, ElementReading, OrientationReference};
-pub use position::PositionActuation;
+pub use position::{PositionActuated, PositionActuation};
 pub use velocity::VelocityEstimator;
 
 use nalgebra::DMatrix;

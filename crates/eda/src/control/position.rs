@@ -5,6 +5,7 @@
 //! semi-implicit Euler substeps.
 
 use crate::dynamics::forward_dynamics;
+use crate::robot::{Fault, PositionRobot, Robot, RobotState};
 use crate::{Data, Model, Result};
 
 /// Torque → next joint position through the model.
@@ -48,5 +49,87 @@ impl PositionActuation {
             }
         }
         out.copy_from_slice(&self.q);
+    }
+}
+
+/// A torque controller on a position-commanded robot (paper Sec. V): each commanded torque
+/// becomes the joint position the model reaches in one period from the measured state
+/// ([`PositionActuation`]), with q̇ the finite difference of the measured positions. To the run
+/// loop it is a torque-controlled [`Robot`]. Allocation-free per tick.
+#[derive(Debug)]
+pub struct PositionActuated<R> {
+    robot: R,
+    map: PositionActuation,
+    q: Vec<f64>,
+    q_prev: Vec<f64>,
+    qd: Vec<f64>,
+    q_cmd: Vec<f64>,
+    started: bool,
+}
+
+impl<R: PositionRobot> PositionActuated<R> {
+    /// Drive `robot` through `map` (built for the robot's model and period).
+    pub fn new(robot: R, map: PositionActuation) -> Self {
+        let n = robot.dof();
+        Self {
+            robot,
+            map,
+            q: vec![0.0; n],
+            q_prev: vec![0.0; n],
+            qd: vec![0.0; n],
+            q_cmd: vec![0.0; n],
+            started: false,
+        }
+    }
+
+    /// The robot driven.
+    pub fn inner(&self) -> &R {
+        &self.robot
+    }
+
+    /// The robot driven, mutably.
+    pub fn inner_mut(&mut self) -> &mut R {
+        &mut self.robot
+    }
+
+    /// The robot, giving up the mapping.
+    pub fn into_inner(self) -> R {
+        self.robot
+    }
+}
+
+impl<R: PositionRobot> Robot for PositionActuated<R> {
+    fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+    fn period_s(&self) -> f64 {
+        self.robot.period_s()
+    }
+    fn read(&mut self, state: &mut RobotState) -> std::result::Result<(), Fault> {
+        self.robot.read(state)?;
+        // the mapping's q̇: the same finite difference the controller uses
+        let dt = self.period_s();
+        for i in 0..state.q.len() {
+            self.qd[i] = if self.started {
+                (state.q[i] - self.q_prev[i]) / dt
+            } else {
+                0.0
+            };
+        }
+        self.q_prev.copy_from_slice(&state.q);
+        self.q.copy_from_slice(&state.q);
+        self.started = true;
+        Ok(())
+    }
+    fn command(&mut self, tau: &[f64]) -> std::result::Result<(), Fault> {
+        self.map
+            .position_command(&self.q, &self.qd, tau, &mut self.q_cmd);
+        self.robot.command_position(&self.q_cmd)
+    }
+    fn signal_names(&self) -> Vec<String> {
+        self.robot.signal_names()
+    }
+    fn signals(&self) -> &[f64] {
+        self.robot.signals()
     }
 }
