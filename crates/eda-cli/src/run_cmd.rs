@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{anyhow, Context};
 use eda::run::Log;
 use eda_sim::runner::{check_task, run_task, TaskOptions, TaskRun};
-use eda_sim::task::{TaskError, TaskSpec};
+use eda_sim::task::{Actuation, TaskError, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
@@ -31,6 +31,11 @@ pub struct RunArgs {
     /// client against eda's simulated FRI robot on loopback, in real time).
     #[arg(long, default_value = "sim")]
     robot: String,
+    /// Override the task files' `actuation`: `torque` or `position` (paper Sec. V: each torque
+    /// becomes the joint position the model reaches in one period; over FRI the robot
+    /// application must then be in POSITION client command mode).
+    #[arg(long)]
+    actuation: Option<String>,
 }
 
 /// Arguments of `eda sim-robot`.
@@ -84,6 +89,15 @@ fn task_error(e: TaskError) -> Failure {
 
 fn load(path: &Path) -> Result<TaskSpec, Failure> {
     TaskSpec::from_file(path).map_err(task_error)
+}
+
+/// Load a task, with its `actuation` overridden when given.
+fn load_as(path: &Path, actuation: Option<Actuation>) -> Result<TaskSpec, Failure> {
+    let mut spec = load(path)?;
+    if let Some(a) = actuation {
+        spec.actuation = a;
+    }
+    Ok(spec)
 }
 
 fn progress(n: u64) -> ProgressBar {
@@ -164,8 +178,12 @@ fn run_files(
     files: &[PathBuf],
     out: &Path,
     time_scale: f64,
+    actuation: Option<Actuation>,
 ) -> Result<Vec<(String, PathBuf, bool)>, Failure> {
-    let specs: Vec<TaskSpec> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
+    let specs: Vec<TaskSpec> = files
+        .iter()
+        .map(|f| load_as(f, actuation))
+        .collect::<Result<_, _>>()?;
     let bar = progress(specs.len() as u64);
     let mut results = Vec::new();
     let mut failed = Vec::new();
@@ -210,12 +228,22 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             a.time_scale
         )));
     }
+    let actuation = match a.actuation.as_deref() {
+        None => None,
+        Some("torque") => Some(Actuation::Torque),
+        Some("position") => Some(Actuation::Position),
+        Some(other) => {
+            return Err(Failure::Input(anyhow!(
+                "--actuation '{other}': expected torque or position"
+            )))
+        }
+    };
     match a.robot.as_str() {
-        "sim" => run_files(&a.tasks, &a.out, a.time_scale).map(|_| ()),
+        "sim" => run_files(&a.tasks, &a.out, a.time_scale, actuation).map(|_| ()),
         other => {
             let target = crate::fri_cmd::target(other)?;
             for f in &a.tasks {
-                let spec = load(f)?;
+                let spec = load_as(f, actuation)?;
                 let start = Instant::now();
                 let run = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale)?;
                 let dir = write_outputs(&spec, &run, &a.out, start.elapsed().as_secs_f64())
@@ -304,7 +332,7 @@ pub const PAPER_TASKS: [&str; 4] = [
 /// `eda reproduce`.
 pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
     let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| a.tasks.join(f)).collect();
-    let results = run_files(&files, &a.out, 1.0)?;
+    let results = run_files(&files, &a.out, 1.0, None)?;
     let mut index = String::from("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: the paper's tasks</title></head><body style=\"font-family:sans-serif\">\n<h1>On the Modularity of Elementary Dynamic Actions: the three tasks in simulation</h1>\n<ul>\n");
     for (name, dir, ok) in &results {
         let rel = dir.strip_prefix(&a.out).unwrap_or(dir);

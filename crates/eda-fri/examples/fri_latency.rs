@@ -1,23 +1,24 @@
-//! Latency of the client's receive → compute → send path over loopback at 1 kHz.
+//! Latency of the client's receive → decode → control → encode → send path over loopback at
+//! 1 kHz, and the cycles the robot side counted as missed.
 //!
-//! `cargo run --release -p eda-fri --example fri_latency -- [SECONDS]` (default 60): the
-//! simulated FRI robot serves task 1 of the paper; the client runs the paper's controller. For
-//! every control tick it measures the time from the monitoring message's arrival (read returns)
-//! to the command's send returning, and prints p50 / p99 / p99.9 / max and the missed cycles.
+//! `cargo run --release -p eda-fri --example fri_latency -- [SECONDS] [--rt]` (default 60 s):
+//! the simulated FRI robot serves task 1 of the paper; the client runs the paper's controller.
+//! For every control tick it takes the time from the monitoring datagram's arrival (`recv`
+//! returning) to the command's `send` returning, and prints p50 / p99 / p99.9 / max. With
+//! `--rt` both threads run under SCHED_FIFO with locked memory (`eda_fri::realtime`), as a
+//! robot PC's control thread should; without, under the default scheduler. `--both` runs one
+//! session of each, one after the other.
 
 use std::time::Instant;
 
 use eda::robot::{Robot, RobotState};
+use eda_fri::realtime::make_current_thread_realtime;
 use eda_fri::sim_robot::{serve, Injection, SimFriConfig};
-use eda_fri::{FriConfig, FriRobot};
+use eda_fri::{ClientCommandMode, FriConfig, FriRobot};
 use eda_sim::runner::{phase_controller, prepare, simulator};
 use eda_sim::task::TaskSpec;
 
-fn main() {
-    let seconds: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(60.0);
+fn session(seconds: f64, realtime: bool) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../tasks/task1_submovements.toml"
@@ -27,6 +28,7 @@ fn main() {
     let sim = simulator(&spec, &model, &q0).expect("simulator");
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
+        busy_poll: std::env::args().any(|a| a == "--busy-poll"),
         ..Default::default()
     })
     .expect("bind");
@@ -38,32 +40,81 @@ fn main() {
         monitoring_s: 0.1,
         commanding_wait_s: 0.03,
         active_s: seconds + 0.5,
+        client_command_mode: ClientCommandMode::Torque,
         inject: Injection::default(),
     };
-    let server = std::thread::spawn(move || serve(sim, &config).expect("serve"));
-    let q = client.wait_for_commanding().expect("commanding");
-    let mut c = phase_controller(&spec, &model, 0, &q).expect("controller");
-    let mut state = RobotState::new(7);
-    let mut est = eda::control::VelocityEstimator::new(7, 0.001, 1.0).unwrap();
-    let ticks = (seconds * 1000.0) as usize;
-    let mut lat = Vec::with_capacity(ticks);
-    let mut tau = [0.0; 7];
-    for k in 0..ticks {
-        if client.read(&mut state).is_err() {
-            eprintln!("session ended at tick {k}");
-            break;
+    let server = std::thread::spawn(move || {
+        if realtime {
+            if let Err(e) = make_current_thread_realtime(80) {
+                eprintln!("robot side: {e}");
+            }
         }
-        let t0 = Instant::now();
-        let qd = est.update(&state.q);
-        tau.copy_from_slice(c.step(k as f64 * 1e-3, &state.q, qd));
-        if client.command(&tau).is_err() {
-            break;
+        serve(sim, &config).expect("serve")
+    });
+    let client_thread = std::thread::spawn(move || {
+        if realtime {
+            if let Err(e) = make_current_thread_realtime(90) {
+                eprintln!("client: {e}");
+            }
         }
-        lat.push(t0.elapsed().as_secs_f64() * 1e6);
-    }
-    drop(client);
+        let q = client.wait_for_commanding().expect("commanding");
+        let mut c = phase_controller(&spec, &model, 0, &q).expect("controller");
+        let mut state = RobotState::new(7);
+        let mut est = eda::control::VelocityEstimator::new(7, 0.001, 1.0).unwrap();
+        let ticks = (seconds * 1000.0) as usize;
+        let mut lat = Vec::with_capacity(ticks);
+        let mut compute = Vec::with_capacity(ticks);
+        let mut tau = [0.0; 7];
+        let start = Instant::now();
+        for k in 0..ticks {
+            if client.read(&mut state).is_err() {
+                eprintln!("session ended at tick {k}");
+                break;
+            }
+            let qd = est.update(&state.q);
+            tau.copy_from_slice(c.step(k as f64 * 1e-3, &state.q, qd));
+            if client.command(&tau).is_err() {
+                break;
+            }
+            if let (Some(l), Some(c)) = (client.last_latency(), client.last_compute()) {
+                lat.push(l.as_secs_f64() * 1e6);
+                compute.push(c.as_secs_f64() * 1e6);
+            }
+        }
+        eprintln!("{:.1} s of wall time", start.elapsed().as_secs_f64());
+        (lat, compute)
+    });
+    let (mut lat, mut compute) = client_thread.join().unwrap();
     let report = server.join().unwrap();
-    lat.sort_by(f64::total_cmp);
-    let p = |q: f64| lat[((lat.len() as f64 - 1.0) * q).round() as usize];
-    println!("{} ticks at 1 kHz over loopback: receive→send latency p50 {:.1} µs, p99 {:.1} µs, p99.9 {:.1} µs, max {:.1} µs; missed cycles (robot side) {}", lat.len(), p(0.5), p(0.99), p(0.999), lat[lat.len() - 1], report.missed);
+    let stats = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let p = |q: f64| v[((v.len() as f64 - 1.0) * q).round() as usize];
+        format!(
+            "p50 {:.1} µs, p99 {:.1} µs, p99.9 {:.1} µs, max {:.1} µs",
+            p(0.5),
+            p(0.99),
+            p(0.999),
+            v[v.len() - 1]
+        )
+    };
+    println!(
+        "{} ticks at 1 kHz over loopback ({}):\n  receive→send returned: {}\n  receive→send called (decode, control, encode): {}\n  missed cycles (robot side): {}",
+        lat.len(),
+        if realtime { "SCHED_FIFO, memory locked" } else { "default scheduler" },
+        stats(&mut lat),
+        stats(&mut compute),
+        report.missed
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let seconds: f64 = args.iter().find_map(|s| s.parse().ok()).unwrap_or(60.0);
+    let rt = args.iter().any(|a| a == "--rt");
+    if args.iter().any(|a| a == "--both") {
+        session(seconds, false);
+        session(seconds, true);
+    } else {
+        session(seconds, rt);
+    }
 }

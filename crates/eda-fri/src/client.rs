@@ -3,7 +3,7 @@
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
-use eda::robot::{Fault, Robot, RobotState};
+use eda::robot::{Fault, PositionRobot, Robot, RobotState};
 
 use crate::codec::{
     decode_monitoring, encode_command, Command, FriError, MAX_DATAGRAM, MAX_JOINTS,
@@ -28,6 +28,14 @@ pub struct FriConfig {
     pub position_filter_alpha: f64,
     /// Consecutive malformed datagrams tolerated before faulting.
     pub max_bad_datagrams: u32,
+    /// What this client commands: `Torque` (the controller's torque, through [`Robot::command`])
+    /// or `Position` (joint positions, through [`PositionRobot::command_position`], e.g. from
+    /// `eda::control::PositionActuated`). The robot application's client command mode must
+    /// match: a mismatch ends the session before commanding starts.
+    pub command_mode: ClientCommandMode,
+    /// Poll the socket without blocking instead of sleeping in `recv` (one core spins; the
+    /// thread never sleeps, so wake-up latency and cold caches leave the tick).
+    pub busy_poll: bool,
 }
 
 impl Default for FriConfig {
@@ -40,6 +48,8 @@ impl Default for FriConfig {
             connect_timeout_s: 10.0,
             position_filter_alpha: 1.0,
             max_bad_datagrams: 10,
+            command_mode: ClientCommandMode::Torque,
+            busy_poll: false,
         }
     }
 }
@@ -75,6 +85,7 @@ pub struct FriRobot {
     zeros: Vec<f64>,
     received_at: Instant,
     latency: Option<Duration>,
+    compute: Option<Duration>,
     sequence: u32,
     reflected: u32,
     receive_multiplier: u32,
@@ -101,7 +112,20 @@ impl FriRobot {
                 FriError::TooManyJoints(n),
             ));
         }
+        if !matches!(
+            config.command_mode,
+            ClientCommandMode::Torque | ClientCommandMode::Position
+        ) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "command mode {:?}: eda commands joint torques or joint positions",
+                    config.command_mode
+                ),
+            ));
+        }
         let socket = UdpSocket::bind(config.bind)?;
+        socket.set_nonblocking(config.busy_poll)?;
         Ok(Self {
             socket,
             peer: None,
@@ -110,6 +134,7 @@ impl FriRobot {
             zeros: vec![0.0; n],
             received_at: Instant::now(),
             latency: None,
+            compute: None,
             sequence: 0,
             reflected: 0,
             receive_multiplier: 1,
@@ -148,6 +173,12 @@ impl FriRobot {
         self.latency
     }
 
+    /// Of the last command sent: the time from its monitoring datagram's arrival to the moment
+    /// `send` was called (decoding, control and encoding; the kernel's send path excluded).
+    pub fn last_compute(&self) -> Option<Duration> {
+        self.compute
+    }
+
     fn end<T>(&mut self, why: &str, fault: Fault) -> Result<T, Fault> {
         self.report.ended.get_or_insert_with(|| why.to_owned());
         Err(fault)
@@ -177,6 +208,7 @@ impl FriRobot {
             Err(_) => return self.end("the command does not fit a datagram", Fault::Communication),
         };
         let Some(peer) = self.peer else { return Ok(()) };
+        self.compute = Some(self.received_at.elapsed());
         if self.socket.send_to(&self.out[..len], peer).is_err() {
             return self.end("sending failed", Fault::Communication);
         }
@@ -193,9 +225,11 @@ impl FriRobot {
             if now >= deadline {
                 return self.end("receive timeout", Fault::Communication);
             }
-            let _ = self
-                .socket
-                .set_read_timeout(Some((deadline - now).max(Duration::from_micros(50))));
+            if !self.config.busy_poll {
+                let _ = self
+                    .socket
+                    .set_read_timeout(Some((deadline - now).max(Duration::from_micros(50))));
+            }
             let (len, from) = match self.socket.recv_from(&mut self.buf) {
                 Ok(x) => x,
                 Err(e)
@@ -256,6 +290,15 @@ impl FriRobot {
                         return self
                             .end("the session left COMMANDING_ACTIVE", Fault::Communication);
                     }
+                    if let Some(mode) = m.client_command_mode {
+                        if mode != self.config.command_mode {
+                            let why = format!(
+                                "the robot application expects {mode:?} commands but this run sends {:?} (the task's `actuation`, or --actuation)",
+                                self.config.command_mode
+                            );
+                            return self.end(&why, Fault::Communication);
+                        }
+                    }
                     // mirror the interpolator; a dummy torque for KUKA's consistency check
                     let q = m.ipo_q.unwrap_or(m.measured_q);
                     self.q_command.copy_from_slice(&q);
@@ -284,10 +327,18 @@ impl FriRobot {
     /// robot really is.
     pub fn wait_for_commanding(&mut self) -> Result<Vec<f64>, Fault> {
         self.receive(Instant::now() + Duration::from_secs_f64(self.config.connect_timeout_s))?;
-        let zeros = std::mem::take(&mut self.zeros);
-        let sent = self.command(&zeros);
-        self.zeros = zeros;
-        sent?;
+        match self.config.command_mode {
+            ClientCommandMode::Position => {
+                let q = self.q.clone();
+                self.command_position(&q)?;
+            }
+            _ => {
+                let zeros = std::mem::take(&mut self.zeros);
+                let sent = self.command(&zeros);
+                self.zeros = zeros;
+                sent?;
+            }
+        }
         Ok(self.q.clone())
     }
 }
@@ -316,13 +367,40 @@ impl Robot for FriRobot {
         Ok(())
     }
 
+    /// The joint position (measured, optionally low-pass filtered) and `tau`. In a
+    /// POSITION-mode session this is refused (the run stops): wrap the robot in
+    /// `eda::control::PositionActuated` instead.
     fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        if self.config.command_mode != ClientCommandMode::Torque {
+            return self.end(
+                "a torque command in a POSITION-mode session",
+                Fault::Communication,
+            );
+        }
         let a = self.config.position_filter_alpha;
         for (c, q) in self.q_command.iter_mut().zip(&self.q) {
             *c += a * (q - *c);
         }
         let q = std::mem::take(&mut self.q_command);
         let r = self.send(Some(&q), Some(tau));
+        self.q_command = q;
+        r
+    }
+}
+
+impl PositionRobot for FriRobot {
+    /// The joint position command alone (FRI's POSITION client mode). Refused (the run stops)
+    /// in a TORQUE-mode session.
+    fn command_position(&mut self, q: &[f64]) -> Result<(), Fault> {
+        if self.config.command_mode != ClientCommandMode::Position {
+            return self.end(
+                "a position command in a TORQUE-mode session",
+                Fault::Communication,
+            );
+        }
+        self.q_command.copy_from_slice(q);
+        let q = std::mem::take(&mut self.q_command);
+        let r = self.send(Some(&q), None);
         self.q_command = q;
         r
     }

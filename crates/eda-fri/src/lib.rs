@@ -8,12 +8,15 @@
 //!
 //! [`FriRobot`] is the UDP client behind eda's `Robot` trait; [`sim_robot::serve`] is the robot
 //! side around eda's simulator, so that clients are tested over the real protocol on loopback.
-//! Not here yet: the position-actuated mode (see the project's issue notes).
+//! [`task::run_task_over_fri`] runs a task file's phases over one session, torque- or
+//! position-actuated (paper Sec. V), with the same phase runner as the simulator.
 
 mod client;
 pub mod codec;
 pub mod messages;
+pub mod realtime;
 pub mod sim_robot;
+pub mod task;
 mod wire;
 
 pub use client::{FriConfig, FriRobot, SessionReport};

@@ -6,17 +6,23 @@
 //! over a missed reply). It walks IDLE → MONITORING_WAIT → MONITORING_READY → COMMANDING_WAIT →
 //! COMMANDING_ACTIVE and ends with an IDLE message.
 //!
+//! In POSITION client command mode the arm is an ideal position-controlled one: it is at the
+//! commanded joint position a period later (no contact). With a [`PhaseLink`] it follows the
+//! client's task phases: mounting each phase's tool and keeping the ink at each phase's end.
+//!
 //! Connection-quality policy (KUKA's thresholds are not public): over the last 100 cycles, a
 //! cycle is *missed* when no reply reflecting its sequence counter arrived within 90 % of the
-//! period. EXCELLENT: no miss; GOOD: at most 2; FAIR: at most 10; POOR: more. Commanding needs
+//! period (a late reply is a missed one). EXCELLENT: no miss; GOOD: at most 2; FAIR: at most 10; POOR: more. Commanding needs
 //! GOOD or better: below it the session drops from COMMANDING_ACTIVE to MONITORING_WAIT and the
 //! run is over.
 
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use eda::robot::{Robot, RobotState};
+use eda::robot::{PositionRobot, Robot, RobotState};
 use eda_sim::SimRobot;
 use prost::Message;
 
@@ -31,6 +37,9 @@ pub struct Injection {
     pub drop_replies_after: Option<u64>,
     /// Send this datagram (garbage) instead of the monitoring message at this active cycle.
     pub malformed_at: Option<u64>,
+    /// From this many active cycles on, every reply arrives this much later (network latency):
+    /// a reply whose delayed arrival falls after the reply window is late, i.e. missed.
+    pub delay_replies: Option<(u64, Duration)>,
 }
 
 /// How the simulated robot runs.
@@ -50,8 +59,33 @@ pub struct SimFriConfig {
     pub commanding_wait_s: f64,
     /// How long COMMANDING_ACTIVE lasts before the session is closed (s).
     pub active_s: f64,
+    /// The client command mode of the simulated robot application: `Torque` (the commanded
+    /// torque drives the simulation) or `Position` (an ideal position-controlled arm: it is at
+    /// the commanded joint position one period later; no contact is simulated).
+    pub client_command_mode: ClientCommandMode,
     /// Injected faults.
     pub inject: Injection,
+}
+
+/// Mounts a phase's tool on the simulator.
+pub type Mount = Box<dyn FnMut(usize, &mut SimRobot) + Send>;
+
+/// For a client in the same process: which task phase runs now. When it changes the simulated
+/// robot snapshots its canvas (the ink at the end of the phase) and calls `mount` (to mount the
+/// next phase's tool) before its next step.
+pub struct PhaseLink {
+    /// The phase index, set by the client when a phase starts.
+    pub phase: Arc<AtomicUsize>,
+    /// Called with the new phase index.
+    pub mount: Mount,
+}
+
+impl std::fmt::Debug for PhaseLink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PhaseLink")
+            .field("phase", &self.phase)
+            .finish_non_exhaustive()
+    }
 }
 
 /// What the simulated robot saw.
@@ -59,12 +93,23 @@ pub struct SimFriConfig {
 pub struct SimFriReport {
     /// Cycles in COMMANDING_ACTIVE.
     pub active_cycles: u64,
-    /// Missed replies while active.
+    /// Missed replies while active (late ones included).
     pub missed: u64,
+    /// Of those, replies that came but too late (injected delay).
+    pub late: u64,
     /// Why the session ended.
     pub ended: String,
     /// The simulated joint positions at the end (rad).
     pub final_q: Vec<f64>,
+    /// With a [`PhaseLink`] and a canvas: the ink (cells, world x, y points in m) at the end of
+    /// each phase.
+    pub ink_after_phase: Vec<(usize, Vec<[f64; 2]>)>,
+}
+
+fn snapshot(sim: &SimRobot, report: &mut SimFriReport) {
+    if let Some(c) = sim.canvas() {
+        report.ink_after_phase.push((c.ink_cells(), c.ink_points()));
+    }
 }
 
 fn quality(misses: usize) -> ConnectionQuality {
@@ -77,7 +122,17 @@ fn quality(misses: usize) -> ConnectionQuality {
 }
 
 /// Serve one session with `sim` (blocking; run it in a thread).
-pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFriReport> {
+pub fn serve(sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFriReport> {
+    serve_linked(sim, config, None)
+}
+
+/// [`serve`], following the client's phases through `link`.
+pub fn serve_linked(
+    mut sim: SimRobot,
+    config: &SimFriConfig,
+    mut link: Option<PhaseLink>,
+) -> std::io::Result<SimFriReport> {
+    let mut phase = link.as_ref().map_or(0, |l| l.phase.load(Ordering::Acquire));
     let socket = UdpSocket::bind(config.bind)?;
     let n = sim.dof();
     let period = Duration::from_micros(config.send_period_ms.max(1) as u64 * 1000);
@@ -87,6 +142,8 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
     let mut window: VecDeque<bool> = VecDeque::with_capacity(101);
     let mut report = SimFriReport::default();
     let mut tau = vec![0.0; n];
+    let mut q_cmd: Option<Vec<f64>> = None;
+    let position_mode = config.client_command_mode == ClientCommandMode::Position;
     let mut client_seq = 0u32;
     let mut held_q: Option<Vec<f64>> = None;
     let (mut in_state_s, mut cycle) = (0.0, 0u64);
@@ -138,7 +195,7 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
                 } else {
                     None
                 },
-                client_command_mode: Some(ClientCommandMode::Torque as i32),
+                client_command_mode: Some(config.client_command_mode as i32),
                 overlay_type: Some(1),
                 tracking_performance: Some(if session == SessionState::CommandingActive {
                     1.0
@@ -161,9 +218,17 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
         let expects_reply = (cycle + 1) % config.receive_multiplier.max(1) as u64 == 0;
         let reply_by = Instant::now() + period.mul_f64(0.9);
         let mut got = false;
-        while expects_reply && Instant::now() < reply_by {
+        // at least one look at the socket: a reply already there came in time even if this
+        // thread was preempted past the window (the real controller is not)
+        let mut first = true;
+        while expects_reply && (first || Instant::now() < reply_by) {
+            first = false;
             let now = Instant::now();
-            socket.set_read_timeout(Some((reply_by - now).max(Duration::from_micros(10))))?;
+            socket.set_read_timeout(Some(
+                reply_by
+                    .saturating_duration_since(now)
+                    .max(Duration::from_micros(10)),
+            ))?;
             let Ok((len, _)) = socket.recv_from(&mut buf) else {
                 break;
             };
@@ -177,10 +242,25 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
             {
                 continue;
             }
+            let delayed = config
+                .inject
+                .delay_replies
+                .filter(|(k, _)| session == SessionState::CommandingActive && active_cycle >= *k);
+            if let Some((_, d)) = delayed {
+                if Instant::now() + d > reply_by {
+                    report.late += 1;
+                    break;
+                }
+            }
             client_seq = c.sequence_counter;
             if c.reflected_sequence_counter == cycle as u32 {
-                if let (SessionState::CommandingActive, Some(t)) = (session, c.joint_torque) {
-                    tau.copy_from_slice(&t);
+                if session == SessionState::CommandingActive {
+                    if let (false, Some(t)) = (position_mode, c.joint_torque) {
+                        tau.copy_from_slice(&t);
+                    }
+                    if let (true, Some(q)) = (position_mode, c.joint_position) {
+                        q_cmd = Some(q.to_vec());
+                    }
                 }
                 got = true;
                 break;
@@ -193,11 +273,28 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
             }
         }
         let misses = window.iter().filter(|m| **m).count();
+        if let Some(l) = link.as_mut() {
+            let now = l.phase.load(Ordering::Acquire);
+            if now != phase {
+                snapshot(&sim, &mut report);
+                (l.mount)(now, &mut sim);
+                phase = now;
+            }
+        }
         if session == SessionState::CommandingActive {
             report.active_cycles += 1;
             report.missed += u64::from(expects_reply && !got);
-            // the robot applies the client torque (plus its own gravity compensation) for a period
-            if sim.command(&tau).is_err() {
+            // the robot applies the client torque (plus its own gravity compensation) for a
+            // period, or moves to the commanded position (held over a missed reply)
+            let stepped = match (position_mode, &q_cmd) {
+                (false, _) => sim.command(&tau),
+                (true, Some(q)) => sim.command_position(q),
+                (true, None) => {
+                    let q = sim.q().to_vec();
+                    sim.command_position(&q)
+                }
+            };
+            if stepped.is_err() {
                 report.ended = "the simulation faulted".into();
                 break;
             }
@@ -217,6 +314,10 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
                 if in_state_s > config.monitoring_s + config.commanding_wait_s =>
             {
                 SessionState::CommandingActive
+            }
+            SessionState::CommandingWait if !good => {
+                report.ended = format!("connection quality dropped below GOOD before commanding ({misses} missed replies in the last 100 cycles)");
+                SessionState::MonitoringWait
             }
             SessionState::CommandingActive if !good => {
                 report.ended = format!("connection quality dropped below GOOD ({misses} missed replies in the last 100 cycles)");
@@ -257,5 +358,8 @@ pub fn serve(mut sim: SimRobot, config: &SimFriConfig) -> std::io::Result<SimFri
         }
     }
     report.final_q = sim.q().to_vec();
+    if link.is_some() {
+        snapshot(&sim, &mut report);
+    }
     Ok(report)
 }

@@ -1,14 +1,14 @@
-//! FriRobot against the simulated FRI robot over UDP on loopback, at the paper's 3 ms period.
+//! Task files run over FRI (`run_task_over_fri`, the CLI's code path) against the simulated FRI
+//! robot on loopback, at the paper's 3 ms period, compared with the direct simulation.
+#![allow(missing_docs)]
 
-use std::net::SocketAddr;
+use std::time::Duration;
 
-use eda::control::{Guarded, Limits};
 use eda::robot::Fault;
-use eda::run::{run, Log, RunOptions, VelocitySource};
-use eda_fri::sim_robot::{serve, Injection, SimFriConfig, SimFriReport};
-use eda_fri::{FriConfig, FriRobot};
-use eda_sim::runner::{log_metrics, phase_controller, prepare, run_task, simulator, TaskOptions};
-use eda_sim::task::TaskSpec;
+use eda_fri::sim_robot::Injection;
+use eda_fri::task::{run_task_over_fri, FriTaskRun, Target};
+use eda_sim::runner::{run_task, TaskOptions, TaskRun};
+use eda_sim::task::{Actuation, TaskSpec};
 
 fn spec(name: &str) -> TaskSpec {
     let mut s = TaskSpec::from_file(
@@ -19,106 +19,64 @@ fn spec(name: &str) -> TaskSpec {
     s
 }
 
-struct Outcome {
-    log: Log,
-    fault: Option<Fault>,
-    robot: SimFriReport,
-    bad_datagrams: u64,
-}
-
 /// Real-time sessions share two cores: one at a time.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-/// Run phase 0 of a task through FRI for `duration_s`, the robot side serving `active_s`.
-fn over_fri(spec: &TaskSpec, duration_s: f64, active_s: f64, inject: Injection) -> Outcome {
+fn over_fri(spec: &TaskSpec, inject: Injection) -> FriTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let (model, q0) = prepare(spec).unwrap();
-    let sim = simulator(spec, &model, &q0).unwrap();
-    let client = FriRobot::bind(FriConfig {
-        bind: "127.0.0.1:0".parse().unwrap(),
-        connect_timeout_s: 5.0,
-        ..Default::default()
-    })
-    .unwrap();
-    let client_addr: SocketAddr = client.local_addr().unwrap();
-    let config = SimFriConfig {
-        client: client_addr,
-        bind: "127.0.0.1:0".parse().unwrap(),
-        send_period_ms: 3,
-        receive_multiplier: 1,
-        monitoring_s: 0.1,
-        commanding_wait_s: 0.03,
-        active_s,
-        inject,
-    };
-    let server = std::thread::spawn(move || serve(sim, &config).unwrap());
-    let mut c = phase_controller(spec, &model, 0, &q0).unwrap();
-    let mut robot = Guarded::new(client, Limits::from_model(&model)).unwrap();
-    let mut log = Log::for_run(&c, &robot);
-    let out = run(
-        &mut robot,
-        &mut c,
-        &RunOptions {
-            duration_s,
-            phase: 0,
-            velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
-        },
-        &mut log,
-    )
-    .unwrap();
-    let bad = robot.inner().report().bad_datagrams;
-    drop(robot); // the client goes away; the robot side notices and closes
-    let report = server.join().unwrap();
-    Outcome {
-        log,
-        fault: out.fault,
-        robot: report,
-        bad_datagrams: bad,
+    run_task_over_fri(spec, &Target::Sim(inject), &TaskOptions::default()).unwrap()
+}
+
+fn direct(spec: &TaskSpec) -> TaskRun {
+    run_task(spec, &TaskOptions::default()).unwrap()
+}
+
+/// Every metric of every phase within 5 % + `abs` of the direct simulation's.
+fn assert_same_metrics(fri: &TaskRun, direct: &TaskRun, keys: &[&str], abs: f64) {
+    assert_eq!(fri.phases.len(), direct.phases.len());
+    for (f, d) in fri.phases.iter().zip(&direct.phases) {
+        for k in keys {
+            let (Some(x), Some(y)) = (f.metrics.get(*k), d.metrics.get(*k)) else {
+                panic!("phase {}: {k} missing: {:?}", f.name, f.metrics)
+            };
+            eprintln!("{} {k}: FRI {x:.5}, direct {y:.5}", f.name);
+            assert!(
+                (x - y).abs() <= 0.05 * y.abs() + abs,
+                "phase {} {k}: FRI {x} vs direct {y}",
+                f.name
+            );
+        }
     }
 }
 
 #[test]
 fn task1_over_fri_matches_the_direct_simulation() {
     let s = spec("task1_submovements.toml");
-    let direct = run_task(&s, &TaskOptions::default()).unwrap();
-    let d = &direct.phases[0].metrics;
-    let o = over_fri(
-        &s,
-        s.phases[0].duration_s,
-        s.phases[0].duration_s + 1.0,
-        Injection::default(),
-    );
+    let d = direct(&s);
+    let o = over_fri(&s, Injection::default());
+    let robot = o.robot_side.as_ref().unwrap();
     assert!(
-        o.fault.is_none(),
-        "{:?}; robot side: {:?}, {} rows",
-        o.fault,
-        o.robot,
-        o.log.rows()
+        o.run.fault.is_none(),
+        "{:?}; robot side {robot:?}",
+        o.run.fault
     );
     assert_eq!(
-        o.log.rows(),
-        direct.log.rows(),
+        o.run.log.rows(),
+        d.log.rows(),
         "every control period commanded"
     );
-    let m = log_metrics(&o.log, 0, o.log.rows(), false);
-    eprintln!(
-        "direct {:?}\nfri {:?}\nrobot side {:?}",
-        d, m, o.robot.ended
+    assert_same_metrics(
+        &o.run,
+        &d,
+        &["tracking_rms_m", "tracking_final_m", "tracking_max_m"],
+        2e-4,
     );
-    for k in ["tracking_rms_m", "tracking_final_m", "tracking_max_m"] {
-        assert!(
-            (m[k] - d[k]).abs() <= 0.05 * d[k] + 2e-4,
-            "{k}: FRI {} vs direct {}",
-            m[k],
-            d[k]
-        );
-    }
     // loopback on a shared 2-core machine: a few replies may come later than 90 % of the period
     assert!(
-        o.robot.missed <= 20,
+        robot.missed <= 20,
         "missed replies: {} of {}",
-        o.robot.missed,
-        o.robot.active_cycles
+        robot.missed,
+        robot.active_cycles
     );
 }
 
@@ -126,67 +84,192 @@ fn task1_over_fri_matches_the_direct_simulation() {
 fn task2_over_fri_matches_the_direct_simulation() {
     let mut s = spec("task2_rhythmic.toml");
     s.phases[0].duration_s = 4.0;
-    let direct = run_task(&s, &TaskOptions::default()).unwrap();
-    let d = &direct.phases[0].metrics;
-    let o = over_fri(&s, 4.0, 5.0, Injection::default());
-    assert!(o.fault.is_none(), "{:?}", o.fault);
-    let m = log_metrics(&o.log, 0, o.log.rows(), false);
-    for k in ["tracking_rms_m", "tracking_final_m"] {
-        assert!(
-            (m[k] - d[k]).abs() <= 0.05 * d[k] + 2e-4,
-            "{k}: FRI {} vs direct {}",
-            m[k],
-            d[k]
-        );
-    }
+    let o = over_fri(&s, Injection::default());
+    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
+    assert_same_metrics(
+        &o.run,
+        &direct(&s),
+        &["tracking_rms_m", "tracking_final_m"],
+        2e-4,
+    );
+}
+
+/// Drawing then erasing over FRI: the robot side mounts the pen, then the eraser, as the client
+/// enters each phase; the ink figures come from its canvas.
+#[test]
+fn task3_over_fri_draws_and_erases_like_the_direct_simulation() {
+    let s = spec("task3_draw_erase.toml");
+    let d = direct(&s);
+    let o = over_fri(&s, Injection::default());
+    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
+    assert_eq!(o.run.ink_after_phase.len(), 2);
+    assert_same_metrics(
+        &o.run,
+        &d,
+        // (the contact force is the simulator's own signal: not on the wire)
+        &["tracking_rms_m", "tracking_max_m", "ink_cells"],
+        5e-4,
+    );
+    let draw = &o.run.phases[0].metrics;
+    let erase = &o.run.phases[1].metrics;
+    let (dd, de) = (&d.phases[0].metrics, &d.phases[1].metrics);
+    assert!(
+        (draw["ink_to_demo_mean_mm"] - dd["ink_to_demo_mean_mm"]).abs() < 1.0,
+        "ink {} vs {} mm",
+        draw["ink_to_demo_mean_mm"],
+        dd["ink_to_demo_mean_mm"]
+    );
+    assert!(
+        (erase["ink_erased_fraction"] - de["ink_erased_fraction"]).abs() < 0.03,
+        "erased {} vs {}",
+        erase["ink_erased_fraction"],
+        de["ink_erased_fraction"]
+    );
+}
+
+/// Position-actuated (paper Sec. V) over FRI's POSITION client mode, against the same mode in
+/// direct simulation.
+#[test]
+fn task1_position_actuated_over_fri_matches_the_direct_simulation() {
+    let mut s = spec("task1_submovements.toml");
+    s.actuation = Actuation::Position;
+    let o = over_fri(&s, Injection::default());
+    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
+    assert_same_metrics(
+        &o.run,
+        &direct(&s),
+        &["tracking_rms_m", "tracking_final_m"],
+        2e-4,
+    );
 }
 
 #[test]
 fn dropped_replies_end_commanding_with_the_log_kept() {
-    let s = spec("task1_submovements.toml");
+    let mut s = spec("task1_submovements.toml");
+    s.phases[0].duration_s = 5.0;
     let o = over_fri(
         &s,
-        5.0,
-        6.0,
         Injection {
             drop_replies_after: Some(300),
             ..Default::default()
         },
     );
-    assert_eq!(o.fault, Some(Fault::Communication));
-    assert!(o.robot.ended.contains("quality"), "{}", o.robot.ended);
+    assert_eq!(o.run.fault.map(|f| f.0), Some(Fault::Communication));
+    let robot = o.robot_side.unwrap();
+    assert!(robot.ended.contains("quality"), "{}", robot.ended);
+    assert!(o
+        .session
+        .ended
+        .as_deref()
+        .unwrap()
+        .contains("COMMANDING_ACTIVE"));
     // about 300 commanded cycles plus the few until quality fell below GOOD
-    assert!(
-        o.log.rows() > 295 && o.log.rows() < 320,
-        "{} rows",
-        o.log.rows()
+    let rows = o.run.log.rows();
+    assert!(rows > 295 && rows < 320, "{rows} rows");
+    assert!(o.run.log.data.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn delayed_replies_end_commanding_and_small_delays_do_not() {
+    let mut s = spec("task1_submovements.toml");
+    s.phases[0].duration_s = 2.0;
+    // 1 ms of latency in a 2.7 ms reply window: nothing is late
+    let o = over_fri(
+        &s,
+        Injection {
+            delay_replies: Some((100, Duration::from_millis(1))),
+            ..Default::default()
+        },
     );
-    assert!(o.log.data.iter().all(|x| x.is_finite()));
+    assert!(
+        o.run.fault.is_none(),
+        "{:?} {:?}",
+        o.run.fault,
+        o.robot_side
+    );
+    // 5 ms: every reply from cycle 300 on is late
+    s.phases[0].duration_s = 5.0;
+    let o = over_fri(
+        &s,
+        Injection {
+            delay_replies: Some((300, Duration::from_millis(5))),
+            ..Default::default()
+        },
+    );
+    assert_eq!(o.run.fault.map(|f| f.0), Some(Fault::Communication));
+    let robot = o.robot_side.unwrap();
+    assert!(robot.late >= 3, "{robot:?}");
+    assert!(robot.ended.contains("quality"), "{}", robot.ended);
+    let rows = o.run.log.rows();
+    assert!(rows > 295 && rows < 320, "{rows} rows");
 }
 
 #[test]
 fn a_malformed_datagram_is_ignored_and_the_run_goes_on() {
-    let s = spec("task1_submovements.toml");
+    let mut s = spec("task1_submovements.toml");
+    s.phases[0].duration_s = 1.5;
     let o = over_fri(
         &s,
-        1.5,
-        2.5,
         Injection {
             malformed_at: Some(200),
             ..Default::default()
         },
     );
-    assert!(o.fault.is_none(), "{:?}", o.fault);
-    assert_eq!(o.bad_datagrams, 1);
-    assert_eq!(o.log.rows(), 500);
+    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
+    assert_eq!(o.session.bad_datagrams, 1);
+    assert_eq!(o.run.log.rows(), 500);
 }
 
 #[test]
 fn the_robot_side_notices_a_client_that_stops() {
-    // the client runs 1 s of a 5 s session, then goes away
-    let s = spec("task1_submovements.toml");
-    let o = over_fri(&s, 1.0, 5.0, Injection::default());
-    assert!(o.fault.is_none());
-    assert!(o.robot.ended.contains("quality"), "{}", o.robot.ended);
-    assert!(o.robot.active_cycles < 400, "{}", o.robot.active_cycles);
+    // the client runs a 1 s task; the robot side would stay active 1 s longer
+    let mut s = spec("task1_submovements.toml");
+    s.phases[0].duration_s = 1.0;
+    let o = over_fri(&s, Injection::default());
+    assert!(o.run.fault.is_none());
+    let robot = o.robot_side.unwrap();
+    assert!(robot.ended.contains("quality"), "{}", robot.ended);
+    assert!(robot.active_cycles < 450, "{}", robot.active_cycles);
+}
+
+#[test]
+fn a_command_mode_mismatch_is_refused_before_commanding() {
+    // the robot application in TORQUE mode, the run position-actuated: `eda::control` is never
+    // asked for a command, and the error says why
+    let mut s = spec("task1_submovements.toml");
+    s.phases[0].duration_s = 0.5;
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let model = eda_sim::runner::build_model(&s).unwrap();
+    let (m, q0) = eda_sim::runner::prepare(&s).unwrap();
+    let sim = eda_sim::runner::simulator(&s, &m, &q0).unwrap();
+    let mut client = eda_fri::FriRobot::bind(eda_fri::FriConfig {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        joints: model.dof(),
+        period_s: 0.003,
+        command_mode: eda_fri::ClientCommandMode::Position,
+        connect_timeout_s: 3.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let config = eda_fri::sim_robot::SimFriConfig {
+        client: client.local_addr().unwrap(),
+        bind: "127.0.0.1:0".parse().unwrap(),
+        send_period_ms: 3,
+        receive_multiplier: 1,
+        monitoring_s: 0.1,
+        commanding_wait_s: 0.03,
+        active_s: 0.5,
+        client_command_mode: eda_fri::ClientCommandMode::Torque,
+        inject: Injection::default(),
+    };
+    let server = std::thread::spawn(move || eda_fri::sim_robot::serve(sim, &config).unwrap());
+    assert_eq!(client.wait_for_commanding(), Err(Fault::Communication));
+    let why = client.report().ended.clone().unwrap();
+    assert!(
+        why.contains("expects Torque") && why.contains("Position"),
+        "{why}"
+    );
+    drop(client);
+    let robot = server.join().unwrap();
+    assert_eq!(robot.active_cycles, 0);
 }

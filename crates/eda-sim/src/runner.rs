@@ -925,7 +925,11 @@ fn start_configuration(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskE
 }
 
 /// The robot's own limits guard every run: a fault stops it with the log kept.
-fn guarded<R: Robot>(spec: &TaskSpec, model: &Model, robot: R) -> Result<Guarded<R>, TaskError> {
+pub fn guarded<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: R,
+) -> Result<Guarded<R>, TaskError> {
     Guarded::new(robot, Limits::from_model(model)).map_err(|e| invalid(spec, "robot".into(), e))
 }
 

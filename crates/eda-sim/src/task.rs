@@ -455,6 +455,7 @@ const KNOWN_KEYS: &[&str] = &[
     "description",
     "control_period_s",
     "velocity_filter_alpha",
+    "actuation",
     "robot",
     "environment",
     "phases",

@@ -100,6 +100,11 @@ impl<R: Robot> Guarded<R> {
         &mut self.inner
     }
 
+    /// The wrapped robot, unguarded.
+    pub fn into_inner(self) -> R {
+        self.inner
+    }
+
     /// The first fault raised, if any.
     pub fn fault(&self) -> Option<Fault> {
         self.fault
