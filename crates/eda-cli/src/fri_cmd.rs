@@ -4,10 +4,9 @@ use std::net::SocketAddr;
 
 use anyhow::anyhow;
 use eda_fri::sim_robot::{serve, Injection, SimFriConfig, SimFriReport};
-use eda_fri::task::{run_task_over_fri, FriTaskError, Target};
-use eda_fri::ClientCommandMode;
+use eda_fri::task::{command_mode, run_task_over_fri, FriTaskError, Target};
 use eda_sim::runner::{prepare, simulator, TaskOptions, TaskRun};
-use eda_sim::task::{Actuation, TaskSpec};
+use eda_sim::task::TaskSpec;
 
 use crate::Failure;
 
@@ -48,10 +47,7 @@ pub fn serve_task(
         monitoring_s: 0.1,
         commanding_wait_s: 0.03,
         active_s,
-        client_command_mode: match spec.actuation {
-            Actuation::Torque => ClientCommandMode::Torque,
-            Actuation::Position => ClientCommandMode::Position,
-        },
+        client_command_mode: command_mode(spec.actuation),
         inject: Injection::default(),
     };
     serve(sim, &config).map_err(|e| Failure::Run(anyhow!("simulated FRI robot: {e}")))

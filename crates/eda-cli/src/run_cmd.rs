@@ -31,9 +31,10 @@ pub struct RunArgs {
     /// client against eda's simulated FRI robot on loopback, in real time).
     #[arg(long, default_value = "sim")]
     robot: String,
-    /// Override the task files' `actuation`: `torque` or `position` (paper Sec. V: each torque
+    /// Override the task files' `actuation`: `torque`, `position` (paper Sec. V: each torque
     /// becomes the joint position the model reaches in one period; over FRI the robot
-    /// application must then be in POSITION client command mode).
+    /// application must then be in POSITION client command mode) or `position_admittance`
+    /// (the same, with the measured external torque in the model).
     #[arg(long)]
     actuation: Option<String>,
 }
@@ -132,6 +133,7 @@ fn write_outputs(
     let robot_time = run.log.rows() as f64 * spec.control_period_s;
     let metrics = json!({
         "task": run.name,
+        "actuation": spec.actuation,
         "start_q_rad": run.start_q,
         "fault": run.fault.map(|(f, t)| json!({"what": f.to_string(), "time_s": t})),
         "robot_time_s": robot_time,
@@ -232,9 +234,10 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         None => None,
         Some("torque") => Some(Actuation::Torque),
         Some("position") => Some(Actuation::Position),
+        Some("position_admittance") => Some(Actuation::PositionAdmittance),
         Some(other) => {
             return Err(Failure::Input(anyhow!(
-                "--actuation '{other}': expected torque or position"
+                "--actuation '{other}': expected torque, position or position_admittance"
             )))
         }
     };

@@ -449,4 +449,25 @@ fn run_over_fri_against_the_simulated_fri_robot() {
         err.contains("expected sim, fri, fri:ADDR:PORT or fri-sim"),
         "{err}"
     );
+    // position-actuated over FRI's POSITION client mode (paper Sec. V)
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--robot",
+        "fri-sim",
+        "--actuation",
+        "position",
+        "--time-scale",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("over fri-sim"), "{stdout}");
+    let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--actuation", "velocity"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected torque, position or position_admittance"),
+        "{err}"
+    );
 }

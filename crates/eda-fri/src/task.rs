@@ -6,10 +6,9 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use eda::control::PositionActuated;
 use eda::robot::Robot;
 use eda_sim::runner::{
-    build_model, canvas_metrics, guarded, position_actuation, prepare, run_phases, simulator,
+    build_model, canvas_metrics, guarded, position_actuated, prepare, run_phases, simulator,
     task_run, DrawnPath, PhasesRun, SimStage, Stage, TaskOptions, TaskRun,
 };
 use eda_sim::task::{Actuation, PhaseSpec, TaskError, TaskSpec};
@@ -84,6 +83,14 @@ impl<R> Stage<R> for FriStage {
     }
 }
 
+/// The FRI client command mode a task's actuation needs.
+pub fn command_mode(actuation: Actuation) -> ClientCommandMode {
+    match actuation {
+        Actuation::Torque => ClientCommandMode::Torque,
+        Actuation::Position | Actuation::PositionAdmittance => ClientCommandMode::Position,
+    }
+}
+
 fn run_on<R: Robot>(
     spec: &TaskSpec,
     robot: R,
@@ -112,10 +119,7 @@ pub fn run_task_over_fri(
         Target::Real(a) => *a,
         Target::Sim(_) => "127.0.0.1:0".parse().expect("valid"),
     };
-    let command_mode = match spec.actuation {
-        Actuation::Torque => ClientCommandMode::Torque,
-        Actuation::Position => ClientCommandMode::Position,
-    };
+    let command_mode = command_mode(spec.actuation);
     let mut client = FriRobot::bind(FriConfig {
         bind,
         joints: model.dof(),
@@ -182,8 +186,8 @@ pub fn run_task_over_fri(
             let (run, c) = run_on(spec, client, &start_q, options, &mut stage)?;
             (run, c.report().clone())
         }
-        Actuation::Position => {
-            let robot = PositionActuated::new(client, position_actuation(spec, &model)?);
+        Actuation::Position | Actuation::PositionAdmittance => {
+            let robot = position_actuated(spec, &model, client)?;
             let (run, c) = run_on(spec, robot, &start_q, options, &mut stage)?;
             (run, c.inner().report().clone())
         }

@@ -17,7 +17,7 @@ mod robot;
 
 pub use canvas::{Canvas, CanvasConfig};
 pub use contact::{Table, Tool};
-pub use robot::{SimConfig, SimRobot};
+pub use robot::{PositionServo, SimConfig, SimRobot};
 
 pub mod runner;
 pub mod task;

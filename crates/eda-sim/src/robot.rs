@@ -33,6 +33,22 @@ pub struct SimConfig {
     pub torque_limits: bool,
     /// The table, if any.
     pub table: Option<Table>,
+    /// How joint position commands are followed: `None`, an ideal position-controlled arm (it
+    /// is at the command a period later; no contact); or a drive-side servo on the simulated
+    /// dynamics (contact, friction and canvas included).
+    pub position_servo: Option<PositionServo>,
+}
+
+/// A drive-side joint position servo, as a position-controlled robot runs it: each command is
+/// interpolated linearly over the control period, and every substep the drives apply
+/// τ = K (q_ref − q) + D (q̇_ref − q̇) on top of the gravity compensation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionServo {
+    /// K (N·m/rad), every joint.
+    pub stiffness_nm_per_rad: f64,
+    /// D (N·m·s/rad), every joint.
+    pub damping_nms_per_rad: f64,
 }
 
 impl Default for SimConfig {
@@ -48,6 +64,7 @@ impl Default for SimConfig {
             seed: 1,
             torque_limits: true,
             table: None,
+            position_servo: None,
         }
     }
 }
@@ -78,6 +95,8 @@ pub struct SimRobot {
     canvas: Option<Canvas>,
     signals: [f64; 4],
     rng: u64,
+    /// The previous position command (the servo interpolates from it), once one was given.
+    q_cmd_prev: Option<Vec<f64>>,
 }
 
 impl SimRobot {
@@ -97,6 +116,15 @@ impl SimRobot {
                 what: "period_s".into(),
                 message: format!("{period} must be positive"),
             });
+        }
+        if let Some(servo) = config.position_servo {
+            let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
+            if !(k.is_finite() && k > 0.0 && d.is_finite() && d >= 0.0) {
+                return Err(eda::Error::InvalidValue {
+                    what: "position_servo".into(),
+                    message: format!("stiffness {k} must be positive and damping {d} non-negative"),
+                });
+            }
         }
         let n = model.dof();
         let mut plant = model.clone();
@@ -125,6 +153,7 @@ impl SimRobot {
             canvas: None,
             signals: [0.0; 4],
             rng: config.seed,
+            q_cmd_prev: None,
             config,
         })
     }
@@ -309,12 +338,33 @@ impl eda::robot::PositionRobot for SimRobot {
         if let Some(i) = q_cmd.iter().position(|x| !x.is_finite()) {
             return Err(Fault::NonFinite { joint: i });
         }
-        for i in 0..self.q.len() {
-            self.qd[i] = (q_cmd[i] - self.q[i]) / self.config.period_s;
-            self.q[i] = q_cmd[i];
+        let dt = self.config.period_s;
+        let Some(servo) = self.config.position_servo else {
+            for i in 0..self.q.len() {
+                self.qd[i] = (q_cmd[i] - self.q[i]) / dt;
+                self.q[i] = q_cmd[i];
+            }
+            self.time_s += dt;
+            return Ok(());
+        };
+        // the drives interpolate from the previous command to this one over the period
+        let mut from = self.q_cmd_prev.take().unwrap_or_else(|| self.q.clone());
+        let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
+        let steps = self.config.substeps;
+        let h = dt / steps as f64;
+        for step in 1..=steps {
+            let s = step as f64 / steps as f64;
+            for i in 0..self.q.len() {
+                let q_ref = from[i] + s * (q_cmd[i] - from[i]);
+                let qd_ref = (q_cmd[i] - from[i]) / dt;
+                let t = k * (q_ref - self.q[i]) + d * (qd_ref - self.qd[i]);
+                self.tau_command[i] = self.limit(i, t);
+            }
+            self.substep(h);
         }
-        self.time_s += self.config.period_s;
-        Ok(())
+        from.copy_from_slice(q_cmd);
+        self.q_cmd_prev = Some(from);
+        self.finish_period()
     }
 }
 
@@ -346,17 +396,38 @@ impl Robot for SimRobot {
 
     fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
         for (i, t) in tau.iter().enumerate() {
-            let e = self.plant.joints()[i].effort_limit;
-            self.tau_command[i] = if self.config.torque_limits {
-                t.clamp(-e, e)
-            } else {
-                *t
-            };
+            self.tau_command[i] = self.limit(i, *t);
         }
         let h = self.config.period_s / self.config.substeps as f64;
         for _ in 0..self.config.substeps {
             self.substep(h);
         }
+        self.finish_period()
+    }
+    fn signal_names(&self) -> Vec<String> {
+        ["fx_n", "fy_n", "fz_n", "contact"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    fn signals(&self) -> &[f64] {
+        &self.signals
+    }
+}
+
+impl SimRobot {
+    fn limit(&self, joint: usize, tau: f64) -> f64 {
+        let e = self.plant.joints()[joint].effort_limit;
+        if self.config.torque_limits {
+            tau.clamp(-e, e)
+        } else {
+            tau
+        }
+    }
+
+    /// After a period's substeps: time, canvas, signals, and the finiteness check.
+    fn finish_period(&mut self) -> Result<(), Fault> {
         self.time_s += self.config.period_s;
         self.update_canvas();
         let f = self.contact_force;
@@ -367,16 +438,5 @@ impl Robot for SimRobot {
             });
         }
         Ok(())
-    }
-
-    fn signal_names(&self) -> Vec<String> {
-        ["fx_n", "fy_n", "fz_n", "contact"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
-    }
-
-    fn signals(&self) -> &[f64] {
-        &self.signals
     }
 }

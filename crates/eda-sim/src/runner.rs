@@ -945,20 +945,29 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
             let mut robot = guarded(spec, &model, sim)?;
             run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
         }
-        Actuation::Position => {
-            let map = position_actuation(spec, &model)?;
-            let mut robot = guarded(spec, &model, PositionActuated::new(sim, map))?;
+        Actuation::Position | Actuation::PositionAdmittance => {
+            let robot = position_actuated(spec, &model, sim)?;
+            let mut robot = guarded(spec, &model, robot)?;
             run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
         }
     };
     Ok(task_run(spec, &model, start_q, run, stage.ink_after_phase))
 }
 
-/// The torque → position map of a position-actuated run (one semi-implicit step per period:
-/// the next finite-difference q̇ then carries the whole intended acceleration).
-pub fn position_actuation(spec: &TaskSpec, model: &Model) -> Result<PositionActuation, TaskError> {
-    PositionActuation::new(model, spec.control_period_s, 1)
-        .map_err(|e| invalid(spec, "control_period_s".into(), e))
+/// `robot` driven through positions as the task's `actuation` says (one semi-implicit model
+/// step per period; the external torque added for `position_admittance`).
+pub fn position_actuated<R: eda::robot::PositionRobot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: R,
+) -> Result<PositionActuated<R>, TaskError> {
+    let map = PositionActuation::new(model, spec.control_period_s, 1)
+        .map_err(|e| invalid(spec, "control_period_s".into(), e))?;
+    let robot = PositionActuated::new(robot, map);
+    Ok(match spec.actuation {
+        Actuation::PositionAdmittance => robot.with_external_torque(),
+        _ => robot,
+    })
 }
 
 /// Assemble a task run's results, with the replay frames.

@@ -104,6 +104,10 @@ pub enum Actuation {
     /// Joint positions: each torque becomes the position the model reaches in one period (paper
     /// Sec. V; `eda::control::PositionActuation`).
     Position,
+    /// Joint positions as in `Position`, with the measured external joint torque added to the
+    /// model's (M q̈ = τ + τ_ext − c): a stiff position-controlled arm then yields to contact
+    /// with the impedance's compliance (admittance).
+    PositionAdmittance,
 }
 
 fn default_period() -> f64 {
@@ -497,6 +501,9 @@ const KNOWN_KEYS: &[&str] = &[
     "q_noise_rad",
     "seed",
     "torque_limits",
+    "position_servo",
+    "stiffness_nm_per_rad",
+    "damping_nms_per_rad",
     "duration_s",
     "tool",
     "max_start_jump_m",

@@ -426,20 +426,30 @@ fn every_task_file_runs() {
 
 #[test]
 fn position_actuated_mode_reproduces_the_torque_mode_task() {
-    use eda::control::PositionActuated;
-    use eda::control::PositionActuation;
+    use eda::control::{PositionActuated, PositionActuation};
     use eda_sim::runner::{
         log_metrics, phase_controller, prepare, run_task, simulator, TaskOptions,
     };
+    use eda_sim::task::Actuation;
+    use eda_sim::PositionServo;
     let spec = eda_sim::task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
     let direct = run_task(&spec, &TaskOptions::default()).unwrap();
     let d = &direct.phases[0].metrics;
-    let through_positions = |substeps: usize| {
+    // phase 0 through positions: on an ideal position source or a drive-side servo, with the
+    // model's velocity or the finite difference of the measured positions
+    let through_positions = |servo: Option<PositionServo>, substeps: usize, fd: bool| {
+        let mut spec = spec.clone();
+        spec.environment.sim.position_servo = servo;
+        if servo.is_some() {
+            spec.environment.sim.substeps = 10;
+        }
         let (model, q0) = prepare(&spec).unwrap();
         let sim = simulator(&spec, &model, &q0).unwrap();
         let map = PositionActuation::new(&model, spec.control_period_s, substeps).unwrap();
-        // an ideal position-controlled robot: it is where it was told to be a period later
         let mut robot = PositionActuated::new(sim, map);
+        if fd {
+            robot = robot.with_finite_difference_velocity();
+        }
         let mut c = phase_controller(&spec, &model, 0, &q0).unwrap();
         let mut log = Log::for_run(&c, &robot);
         let out = run(
@@ -453,45 +463,95 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
             &mut log,
         )
         .unwrap();
-        assert!(out.fault.is_none(), "{:?}", out.fault);
-        log_metrics(&log, 0, log.rows(), false)
+        (out.fault, log_metrics(&log, 0, log.rows(), false))
     };
-    // one semi-implicit Euler step per period: q⁺ = q + (q̇ + M⁻¹(τ − c) Δt) Δt, so the next
-    // finite-difference q̇ carries the whole intended acceleration
-    let one = through_positions(1);
-    // finer integration within the period lands at q + q̇Δt + ½ M⁻¹(τ − c)Δt²: the finite
-    // difference then sees half the acceleration, as if the arm were twice as heavy
-    let fine = through_positions(8);
+    let stiff = PositionServo {
+        stiffness_nm_per_rad: 3e5,
+        damping_nms_per_rad: 1000.0,
+    };
+    let (f_ideal, ideal) = through_positions(None, 1, false);
+    let (f_fine, fine) = through_positions(None, 8, false);
+    let (f_servo, servo) = through_positions(Some(stiff), 1, false);
+    let (f_fd, fd) = through_positions(Some(stiff), 1, true);
     eprintln!(
-        "task 1 tracking RMS / final: torque mode {:.4} / {:.4} m; position-actuated (1 step) {:.4} / {:.4} m; (8 substeps) {:.4} / {:.4} m",
-        d["tracking_rms_m"], d["tracking_final_m"], one["tracking_rms_m"], one["tracking_final_m"], fine["tracking_rms_m"], fine["tracking_final_m"]
+        "task 1 tracking RMS / final (m): torque mode {:.4} / {:.4}; positions, ideal robot {:.4} / {:.4} (8 model substeps {:.4} / {:.4}); servo K = 3e5 {:.4} / {:.4}; servo with finite-difference velocity: {:?}, RMS {:.4}",
+        d["tracking_rms_m"], d["tracking_final_m"], ideal["tracking_rms_m"], ideal["tracking_final_m"],
+        fine["tracking_rms_m"], fine["tracking_final_m"], servo["tracking_rms_m"], servo["tracking_final_m"],
+        f_fd, fd["tracking_rms_m"]
     );
+    assert!(f_ideal.is_none() && f_fine.is_none() && f_servo.is_none());
     // (the torque-mode plant has joint friction; the ideal position robot and the model have none)
+    for (what, m) in [("ideal", &ideal), ("fine", &fine), ("servo", &servo)] {
+        assert!(
+            (m["tracking_rms_m"] - d["tracking_rms_m"]).abs() < 0.2 * d["tracking_rms_m"],
+            "{what}: rms {} vs {}",
+            m["tracking_rms_m"],
+            d["tracking_rms_m"]
+        );
+        assert!(
+            m["tracking_final_m"] < 0.005,
+            "{what}: final {}",
+            m["tracking_final_m"]
+        );
+    }
+    // extrapolating with the servo's lagging finite difference diverges
     assert!(
-        (one["tracking_rms_m"] - d["tracking_rms_m"]).abs() < 0.2 * d["tracking_rms_m"],
-        "rms {} vs {}",
-        one["tracking_rms_m"],
-        d["tracking_rms_m"]
+        f_fd.is_some() || fd["tracking_rms_m"] > 3.0 * d["tracking_rms_m"],
+        "{f_fd:?} {}",
+        fd["tracking_rms_m"]
     );
+    // the same runs selected by the task file's `actuation = "position"` (and its servo)
+    for (servo_config, manual) in [(None, &ideal), (Some(stiff), &servo)] {
+        let mut by_file = spec.clone();
+        by_file.actuation = Actuation::Position;
+        by_file.environment.sim.position_servo = servo_config;
+        if servo_config.is_some() {
+            by_file.environment.sim.substeps = 10;
+        }
+        let r = run_task(&by_file, &TaskOptions::default()).unwrap();
+        assert!(r.fault.is_none());
+        let m = &r.phases[0].metrics;
+        assert!(
+            (m["tracking_rms_m"] - manual["tracking_rms_m"]).abs() < 1e-9,
+            "{} vs {}",
+            m["tracking_rms_m"],
+            manual["tracking_rms_m"]
+        );
+    }
+}
+
+/// Drawing through a stiff position servo: the plain position mapping pushes the virtual
+/// trajectory, 2 cm below the table, through it (hundreds of newtons); with the measured
+/// external torque in the model (admittance) the pen presses with the impedance's K_p,z·ε ≈ 8 N
+/// as in torque mode.
+#[test]
+fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
+    use eda_sim::runner::{run_task, TaskOptions};
+    use eda_sim::task::Actuation;
+    let mut spec = eda_sim::task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    spec.phases.truncate(1);
+    spec.phases[0].duration_s = 2.0;
+    spec.environment.sim.substeps = 10;
+    spec.environment.sim.position_servo = Some(eda_sim::PositionServo {
+        stiffness_nm_per_rad: 3e5,
+        damping_nms_per_rad: 1000.0,
+    });
+    let force = |actuation| {
+        let mut s = spec.clone();
+        s.actuation = actuation;
+        let r = run_task(&s, &TaskOptions::default()).unwrap();
+        assert!(r.fault.is_none(), "{actuation:?}: {:?}", r.fault);
+        let m = &r.phases[0].metrics;
+        (m["contact_force_mean_n"], m["contact_fraction"])
+    };
+    let (torque, _) = force(Actuation::Torque);
+    let (stiff, _) = force(Actuation::Position);
+    let (admittance, contact) = force(Actuation::PositionAdmittance);
+    eprintln!("pen force over 2 s of drawing: torque mode {torque:.1} N, position {stiff:.1} N, position with admittance {admittance:.1} N (contact {contact:.3})");
+    assert!(stiff > 10.0 * torque, "{stiff} vs {torque}");
     assert!(
-        one["tracking_final_m"] < 0.005,
-        "final {}",
-        one["tracking_final_m"]
+        (admittance - torque).abs() < 0.3 * torque,
+        "{admittance} vs {torque}"
     );
-    assert!(
-        fine["tracking_rms_m"] > 1.5 * d["tracking_rms_m"],
-        "the halved acceleration shows"
-    );
-    // the same run selected by the task file's `actuation = "position"`
-    let mut by_file = spec.clone();
-    by_file.actuation = eda_sim::task::Actuation::Position;
-    let r = run_task(&by_file, &TaskOptions::default()).unwrap();
-    assert!(r.fault.is_none());
-    let m = &r.phases[0].metrics;
-    assert!(
-        (m["tracking_rms_m"] - one["tracking_rms_m"]).abs() < 1e-9,
-        "{} vs {}",
-        m["tracking_rms_m"],
-        one["tracking_rms_m"]
-    );
+    assert!(contact > 0.95);
 }

@@ -1,8 +1,8 @@
 //! Position actuation (paper Sec. V): for robots that take joint positions only, map the
 //! controller's torque to the joint position the arm would reach in one control period under
-//! that torque, from the measured state, through the forward dynamics model:
-//! M(q) q̈ = τ − c(q, q̇) (gravity is the robot's own business), integrated over the period by
-//! semi-implicit Euler substeps.
+//! that torque, from the measured position (and a velocity, see [`PositionActuated`]), through the
+//! forward dynamics model: M(q) q̈ = τ − c(q, q̇) (gravity is the robot's own business),
+//! integrated over the period by semi-implicit Euler substeps.
 
 use crate::dynamics::forward_dynamics;
 use crate::robot::{Fault, PositionRobot, Robot, RobotState};
@@ -50,12 +50,22 @@ impl PositionActuation {
         }
         out.copy_from_slice(&self.q);
     }
+
+    /// The model's joint velocity (rad/s) at the end of the last [`Self::position_command`].
+    pub fn model_velocity(&self) -> &[f64] {
+        &self.qd
+    }
 }
 
 /// A torque controller on a position-commanded robot (paper Sec. V): each commanded torque
-/// becomes the joint position the model reaches in one period from the measured state
-/// ([`PositionActuation`]), with q̇ the finite difference of the measured positions. To the run
-/// loop it is a torque-controlled [`Robot`]. Allocation-free per tick.
+/// becomes the joint position the model reaches in one period ([`PositionActuation`]) from the
+/// measured joint position and, by default, the velocity the previous command implied (the
+/// model's). To the run loop it is a torque-controlled [`Robot`]. Allocation-free per tick.
+///
+/// Why the model's velocity: a real position servo lags its command, so the finite difference of
+/// the measured positions lags too, and extrapolating with it feeds the lag back as positive
+/// velocity feedback: the loop diverges (the tests show it on a servo-driven simulated arm).
+/// With an ideal position source both velocities are the same.
 #[derive(Debug)]
 pub struct PositionActuated<R> {
     robot: R,
@@ -65,6 +75,10 @@ pub struct PositionActuated<R> {
     qd: Vec<f64>,
     q_cmd: Vec<f64>,
     started: bool,
+    finite_difference: bool,
+    /// The measured external joint torque, added to the model's (admittance), when set.
+    tau_ext: Option<Vec<f64>>,
+    tau: Vec<f64>,
 }
 
 impl<R: PositionRobot> PositionActuated<R> {
@@ -79,7 +93,26 @@ impl<R: PositionRobot> PositionActuated<R> {
             qd: vec![0.0; n],
             q_cmd: vec![0.0; n],
             started: false,
+            finite_difference: false,
+            tau_ext: None,
+            tau: vec![0.0; n],
         }
+    }
+
+    /// Add the robot's measured external joint torque (`RobotState::tau_external`) to the
+    /// controller's in the model: M q̈ = τ + τ_ext − c. The model then feels contact as the arm
+    /// does, so a stiff position-controlled arm yields to the environment with the impedance's
+    /// compliance instead of pushing the virtual trajectory through it (admittance).
+    pub fn with_external_torque(mut self) -> Self {
+        self.tau_ext = Some(vec![0.0; self.q.len()]);
+        self
+    }
+
+    /// Extrapolate from the finite difference of the measured positions instead of the model's
+    /// velocity (for comparison: it diverges on a lagging servo).
+    pub fn with_finite_difference_velocity(mut self) -> Self {
+        self.finite_difference = true;
+        self
     }
 
     /// The robot driven.
@@ -107,21 +140,32 @@ impl<R: PositionRobot> Robot for PositionActuated<R> {
     }
     fn read(&mut self, state: &mut RobotState) -> std::result::Result<(), Fault> {
         self.robot.read(state)?;
-        // the mapping's q̇: the same finite difference the controller uses
         let dt = self.period_s();
         for i in 0..state.q.len() {
-            self.qd[i] = if self.started {
-                (state.q[i] - self.q_prev[i]) / dt
-            } else {
-                0.0
+            self.qd[i] = match (self.started, self.finite_difference) {
+                (false, _) => 0.0,
+                (true, true) => (state.q[i] - self.q_prev[i]) / dt,
+                (true, false) => self.map.model_velocity()[i],
             };
         }
         self.q_prev.copy_from_slice(&state.q);
         self.q.copy_from_slice(&state.q);
+        if let Some(t) = self.tau_ext.as_mut() {
+            t.copy_from_slice(&state.tau_external);
+        }
         self.started = true;
         Ok(())
     }
     fn command(&mut self, tau: &[f64]) -> std::result::Result<(), Fault> {
+        let tau = match &self.tau_ext {
+            Some(ext) => {
+                for i in 0..tau.len() {
+                    self.tau[i] = tau[i] + ext[i];
+                }
+                &self.tau[..]
+            }
+            None => tau,
+        };
         self.map
             .position_command(&self.q, &self.qd, tau, &mut self.q_cmd);
         self.robot.command_position(&self.q_cmd)
