@@ -4,7 +4,7 @@ use std::net::SocketAddr;
 
 use anyhow::anyhow;
 use eda_fri::sim_robot::{serve, Injection, SimFriConfig, SimFriReport};
-use eda_fri::task::{command_mode, run_task_over_fri, FriTaskError, Target};
+use eda_fri::task::{command_mode, run_task_over_fri, ClientOptions, FriTaskError, Target};
 use eda_sim::runner::{prepare, simulator, TaskOptions, TaskRun};
 use eda_sim::task::TaskSpec;
 
@@ -54,8 +54,13 @@ pub fn serve_task(
 }
 
 /// Run every phase of a task over one FRI session (see [`run_task_over_fri`]).
-pub fn run_over_fri(spec: &TaskSpec, target: &Target, time_scale: f64) -> Result<TaskRun, Failure> {
-    match run_task_over_fri(spec, target, &TaskOptions { time_scale }) {
+pub fn run_over_fri(
+    spec: &TaskSpec,
+    target: &Target,
+    time_scale: f64,
+    client: &ClientOptions,
+) -> Result<TaskRun, Failure> {
+    match run_task_over_fri(spec, target, &TaskOptions { time_scale }, client) {
         Ok(r) => Ok(r.run),
         Err(FriTaskError::Task(e)) => Err(task_error(e)),
         Err(e @ FriTaskError::Bind { .. }) => Err(Failure::Input(e.into())),

@@ -37,6 +37,14 @@ pub struct RunArgs {
     /// (the same, with the measured external torque in the model).
     #[arg(long)]
     actuation: Option<String>,
+    /// Over FRI: spin on the socket instead of sleeping in `recv` (one core busy; a shorter,
+    /// steadier receive→send latency).
+    #[arg(long)]
+    busy_poll: bool,
+    /// Over FRI: run the control loop under SCHED_FIFO at this priority (1–99) with memory
+    /// locked (needs root or CAP_SYS_NICE / CAP_IPC_LOCK; refused privileges stop the run).
+    #[arg(long)]
+    realtime_priority: Option<i32>,
 }
 
 /// Arguments of `eda sim-robot`.
@@ -248,7 +256,11 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             for f in &a.tasks {
                 let spec = load_as(f, actuation)?;
                 let start = Instant::now();
-                let run = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale)?;
+                let client = eda_fri::task::ClientOptions {
+                    busy_poll: a.busy_poll,
+                    realtime_priority: a.realtime_priority,
+                };
+                let run = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale, &client)?;
                 let dir = write_outputs(&spec, &run, &a.out, start.elapsed().as_secs_f64())
                     .map_err(Failure::Run)?;
                 println!("{} over {other} → {}", run.name, dir.display());

@@ -1,13 +1,16 @@
 //! Latency of the client's receive → decode → control → encode → send path over loopback at
 //! 1 kHz, and the cycles the robot side counted as missed.
 //!
-//! `cargo run --release -p eda-fri --example fri_latency -- [SECONDS] [--rt]` (default 60 s):
+//! `cargo run --release -p eda-fri --example fri_latency -- [SECONDS] [--busy-poll] [--rt]`
+//! (default 60 s):
 //! the simulated FRI robot serves task 1 of the paper; the client runs the paper's controller.
 //! For every control tick it takes the time from the monitoring datagram's arrival (`recv`
 //! returning) to the command's `send` returning, and prints p50 / p99 / p99.9 / max. With
 //! `--rt` both threads run under SCHED_FIFO with locked memory (`eda_fri::realtime`), as a
-//! robot PC's control thread should; without, under the default scheduler. `--both` runs one
-//! session of each, one after the other.
+//! robot PC's control thread should; without, under the default scheduler. With `--busy-poll`
+//! the client spins on its socket instead of sleeping in `recv`. Missed cycles are those the
+//! robot side counted while the client ran (after it stops, the robot side sees the session
+//! die, which is not counted).
 
 use std::time::Instant;
 
@@ -18,7 +21,7 @@ use eda_fri::{ClientCommandMode, FriConfig, FriRobot};
 use eda_sim::runner::{phase_controller, prepare, simulator};
 use eda_sim::task::TaskSpec;
 
-fn session(seconds: f64, realtime: bool) {
+fn session(seconds: f64, realtime: bool, busy_poll: bool) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../tasks/task1_submovements.toml"
@@ -28,7 +31,7 @@ fn session(seconds: f64, realtime: bool) {
     let sim = simulator(&spec, &model, &q0).expect("simulator");
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
-        busy_poll: std::env::args().any(|a| a == "--busy-poll"),
+        busy_poll,
         ..Default::default()
     })
     .expect("bind");
@@ -67,8 +70,11 @@ fn session(seconds: f64, realtime: bool) {
         let mut tau = [0.0; 7];
         let start = Instant::now();
         for k in 0..ticks {
-            if client.read(&mut state).is_err() {
-                eprintln!("session ended at tick {k}");
+            if let Err(f) = client.read(&mut state) {
+                println!(
+                    "  the session ended at tick {k}: {f} ({})",
+                    client.report().ended.as_deref().unwrap_or("?")
+                );
                 break;
             }
             let qd = est.update(&state.q);
@@ -86,6 +92,14 @@ fn session(seconds: f64, realtime: bool) {
     });
     let (mut lat, mut compute) = client_thread.join().unwrap();
     let report = server.join().unwrap();
+    // the client answered active cycles 0..=ticks (wait_for_commanding answers cycle 0)
+    let ran = lat.len() as u64 + 1;
+    let missed: Vec<u64> = report
+        .missed_cycles
+        .iter()
+        .copied()
+        .filter(|c| *c < ran)
+        .collect();
     let stats = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         let p = |q: f64| v[((v.len() as f64 - 1.0) * q).round() as usize];
@@ -98,12 +112,18 @@ fn session(seconds: f64, realtime: bool) {
         )
     };
     println!(
-        "{} ticks at 1 kHz over loopback ({}):\n  receive→send returned: {}\n  receive→send called (decode, control, encode): {}\n  missed cycles (robot side): {}",
+        "{} ticks at 1 kHz over loopback ({}):\n  receive→send returned: {}\n  receive→send called (decode, control, encode): {}\n  missed cycles while the client ran (robot side): {} {:?}",
         lat.len(),
-        if realtime { "SCHED_FIFO, memory locked" } else { "default scheduler" },
+        match (realtime, busy_poll) {
+            (true, true) => "SCHED_FIFO, memory locked, busy-polling",
+            (true, false) => "SCHED_FIFO, memory locked",
+            (false, true) => "default scheduler, busy-polling",
+            (false, false) => "default scheduler",
+        },
         stats(&mut lat),
         stats(&mut compute),
-        report.missed
+        missed.len(),
+        missed
     );
 }
 
@@ -111,10 +131,6 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let seconds: f64 = args.iter().find_map(|s| s.parse().ok()).unwrap_or(60.0);
     let rt = args.iter().any(|a| a == "--rt");
-    if args.iter().any(|a| a == "--both") {
-        session(seconds, false);
-        session(seconds, true);
-    } else {
-        session(seconds, rt);
-    }
+    let busy = args.iter().any(|a| a == "--busy-poll");
+    session(seconds, rt, busy);
 }

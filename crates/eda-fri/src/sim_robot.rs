@@ -97,6 +97,8 @@ pub struct SimFriReport {
     pub missed: u64,
     /// Of those, replies that came but too late (injected delay).
     pub late: u64,
+    /// The active cycles that missed their reply (the first 100).
+    pub missed_cycles: Vec<u64>,
     /// Why the session ended.
     pub ended: String,
     /// The simulated joint positions at the end (rad).
@@ -283,7 +285,12 @@ pub fn serve_linked(
         }
         if session == SessionState::CommandingActive {
             report.active_cycles += 1;
-            report.missed += u64::from(expects_reply && !got);
+            if expects_reply && !got {
+                report.missed += 1;
+                if report.missed_cycles.len() < 100 {
+                    report.missed_cycles.push(active_cycle);
+                }
+            }
             // the robot applies the client torque (plus its own gravity compensation) for a
             // period, or moves to the commanded position (held over a missed reply)
             let stepped = match (position_mode, &q_cmd) {

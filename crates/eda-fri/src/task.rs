@@ -26,6 +26,16 @@ pub enum Target {
     Sim(Injection),
 }
 
+/// How the client runs on this computer.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ClientOptions {
+    /// Spin on the socket instead of sleeping in `recv` ([`FriConfig::busy_poll`]).
+    pub busy_poll: bool,
+    /// Run the control loop's thread under SCHED_FIFO at this priority, memory locked
+    /// ([`crate::realtime`]); refused privileges are an error.
+    pub realtime_priority: Option<i32>,
+}
+
 /// Why a task could not run over FRI (a fault during the run is not an error: it ends the run
 /// with its log, see [`TaskRun::fault`]).
 #[derive(Debug, thiserror::Error)]
@@ -42,6 +52,9 @@ pub enum FriTaskError {
         /// Why.
         source: std::io::Error,
     },
+    /// Real-time scheduling was asked for and refused.
+    #[error(transparent)]
+    Realtime(#[from] crate::realtime::RealtimeError),
     /// No session reached COMMANDING_ACTIVE.
     #[error("no FRI session reached COMMANDING_ACTIVE: {0}")]
     NoSession(String),
@@ -112,6 +125,7 @@ pub fn run_task_over_fri(
     spec: &TaskSpec,
     target: &Target,
     options: &TaskOptions,
+    client_options: &ClientOptions,
 ) -> Result<FriTaskRun, FriTaskError> {
     let model = build_model(spec)?;
     let period_ms = (spec.control_period_s * 1e3).round().max(1.0) as u32;
@@ -125,6 +139,7 @@ pub fn run_task_over_fri(
         joints: model.dof(),
         period_s: f64::from(period_ms) * 1e-3,
         command_mode,
+        busy_poll: client_options.busy_poll,
         ..Default::default()
     })
     .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
@@ -166,6 +181,10 @@ pub fn run_task_over_fri(
             }))
         }
     };
+    // after spawning the simulated robot, which keeps the default scheduler
+    if let Some(p) = client_options.realtime_priority {
+        crate::realtime::make_current_thread_realtime(p)?;
+    }
     let start_q = match client.wait_for_commanding() {
         Ok(q) => q,
         Err(f) => {

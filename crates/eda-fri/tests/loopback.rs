@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use eda::robot::Fault;
 use eda_fri::sim_robot::Injection;
-use eda_fri::task::{run_task_over_fri, FriTaskRun, Target};
+use eda_fri::task::{run_task_over_fri, ClientOptions, FriTaskRun, Target};
 use eda_sim::runner::{run_task, TaskOptions, TaskRun};
 use eda_sim::task::{Actuation, TaskSpec};
 
@@ -24,7 +24,13 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn over_fri(spec: &TaskSpec, inject: Injection) -> FriTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    run_task_over_fri(spec, &Target::Sim(inject), &TaskOptions::default()).unwrap()
+    run_task_over_fri(
+        spec,
+        &Target::Sim(inject),
+        &TaskOptions::default(),
+        &ClientOptions::default(),
+    )
+    .unwrap()
 }
 
 fn direct(spec: &TaskSpec) -> TaskRun {
