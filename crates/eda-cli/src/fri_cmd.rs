@@ -40,15 +40,9 @@ pub fn serve_task(
     let (model, q0) = prepare(spec).map_err(task_error)?;
     let sim = simulator(spec, &model, &q0).map_err(task_error)?;
     let config = SimFriConfig {
-        client,
         bind: "0.0.0.0:0".parse().expect("valid"),
-        send_period_ms: period_ms,
-        receive_multiplier: 1,
-        monitoring_s: 0.1,
-        commanding_wait_s: 0.03,
-        active_s,
         client_command_mode: command_mode(spec.actuation),
-        inject: Injection::default(),
+        ..SimFriConfig::loopback(client, period_ms, active_s)
     };
     serve(sim, &config).map_err(|e| Failure::Run(anyhow!("simulated FRI robot: {e}")))
 }

@@ -4,56 +4,17 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda_fri::messages::*;
-use eda_fri::{
-    decode_monitoring, encode_command, Command, COMMAND_MESSAGE_ID, MAX_DATAGRAM,
-    MONITOR_MESSAGE_ID,
-};
+use eda_fri::{decode_monitoring, encode_command, Command, COMMAND_MESSAGE_ID, MAX_DATAGRAM};
 use prost::Message;
+
+#[path = "../tests/support/mod.rs"]
+mod support;
 
 const Q: [f64; 7] = [0.1, -0.5, 0.25, -1.5, 0.05, 1.0, -0.3];
 const TAU: [f64; 7] = [1.5, -20.0, 3.25, 10.0, -0.5, 0.125, 0.0];
 
 fn monitoring() -> Vec<u8> {
-    let jv = |v: &[f64]| Some(JointValues { value: v.to_vec() });
-    FriMonitoringMessage {
-        header: MessageHeader {
-            message_identifier: MONITOR_MESSAGE_ID,
-            sequence_counter: 42,
-            reflected_sequence_counter: 3,
-        },
-        robot_info: Some(RobotInfo {
-            number_of_joints: Some(7),
-            safety_state: Some(0),
-            drive_state: vec![2; 7],
-            operation_mode: Some(2),
-            control_mode: Some(2),
-        }),
-        monitor_data: Some(MessageMonitorData {
-            measured_joint_position: jv(&Q),
-            measured_torque: jv(&TAU),
-            commanded_joint_position: jv(&Q),
-            commanded_torque: jv(&TAU),
-            external_torque: jv(&[0.0; 7]),
-            timestamp: Some(TimeStamp {
-                sec: 1_765_000_000,
-                nanosec: 123_456_789,
-            }),
-        }),
-        connection_info: Some(ConnectionInfo {
-            session_state: 4,
-            quality: 3,
-            send_period: Some(1),
-            receive_multiplier: Some(1),
-        }),
-        ipo_data: Some(MessageIpoData {
-            joint_position: jv(&Q),
-            client_command_mode: Some(3),
-            overlay_type: Some(1),
-            tracking_performance: Some(1.0),
-        }),
-        end_of_message_data: None,
-    }
-    .encode_to_vec()
+    support::full_monitoring(&Q, &TAU).encode_to_vec()
 }
 
 fn bench(c: &mut Criterion) {

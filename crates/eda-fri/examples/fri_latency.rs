@@ -16,8 +16,8 @@ use std::time::Instant;
 
 use eda::robot::{Robot, RobotState};
 use eda_fri::realtime::make_current_thread_realtime;
-use eda_fri::sim_robot::{serve, Injection, SimFriConfig};
-use eda_fri::{ClientCommandMode, FriConfig, FriRobot};
+use eda_fri::sim_robot::{serve, SimFriConfig};
+use eda_fri::{FriConfig, FriRobot};
 use eda_sim::runner::{phase_controller, prepare, simulator};
 use eda_sim::task::TaskSpec;
 
@@ -35,17 +35,7 @@ fn session(seconds: f64, realtime: bool, busy_poll: bool) {
         ..Default::default()
     })
     .expect("bind");
-    let config = SimFriConfig {
-        client: client.local_addr().unwrap(),
-        bind: "127.0.0.1:0".parse().unwrap(),
-        send_period_ms: 1,
-        receive_multiplier: 1,
-        monitoring_s: 0.1,
-        commanding_wait_s: 0.03,
-        active_s: seconds + 0.5,
-        client_command_mode: ClientCommandMode::Torque,
-        inject: Injection::default(),
-    };
+    let config = SimFriConfig::loopback(client.local_addr().unwrap(), 1, seconds + 0.5);
     let server = std::thread::spawn(move || {
         if realtime {
             if let Err(e) = make_current_thread_realtime(80) {

@@ -67,6 +67,25 @@ pub struct SimFriConfig {
     pub inject: Injection,
 }
 
+impl SimFriConfig {
+    /// A torque-mode session on loopback to `client`: every message answered
+    /// (receiveMultiplier 1), 0.1 s of monitoring and 0.03 s in COMMANDING_WAIT before
+    /// `active_s` of COMMANDING_ACTIVE, no injected faults.
+    pub fn loopback(client: SocketAddr, send_period_ms: u32, active_s: f64) -> Self {
+        Self {
+            client,
+            bind: "127.0.0.1:0".parse().expect("valid address"),
+            send_period_ms,
+            receive_multiplier: 1,
+            monitoring_s: 0.1,
+            commanding_wait_s: 0.03,
+            active_s,
+            client_command_mode: ClientCommandMode::Torque,
+            inject: Injection::default(),
+        }
+    }
+}
+
 /// Mounts a phase's tool on the simulator.
 pub type Mount = Box<dyn FnMut(usize, &mut SimRobot) + Send>;
 

@@ -158,15 +158,9 @@ pub fn run_task_over_fri(
                 .map(|p| p.duration_s * options.time_scale)
                 .sum();
             let config = SimFriConfig {
-                client: client_addr,
-                bind: "127.0.0.1:0".parse().expect("valid"),
-                send_period_ms: period_ms,
-                receive_multiplier: 1,
-                monitoring_s: 0.1,
-                commanding_wait_s: 0.03,
-                active_s: total + 1.0,
                 client_command_mode: command_mode,
                 inject: inject.clone(),
+                ..SimFriConfig::loopback(client_addr, period_ms, total + 1.0)
             };
             let phase = Arc::new(AtomicUsize::new(0));
             stage.phase = Some(phase.clone());

@@ -1,37 +1,16 @@
 //! The client's receive → decode → control → encode → send path allocates nothing.
 #![allow(missing_docs)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use eda::control::VelocityEstimator;
 use eda::robot::{Robot, RobotState};
-use eda_fri::sim_robot::{serve, Injection, SimFriConfig};
-use eda_fri::{ClientCommandMode, FriConfig, FriRobot};
+use eda_fri::sim_robot::{serve, SimFriConfig};
+use eda_fri::{FriConfig, FriRobot};
 use eda_sim::runner::{phase_controller, prepare, simulator};
 use eda_sim::task::TaskSpec;
 
-struct Counting;
-thread_local! { static COUNT: Cell<usize> = const { Cell::new(0) }; }
-
-// SAFETY: forwards to the system allocator; only counts (per thread).
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        System.realloc(p, l, n)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../../testing/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations_in;
 
 #[test]
 fn the_fri_control_tick_allocates_nothing() {
@@ -49,17 +28,7 @@ fn the_fri_control_tick_allocates_nothing() {
         ..Default::default()
     })
     .unwrap();
-    let config = SimFriConfig {
-        client: client.local_addr().unwrap(),
-        bind: "127.0.0.1:0".parse().unwrap(),
-        send_period_ms: 3,
-        receive_multiplier: 1,
-        monitoring_s: 0.1,
-        commanding_wait_s: 0.03,
-        active_s: 1.5,
-        client_command_mode: ClientCommandMode::Torque,
-        inject: Injection::default(),
-    };
+    let config = SimFriConfig::loopback(client.local_addr().unwrap(), 3, 1.5);
     let server = std::thread::spawn(move || serve(sim, &config).unwrap());
     let q = client.wait_for_commanding().unwrap();
     let mut c = phase_controller(&spec, &model, 0, &q).unwrap();
@@ -75,11 +44,11 @@ fn the_fri_control_tick_allocates_nothing() {
     for k in 0..10 {
         tick(k, &mut client);
     }
-    let before = COUNT.with(|c| c.get());
-    for k in 10..300 {
-        tick(k, &mut client);
-    }
-    let allocations = COUNT.with(|c| c.get()) - before;
+    let allocations = allocations_in(|| {
+        for k in 10..300 {
+            tick(k, &mut client);
+        }
+    });
     drop(client);
     server.join().unwrap();
     assert_eq!(allocations, 0, "allocations in 290 FRI control ticks");

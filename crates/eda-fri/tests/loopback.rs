@@ -257,17 +257,7 @@ fn a_command_mode_mismatch_is_refused_before_commanding() {
         ..Default::default()
     })
     .unwrap();
-    let config = eda_fri::sim_robot::SimFriConfig {
-        client: client.local_addr().unwrap(),
-        bind: "127.0.0.1:0".parse().unwrap(),
-        send_period_ms: 3,
-        receive_multiplier: 1,
-        monitoring_s: 0.1,
-        commanding_wait_s: 0.03,
-        active_s: 0.5,
-        client_command_mode: eda_fri::ClientCommandMode::Torque,
-        inject: Injection::default(),
-    };
+    let config = eda_fri::sim_robot::SimFriConfig::loopback(client.local_addr().unwrap(), 3, 0.5);
     let server = std::thread::spawn(move || eda_fri::sim_robot::serve(sim, &config).unwrap());
     assert_eq!(client.wait_for_commanding(), Err(Fault::Communication));
     let why = client.report().ended.clone().unwrap();

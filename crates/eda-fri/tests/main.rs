@@ -8,6 +8,8 @@ use eda_fri::{
 };
 use prost::Message;
 
+mod support;
+
 // A tiny protobuf writer, independent of prost, following the wire format rules.
 fn varint(mut v: u64, out: &mut Vec<u8>) {
     loop {
@@ -178,45 +180,7 @@ fn monitoring_bytes(state: i32, seq: u32, q: &[f64]) -> Vec<u8> {
 fn full_monitoring_message_round_trips_and_decodes() {
     let bytes = monitoring_bytes(4, 42, &Q);
     // prost encodes the same struct to the same bytes
-    let jv = |v: &[f64]| Some(JointValues { value: v.to_vec() });
-    let msg = FriMonitoringMessage {
-        header: MessageHeader {
-            message_identifier: MONITOR_MESSAGE_ID,
-            sequence_counter: 42,
-            reflected_sequence_counter: 3,
-        },
-        robot_info: Some(RobotInfo {
-            number_of_joints: Some(7),
-            safety_state: Some(0),
-            drive_state: vec![2; 7],
-            operation_mode: Some(2),
-            control_mode: Some(2),
-        }),
-        monitor_data: Some(MessageMonitorData {
-            measured_joint_position: jv(&Q),
-            measured_torque: jv(&TAU),
-            commanded_joint_position: jv(&Q),
-            commanded_torque: jv(&TAU),
-            external_torque: jv(&[0.0; 7]),
-            timestamp: Some(TimeStamp {
-                sec: 1_765_000_000,
-                nanosec: 123_456_789,
-            }),
-        }),
-        connection_info: Some(ConnectionInfo {
-            session_state: 4,
-            quality: 3,
-            send_period: Some(1),
-            receive_multiplier: Some(1),
-        }),
-        ipo_data: Some(MessageIpoData {
-            joint_position: jv(&Q),
-            client_command_mode: Some(3),
-            overlay_type: Some(1),
-            tracking_performance: Some(1.0),
-        }),
-        end_of_message_data: None,
-    };
+    let msg = support::full_monitoring(&Q, &TAU);
     assert_eq!(msg.encode_to_vec(), bytes);
     eprintln!("full monitoring message: {} bytes", bytes.len());
     let m = decode_monitoring(&bytes, 7).unwrap();

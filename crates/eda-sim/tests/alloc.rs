@@ -1,8 +1,5 @@
 //! Zero heap allocations per control step and per simulator step.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use eda::control::{Controller, DampingMode, OrientationReference};
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::primitives::{Basis, Oscillation, Plane, Submovement, VirtualTrajectory};
@@ -11,33 +8,9 @@ use eda::{Data, Model, Pose};
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-struct Counting;
-thread_local! { static COUNT: Cell<usize> = const { Cell::new(0) }; }
-
-// SAFETY: forwards to the system allocator; only counts.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        System.realloc(p, l, n)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn count(f: impl FnOnce()) -> usize {
-    let a = COUNT.with(|c| c.get());
-    f();
-    COUNT.with(|c| c.get()) - a
-}
+#[path = "../../../testing/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations_in as count;
 
 #[test]
 fn control_and_simulator_steps_allocate_nothing() {
