@@ -533,6 +533,8 @@ pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
     validate(spec)?;
     let model = build_model(spec)?;
     let q = start_guess(spec, &model)?;
+    // the simulated world (friction, servo, table, canvas) is checked by building it
+    make_sim(spec, &model, &q)?;
     let mut paths = Vec::new();
     for (i, p) in spec.phases.iter().enumerate() {
         build_controller(spec, &model, i, p, &q, &mut paths)?;
