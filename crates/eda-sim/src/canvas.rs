@@ -29,6 +29,54 @@ impl Default for CanvasConfig {
     }
 }
 
+/// The most cells a canvas may have (one byte each).
+pub const MAX_CANVAS_CELLS: f64 = 1e8;
+
+impl CanvasConfig {
+    /// Check the values: finite, a positive size, resolution and pen radius, a non-negative
+    /// threshold, and at most [`MAX_CANVAS_CELLS`] cells.
+    pub fn validate(&self) -> eda::Result<()> {
+        let bad = |message: String| eda::Error::InvalidValue {
+            what: "canvas".into(),
+            message,
+        };
+        let all = [
+            self.origin_m[0],
+            self.origin_m[1],
+            self.size_m[0],
+            self.size_m[1],
+        ];
+        if all.iter().any(|x| !x.is_finite()) {
+            return Err(bad("origin_m and size_m must be finite".into()));
+        }
+        for (what, v) in [
+            ("size_m[0]", self.size_m[0]),
+            ("size_m[1]", self.size_m[1]),
+            ("resolution_m", self.resolution_m),
+            ("pen_radius_m", self.pen_radius_m),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!("{what} = {v} must be positive")));
+            }
+        }
+        if !(self.threshold_n.is_finite() && self.threshold_n >= 0.0) {
+            return Err(bad(format!(
+                "threshold_n = {} must be non-negative",
+                self.threshold_n
+            )));
+        }
+        let cells = (self.size_m[0] / self.resolution_m).ceil()
+            * (self.size_m[1] / self.resolution_m).ceil();
+        if cells > MAX_CANVAS_CELLS {
+            return Err(bad(format!(
+                "{:.3} m × {:.3} m at {} m is {cells:.3e} cells, more than {MAX_CANVAS_CELLS:e}",
+                self.size_m[0], self.size_m[1], self.resolution_m
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// A grid of cells on the table: 1 where there is ink.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Canvas {
@@ -46,13 +94,14 @@ pub struct Canvas {
 const BLOCK: usize = 16;
 
 impl Canvas {
-    /// A blank canvas.
-    pub fn new(config: CanvasConfig) -> Self {
+    /// A blank canvas (the configuration is validated first).
+    pub fn new(config: CanvasConfig) -> eda::Result<Self> {
+        config.validate()?;
         let nx = (config.size_m[0] / config.resolution_m).ceil().max(1.0) as usize;
         let ny = (config.size_m[1] / config.resolution_m).ceil().max(1.0) as usize;
         let bx = nx.div_ceil(BLOCK);
         let by = ny.div_ceil(BLOCK);
-        Self {
+        Ok(Self {
             config,
             nx,
             ny,
@@ -61,7 +110,7 @@ impl Canvas {
             bx,
             last_pen: None,
             ever_inked: 0,
-        }
+        })
     }
 
     /// The configuration.

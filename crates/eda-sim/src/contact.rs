@@ -17,6 +17,49 @@ pub struct Table {
     pub friction_velocity_m_s: f64,
 }
 
+fn invalid(what: &str, message: String) -> eda::Error {
+    eda::Error::InvalidValue {
+        what: what.into(),
+        message,
+    }
+}
+
+/// `v` must be finite and > 0 (or ≥ 0 when `zero_ok`).
+pub(crate) fn check_value(what: &str, name: &str, v: f64, zero_ok: bool) -> eda::Result<()> {
+    let ok = v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0));
+    if ok {
+        Ok(())
+    } else {
+        let bound = if zero_ok { "non-negative" } else { "positive" };
+        Err(invalid(
+            what,
+            format!("{name} = {v} must be finite and {bound}"),
+        ))
+    }
+}
+
+impl Table {
+    /// Check the values: a finite height, positive stiffness and friction velocity,
+    /// non-negative damping and friction.
+    pub fn validate(&self) -> eda::Result<()> {
+        if !self.height_m.is_finite() {
+            return Err(invalid(
+                "table",
+                format!("height_m = {} must be finite", self.height_m),
+            ));
+        }
+        check_value("table", "stiffness_n_per_m", self.stiffness_n_per_m, false)?;
+        check_value("table", "damping_n_s_per_m", self.damping_n_s_per_m, true)?;
+        check_value("table", "friction", self.friction, true)?;
+        check_value(
+            "table",
+            "friction_velocity_m_s",
+            self.friction_velocity_m_s,
+            false,
+        )
+    }
+}
+
 impl Default for Table {
     fn default() -> Self {
         Self {
@@ -67,7 +110,33 @@ pub enum Tool {
     },
 }
 
+/// The most contact points along one side of an eraser pad.
+pub const MAX_PAD_POINTS: usize = 100;
+
 impl Tool {
+    /// Check an eraser's size (positive) and sampling (1 to [`MAX_PAD_POINTS`] per side).
+    pub fn validate(&self) -> eda::Result<()> {
+        if let Tool::Eraser {
+            length_m,
+            width_m,
+            points_x,
+            points_y,
+        } = *self
+        {
+            check_value("eraser", "length_m", length_m, false)?;
+            check_value("eraser", "width_m", width_m, false)?;
+            for (name, n) in [("points_x", points_x), ("points_y", points_y)] {
+                if !(1..=MAX_PAD_POINTS).contains(&n) {
+                    return Err(invalid(
+                        "eraser",
+                        format!("{name} = {n} must be 1 to {MAX_PAD_POINTS}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The contact points in the tool frame (m).
     pub fn points(&self) -> Vec<Vector3<f64>> {
         match *self {

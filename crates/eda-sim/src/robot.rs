@@ -51,6 +51,48 @@ pub struct PositionServo {
     pub damping_nms_per_rad: f64,
 }
 
+impl SimConfig {
+    /// Check the values: a positive period, 1 to 1000 substeps, non-negative friction and
+    /// noise, a positive Coulomb velocity, and the table's and servo's own values.
+    pub fn validate(&self) -> eda::Result<()> {
+        use crate::contact::check_value;
+        check_value("sim", "period_s", self.period_s, false)?;
+        if !(1..=1000).contains(&self.substeps) {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: format!("substeps = {} must be 1 to 1000", self.substeps),
+            });
+        }
+        check_value("sim", "viscous_friction", self.viscous_friction, true)?;
+        check_value("sim", "coulomb_friction", self.coulomb_friction, true)?;
+        check_value(
+            "sim",
+            "coulomb_velocity_rad_s",
+            self.coulomb_velocity_rad_s,
+            false,
+        )?;
+        check_value("sim", "q_noise_rad", self.q_noise_rad, true)?;
+        if let Some(t) = &self.table {
+            t.validate()?;
+        }
+        if let Some(servo) = self.position_servo {
+            check_value(
+                "position_servo",
+                "stiffness_nm_per_rad",
+                servo.stiffness_nm_per_rad,
+                false,
+            )?;
+            check_value(
+                "position_servo",
+                "damping_nms_per_rad",
+                servo.damping_nms_per_rad,
+                true,
+            )?;
+        }
+        Ok(())
+    }
+}
+
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
@@ -104,28 +146,7 @@ impl SimRobot {
     /// in the model).
     pub fn new(model: Model, q0: &[f64], config: SimConfig) -> eda::Result<Self> {
         model.check_vector("initial q", q0)?;
-        if config.substeps == 0 {
-            return Err(eda::Error::InvalidValue {
-                what: "substeps".into(),
-                message: "must be at least 1".into(),
-            });
-        }
-        let period = config.period_s;
-        if !(period.is_finite() && period > 0.0) {
-            return Err(eda::Error::InvalidValue {
-                what: "period_s".into(),
-                message: format!("{period} must be positive"),
-            });
-        }
-        if let Some(servo) = config.position_servo {
-            let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
-            if !(k.is_finite() && k > 0.0 && d.is_finite() && d >= 0.0) {
-                return Err(eda::Error::InvalidValue {
-                    what: "position_servo".into(),
-                    message: format!("stiffness {k} must be positive and damping {d} non-negative"),
-                });
-            }
-        }
+        config.validate()?;
         let n = model.dof();
         let mut plant = model.clone();
         let gravity_cancels = config.gravity_compensation;
@@ -158,7 +179,8 @@ impl SimRobot {
         })
     }
 
-    /// Put `tool` on `frame` (a pen, an eraser; swapped between phases).
+    /// Put `tool` on `frame` (a pen, an eraser; swapped between phases). Its values are the
+    /// caller's to check ([`Tool::validate`]; the task runner does).
     pub fn set_tool(&mut self, frame: FrameId, tool: Tool) {
         self.tool_points = tool.points();
         self.tool = tool;
@@ -166,8 +188,9 @@ impl SimRobot {
     }
 
     /// Lay a canvas on the table.
-    pub fn set_canvas(&mut self, config: CanvasConfig) {
-        self.canvas = Some(Canvas::new(config));
+    pub fn set_canvas(&mut self, config: CanvasConfig) -> eda::Result<()> {
+        self.canvas = Some(Canvas::new(config)?);
+        Ok(())
     }
 
     /// The canvas, if any.

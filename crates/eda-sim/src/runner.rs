@@ -568,6 +568,15 @@ fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
             "a task needs at least one phase",
         ));
     }
+    for (i, t) in spec.robot.tools.iter().enumerate() {
+        t.contact
+            .validate()
+            .map_err(|e| invalid(spec, format!("robot.tools[{i}].contact"), e))?;
+    }
+    if let Some(t) = &spec.environment.table {
+        t.validate()
+            .map_err(|e| invalid(spec, "environment.table".into(), e))?;
+    }
     for (i, p) in spec.phases.iter().enumerate() {
         pos(&format!("phases[{i}].duration_s"), p.duration_s)?;
         if let Some(t) = &p.tool {
@@ -609,7 +618,8 @@ fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskE
     let mut sim = SimRobot::new(model.clone(), q, sim_config(spec))
         .map_err(|e| invalid(spec, "environment.sim".into(), e))?;
     if let Some(c) = spec.environment.canvas {
-        sim.set_canvas(c);
+        sim.set_canvas(c)
+            .map_err(|e| invalid(spec, "environment.canvas".into(), e))?;
     }
     Ok(sim)
 }

@@ -73,7 +73,7 @@ fn control_and_simulator_steps_allocate_nothing() {
             points_y: 2,
         },
     );
-    sim.set_canvas(Default::default());
+    sim.set_canvas(Default::default()).unwrap();
     let mut state = RobotState::new(7);
     let qd = [0.1; 7];
     // warm up once (nothing lazily allocated later)
