@@ -212,7 +212,7 @@ fn malformed_task_files_get_clear_errors_and_exit_2() {
         ("[[phases.position]\n", "[[phases.position]]\n", &["bad.toml:"]),
         ("name = \"t\"\nactuation = \"velocity\"", "name = \"t\"", &["bad.toml:3", "unknown variant `velocity`", "`position`"]),
         ("[environment.canvas]\nresolution_m = 0.0\n[[phases]]", "[[phases]]", &["environment.canvas", "resolution_m = 0 must be positive"]),
-        ("[environment.sim]\nposition_servo = { stiffness_nm_per_rad = -1.0, damping_nms_per_rad = 10.0 }\n[[phases]]", "[[phases]]", &["environment.sim", "position_servo", "must be positive"]),
+        ("[environment.sim]\nposition_servo = { stiffness_nm_per_rad = -1.0, damping_nms_per_rad = 10.0 }\n[[phases]]", "[[phases]]", &["bad.toml: environment.sim", "position_servo", "must be finite and positive"]),
     ];
     for (bad, good, needles) in cases {
         let text = if bad.is_empty() {

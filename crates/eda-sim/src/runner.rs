@@ -76,7 +76,11 @@ pub struct TaskRun {
 
 fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -> TaskError {
     TaskError::Invalid {
-        path: spec.base_dir.display().to_string(),
+        path: if spec.origin.is_empty() {
+            spec.base_dir.display().to_string()
+        } else {
+            spec.origin.clone()
+        },
         key,
         message: e.to_string(),
     }

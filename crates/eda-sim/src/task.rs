@@ -92,6 +92,9 @@ pub struct TaskSpec {
     /// Paths in this file are relative to this directory (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// Where the task came from (the file, or the origin given to `from_toml`), for errors.
+    #[serde(skip)]
+    pub origin: String,
 }
 
 /// How the controller's torque reaches the robot.
@@ -568,7 +571,7 @@ impl TaskSpec {
 
     /// Parse TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, TaskError> {
-        let spec: TaskSpec = toml::from_str(text).map_err(|e| {
+        let mut spec: TaskSpec = toml::from_str(text).map_err(|e| {
             let (line, column) = match e.span() {
                 Some(span) => line_col(text, span.start),
                 None => (1, 1),
@@ -601,6 +604,7 @@ impl TaskSpec {
                 message,
             }
         })?;
+        spec.origin = origin.to_owned();
         Ok(spec)
     }
 
