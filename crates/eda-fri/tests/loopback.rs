@@ -55,6 +55,19 @@ fn assert_same_metrics(fri: &TaskRun, direct: &TaskRun, keys: &[&str], abs: f64)
     }
 }
 
+/// Run `s` over FRI without faults and compare `keys` with its direct simulation.
+fn matches_direct(s: &TaskSpec, keys: &[&str]) -> FriTaskRun {
+    let o = over_fri(s, Injection::default());
+    assert!(
+        o.run.fault.is_none(),
+        "{:?}; robot side {:?}",
+        o.run.fault,
+        o.robot_side
+    );
+    assert_same_metrics(&o.run, &direct(s), keys, 2e-4);
+    o
+}
+
 #[test]
 fn task1_over_fri_matches_the_direct_simulation() {
     let s = spec("task1_submovements.toml");
@@ -90,14 +103,7 @@ fn task1_over_fri_matches_the_direct_simulation() {
 fn task2_over_fri_matches_the_direct_simulation() {
     let mut s = spec("task2_rhythmic.toml");
     s.phases[0].duration_s = 4.0;
-    let o = over_fri(&s, Injection::default());
-    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
-    assert_same_metrics(
-        &o.run,
-        &direct(&s),
-        &["tracking_rms_m", "tracking_final_m"],
-        2e-4,
-    );
+    matches_direct(&s, &["tracking_rms_m", "tracking_final_m"]);
 }
 
 /// Drawing then erasing over FRI: the robot side mounts the pen, then the eraser, as the client
@@ -139,14 +145,7 @@ fn task3_over_fri_draws_and_erases_like_the_direct_simulation() {
 fn task1_position_actuated_over_fri_matches_the_direct_simulation() {
     let mut s = spec("task1_submovements.toml");
     s.actuation = Actuation::Position;
-    let o = over_fri(&s, Injection::default());
-    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
-    assert_same_metrics(
-        &o.run,
-        &direct(&s),
-        &["tracking_rms_m", "tracking_final_m"],
-        2e-4,
-    );
+    matches_direct(&s, &["tracking_rms_m", "tracking_final_m"]);
 }
 
 #[test]
