@@ -205,13 +205,37 @@ impl Canvas {
             return;
         }
         let (i1, j1) = (i1 as usize, j1 as usize);
+        let r = self.config.resolution_m;
+        // the pad's cell range on row j: its x-interval on the row's centre line (both slabs),
+        // widened by a cell; the exact test below decides each cell
+        let row_range = |j: usize| -> Option<(usize, usize)> {
+            let y = self.config.origin_m[1] + (j as f64 + 0.5) * r - c.y;
+            let (mut x_lo, mut x_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for (axis, half) in [(ax, 0.5 * length_m), (ay, 0.5 * width_m)] {
+                if axis.x.abs() > 1e-12 {
+                    let a = (-half - y * axis.y) / axis.x;
+                    let b = (half - y * axis.y) / axis.x;
+                    x_lo = x_lo.max(a.min(b));
+                    x_hi = x_hi.min(a.max(b));
+                } else if (y * axis.y).abs() > half {
+                    return None;
+                }
+            }
+            let to_cell = |x: f64| ((c.x + x - self.config.origin_m[0]) / r).floor();
+            let lo = (to_cell(x_lo) - 1.0).max(i0 as f64);
+            let hi = (to_cell(x_hi) + 1.0).min(i1 as f64);
+            (x_lo <= x_hi && lo <= hi).then_some((lo as usize, hi as usize))
+        };
         for bj in j0 / BLOCK..=j1 / BLOCK {
             for bi in i0 / BLOCK..=i1 / BLOCK {
                 if self.blocks[bj * self.bx + bi] == 0 {
                     continue;
                 }
                 for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
-                    for i in (bi * BLOCK).max(i0)..=((bi + 1) * BLOCK - 1).min(i1) {
+                    let Some((lo, hi)) = row_range(j) else {
+                        continue;
+                    };
+                    for i in (bi * BLOCK).max(lo)..=((bi + 1) * BLOCK - 1).min(hi) {
                         let k = j * self.nx + i;
                         if self.cells[k] == 0 {
                             continue;

@@ -1126,14 +1126,13 @@ pub fn ink_vs_paths(ink: &[[f64; 2]], paths: &[&[[f64; 2]]], radius_m: f64) -> (
     if ink.is_empty() || paths.is_empty() {
         return (f64::NAN, 0.0);
     }
-    let index: Vec<PathIndex> = paths.iter().map(|p| PathIndex::new(p)).collect();
+    let mut index: Vec<PathIndex> = paths.iter().map(|p| PathIndex::new(p)).collect();
     let mean = ink
         .iter()
         .map(|p| {
             index
-                .iter()
-                .map(|i| i.distance(p))
-                .fold(f64::INFINITY, f64::min)
+                .iter_mut()
+                .fold(f64::INFINITY, |best, i| i.distance(p, best))
         })
         .sum::<f64>()
         / ink.len() as f64;
@@ -1176,28 +1175,61 @@ pub fn ink_vs_path(ink: &[[f64; 2]], path: &[[f64; 2]], radius_m: f64) -> (f64, 
     ink_vs_paths(ink, &[path], radius_m)
 }
 
-/// Nearest-segment queries on a polyline through a grid of its vertices (1 cm cells).
+/// Nearest-segment queries on a polyline: every segment is listed in the grid cells its
+/// bounding box touches, so a segment within d of a point has a cell within d of it.
 struct PathIndex<'a> {
     path: &'a [[f64; 2]],
-    cells: HashMap<(i64, i64), Vec<usize>>,
+    origin: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+    /// The segment nearest to the previous query: queries come in neighbouring order (canvas
+    /// rows), so its distance is a tight first bound.
+    last: usize,
 }
 
-const PATH_CELL_M: f64 = 0.01;
-
 impl<'a> PathIndex<'a> {
+    /// The cell size: 2 mm, coarser for paths longer than 2 m across (at most ~10⁶ cells).
     fn new(path: &'a [[f64; 2]]) -> Self {
-        let mut cells: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (k, q) in path.iter().enumerate() {
-            cells.entry(Self::key(q)).or_default().push(k);
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in path {
+            for a in 0..2 {
+                lo[a] = lo[a].min(q[a]);
+                hi[a] = hi[a].max(q[a]);
+            }
         }
-        Self { path, cells }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let cell = (extent / 1000.0).max(0.002);
+        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
+        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let mut index = Self {
+            path,
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+            last: 0,
+        };
+        for s in 0..path.len() - 1 {
+            let (a, b) = (path[s], path[s + 1]);
+            let (i0, j0) = index.cell_of(a[0].min(b[0]), a[1].min(b[1]));
+            let (i1, j1) = index.cell_of(a[0].max(b[0]), a[1].max(b[1]));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    index.cells[j * nx + i].push(s as u32);
+                }
+            }
+        }
+        index
     }
 
-    fn key(q: &[f64; 2]) -> (i64, i64) {
-        (
-            (q[0] / PATH_CELL_M).floor() as i64,
-            (q[1] / PATH_CELL_M).floor() as i64,
-        )
+    /// The cell holding (x, y), clamped to the grid.
+    fn cell_of(&self, x: f64, y: f64) -> (usize, usize) {
+        let f =
+            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        (f(x, self.origin[0], self.nx), f(y, self.origin[1], self.ny))
     }
 
     fn segment(&self, s: usize, p: &[f64; 2]) -> f64 {
@@ -1208,31 +1240,47 @@ impl<'a> PathIndex<'a> {
         (a + ab * t - p).norm()
     }
 
-    /// Distance from p to the polyline. Rings of cells are searched outwards; a ring of radius
-    /// r holds every vertex within r cells, and vertices are far closer together than a cell,
-    /// so the search is exact once the best distance is within (r − 1) cells.
-    fn distance(&self, p: &[f64; 2]) -> f64 {
-        let (ci, cj) = Self::key(p);
-        let last = self.path.len() - 2;
-        let mut best = f64::INFINITY;
-        for r in 0..=4i64 {
-            for i in ci - r..=ci + r {
-                for j in cj - r..=cj + r {
-                    if (i - ci).abs() < r && (j - cj).abs() < r {
-                        continue;
+    /// min(`bound`, the distance from p to the polyline). Rings of cells around p's cell are
+    /// searched outwards; a cell of ring r is at least (r − 1) cells away (more when p lies
+    /// outside the grid), so the search stops once that exceeds the best distance. Cells farther
+    /// than the best distance so far are skipped.
+    fn distance(&mut self, p: &[f64; 2], bound: f64) -> f64 {
+        let mut best = bound.min(self.segment(self.last, p));
+        let (ci, cj) = self.cell_of(p[0], p[1]);
+        let (ci, cj) = (ci as isize, cj as isize);
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        for r in 0isize.. {
+            if (r - 1) as f64 * self.cell >= best
+                || (ci - r < 0 && cj - r < 0 && ci + r >= nx && cj + r >= ny)
+            {
+                break;
+            }
+            for j in (cj - r).max(0)..=(cj + r).min(ny - 1) {
+                let y0 = self.origin[1] + j as f64 * self.cell;
+                let dy = (y0 - p[1]).max(p[1] - (y0 + self.cell)).max(0.0);
+                // on the ring: every cell of its top and bottom rows, the two ends otherwise
+                let edge = (j - cj).abs() == r;
+                let step = if edge { 1 } else { (2 * r).max(1) };
+                let mut i = ci - r;
+                while i <= ci + r {
+                    if (0..nx).contains(&i) {
+                        let x0 = self.origin[0] + i as f64 * self.cell;
+                        let dx = (x0 - p[0]).max(p[0] - (x0 + self.cell)).max(0.0);
+                        if dx * dx + dy * dy < best * best {
+                            for &s in &self.cells[(j * nx + i) as usize] {
+                                let d = self.segment(s as usize, p);
+                                if d < best {
+                                    best = d;
+                                    self.last = s as usize;
+                                }
+                            }
+                        }
                     }
-                    for &k in self.cells.get(&(i, j)).map(Vec::as_slice).unwrap_or(&[]) {
-                        best = best
-                            .min(self.segment(k.saturating_sub(1), p))
-                            .min(self.segment(k.min(last), p));
-                    }
+                    i += step;
                 }
             }
-            if r >= 1 && best <= (r - 1) as f64 * PATH_CELL_M {
-                return best;
-            }
         }
-        (0..=last).map(|s| self.segment(s, p)).fold(best, f64::min)
+        best
     }
 }
 

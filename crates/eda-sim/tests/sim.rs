@@ -555,3 +555,64 @@ fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
     );
     assert!(contact > 0.95);
 }
+
+/// The ink metric's nearest-segment search against brute force, on random walks with long
+/// jumps (two paths), ink points near and far, in canvas-row order and shuffled.
+#[test]
+fn ink_to_path_distances_equal_brute_force() {
+    use eda_sim::runner::ink_vs_paths;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let walk = |n: usize, start: [f64; 2], uniform: &mut dyn FnMut() -> f64| {
+        let mut p = start;
+        (0..n)
+            .map(|k| {
+                let step = if k % 97 == 0 {
+                    0.05
+                } else {
+                    0.0003 + 0.003 * uniform()
+                };
+                let a = uniform() * std::f64::consts::TAU;
+                p = [p[0] + step * a.cos(), p[1] + step * a.sin()];
+                p
+            })
+            .collect::<Vec<_>>()
+    };
+    let a = walk(800, [0.6, 0.0], &mut uniform);
+    let b = walk(300, [0.5, 0.1], &mut uniform);
+    let seg = |p: &[f64; 2], s: &[[f64; 2]]| {
+        s.windows(2)
+            .map(|w| {
+                let (ax, ay, bx, by) = (w[0][0], w[0][1], w[1][0], w[1][1]);
+                let (dx, dy) = (bx - ax, by - ay);
+                let t = (((p[0] - ax) * dx + (p[1] - ay) * dy) / (dx * dx + dy * dy).max(1e-30))
+                    .clamp(0.0, 1.0);
+                (ax + t * dx - p[0]).hypot(ay + t * dy - p[1])
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    // ink: a grid of rows around the paths, then the same points shuffled, then far points
+    let mut ink: Vec<[f64; 2]> = Vec::new();
+    for j in 0..60 {
+        for i in 0..60 {
+            ink.push([0.45 + 0.004 * i as f64, -0.1 + 0.004 * j as f64]);
+        }
+    }
+    let mut shuffled = ink.clone();
+    for k in (1..shuffled.len()).rev() {
+        shuffled.swap(k, (uniform() * (k + 1) as f64) as usize);
+    }
+    let far: Vec<[f64; 2]> = (0..200)
+        .map(|_| [uniform() * 2.0 - 0.4, uniform() * 2.0 - 1.0])
+        .collect();
+    for pts in [&ink, &shuffled, &far] {
+        let (mean, _) = ink_vs_paths(pts, &[&a, &b], 0.002);
+        let brute = pts.iter().map(|p| seg(p, &a).min(seg(p, &b))).sum::<f64>() / pts.len() as f64;
+        assert!((mean - brute).abs() <= 1e-12 * brute, "{mean} vs {brute}");
+    }
+}
