@@ -9,7 +9,7 @@ use std::sync::Arc;
 use eda::robot::Robot;
 use eda_sim::runner::{
     build_model, canvas_metrics, guarded, position_actuated, prepare, run_phases, simulator,
-    task_run, DrawnPath, PhasesRun, SimStage, Stage, TaskOptions, TaskRun,
+    task_run, DrawnPath, PhasesRun, SimStage, Stage, TaskCache, TaskOptions, TaskRun,
 };
 use eda_sim::task::{Actuation, PhaseSpec, TaskError, TaskSpec};
 
@@ -110,10 +110,11 @@ fn run_on<R: Robot>(
     start_q: &[f64],
     options: &TaskOptions,
     stage: &mut FriStage,
+    cache: &mut TaskCache,
 ) -> Result<(PhasesRun, R), FriTaskError> {
     let model = build_model(spec)?;
     let mut robot = guarded(spec, &model, robot)?;
-    let run = run_phases(spec, &model, &mut robot, start_q, options, stage)?;
+    let run = run_phases(spec, &model, &mut robot, start_q, options, stage, cache)?;
     Ok((run, robot.into_inner()))
 }
 
@@ -128,6 +129,9 @@ pub fn run_task_over_fri(
     client_options: &ClientOptions,
 ) -> Result<FriTaskRun, FriTaskError> {
     let model = build_model(spec)?;
+    // the DMPs are learned before any session: between two ticks a phase's controller is then
+    // built in microseconds
+    let mut cache = TaskCache::prepare(spec)?;
     let period_ms = (spec.control_period_s * 1e3).round().max(1.0) as u32;
     let bind = match target {
         Target::Real(a) => *a,
@@ -196,12 +200,12 @@ pub fn run_task_over_fri(
     };
     let (run, session) = match spec.actuation {
         Actuation::Torque => {
-            let (run, c) = run_on(spec, client, &start_q, options, &mut stage)?;
+            let (run, c) = run_on(spec, client, &start_q, options, &mut stage, &mut cache)?;
             (run, c.report().clone())
         }
         Actuation::Position | Actuation::PositionAdmittance => {
             let robot = position_actuated(spec, &model, client)?;
-            let (run, c) = run_on(spec, robot, &start_q, options, &mut stage)?;
+            let (run, c) = run_on(spec, robot, &start_q, options, &mut stage, &mut cache)?;
             (run, c.inner().report().clone())
         }
     };

@@ -8,7 +8,9 @@ use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::primitives::{Basis, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
 use eda::{Data, Model, Pose};
-use eda_sim::runner::{run_task, TaskOptions};
+use eda_sim::runner::{
+    phase_controller, phase_controller_cached, prepare, run_task, TaskCache, TaskOptions,
+};
 use eda_sim::task::TaskSpec;
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
 use nalgebra::{DMatrix, Matrix3, Vector3};
@@ -94,6 +96,16 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("whole_task3_draw_erase_18s", |b| {
         b.iter(|| black_box(run_task(&spec, &TaskOptions::default()).unwrap().log.rows()))
+    });
+    // what a phase change costs between two ticks on a real robot: building the erase phase's
+    // controller (a reversed DMP and an oscillation) with the task's DMPs prepared, and without
+    let (model, q0) = prepare(&spec).unwrap();
+    let mut cache = TaskCache::prepare(&spec).unwrap();
+    g.bench_function("build_erase_controller_prepared", |b| {
+        b.iter(|| black_box(phase_controller_cached(&spec, &model, 1, &q0, &mut cache).unwrap()))
+    });
+    g.bench_function("build_erase_controller_from_scratch", |b| {
+        b.iter(|| black_box(phase_controller(&spec, &model, 1, &q0).unwrap()))
     });
     g.finish();
 }

@@ -126,10 +126,82 @@ pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
 pub type DrawnPath = (Vec<[f64; 2]>, Vec<[f64; 2]>);
 
 /// A built DMP term: the trajectory, the demonstrated path and its rollout (world xy).
+#[derive(Clone, Debug)]
 struct DmpTerm {
     trajectory: InPlane<SampledTrajectory<2>>,
     demo: Vec<[f64; 2]>,
     rollout: Vec<[f64; 2]>,
+}
+
+/// What building a task's controllers costs most, done once: the DMP terms (demonstration
+/// loaded, shaped, smoothed, learned and rolled out), shared by the phases and the settle that
+/// use the same term. Prepare it before a real robot starts commanding, so that building a
+/// phase's controller between two ticks takes microseconds, not milliseconds.
+#[derive(Debug, Default)]
+pub struct TaskCache {
+    dmps: HashMap<String, DmpTerm>,
+}
+
+impl TaskCache {
+    /// DMP terms held.
+    pub fn len(&self) -> usize {
+        self.dmps.len()
+    }
+
+    /// Whether no term is held.
+    pub fn is_empty(&self) -> bool {
+        self.dmps.is_empty()
+    }
+
+    /// Build every DMP term of every phase of `spec`.
+    pub fn prepare(spec: &TaskSpec) -> Result<Self, TaskError> {
+        let mut cache = Self::default();
+        for (i, phase) in spec.phases.iter().enumerate() {
+            for (k, p) in phase.position.iter().enumerate() {
+                for (j, term) in p.trajectory.iter().enumerate() {
+                    if matches!(term, TermSpec::Dmp { .. }) {
+                        let key = format!("phases[{i}].position[{k}].trajectory[{j}]");
+                        cache.dmp(spec, &key, term, spec.control_period_s)?;
+                    }
+                }
+            }
+        }
+        Ok(cache)
+    }
+
+    /// The DMP term `term` (its key names it in errors), built on first use.
+    fn dmp(
+        &mut self,
+        spec: &TaskSpec,
+        key: &str,
+        term: &TermSpec,
+        period: f64,
+    ) -> Result<DmpTerm, TaskError> {
+        let TermSpec::Dmp {
+            demo,
+            size_m,
+            centre_m,
+            samples,
+            duration_s,
+            smooth_window_s,
+            dmp,
+            ..
+        } = term
+        else {
+            unreachable!("only DMP terms are cached")
+        };
+        // everything the built term depends on (not its start time or direction)
+        let id = format!(
+            "{:?}|{size_m:?}|{centre_m:?}|{samples:?}|{duration_s:?}|{smooth_window_s:?}|{dmp:?}|{period:?}",
+            spec.resolve(demo)
+        );
+        if let Some(d) = self.dmps.get(&id) {
+            return Ok(d.clone());
+        }
+        let d = build_dmp(spec, key, term, period)?;
+        self.dmps.insert(id, d.clone());
+        Ok(d)
+    }
 }
 
 fn build_dmp(
@@ -257,6 +329,7 @@ fn build_trajectory(
     terms: &[TermSpec],
     period: f64,
     paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
 ) -> Result<VirtualTrajectory<3>, TaskError> {
     let mut x0 = VirtualTrajectory::new();
     for (k, term) in terms.iter().enumerate() {
@@ -323,7 +396,7 @@ fn build_trajectory(
             TermSpec::Dmp {
                 reversed, start_s, ..
             } => {
-                let d = build_dmp(spec, &key, term, period)?;
+                let d = cache.dmp(spec, &key, term, period)?;
                 paths.push((d.demo, d.rollout));
                 if *reversed {
                     let r = Reversed::new(d.trajectory, *start_s)
@@ -379,6 +452,7 @@ fn build_controller(
     phase: &PhaseSpec,
     q: &[f64],
     paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
 ) -> Result<Controller, TaskError> {
     let n = model.dof();
     let key = |s: &str| format!("phases[{index}].{s}");
@@ -436,7 +510,7 @@ fn build_controller(
         let frame = model
             .frame_id(&p.frame)
             .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
-        let x0 = build_trajectory(spec, &kk, &p.trajectory, period, paths)?;
+        let x0 = build_trajectory(spec, &kk, &p.trajectory, period, paths, cache)?;
         c.add_position(
             frame,
             m3(&p.stiffness, &format!("{kk}.stiffness"))?,
@@ -501,7 +575,7 @@ fn build_controller(
 pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
     validate(spec)?;
     let model = build_model(spec)?;
-    let q = start_configuration(spec, &model)?;
+    let q = start_configuration(spec, &model, &mut TaskCache::default())?;
     Ok((model, q))
 }
 
@@ -519,11 +593,22 @@ pub fn phase_controller(
     index: usize,
     q: &[f64],
 ) -> Result<Controller, TaskError> {
+    phase_controller_cached(spec, model, index, q, &mut TaskCache::default())
+}
+
+/// The controller of phase `index` for the robot at `q`, its DMP terms from `cache`.
+pub fn phase_controller_cached(
+    spec: &TaskSpec,
+    model: &Model,
+    index: usize,
+    q: &[f64],
+    cache: &mut TaskCache,
+) -> Result<Controller, TaskError> {
     let phase = spec
         .phases
         .get(index)
         .ok_or_else(|| invalid(spec, "phases".into(), format!("no phase {index}")))?;
-    build_controller(spec, model, index, phase, q, &mut Vec::new())
+    build_controller(spec, model, index, phase, q, &mut Vec::new(), cache)
 }
 
 /// Tracking and contact metrics of log rows [a, b).
@@ -540,8 +625,9 @@ pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
     // the simulated world (friction, servo, table, canvas) is checked by building it
     make_sim(spec, &model, &q)?;
     let mut paths = Vec::new();
+    let mut cache = TaskCache::default();
     for (i, p) in spec.phases.iter().enumerate() {
-        build_controller(spec, &model, i, p, &q, &mut paths)?;
+        build_controller(spec, &model, i, p, &q, &mut paths, &mut cache)?;
     }
     Ok(model)
 }
@@ -629,7 +715,7 @@ fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskE
 }
 
 /// Settle: hold the first virtual pose of phase 0 with its own gains from the home posture.
-fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+fn settle(spec: &TaskSpec, model: &Model, cache: &mut TaskCache) -> Result<Vec<f64>, TaskError> {
     let home = start_guess(spec, model)?;
     let first = &spec.phases[0];
     // the same elements, every trajectory frozen at its value at t = 0
@@ -642,6 +728,7 @@ fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
             &p.trajectory,
             spec.control_period_s,
             &mut Vec::new(),
+            cache,
         )?;
         let start = x0.eval(0.0).position;
         p.trajectory = vec![TermSpec::Constant {
@@ -652,7 +739,7 @@ fn settle(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
         o.turn = None;
     }
     frozen.joint_impedance.clear();
-    let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new())?;
+    let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new(), cache)?;
     let mut sim = make_sim(spec, model, &home)?;
     SimStage::new(spec, model).mount(&mut sim, first);
     let mut log = Log::for_run(&c, &sim);
@@ -858,6 +945,7 @@ pub fn run_phases<R: Robot, S: Stage<R>>(
     start_q: &[f64],
     options: &TaskOptions,
     stage: &mut S,
+    cache: &mut TaskCache,
 ) -> Result<PhasesRun, TaskError> {
     let mut log = Log::default();
     let mut phases = Vec::new();
@@ -873,7 +961,7 @@ pub fn run_phases<R: Robot, S: Stage<R>>(
             }
             None => start_q.to_vec(),
         };
-        let mut c = build_controller(spec, model, i, phase, &q_now, &mut paths)?;
+        let mut c = build_controller(spec, model, i, phase, &q_now, &mut paths, cache)?;
         // a shortened run cuts phases short, so later phases may start away from where they
         // expect: bridge them instead of refusing
         let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
@@ -933,10 +1021,14 @@ pub fn run_phases<R: Robot, S: Stage<R>>(
 }
 
 /// The start of a run in simulation: the configuration given, or settled from home.
-fn start_configuration(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+fn start_configuration(
+    spec: &TaskSpec,
+    model: &Model,
+    cache: &mut TaskCache,
+) -> Result<Vec<f64>, TaskError> {
     match &spec.robot.initial_q_rad {
         Some(q) => start_guess(spec, model).map(|_| q.clone()),
-        None => settle(spec, model),
+        None => settle(spec, model, cache),
     }
 }
 
@@ -953,18 +1045,23 @@ pub fn guarded<R: Robot>(
 pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
     validate(spec)?;
     let model = build_model(spec)?;
-    let start_q = start_configuration(spec, &model)?;
+    let mut cache = TaskCache::default();
+    let start_q = start_configuration(spec, &model, &mut cache)?;
     let sim = make_sim(spec, &model, &start_q)?;
     let mut stage = SimStage::new(spec, &model);
     let run = match spec.actuation {
         Actuation::Torque => {
             let mut robot = guarded(spec, &model, sim)?;
-            run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
+            run_phases(
+                spec, &model, &mut robot, &start_q, options, &mut stage, &mut cache,
+            )?
         }
         Actuation::Position | Actuation::PositionAdmittance => {
             let robot = position_actuated(spec, &model, sim)?;
             let mut robot = guarded(spec, &model, robot)?;
-            run_phases(spec, &model, &mut robot, &start_q, options, &mut stage)?
+            run_phases(
+                spec, &model, &mut robot, &start_q, options, &mut stage, &mut cache,
+            )?
         }
     };
     Ok(task_run(spec, &model, start_q, run, stage.ink_after_phase))

@@ -616,3 +616,22 @@ fn ink_to_path_distances_equal_brute_force() {
         assert!((mean - brute).abs() <= 1e-12 * brute, "{mean} vs {brute}");
     }
 }
+
+/// The drawing and the erasing phase of task 3 use the same DMP term (the erasing one reversed):
+/// a prepared cache holds it once, and both phases build from it.
+#[test]
+fn a_task_cache_learns_each_dmp_once() {
+    use eda_sim::runner::{phase_controller_cached, prepare, TaskCache};
+    let spec = eda_sim::task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    let mut cache = TaskCache::prepare(&spec).unwrap();
+    assert_eq!(cache.len(), 1);
+    let (model, q0) = prepare(&spec).unwrap();
+    for phase in 0..2 {
+        phase_controller_cached(&spec, &model, phase, &q0, &mut cache).unwrap();
+    }
+    assert_eq!(cache.len(), 1);
+    let mut word = eda_sim::task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
+    assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3, "three letters");
+    word.control_period_s *= 2.0;
+    assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3);
+}

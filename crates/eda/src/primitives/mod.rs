@@ -247,7 +247,7 @@ pub fn check_positive(what: &str, x: f64) -> crate::Result<()> {
 }
 
 /// A 2-D primitive placed in 3-D: x(t) = origin + u·p₁(t) + v·p₂(t) (a drawing on a table).
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct InPlane<P: Primitive<2>> {
     /// The 2-D primitive.
     pub inner: P,
