@@ -993,7 +993,9 @@ pub fn run_phases<R: Robot, S: Stage<R>>(
         };
         let out = run(robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
-        let mut metrics = phase_metrics(&log, row0, log.rows(), spec.environment.table.is_some());
+        // the stage's own figures now (its state is the phase's end); the log's after the run,
+        // so that nothing heavy runs between two phases' ticks on a real robot
+        let mut metrics = BTreeMap::new();
         stage.end_phase(robot.inner(), phase, &paths, &mut metrics);
         let t = |k: usize| log.row(k)[0];
         let span_s = if log.rows() > row0 {
@@ -1011,6 +1013,11 @@ pub fn run_phases<R: Robot, S: Stage<R>>(
             fault = Some((f, out.end_time_s));
             break;
         }
+    }
+    for p in &mut phases {
+        let table = spec.environment.table.is_some();
+        p.metrics
+            .extend(phase_metrics(&log, p.rows.0, p.rows.1, table));
     }
     Ok(PhasesRun {
         log,
