@@ -4,8 +4,10 @@ use std::net::SocketAddr;
 
 use anyhow::anyhow;
 use eda_fri::sim_robot::{serve, Injection, SimFriConfig, SimFriReport};
-use eda_fri::task::{command_mode, run_task_over_fri, ClientOptions, FriTaskError, Target};
-use eda_sim::runner::{prepare, simulator, TaskOptions, TaskRun};
+use eda_fri::task::{
+    command_mode, run_task_over_fri, ClientOptions, FriTaskError, FriTaskRun, Target,
+};
+use eda_sim::runner::{prepare, simulator, TaskOptions};
 use eda_sim::task::TaskSpec;
 
 use crate::Failure;
@@ -47,15 +49,37 @@ pub fn serve_task(
     serve(sim, &config).map_err(|e| Failure::Run(anyhow!("simulated FRI robot: {e}")))
 }
 
+/// One line on the session: what the client saw and, against the simulated robot, what it saw.
+pub fn session_line(r: &FriTaskRun) -> String {
+    let s = &r.session;
+    let mut line = format!(
+        "  session  {} monitoring messages, {} commands, {} malformed datagrams ignored",
+        s.received, s.sent, s.bad_datagrams
+    );
+    if let Some(why) = &s.ended {
+        line.push_str(&format!("; ended: {why}"));
+    }
+    if let Some(robot) = &r.robot_side {
+        // the client answered active cycles 0..=rows; after that the robot side sees it gone
+        let ran = r.run.log.rows() as u64 + 1;
+        let missed = robot.missed_cycles.iter().filter(|c| **c < ran).count();
+        line.push_str(&format!(
+            "\n  robot    {} active cycles, {missed} replies missed while the client ran; then: {}",
+            robot.active_cycles, robot.ended
+        ));
+    }
+    line
+}
+
 /// Run every phase of a task over one FRI session (see [`run_task_over_fri`]).
 pub fn run_over_fri(
     spec: &TaskSpec,
     target: &Target,
     time_scale: f64,
     client: &ClientOptions,
-) -> Result<TaskRun, Failure> {
+) -> Result<FriTaskRun, Failure> {
     match run_task_over_fri(spec, target, &TaskOptions { time_scale }, client) {
-        Ok(r) => Ok(r.run),
+        Ok(r) => Ok(r),
         Err(FriTaskError::Task(e)) => Err(task_error(e)),
         Err(e @ FriTaskError::Bind { .. }) => Err(Failure::Input(e.into())),
         Err(e) => Err(Failure::Run(e.into())),

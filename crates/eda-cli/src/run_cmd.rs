@@ -260,11 +260,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
                     busy_poll: a.busy_poll,
                     realtime_priority: a.realtime_priority,
                 };
-                let run = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale, &client)?;
-                let dir = write_outputs(&spec, &run, &a.out, start.elapsed().as_secs_f64())
+                let fri = crate::fri_cmd::run_over_fri(&spec, &target, a.time_scale, &client)?;
+                let run = &fri.run;
+                let dir = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64())
                     .map_err(Failure::Run)?;
                 println!("{} over {other} → {}", run.name, dir.display());
-                print!("{}", summary(&run));
+                print!("{}", summary(run));
+                println!("{}", crate::fri_cmd::session_line(&fri));
                 if let Some((f, t)) = run.fault {
                     return Err(Failure::Run(anyhow!(
                         "{}: {f} at t = {t:.3} s (log kept in {})",

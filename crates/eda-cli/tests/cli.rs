@@ -440,6 +440,12 @@ fn run_over_fri_against_the_simulated_fri_robot() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("over fri-sim"), "{stdout}");
+    assert!(
+        stdout.contains("session  ")
+            && stdout.contains("monitoring messages")
+            && stdout.contains("replies missed while the client ran"),
+        "{stdout}"
+    );
     let log = std::fs::read_to_string(out.join("task1-submovements/log.csv")).unwrap();
     assert_eq!(
         log.lines().count(),
