@@ -177,24 +177,16 @@ impl TaskCache {
         term: &TermSpec,
         period: f64,
     ) -> Result<DmpTerm, TaskError> {
-        let TermSpec::Dmp {
-            demo,
-            size_m,
-            centre_m,
-            samples,
-            duration_s,
-            smooth_window_s,
-            dmp,
-            ..
-        } = term
-        else {
-            unreachable!("only DMP terms are cached")
-        };
-        // everything the built term depends on (not its start time or direction)
-        let id = format!(
-            "{:?}|{size_m:?}|{centre_m:?}|{samples:?}|{duration_s:?}|{smooth_window_s:?}|{dmp:?}|{period:?}",
-            spec.resolve(demo)
-        );
+        // everything the built term depends on: the term without its start time and direction
+        let mut canonical = term.clone();
+        if let TermSpec::Dmp {
+            start_s, reversed, ..
+        } = &mut canonical
+        {
+            *start_s = 0.0;
+            *reversed = false;
+        }
+        let id = format!("{canonical:?}|{period:?}");
         if let Some(d) = self.dmps.get(&id) {
             return Ok(d.clone());
         }
