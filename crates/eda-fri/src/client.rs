@@ -109,7 +109,7 @@ impl FriRobot {
         if n == 0 || n > MAX_JOINTS {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                FriError::TooManyJoints(n),
+                format!("{n} joints: an FRI client supports 1 to {MAX_JOINTS}"),
             ));
         }
         if !matches!(
