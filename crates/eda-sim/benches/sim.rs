@@ -2,55 +2,31 @@
 //! One control tick (FK + Jacobians + the three impedances), 1 ms of simulated robot time with
 //! the pen pressed on the table, and the whole of task 3 (drawing + erasing, 18 s at 1 kHz).
 
+#[path = "../tests/common.rs"]
+#[allow(dead_code)]
+mod common;
+use common::pen_rig;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use eda::control::{Controller, DampingMode, OrientationReference};
-use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::primitives::{Basis, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
-use eda::{Data, Model, Pose};
 use eda_sim::runner::{
     phase_controller, phase_controller_cached, prepare, run_task, TaskCache, TaskOptions,
 };
 use eda_sim::task::TaskSpec;
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::Vector3;
 
 fn bench(c: &mut Criterion) {
-    let mut model = Model::iiwa14();
-    let pen = model
-        .add_frame(
-            "pen",
-            "flange",
-            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
-        )
-        .unwrap();
     let q0 = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
-    let mut data = Data::new(&model);
-    forward_kinematics(&model, &mut data, &q0);
-    let x = frame_pose(&model, &data, pen);
-    let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.02);
-    x0.add(
-        Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.0, 1e6, Basis::MinimumJerk)
-            .unwrap(),
-    );
-    let mut ctrl = Controller::new(model.clone());
-    ctrl.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
-    ctrl.add_position(
-        pen,
-        Matrix3::identity() * 400.0,
-        Matrix3::identity() * 40.0,
-        DampingMode::VelocityError,
-        x0,
-    )
-    .unwrap();
-    ctrl.add_orientation(
-        pen,
-        Matrix3::identity() * 50.0,
-        Matrix3::identity() * 5.0,
-        DampingMode::Absolute,
-        OrientationReference::Constant(x.rotation),
-    )
-    .unwrap();
+    let (model, pen, x, mut ctrl) = pen_rig(&q0, |x| {
+        let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.02);
+        x0.add(
+            Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.0, 1e6, Basis::MinimumJerk)
+                .unwrap(),
+        );
+        x0
+    });
     let qd = [0.1, -0.2, 0.1, 0.05, -0.1, 0.2, 0.3];
     let mut k = 0u64;
     c.bench_function("control_step_iiwa14_joint_position_orientation", |b| {

@@ -1,12 +1,11 @@
 //! Zero heap allocations per control step and per simulator step.
 
-use eda::control::{Controller, DampingMode, OrientationReference};
-use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::primitives::{Basis, Oscillation, Plane, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
-use eda::{Data, Model, Pose};
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::Vector3;
+
+use crate::common::pen_rig;
 
 #[path = "../../../testing/counting_alloc.rs"]
 mod counting_alloc;
@@ -14,42 +13,16 @@ use counting_alloc::allocations_in as count;
 
 #[test]
 fn control_and_simulator_steps_allocate_nothing() {
-    let mut model = Model::iiwa14();
-    let pen = model
-        .add_frame(
-            "pen",
-            "flange",
-            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
-        )
-        .unwrap();
     let q0 = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
-    let mut data = Data::new(&model);
-    forward_kinematics(&model, &mut data, &q0);
-    let x = frame_pose(&model, &data, pen);
-    let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.01);
-    x0.add(
-        Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.1, 1.0, Basis::MinimumJerk)
-            .unwrap(),
-    );
-    x0.add(Oscillation::circle(Plane::axes(0, 1).unwrap(), 0.01, 6.0).unwrap());
-    let mut c = Controller::new(model.clone());
-    c.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
-    c.add_position(
-        pen,
-        Matrix3::identity() * 400.0,
-        Matrix3::identity() * 40.0,
-        DampingMode::VelocityError,
-        x0,
-    )
-    .unwrap();
-    c.add_orientation(
-        pen,
-        Matrix3::identity() * 50.0,
-        Matrix3::identity() * 5.0,
-        DampingMode::Absolute,
-        OrientationReference::Constant(x.rotation),
-    )
-    .unwrap();
+    let (model, pen, x, mut c) = pen_rig(&q0, |x| {
+        let mut x0 = VirtualTrajectory::starting_at(x.translation - Vector3::z() * 0.01);
+        x0.add(
+            Submovement::displacement(Vector3::new(0.05, 0.02, 0.0), 0.1, 1.0, Basis::MinimumJerk)
+                .unwrap(),
+        );
+        x0.add(Oscillation::circle(Plane::axes(0, 1).unwrap(), 0.01, 6.0).unwrap());
+        x0
+    });
     let table = Table {
         height_m: x.translation.z,
         ..Default::default()

@@ -7,11 +7,11 @@ use eda::primitives::VirtualTrajectory;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::run::{run, Log, RunOptions, VelocitySource};
 use eda::spatial::so3;
-use eda::{Data, Model, Pose};
+use eda::{Data, Model};
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use crate::common::{run as run_file, task_path};
+use crate::common::{pen_rig, run as run_file, task_path};
 
 const HOME: [f64; 7] = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
 
@@ -155,40 +155,14 @@ fn constant_reference_without_contact_is_passive() {
 
 #[test]
 fn pen_pressed_on_the_table_feels_kz_times_eps() {
-    let mut model = Model::iiwa14();
-    let pen = model
-        .add_frame(
-            "pen",
-            "flange",
-            Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
-        )
-        .unwrap();
-    let mut data = Data::new(&model);
-    forward_kinematics(&model, &mut data, &HOME);
-    let x = frame_pose(&model, &data, pen);
+    let eps = 0.02;
+    let (model, pen, x, mut c) = pen_rig(&HOME, |x| {
+        VirtualTrajectory::starting_at(x.translation - Vector3::z() * eps)
+    });
     let table = Table {
         height_m: x.translation.z,
         ..Default::default()
     };
-    let eps = 0.02;
-    let mut c = Controller::new(model.clone());
-    c.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
-    c.add_position(
-        pen,
-        Matrix3::identity() * 400.0,
-        Matrix3::identity() * 40.0,
-        DampingMode::VelocityError,
-        VirtualTrajectory::starting_at(x.translation - Vector3::z() * eps),
-    )
-    .unwrap();
-    c.add_orientation(
-        pen,
-        Matrix3::identity() * 50.0,
-        Matrix3::identity() * 5.0,
-        DampingMode::Absolute,
-        OrientationReference::Constant(x.rotation),
-    )
-    .unwrap();
     let mut sim = SimRobot::new(
         model,
         &HOME,
