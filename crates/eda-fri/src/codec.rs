@@ -81,17 +81,6 @@ impl JointVec {
         values: [0.0; MAX_JOINTS],
     };
 
-    /// The values of `v` (at most [`MAX_JOINTS`]; more are an error).
-    pub fn from_slice(v: &[f64]) -> Result<Self, FriError> {
-        if v.len() > MAX_JOINTS {
-            return Err(FriError::TooManyJoints(v.len()));
-        }
-        let mut j = Self::EMPTY;
-        j.values[..v.len()].copy_from_slice(v);
-        j.len = v.len();
-        Ok(j)
-    }
-
     fn push(&mut self, x: f64) {
         if let Some(slot) = self.values.get_mut(self.len) {
             *slot = x;

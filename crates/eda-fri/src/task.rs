@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use eda::robot::Robot;
+use eda::Model;
 use eda_sim::runner::{
     build_model, canvas_metrics, guarded, position_actuated, prepare, run_phases, simulator,
     task_run, DrawnPath, PhasesRun, SimStage, Stage, TaskCache, TaskOptions, TaskRun,
@@ -104,17 +105,19 @@ pub fn command_mode(actuation: Actuation) -> ClientCommandMode {
     }
 }
 
+/// The phases on `robot` (guarded by the model's limits); nothing here parses or learns, so
+/// it may start while the robot is already commanding.
 fn run_on<R: Robot>(
     spec: &TaskSpec,
+    model: &Model,
     robot: R,
     start_q: &[f64],
     options: &TaskOptions,
     stage: &mut FriStage,
     cache: &mut TaskCache,
 ) -> Result<(PhasesRun, R), FriTaskError> {
-    let model = build_model(spec)?;
-    let mut robot = guarded(spec, &model, robot)?;
-    let run = run_phases(spec, &model, &mut robot, start_q, options, stage, cache)?;
+    let mut robot = guarded(spec, model, robot)?;
+    let run = run_phases(spec, model, &mut robot, start_q, options, stage, cache)?;
     Ok((run, robot.into_inner()))
 }
 
@@ -200,12 +203,16 @@ pub fn run_task_over_fri(
     };
     let (run, session) = match spec.actuation {
         Actuation::Torque => {
-            let (run, c) = run_on(spec, client, &start_q, options, &mut stage, &mut cache)?;
+            let (run, c) = run_on(
+                spec, &model, client, &start_q, options, &mut stage, &mut cache,
+            )?;
             (run, c.report().clone())
         }
         Actuation::Position | Actuation::PositionAdmittance => {
             let robot = position_actuated(spec, &model, client)?;
-            let (run, c) = run_on(spec, robot, &start_q, options, &mut stage, &mut cache)?;
+            let (run, c) = run_on(
+                spec, &model, robot, &start_q, options, &mut stage, &mut cache,
+            )?;
             (run, c.inner().report().clone())
         }
     };

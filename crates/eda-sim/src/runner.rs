@@ -775,12 +775,6 @@ pub trait Stage<R> {
     }
 }
 
-/// A stage with nothing to add (a real robot).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NoStage;
-
-impl<R> Stage<R> for NoStage {}
-
 /// Robots backed by the simulator: directly, or through position actuation.
 pub trait Simulated {
     /// The simulator.
