@@ -280,7 +280,9 @@ pub fn serve_linked(
                         tau.copy_from_slice(&t);
                     }
                     if let (true, Some(q)) = (position_mode, c.joint_position) {
-                        q_cmd = Some(q.to_vec());
+                        q_cmd
+                            .get_or_insert_with(|| vec![0.0; n])
+                            .copy_from_slice(&q);
                     }
                 }
                 got = true;
