@@ -1,56 +1,61 @@
-//! Running task files over FRI: on a real KUKA robot, or against the simulated FRI robot.
+//! Where `eda run` sends a task (`--robot`), and running it over FRI: on a real KUKA robot, or
+//! against the simulated FRI robot.
 
+use std::fmt;
 use std::net::SocketAddr;
 
 use anyhow::anyhow;
-use eda_fri::sim_robot::{serve, Injection, SimFriConfig, SimFriReport};
-use eda_fri::task::{
-    command_mode, run_task_over_fri, ClientOptions, FriTaskError, FriTaskRun, Target,
-};
-use eda_sim::runner::{prepare, simulator, TaskOptions};
-use eda_sim::task::TaskSpec;
+use eda_fri::task::{run_task_over_fri, ClientOptions, FriTaskError, FriTaskRun};
+use eda_fri_sim::task::run_task_over_fri_sim;
+use eda_fri_sim::{Injection, SimFriReport};
+use eda_task::{TaskOptions, TaskSpec};
 
+use crate::output::task_error;
 use crate::Failure;
 
-/// Parse `fri`, `fri:ADDR:PORT` or `fri-sim`.
-pub fn target(s: &str) -> Result<Target, Failure> {
-    match s {
-        "fri-sim" => Ok(Target::Sim(Injection::default())),
-        "fri" => Ok(Target::Real("0.0.0.0:30200".parse().expect("valid"))),
-        other => match other.strip_prefix("fri:") {
-            Some(addr) => addr.parse().map(Target::Real).map_err(|e| {
-                Failure::Input(anyhow!("--robot {other}: '{addr}' is not ADDR:PORT ({e})"))
-            }),
-            None => Err(Failure::Input(anyhow!(
-                "--robot '{other}': expected sim, fri, fri:ADDR:PORT or fri-sim"
-            ))),
-        },
+/// The robot of `eda run --robot`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RobotTarget {
+    /// eda's simulator.
+    Sim,
+    /// A robot over FRI; the client binds this address and answers whoever sends.
+    Fri(SocketAddr),
+    /// eda's simulated FRI robot on loopback, in this process.
+    FriSim,
+}
+
+impl RobotTarget {
+    /// Parse `sim`, `fri`, `fri:ADDR:PORT` or `fri-sim`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "sim" => Ok(Self::Sim),
+            "fri-sim" => Ok(Self::FriSim),
+            "fri" => Ok(Self::Fri("0.0.0.0:30200".parse().expect("valid"))),
+            other => match other.strip_prefix("fri:") {
+                Some(addr) => addr
+                    .parse()
+                    .map(Self::Fri)
+                    .map_err(|e| format!("'{addr}' is not ADDR:PORT ({e})")),
+                None => Err(format!(
+                    "'{other}': expected sim, fri, fri:ADDR:PORT or fri-sim"
+                )),
+            },
+        }
     }
 }
 
-fn task_error(e: eda_sim::task::TaskError) -> Failure {
-    Failure::Input(anyhow!("{e}"))
-}
-
-/// Serve a task's simulated world over FRI until the session ends.
-pub fn serve_task(
-    spec: &TaskSpec,
-    client: SocketAddr,
-    period_ms: u32,
-    active_s: f64,
-) -> Result<SimFriReport, Failure> {
-    let (model, q0) = prepare(spec).map_err(task_error)?;
-    let sim = simulator(spec, &model, &q0).map_err(task_error)?;
-    let config = SimFriConfig {
-        bind: "0.0.0.0:0".parse().expect("valid"),
-        client_command_mode: command_mode(spec.actuation),
-        ..SimFriConfig::loopback(client, period_ms, active_s)
-    };
-    serve(sim, &config).map_err(|e| Failure::Run(anyhow!("simulated FRI robot: {e}")))
+impl fmt::Display for RobotTarget {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Sim => write!(f, "sim"),
+            Self::Fri(a) => write!(f, "fri:{a}"),
+            Self::FriSim => write!(f, "fri-sim"),
+        }
+    }
 }
 
 /// One line on the session: what the client saw and, against the simulated robot, what it saw.
-pub fn session_line(r: &FriTaskRun) -> String {
+pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String {
     let s = &r.session;
     let mut line = format!(
         "  session  {} monitoring messages, {} commands, {} malformed datagrams ignored",
@@ -59,7 +64,7 @@ pub fn session_line(r: &FriTaskRun) -> String {
     if let Some(why) = &s.ended {
         line.push_str(&format!("; ended: {why}"));
     }
-    if let Some(robot) = &r.robot_side {
+    if let Some(robot) = robot_side {
         // the client answered active cycles 0..=rows; after that the robot side sees it gone
         let ran = r.run.log.rows() as u64 + 1;
         let missed = robot.missed_cycles.iter().filter(|c| **c < ran).count();
@@ -71,17 +76,25 @@ pub fn session_line(r: &FriTaskRun) -> String {
     line
 }
 
-/// Run every phase of a task over one FRI session (see [`run_task_over_fri`]).
+/// Run every phase of a task over one FRI session, and the simulated robot's view of it for
+/// `fri-sim`.
 pub fn run_over_fri(
     spec: &TaskSpec,
-    target: &Target,
+    target: &RobotTarget,
     time_scale: f64,
     client: &ClientOptions,
-) -> Result<FriTaskRun, Failure> {
-    match run_task_over_fri(spec, target, &TaskOptions { time_scale }, client) {
+) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
+    let options = TaskOptions { time_scale };
+    let result = match target {
+        RobotTarget::Fri(addr) => run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None)),
+        RobotTarget::FriSim => run_task_over_fri_sim(spec, &Injection::default(), &options, client)
+            .map(|r| (r.fri, r.robot_side)),
+        RobotTarget::Sim => unreachable!("simulated runs do not go over FRI"),
+    };
+    match result {
         Ok(r) => Ok(r),
         Err(FriTaskError::Task(e)) => Err(task_error(e)),
         Err(e @ FriTaskError::Bind { .. }) => Err(Failure::Input(e.into())),
-        Err(e) => Err(Failure::Run(e.into())),
+        Err(e) => Err(Failure::Run(anyhow!(e))),
     }
 }

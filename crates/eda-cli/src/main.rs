@@ -6,10 +6,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod check_cmd;
 mod fri_cmd;
 mod learn_cmd;
 mod model_cmd;
+mod output;
+mod plot_cmd;
+mod reproduce_cmd;
 mod run_cmd;
+mod sim_robot_cmd;
 
 /// Modular robot control with Elementary Dynamic Actions.
 #[derive(Parser)]
@@ -27,15 +32,15 @@ enum Command {
     /// Simulate task files: write the log (CSV), metrics (JSON), figures (SVG) and a report.
     Run(run_cmd::RunArgs),
     /// Validate task files without running them.
-    Check(run_cmd::CheckArgs),
+    Check(check_cmd::CheckArgs),
     /// Redraw the figures of a log.
-    Plot(run_cmd::PlotArgs),
+    Plot(plot_cmd::PlotArgs),
     /// Run the paper's three tasks and write a report (the README's main job).
-    Reproduce(run_cmd::ReproduceArgs),
+    Reproduce(reproduce_cmd::ReproduceArgs),
     /// Learn a DMP from a CSV demonstration.
     Learn(learn_cmd::LearnArgs),
     /// Serve a task's simulated robot over FRI (the robot side), for a client elsewhere.
-    SimRobot(run_cmd::SimRobotArgs),
+    SimRobot(sim_robot_cmd::SimRobotArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -58,11 +63,11 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Model(args) => model_cmd::run(&args),
         Command::Run(args) => run_cmd::run(&args),
-        Command::Check(args) => run_cmd::check(&args),
-        Command::Plot(args) => run_cmd::plot(&args),
-        Command::Reproduce(args) => run_cmd::reproduce(&args),
+        Command::Check(args) => check_cmd::check(&args),
+        Command::Plot(args) => plot_cmd::plot(&args),
+        Command::Reproduce(args) => reproduce_cmd::reproduce(&args),
         Command::Learn(args) => learn_cmd::run(&args),
-        Command::SimRobot(args) => run_cmd::sim_robot(&args),
+        Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,7 +8,7 @@ use eda::robot::{Fault, PositionRobot, Robot, RobotState};
 use crate::codec::{
     decode_monitoring, encode_command, Command, FriError, MAX_DATAGRAM, MAX_JOINTS,
 };
-use crate::messages::{ClientCommandMode, SessionState};
+use crate::protocol::{ClientCommandMode, SessionState};
 
 /// How the client connects and what it sends.
 #[derive(Clone, Debug, PartialEq)]

@@ -3,7 +3,7 @@
 use std::fmt;
 use std::ops::Deref;
 
-use crate::messages::{ClientCommandMode, ConnectionQuality, SessionState};
+use crate::protocol::{ClientCommandMode, ConnectionQuality, SessionState};
 use crate::wire::{varint_len, Reader, Wire, Writer};
 
 /// `header.messageIdentifier` of an LBR monitoring message.

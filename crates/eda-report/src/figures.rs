@@ -1,8 +1,8 @@
 //! Figures as SVG strings, labelled with units, in the spirit of the paper's Fig. 2–4.
 
+use eda::log::{Axis, Quantity, Spatial};
 use eda::run::Log;
-use eda_sim::runner::TaskRun;
-use eda_sim::task::{TaskSpec, TermSpec};
+use eda_task::RunRecord;
 use plotters::prelude::*;
 
 /// One curve of a chart.
@@ -129,13 +129,21 @@ fn svg_error(title: &str) -> String {
     format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"400\" height=\"60\"><text x=\"10\" y=\"30\">{title}: no data</text></svg>")
 }
 
-const AXES: [&str; 3] = ["x", "y", "z"];
+/// The first position element's `signal` along `axis`.
+fn spatial(signal: Spatial, axis: Axis) -> Quantity {
+    Quantity::Spatial {
+        signal,
+        element: 0,
+        axis,
+    }
+}
 
-/// The two coordinates in which the virtual trajectory moves most (the plane of the task).
-fn plane_axes(log: &Log) -> (usize, usize) {
-    let mut ext: Vec<(f64, usize)> = (0..3)
-        .map(|a| {
-            let c = log.column(&format!("p0_{}_m", AXES[a]));
+/// The two axes along which the virtual trajectory moves most (the plane of the task).
+fn plane_axes(log: &Log) -> (Axis, Axis) {
+    let mut ext: Vec<(f64, Axis)> = Axis::ALL
+        .iter()
+        .map(|&a| {
+            let c = log.values(spatial(Spatial::VirtualPosition, a));
             let (lo, hi) = c
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
@@ -145,15 +153,12 @@ fn plane_axes(log: &Log) -> (usize, usize) {
         })
         .collect();
     ext.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let (mut i, mut j) = (ext[0].1, ext[1].1);
-    if i > j {
-        std::mem::swap(&mut i, &mut j);
-    }
-    (i, j)
+    let (i, j) = (ext[0].1, ext[1].1);
+    (i.min(j), i.max(j))
 }
 
-fn series(log: &Log, x: &str, y: &str, name: &str, color: usize) -> Series {
-    let (xs, ys) = (log.column(x), log.column(y));
+fn series(log: &Log, x: Quantity, y: Quantity, name: &str, color: usize) -> Series {
+    let (xs, ys) = (log.values(x), log.values(y));
     Series {
         name: name.into(),
         points: xs.into_iter().zip(ys).collect(),
@@ -162,99 +167,86 @@ fn series(log: &Log, x: &str, y: &str, name: &str, color: usize) -> Series {
     }
 }
 
-/// Figures from a log alone (what `eda plot` redraws): the path in the task's plane, the
-/// coordinates and speeds over time, the contact force. (file name, SVG) pairs.
+/// Figures from a log alone (what `eda plot` redraws): the joints, the path in the task's
+/// plane, the coordinates and speeds over time, the contact force; x-intervals in `shaded`
+/// (the submovements) are shaded. (file name, SVG) pairs.
 pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     let mut out = Vec::new();
-    let joints: Vec<Series> = (1..=log
-        .columns
-        .iter()
-        .filter(|c| c.starts_with('q') && c.ends_with("_rad") && !c.starts_with("qd"))
-        .count())
-        .map(|i| series(log, "t_s", &format!("q{i}_rad"), &format!("q{i}"), i - 1))
+    let joints: Vec<Series> = (0..log.layout.joints())
+        .map(|i| {
+            let name = format!("q{}", i + 1);
+            series(log, Quantity::Time, Quantity::JointPosition(i), &name, i)
+        })
         .collect();
     if !joints.is_empty() {
+        let svg = chart("Joint positions", "t (s)", "q (rad)", &joints, shaded, false);
+        out.push(("joints.svg".into(), svg));
+    }
+    if log.find(spatial(Spatial::Position, Axis::X)).is_none() {
+        return out;
+    }
+    let plane = plane_axes(log);
+    out.push(("path.svg".into(), path_figure(log, plane)));
+    out.push(("position.svg".into(), position_figure(log, plane, shaded)));
+    out.push(("velocity.svg".into(), velocity_figure(log, plane, shaded)));
+    if log.find(Quantity::ContactForce(Axis::Z)).is_some() {
+        let fz = series(log, Quantity::Time, Quantity::ContactForce(Axis::Z), "F_z", 0);
         out.push((
-            "joints.svg".into(),
+            "force.svg".into(),
             chart(
-                "Joint positions",
+                "Contact force of the table on the tool",
                 "t (s)",
-                "q (rad)",
-                &joints,
+                "normal force (N)",
+                &[fz],
                 shaded,
                 false,
             ),
         ));
     }
-    if log.index("p_x_m").is_none() {
-        return out;
-    }
-    let (i, j) = plane_axes(log);
-    let (ai, aj) = (AXES[i], AXES[j]);
-    out.push((
-        "path.svg".into(),
-        chart(
-            &format!(
-                "Tool path in the {}{} plane",
-                ai.to_uppercase(),
-                aj.to_uppercase()
-            ),
-            &format!("{ai} (m)"),
-            &format!("{aj} (m)"),
-            &[
-                series(
-                    log,
-                    &format!("p0_{ai}_m"),
-                    &format!("p0_{aj}_m"),
-                    "virtual p0",
-                    1,
-                ),
-                series(
-                    log,
-                    &format!("p_{ai}_m"),
-                    &format!("p_{aj}_m"),
-                    "actual p",
-                    0,
-                ),
-            ],
-            &[],
-            true,
+    out
+}
+
+/// The virtual and the actual path in the task's plane, to scale.
+fn path_figure(log: &Log, (a, b): (Axis, Axis)) -> String {
+    let path = |signal: Spatial, name: &str, color: usize| {
+        series(log, spatial(signal, a), spatial(signal, b), name, color)
+    };
+    chart(
+        &format!(
+            "Tool path in the {}{} plane",
+            a.name().to_uppercase(),
+            b.name().to_uppercase()
         ),
-    ));
+        &format!("{} (m)", a.name()),
+        &format!("{} (m)", b.name()),
+        &[
+            path(Spatial::VirtualPosition, "virtual p0", 1),
+            path(Spatial::Position, "actual p", 0),
+        ],
+        &[],
+        true,
+    )
+}
+
+/// The plane's two coordinates of p0 and p over time.
+fn position_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> String {
     let mut pos = Vec::new();
-    for (k, a) in [ai, aj].iter().enumerate() {
-        pos.push(series(
-            log,
-            "t_s",
-            &format!("p0_{a}_m"),
-            &format!("p0 {a}"),
-            2 * k + 1,
-        ));
-        pos.push(series(
-            log,
-            "t_s",
-            &format!("p_{a}_m"),
-            &format!("p {a}"),
-            2 * k,
-        ));
+    for (k, axis) in [a, b].into_iter().enumerate() {
+        let name = axis.name();
+        let t = Quantity::Time;
+        let p0 = spatial(Spatial::VirtualPosition, axis);
+        pos.push(series(log, t, p0, &format!("p0 {name}"), 2 * k + 1));
+        let p = spatial(Spatial::Position, axis);
+        pos.push(series(log, t, p, &format!("p {name}"), 2 * k));
     }
-    out.push((
-        "position.svg".into(),
-        chart(
-            "Position over time",
-            "t (s)",
-            "position (m)",
-            &pos,
-            shaded,
-            false,
-        ),
-    ));
-    let t = log.column("t_s");
-    let speed = |prefix: &str| -> Vec<(f64, f64)> {
-        let c: Vec<Vec<f64>> = AXES
-            .iter()
-            .map(|a| log.column(&format!("{prefix}_{a}_m_s")))
-            .collect();
+    chart("Position over time", "t (s)", "position (m)", &pos, shaded, false)
+}
+
+/// The speeds |ṗ0| and |ṗ| and the plane's two velocity coordinates over time.
+fn velocity_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> String {
+    let t = log.values(Quantity::Time);
+    let speed = |signal: Spatial| -> Vec<(f64, f64)> {
+        let c = Axis::ALL.map(|axis| log.values(spatial(signal, axis)));
         t.iter()
             .enumerate()
             .map(|(k, &tt)| {
@@ -265,125 +257,86 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
             })
             .collect()
     };
+    let line = |name: &str, points, color| Series {
+        name: name.into(),
+        points,
+        color,
+        dots: false,
+    };
     let mut vel = vec![
-        Series {
-            name: "|ṗ0|".into(),
-            points: speed("v0"),
+        line("|ṗ0|", speed(Spatial::VirtualVelocity), 1),
+        line("|ṗ|", speed(Spatial::Velocity), 0),
+    ];
+    for (k, axis) in [a, b].into_iter().enumerate() {
+        let v = spatial(Spatial::Velocity, axis);
+        let name = format!("ṗ {}", axis.name());
+        vel.push(series(log, Quantity::Time, v, &name, 2 + k));
+    }
+    chart(
+        "Tool velocity (shaded: submovements)",
+        "t (s)",
+        "velocity (m/s)",
+        &vel,
+        shaded,
+        false,
+    )
+}
+
+/// All figures of a run from its log and record: the log's, with the submovements shaded,
+/// plus the drawing (demonstration, DMP reproduction, ink after each phase) for runs that
+/// drew.
+pub fn task_figures(record: &RunRecord, log: &Log) -> Vec<(String, String)> {
+    let shaded: Vec<(f64, f64)> = record
+        .phases
+        .iter()
+        .flat_map(|p| p.submovements_s.iter().copied())
+        .collect();
+    let mut out = log_figures(log, &shaded);
+    if !record.demonstrations.is_empty() || !record.ink_after_phase.is_empty() {
+        out.push(("drawing.svg".into(), drawing_figure(record)));
+    }
+    out
+}
+
+/// The drawing on the table seen from above: the first demonstration, its DMP reproduction
+/// and the ink after each phase.
+fn drawing_figure(record: &RunRecord) -> String {
+    let mut s = Vec::new();
+    let pts = |v: &Vec<[f64; 2]>| v.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
+    if let Some(d) = record.demonstrations.first() {
+        s.push(Series {
+            name: "demonstration".into(),
+            points: pts(d),
+            color: 5,
+            dots: false,
+        });
+    }
+    if let Some(r) = record.reproductions.first() {
+        s.push(Series {
+            name: "DMP reproduction".into(),
+            points: pts(r),
             color: 1,
             dots: false,
-        },
-        Series {
-            name: "|ṗ|".into(),
-            points: speed("v"),
-            color: 0,
-            dots: false,
-        },
-    ];
-    for (k, a) in [ai, aj].iter().enumerate() {
-        vel.push(series(
-            log,
-            "t_s",
-            &format!("v_{a}_m_s"),
-            &format!("ṗ {a}"),
-            2 + k,
-        ));
+        });
     }
-    out.push((
-        "velocity.svg".into(),
-        chart(
-            "Tool velocity (shaded: submovements)",
-            "t (s)",
-            "velocity (m/s)",
-            &vel,
-            shaded,
-            false,
-        ),
-    ));
-    if log.index("fz_n").is_some() {
-        out.push((
-            "force.svg".into(),
-            chart(
-                "Contact force of the table on the tool",
-                "t (s)",
-                "normal force (N)",
-                &[series(log, "t_s", "fz_n", "F_z", 0)],
-                shaded,
-                false,
-            ),
-        ));
+    for (k, ink) in record.ink_after_phase.iter().enumerate() {
+        let name = format!(
+            "ink after '{}'",
+            record.phases.get(k).map(|p| p.name.as_str()).unwrap_or("?")
+        );
+        s.push(Series {
+            name,
+            points: pts(ink),
+            color: if k == 0 { 0 } else { 2 },
+            dots: true,
+        });
     }
-    out
-}
-
-/// The submovements' time spans (robot time, s) of a task's position trajectories.
-pub fn submovement_spans(spec: &TaskSpec, run: &TaskRun) -> Vec<(f64, f64)> {
-    let mut v = Vec::new();
-    for (phase, result) in spec.phases.iter().zip(&run.phases) {
-        for p in &phase.position {
-            for term in &p.trajectory {
-                if let TermSpec::Submovement {
-                    start_s,
-                    duration_s,
-                    ..
-                } = term
-                {
-                    v.push((
-                        result.span_s.0 + start_s,
-                        result.span_s.0 + start_s + duration_s,
-                    ));
-                }
-            }
-        }
-    }
-    v
-}
-
-/// All figures of a task run: the log's, plus the drawing (demonstration, DMP reproduction, ink
-/// after each phase) for tasks with a canvas.
-pub fn task_figures(spec: &TaskSpec, run: &TaskRun) -> Vec<(String, String)> {
-    let mut out = log_figures(&run.log, &submovement_spans(spec, run));
-    if !run.demonstrations.is_empty() || !run.ink_after_phase.is_empty() {
-        let mut s = Vec::new();
-        let pts = |v: &Vec<[f64; 2]>| v.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
-        if let Some(d) = run.demonstrations.first() {
-            s.push(Series {
-                name: "demonstration".into(),
-                points: pts(d),
-                color: 5,
-                dots: false,
-            });
-        }
-        if let Some(r) = run.reproductions.first() {
-            s.push(Series {
-                name: "DMP reproduction".into(),
-                points: pts(r),
-                color: 1,
-                dots: false,
-            });
-        }
-        for (k, ink) in run.ink_after_phase.iter().enumerate() {
-            let name = format!(
-                "ink after '{}'",
-                run.phases.get(k).map(|p| p.name.as_str()).unwrap_or("?")
-            );
-            s.push(Series {
-                name,
-                points: pts(ink),
-                color: if k == 0 { 0 } else { 2 },
-                dots: true,
-            });
-        }
-        out.push((
-            "drawing.svg".into(),
-            chart(
-                "Drawing on the table (top view)",
-                "x (m)",
-                "y (m)",
-                &s,
-                &[],
-                true,
-            ),
-        ));
-    }
-    out
+    chart(
+        "Drawing on the table (top view)",
+        "x (m)",
+        "y (m)",
+        &s,
+        &[],
+        true,
+    )
 }

@@ -4,8 +4,8 @@
 
 use std::fmt::Write as _;
 
-use eda_sim::runner::TaskRun;
-use eda_sim::task::TaskSpec;
+use eda::run::Log;
+use eda_task::RunRecord;
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -14,10 +14,17 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The report page.
-pub fn report(spec: &TaskSpec, run: &TaskRun, figures: &[(String, String)]) -> String {
+/// The report page of a run: its record, its log, the replay frames (body origins and the
+/// tip, world, m) taken every `replay_dt_s` of robot time, and its figures.
+pub fn report(
+    record: &RunRecord,
+    log: &Log,
+    replay: &[Vec<[f64; 3]>],
+    replay_dt_s: f64,
+    figures: &[(String, String)],
+) -> String {
     let mut h = String::new();
-    let title = escape(&run.name);
+    let title = escape(&record.task);
     let _ = write!(
         h,
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>\
@@ -25,9 +32,9 @@ body{{font-family:sans-serif;margin:24px;max-width:1100px;color:#222}} table{{bo
 td,th{{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}} th{{background:#f3f3f3}} td.k{{text-align:left}}\
 .fig{{display:inline-block;margin:6px;vertical-align:top}} #replay{{border:1px solid #bbb;background:#fff}} .bad{{color:#b00}}\
 </style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n<p>{}</p>\n",
-        escape(&spec.description)
+        escape(&record.description)
     );
-    match &run.fault {
+    match &record.fault {
         Some((f, t)) => {
             let _ = writeln!(
                 h,
@@ -39,22 +46,23 @@ td,th{{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}} t
             let _ = writeln!(
                 h,
                 "<p>The run completed: {} control ticks at {} ms.</p>",
-                run.log.rows(),
-                spec.control_period_s * 1e3
+                log.rows(),
+                record.control_period_s * 1e3
             );
         }
     }
     let _ = writeln!(
         h,
         "<p>Start configuration q (rad): [{}]</p>",
-        run.start_q
+        record
+            .start_q_rad
             .iter()
             .map(|q| format!("{q:.4}"))
             .collect::<Vec<_>>()
             .join(", ")
     );
     h.push_str("<h2>Metrics</h2>\n<table><tr><th>phase</th><th>metric</th><th>value</th></tr>\n");
-    for p in &run.phases {
+    for p in &record.phases {
         for (k, v) in &p.metrics {
             let _ = writeln!(
                 h,
@@ -73,12 +81,12 @@ td,th{{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}} t
             svg
         );
     }
-    let frames = serde_json::to_string(&run.replay).unwrap_or_else(|_| "[]".into());
-    let table = spec.environment.table.map(|t| t.height_m);
+    let frames = serde_json::to_string(replay).unwrap_or_else(|_| "[]".into());
+    let table = record.table_height_m;
     let _ = write!(
         h,
         "<script>\nconst FRAMES = {frames};\nconst DT = {dt};\nconst TABLE = {table};\n{js}</script>\n</body></html>\n",
-        dt = spec.control_period_s * run.replay_stride as f64,
+        dt = replay_dt_s,
         table = table.map_or("null".into(), |z| format!("{z}")),
         js = REPLAY_JS
     );

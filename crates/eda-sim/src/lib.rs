@@ -6,18 +6,26 @@
 //! friction, torque limits, sensor noise on q, rotor inertia from the model, and a
 //! zero-order-hold torque over each control period split into physics substeps.
 //!
-//! The environment is a horizontal [`Table`] with compliant contact (normal spring-damper,
+//! The environment is a horizontal table with compliant contact (normal spring-damper,
 //! regularised Coulomb friction) against a tool: a pen (one point) or an eraser (a rectangular
 //! pad sampled by points). A [`Canvas`] on the table takes ink where the pen presses and loses
 //! it where the eraser presses. Same inputs, bit-identical outputs.
+//!
+//! The scene's values (table, tools, canvas, settings) are `eda-task`'s
+//! [`scene`](eda_task::scene) types, re-exported here. [`SimWorld`] is the simulator's
+//! [`World`](eda_task::World) for `eda-task`'s phase runner, and [`task::run_task`] runs a whole
+//! task file on the simulated arm.
 
 mod canvas;
 mod contact;
+pub mod metrics;
 mod robot;
-
-pub use canvas::{Canvas, CanvasConfig};
-pub use contact::{Table, Tool};
-pub use robot::{PositionServo, SimConfig, SimRobot};
-
-pub mod runner;
 pub mod task;
+mod world;
+
+pub use canvas::Canvas;
+pub use contact::table_force;
+pub use eda_task::scene::{CanvasConfig, PositionServo, SimSpec, Table, Tool};
+pub use robot::{SimConfig, SimRobot};
+pub use task::{check_task, run_task};
+pub use world::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld, Simulated};

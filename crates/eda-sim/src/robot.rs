@@ -4,112 +4,58 @@ use eda::model::RigidInertia;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::{Data, FrameId, Jacobian, Model};
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
+use eda::log::{Axis, Quantity};
+use eda_task::scene::{CanvasConfig, SimSpec, Table, Tool};
 
-use crate::canvas::{Canvas, CanvasConfig};
-use crate::contact::{Table, Tool};
+use crate::canvas::Canvas;
+use crate::contact::table_force;
 
-/// How the simulated robot behaves.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// How the simulated robot behaves: the control period, the table, and the task file's
+/// simulator settings ([`SimSpec`]: friction, noise, substeps, servo; read through `Deref`).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SimConfig {
     /// Control period (s): torque is held constant (zero-order hold) over it.
     pub period_s: f64,
-    /// Physics substeps per control period (semi-implicit Euler).
-    pub substeps: usize,
-    /// Viscous joint friction (N·m·s/rad), every joint.
-    pub viscous_friction: f64,
-    /// Coulomb joint friction (N·m), every joint, regularised over `coulomb_velocity_rad_s`.
-    pub coulomb_friction: f64,
-    /// Velocity scale of the regularised Coulomb friction (rad/s).
-    pub coulomb_velocity_rad_s: f64,
-    /// The robot's built-in gravity compensation of the modelled arm and tool.
-    pub gravity_compensation: bool,
-    /// Standard deviation of the noise on measured q (rad).
-    pub q_noise_rad: f64,
-    /// Seed of the noise.
-    pub seed: u64,
-    /// Clamp commanded torques to the model's effort limits, as the drives do.
-    pub torque_limits: bool,
     /// The table, if any.
     pub table: Option<Table>,
-    /// How joint position commands are followed: `None`, an ideal position-controlled arm (it
-    /// is at the command a period later; no contact); or a drive-side servo on the simulated
-    /// dynamics (contact, friction and canvas included).
-    pub position_servo: Option<PositionServo>,
+    /// The task file's `[environment.sim]` settings.
+    pub spec: SimSpec,
 }
 
-/// A drive-side joint position servo, as a position-controlled robot runs it: each command is
-/// interpolated linearly over the control period, and every substep the drives apply
-/// τ = K (q_ref − q) + D (q̇_ref − q̇) on top of the gravity compensation.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PositionServo {
-    /// K (N·m/rad), every joint.
-    pub stiffness_nm_per_rad: f64,
-    /// D (N·m·s/rad), every joint.
-    pub damping_nms_per_rad: f64,
+impl std::ops::Deref for SimConfig {
+    type Target = SimSpec;
+    fn deref(&self) -> &SimSpec {
+        &self.spec
+    }
 }
 
 impl SimConfig {
-    /// Check the values: a positive period, 1 to 1000 substeps, non-negative friction and
-    /// noise, a positive Coulomb velocity, and the table's and servo's own values.
-    pub fn validate(&self) -> eda::Result<()> {
-        use crate::contact::check_value;
-        check_value("sim", "period_s", self.period_s, false)?;
-        if !(1..=1000).contains(&self.substeps) {
-            return Err(eda::Error::InvalidValue {
-                what: "sim".into(),
-                message: format!("substeps = {} must be 1 to 1000", self.substeps),
-            });
+    /// A period of `period_s` with the default settings and no table.
+    pub fn with_period(period_s: f64) -> Self {
+        Self {
+            period_s,
+            ..Default::default()
         }
-        check_value("sim", "viscous_friction", self.viscous_friction, true)?;
-        check_value("sim", "coulomb_friction", self.coulomb_friction, true)?;
-        check_value(
-            "sim",
-            "coulomb_velocity_rad_s",
-            self.coulomb_velocity_rad_s,
-            false,
-        )?;
-        check_value("sim", "q_noise_rad", self.q_noise_rad, true)?;
+    }
+
+    /// Check the values: a positive period, the settings' and the table's own.
+    pub fn validate(&self) -> eda::Result<()> {
+        eda_task::scene::check_value("sim", "period_s", self.period_s, false)?;
+        self.spec.validate()?;
         if let Some(t) = &self.table {
             t.validate()?;
-        }
-        if let Some(servo) = self.position_servo {
-            check_value(
-                "position_servo",
-                "stiffness_nm_per_rad",
-                servo.stiffness_nm_per_rad,
-                false,
-            )?;
-            check_value(
-                "position_servo",
-                "damping_nms_per_rad",
-                servo.damping_nms_per_rad,
-                true,
-            )?;
         }
         Ok(())
     }
 }
 
-impl Default for SimConfig {
-    fn default() -> Self {
-        Self {
-            period_s: 0.001,
-            substeps: 1,
-            viscous_friction: 0.0,
-            coulomb_friction: 0.0,
-            coulomb_velocity_rad_s: 0.01,
-            gravity_compensation: true,
-            q_noise_rad: 0.0,
-            seed: 1,
-            torque_limits: true,
-            table: None,
-            position_servo: None,
-        }
-    }
-}
+/// The simulator's per-tick signals: the table's force on the tool and whether it touches.
+const SIGNALS: [Quantity; 4] = [
+    Quantity::ContactForce(Axis::X),
+    Quantity::ContactForce(Axis::Y),
+    Quantity::ContactForce(Axis::Z),
+    Quantity::Contact,
+];
 
 /// A simulated torque-controlled arm with a table and a tool.
 #[derive(Debug)]
@@ -286,7 +232,7 @@ impl SimRobot {
         for pt in &self.tool_points {
             let r = x.rotation * pt;
             let p = x.translation + r;
-            let force = table.force(&p, &(v + w.cross(&r))) * share;
+            let force = table_force(&table, &p, &(v + w.cross(&r))) * share;
             f += force;
             m += r.cross(&force);
         }
@@ -427,11 +373,8 @@ impl Robot for SimRobot {
         }
         self.finish_period()
     }
-    fn signal_names(&self) -> Vec<String> {
-        ["fx_n", "fy_n", "fz_n", "contact"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+    fn signal_quantities(&self) -> &[Quantity] {
+        &SIGNALS
     }
 
     fn signals(&self) -> &[f64] {

@@ -1,633 +1,94 @@
-//! Tasks as values: the robot, its tools, the environment, and phases of impedances with
-//! their virtual trajectories, as read from a TOML task file (`docs/task-files.md`).
+//! Tasks in simulation: the simulated world a task file describes, its settled start, and a
+//! whole run through `eda-task`'s phase runner.
 
-use std::path::{Path, PathBuf};
+use eda::Model;
+use eda_task::build::build_model;
+use eda_task::load::TaskError;
+use eda_task::record::task_run;
+use eda_task::runner::{guarded, position_actuated, run_phases, settle, TaskOptions};
+use eda_task::schema::{Actuation, TaskSpec};
+use eda_task::validate::{start_guess, validate};
+use eda_task::{TaskCache, TaskRun};
 
-use serde::{Deserialize, Serialize};
+use crate::{SimConfig, SimRobot, SimWorld};
 
-use crate::{CanvasConfig, SimConfig, Table, Tool};
-use eda::control::DampingMode;
-use eda::dmp::DmpConfig;
-use eda::primitives::Basis;
-
-/// A gain: a scalar (× identity), a diagonal, or a full symmetric matrix.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum Gain {
-    /// k · I.
-    Scalar(f64),
-    /// diag(k₁, …).
-    Diagonal(Vec<f64>),
-    /// Rows of a full matrix.
-    Full(Vec<Vec<f64>>),
+/// The simulated robot of a task's world at `q`, with its canvas (no tool mounted).
+pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let config = SimConfig {
+        period_s: spec.control_period_s,
+        table: spec.environment.table,
+        spec: spec.environment.sim.clone(),
+    };
+    let mut sim = SimRobot::new(model.clone(), q, config)
+        .map_err(|e| spec.invalid("environment.sim", e))?;
+    if let Some(c) = spec.environment.canvas {
+        sim.set_canvas(c)
+            .map_err(|e| spec.invalid("environment.canvas", e))?;
+    }
+    Ok(sim)
 }
 
-impl<'de> Deserialize<'de> for Gain {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Scalar(f64),
-            Diagonal(Vec<f64>),
-            Full(Vec<Vec<f64>>),
+/// A simulator of the task's world at `q`, with the first phase's tool mounted.
+pub fn simulator(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let mut sim = make_sim(spec, model, q)?;
+    SimWorld::new(spec, model).mount(&mut sim, &spec.phases[0]);
+    Ok(sim)
+}
+
+/// Where a simulated run starts: `initial_q_rad` when the file gives it, otherwise where the
+/// arm settles from `home_q_rad` at phase 0's first virtual pose.
+pub fn start_configuration(
+    spec: &TaskSpec,
+    model: &Model,
+    cache: &mut TaskCache,
+) -> Result<Vec<f64>, TaskError> {
+    let q = start_guess(spec, model)?;
+    if spec.robot.initial_q_rad.is_some() {
+        return Ok(q);
+    }
+    let mut sim = make_sim(spec, model, &q)?;
+    settle(spec, model, &mut sim, &mut SimWorld::new(spec, model), cache)
+}
+
+/// The model with its tools and the start configuration of a task (checked and settled in
+/// simulation), for driving another robot from the same start (the FRI loopback).
+pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let q = start_configuration(spec, &model, &mut TaskCache::default())?;
+    Ok((model, q))
+}
+
+/// Check a task without running it: everything `eda_task::check` checks, and the simulated
+/// world it describes, built.
+pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
+    let model = eda_task::check(spec)?;
+    make_sim(spec, &model, &start_guess(spec, &model)?)?;
+    Ok(model)
+}
+
+/// Run a task in simulation, torque- or position-actuated as the task says.
+pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
+    validate(spec)?;
+    let model = build_model(spec)?;
+    let mut cache = TaskCache::default();
+    let start_q = start_configuration(spec, &model, &mut cache)?;
+    let sim = make_sim(spec, &model, &start_q)?;
+    let mut world = SimWorld::new(spec, &model);
+    let run = match spec.actuation {
+        Actuation::Torque => {
+            let mut robot = guarded(spec, &model, sim)?;
+            run_phases(
+                spec, &model, &mut robot, &start_q, options, &mut world, &mut cache,
+            )?
         }
-        match Raw::deserialize(d) {
-            Ok(Raw::Scalar(k)) => Ok(Gain::Scalar(k)),
-            Ok(Raw::Diagonal(v)) => Ok(Gain::Diagonal(v)),
-            Ok(Raw::Full(m)) => Ok(Gain::Full(m)),
-            Err(_) => Err(serde::de::Error::custom("a gain must be a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)")),
+        Actuation::Position | Actuation::PositionAdmittance => {
+            let robot = position_actuated(spec, &model, sim)?;
+            let mut robot = guarded(spec, &model, robot)?;
+            run_phases(
+                spec, &model, &mut robot, &start_q, options, &mut world, &mut cache,
+            )?
         }
-    }
-}
-
-impl Gain {
-    /// As an n×n matrix.
-    pub fn matrix(&self, n: usize, what: &str) -> eda::Result<nalgebra::DMatrix<f64>> {
-        let bad = |m: String| eda::Error::InvalidValue {
-            what: what.into(),
-            message: m,
-        };
-        match self {
-            Gain::Scalar(k) => Ok(nalgebra::DMatrix::identity(n, n) * *k),
-            Gain::Diagonal(d) if d.len() == n => Ok(nalgebra::DMatrix::from_diagonal(
-                &nalgebra::DVector::from_column_slice(d),
-            )),
-            Gain::Diagonal(d) => Err(bad(format!(
-                "has {} diagonal entries, expected {n}",
-                d.len()
-            ))),
-            Gain::Full(rows) if rows.len() == n && rows.iter().all(|r| r.len() == n) => {
-                Ok(nalgebra::DMatrix::from_fn(n, n, |i, j| rows[i][j]))
-            }
-            Gain::Full(_) => Err(bad(format!("must be {n}×{n}"))),
-        }
-    }
-}
-
-/// A whole task file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskSpec {
-    /// Short name.
-    pub name: String,
-    /// What it shows.
-    #[serde(default)]
-    pub description: String,
-    /// Control period (s); the paper's robot ran at about 3 ms.
-    #[serde(default = "default_period")]
-    pub control_period_s: f64,
-    /// Low-pass α of the finite-difference q̇ (1: unfiltered, the paper's).
-    #[serde(default = "one")]
-    pub velocity_filter_alpha: f64,
-    /// How the controller's torque reaches the robot.
-    #[serde(default)]
-    pub actuation: Actuation,
-    /// The robot.
-    pub robot: RobotSpec,
-    /// The world around it.
-    #[serde(default)]
-    pub environment: EnvironmentSpec,
-    /// The phases, run one after the other.
-    pub phases: Vec<PhaseSpec>,
-    /// Paths in this file are relative to this directory (set by the loader).
-    #[serde(skip)]
-    pub base_dir: PathBuf,
-    /// Where the task came from (the file, or the origin given to `from_toml`), for errors.
-    #[serde(skip)]
-    pub origin: String,
-}
-
-/// How the controller's torque reaches the robot.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Actuation {
-    /// Joint torques (the paper's torque-controlled iiwa).
-    #[default]
-    Torque,
-    /// Joint positions: each torque becomes the position the model reaches in one period (paper
-    /// Sec. V; `eda::control::PositionActuation`).
-    Position,
-    /// Joint positions as in `Position`, with the measured external joint torque added to the
-    /// model's (M q̈ = τ + τ_ext − c): a stiff position-controlled arm then yields to contact
-    /// with the impedance's compliance (admittance).
-    PositionAdmittance,
-}
-
-fn default_period() -> f64 {
-    0.001
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-/// The robot and its tools.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
-    /// `"iiwa14"` (built in) or a URDF path.
-    #[serde(default = "iiwa")]
-    pub model: String,
-    /// Chain tip link for URDFs with branches.
-    #[serde(default)]
-    pub tip: Option<String>,
-    /// Use the model's rotor inertia (armature).
-    #[serde(default = "yes")]
-    pub armature: bool,
-    /// Start here (rad); otherwise settle from `home_q_rad`.
-    #[serde(default)]
-    pub initial_q_rad: Option<Vec<f64>>,
-    /// Posture to settle from (rad) when `initial_q_rad` is not given.
-    #[serde(default)]
-    pub home_q_rad: Option<Vec<f64>>,
-    /// How long the controller settles the tool at the first virtual pose (s).
-    #[serde(default = "settle_default")]
-    pub settle_s: f64,
-    /// Tool frames.
-    #[serde(default)]
-    pub tools: Vec<ToolSpec>,
-}
-
-fn iiwa() -> String {
-    "iiwa14".into()
-}
-
-fn yes() -> bool {
-    true
-}
-
-fn settle_default() -> f64 {
-    3.0
-}
-
-/// A tool frame attached to a link, with its contact geometry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ToolSpec {
-    /// Frame name.
-    pub name: String,
-    /// Frame it hangs from.
-    #[serde(default = "flange")]
-    pub parent: String,
-    /// Offset in the parent frame (m).
-    #[serde(default)]
-    pub offset_m: [f64; 3],
-    /// Rotation in the parent frame, roll-pitch-yaw (rad).
-    #[serde(default)]
-    pub rpy_rad: [f64; 3],
-    /// Contact geometry.
-    #[serde(default = "no_tool")]
-    pub contact: Tool,
-}
-
-fn flange() -> String {
-    "flange".into()
-}
-
-fn no_tool() -> Tool {
-    Tool::None
-}
-
-/// Table, canvas and simulator behaviour.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EnvironmentSpec {
-    /// The table.
-    #[serde(default)]
-    pub table: Option<Table>,
-    /// A canvas on the table.
-    #[serde(default)]
-    pub canvas: Option<CanvasConfig>,
-    /// Simulator settings (its `period_s` is replaced by `control_period_s`).
-    #[serde(default)]
-    pub sim: SimConfig,
-}
-
-/// One phase: a controller with its virtual trajectories, for a duration, with a tool.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PhaseSpec {
-    /// Name (e.g. "draw").
-    pub name: String,
-    /// Duration (s).
-    pub duration_s: f64,
-    /// The tool in contact during this phase (a tool name).
-    #[serde(default)]
-    pub tool: Option<String>,
-    /// Largest allowed jump of the virtual trajectory at the start (m); default 0.02.
-    #[serde(default = "max_jump")]
-    pub max_start_jump_m: f64,
-    /// Bridge a larger jump with a submovement of this duration (s) instead of refusing.
-    #[serde(default)]
-    pub bridge_s: Option<f64>,
-    /// Lift the tool by this much (m, world z) while bridging (a pen moving between letters).
-    #[serde(default)]
-    pub bridge_lift_m: f64,
-    /// Joint damping B_q (N·m·s/rad).
-    #[serde(default)]
-    pub joint_damping: Option<Gain>,
-    /// Joint impedance elements.
-    #[serde(default)]
-    pub joint_impedance: Vec<JointImpedanceSpec>,
-    /// Task-space position elements.
-    #[serde(default)]
-    pub position: Vec<PositionSpec>,
-    /// Orientation elements.
-    #[serde(default)]
-    pub orientation: Vec<OrientationSpec>,
-}
-
-fn max_jump() -> f64 {
-    0.02
-}
-
-/// K_q (q0 − q) + B_q (q̇0 − q̇), q0 starting at the measured q plus displacements.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct JointImpedanceSpec {
-    /// K_q (N·m/rad).
-    pub stiffness: Gain,
-    /// B_q (N·m·s/rad).
-    pub damping: Gain,
-    /// Joint submovements superimposed on the measured start.
-    #[serde(default)]
-    pub moves: Vec<JointMoveSpec>,
-}
-
-/// A joint-space submovement (a displacement).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct JointMoveSpec {
-    /// Start (s).
-    pub start_s: f64,
-    /// Duration (s).
-    pub duration_s: f64,
-    /// Displacement per joint (rad).
-    pub amplitude_rad: Vec<f64>,
-    /// Basis.
-    #[serde(default)]
-    pub basis: Basis,
-}
-
-/// J_pᵀ [K_p (p0 − p) + B_p (ṗ0 − ṗ)] on a frame, p0 the sum of `trajectory`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PositionSpec {
-    /// Frame name.
-    pub frame: String,
-    /// K_p (N/m).
-    pub stiffness: Gain,
-    /// B_p (N·s/m).
-    pub damping: Gain,
-    /// Damping on the velocity error (default) or on the velocity alone.
-    #[serde(default)]
-    pub damping_mode: DampingMode,
-    /// The primitives whose sum is p0(t).
-    pub trajectory: Vec<TermSpec>,
-}
-
-/// J_rᵀ [K_r R Log(Rᵀ R0) − B_r ω] on a frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OrientationSpec {
-    /// Frame name.
-    pub frame: String,
-    /// K_r (N·m/rad).
-    pub stiffness: Gain,
-    /// B_r (N·m·s/rad).
-    pub damping: Gain,
-    /// Default `absolute` (−B_r ω, the paper's).
-    #[serde(default = "absolute")]
-    pub damping_mode: DampingMode,
-    /// R0 as roll-pitch-yaw (rad); the measured orientation at the start when absent.
-    #[serde(default)]
-    pub rpy_rad: Option<[f64; 3]>,
-    /// R0 as a rotation matrix (rows).
-    #[serde(default)]
-    pub matrix: Option<[[f64; 3]; 3]>,
-    /// A turn to this orientation (rpy, rad) during the phase.
-    #[serde(default)]
-    pub turn: Option<TurnSpec>,
-}
-
-fn absolute() -> DampingMode {
-    DampingMode::Absolute
-}
-
-/// An orientation submovement.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TurnSpec {
-    /// Goal orientation, roll-pitch-yaw (rad).
-    pub to_rpy_rad: [f64; 3],
-    /// Start (s).
-    pub start_s: f64,
-    /// Duration (s).
-    pub duration_s: f64,
-    /// Basis.
-    #[serde(default)]
-    pub basis: Basis,
-}
-
-/// One term of a virtual trajectory.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum TermSpec {
-    /// A constant position (m).
-    Constant {
-        /// Position (m).
-        position_m: [f64; 3],
-    },
-    /// A submovement: `from_m` → `to_m`, or a displacement `amplitude_m`.
-    Submovement {
-        /// Start (s).
-        start_s: f64,
-        /// Duration (s).
-        duration_s: f64,
-        /// Start position (m) (with `to_m`).
-        #[serde(default)]
-        from_m: Option<[f64; 3]>,
-        /// Goal position (m) (with `from_m`).
-        #[serde(default)]
-        to_m: Option<[f64; 3]>,
-        /// Displacement (m).
-        #[serde(default)]
-        amplitude_m: Option<[f64; 3]>,
-        /// Basis.
-        #[serde(default)]
-        basis: Basis,
-    },
-    /// A circle or ellipse.
-    Oscillation {
-        /// Radius (m).
-        radius_m: f64,
-        /// Second radius for an ellipse (m).
-        #[serde(default)]
-        radius2_m: Option<f64>,
-        /// Angular velocity (rad/s).
-        omega_rad_s: f64,
-        /// "xy", "yz" or "xz".
-        plane: String,
-        /// Phase (rad).
-        #[serde(default)]
-        phase_rad: f64,
-        /// Start (s).
-        #[serde(default)]
-        start_s: f64,
-        /// Stop (s); runs on when absent.
-        #[serde(default)]
-        stop_s: Option<f64>,
-        /// Smooth amplitude onset/offset (s); 0 is the paper's form (a jump of r at the start).
-        #[serde(default)]
-        ramp_s: f64,
-    },
-    /// A shape learned by a DMP from a 2-D demonstration, drawn in the table's xy plane.
-    Dmp {
-        /// The demonstration CSV (t, x, y), relative to the task file.
-        demo: String,
-        /// Scale the demonstration so its larger extent is this many metres.
-        size_m: f64,
-        /// Where the centre of the demonstration's bounding box goes (m); z is the height.
-        centre_m: [f64; 3],
-        /// Resample the demonstration to this many samples (the paper: 2331).
-        #[serde(default)]
-        samples: Option<usize>,
-        /// τ (s): the duration it is stretched to (the paper: 7 s).
-        duration_s: f64,
-        /// Gaussian smoothing window (s) of velocity and acceleration (the paper: 0.165).
-        #[serde(default)]
-        smooth_window_s: Option<f64>,
-        /// DMP parameters (defaults are the paper's).
-        #[serde(default)]
-        dmp: DmpConfig,
-        /// Play it backwards (erasing retraces the drawing).
-        #[serde(default)]
-        reversed: bool,
-        /// Start (s).
-        #[serde(default)]
-        start_s: f64,
-    },
-    /// A recorded trajectory: CSV with columns t, x, y, z (s, m).
-    Sampled {
-        /// The CSV, relative to the task file.
-        file: String,
-        /// Playback speed.
-        #[serde(default = "one")]
-        speed: f64,
-        /// Start (s).
-        #[serde(default)]
-        start_s: f64,
-    },
-}
-
-/// Why a task file was refused.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum TaskError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// TOML syntax, an unknown or missing key, a wrong type.
-    #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong (names the key).
-        message: String,
-    },
-    /// A value that parses but is not valid (names the phase and key).
-    #[error("{path}: {key}: {message}")]
-    Invalid {
-        /// The file.
-        path: String,
-        /// The key, e.g. `phases[0].position[0].stiffness`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// Keys of the schema, for "did you mean" suggestions.
-const KNOWN_KEYS: &[&str] = &[
-    "name",
-    "description",
-    "control_period_s",
-    "velocity_filter_alpha",
-    "actuation",
-    "robot",
-    "environment",
-    "phases",
-    "model",
-    "tip",
-    "armature",
-    "initial_q_rad",
-    "home_q_rad",
-    "settle_s",
-    "tools",
-    "parent",
-    "offset_m",
-    "rpy_rad",
-    "contact",
-    "kind",
-    "length_m",
-    "width_m",
-    "points_x",
-    "points_y",
-    "table",
-    "canvas",
-    "sim",
-    "height_m",
-    "stiffness_n_per_m",
-    "damping_n_s_per_m",
-    "friction",
-    "friction_velocity_m_s",
-    "origin_m",
-    "size_m",
-    "resolution_m",
-    "pen_radius_m",
-    "threshold_n",
-    "period_s",
-    "substeps",
-    "viscous_friction",
-    "coulomb_friction",
-    "coulomb_velocity_rad_s",
-    "gravity_compensation",
-    "q_noise_rad",
-    "seed",
-    "torque_limits",
-    "position_servo",
-    "stiffness_nm_per_rad",
-    "damping_nms_per_rad",
-    "duration_s",
-    "tool",
-    "max_start_jump_m",
-    "bridge_s",
-    "joint_damping",
-    "joint_impedance",
-    "position",
-    "orientation",
-    "stiffness",
-    "damping",
-    "moves",
-    "start_s",
-    "amplitude_rad",
-    "basis",
-    "frame",
-    "damping_mode",
-    "trajectory",
-    "matrix",
-    "turn",
-    "to_rpy_rad",
-    "type",
-    "position_m",
-    "from_m",
-    "to_m",
-    "amplitude_m",
-    "radius_m",
-    "radius2_m",
-    "omega_rad_s",
-    "plane",
-    "phase_rad",
-    "stop_s",
-    "ramp_s",
-    "demo",
-    "centre_m",
-    "samples",
-    "smooth_window_s",
-    "dmp",
-    "reversed",
-    "file",
-    "speed",
-    "n_basis",
-    "alpha_z",
-    "beta_z",
-    "alpha_s",
-    "ridge",
-    "regression",
-    "min_scaling_ratio",
-];
-
-impl TaskSpec {
-    /// Read and parse a task file; relative paths inside resolve against its directory.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, TaskError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-        let mut spec = Self::from_toml(&text, &path.display().to_string())?;
-        spec.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Ok(spec)
-    }
-
-    /// Parse TOML text; `origin` names it in errors.
-    pub fn from_toml(text: &str, origin: &str) -> Result<Self, TaskError> {
-        let mut spec: TaskSpec = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
-                Some(span) => line_col(text, span.start),
-                None => (1, 1),
-            };
-            let mut message = e.message().to_owned();
-            // name the key of the offending line when the parser's message does not
-            if let Some(key) = text
-                .lines()
-                .nth(line - 1)
-                .and_then(|l| l.split_once('='))
-                .map(|(k, _)| k.trim())
-            {
-                if !key.is_empty() && !message.contains(key) && !key.starts_with('[') {
-                    message = format!("key `{key}`: {message}");
-                }
-            }
-            if let Some(unknown) = message
-                .strip_prefix("unknown field `")
-                .and_then(|m| m.split('`').next())
-            {
-                let hint = suggest(unknown);
-                if !hint.is_empty() {
-                    message = format!("{message}; did you mean `{hint}`?");
-                }
-            }
-            TaskError::Parse {
-                path: origin.to_owned(),
-                line,
-                column,
-                message,
-            }
-        })?;
-        spec.origin = origin.to_owned();
-        Ok(spec)
-    }
-
-    /// Resolve a path given in the file.
-    pub fn resolve(&self, p: &str) -> PathBuf {
-        let p = Path::new(p);
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.base_dir.join(p)
-        }
-    }
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
-}
-
-fn suggest(unknown: &str) -> String {
-    // eda's ", did you mean 'x'?" → "x"
-    let hint = eda::error::did_you_mean(unknown, KNOWN_KEYS.iter().copied());
-    hint.split('\'').nth(1).unwrap_or("").to_owned()
+    };
+    Ok(task_run(spec, &model, start_q, run))
 }

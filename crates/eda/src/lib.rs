@@ -66,6 +66,7 @@ pub mod dmp;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod log;
 pub mod model;
 pub mod primitives;
 pub mod robot;

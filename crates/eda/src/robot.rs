@@ -103,11 +103,11 @@ pub trait Robot {
     fn read(&mut self, state: &mut RobotState) -> Result<(), Fault>;
     /// Send the joint torque command (N·m) for this tick; a simulator advances one period.
     fn command(&mut self, tau: &[f64]) -> Result<(), Fault>;
-    /// Names of extra signals this robot reports (a simulator's contact force, say).
-    fn signal_names(&self) -> Vec<String> {
-        Vec::new()
+    /// What the extra signals this robot reports hold (a simulator's contact force, say).
+    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+        &[]
     }
-    /// The extra signals of the current tick, in `signal_names` order.
+    /// The extra signals of the current tick, in `signal_quantities` order.
     fn signals(&self) -> &[f64] {
         &[]
     }

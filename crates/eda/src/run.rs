@@ -2,115 +2,9 @@
 //! command the robot and record one log row. Nothing in the loop allocates once the log's
 //! capacity is reserved.
 
-use std::io::Write;
-
-use crate::control::{Controller, VelocityEstimator};
+use crate::control::{Controller, ElementKind, VelocityEstimator};
+pub use crate::log::Log;
 use crate::robot::{Fault, Robot, RobotState};
-
-/// One row per control tick, in named columns with units in the names.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Log {
-    /// Column names, e.g. `t_s`, `q1_rad`, `p_x_m`.
-    pub columns: Vec<String>,
-    /// Row-major values.
-    pub data: Vec<f64>,
-}
-
-impl Log {
-    /// The columns for a controller's elements and a robot's signals.
-    pub fn for_run(controller: &Controller, robot: &dyn Robot) -> Self {
-        let n = robot.dof();
-        let mut c = vec!["t_s".to_owned(), "phase".to_owned()];
-        for (prefix, unit) in [("q", "rad"), ("qd", "rad_s"), ("tau", "nm")] {
-            c.extend((1..=n).map(|i| format!("{prefix}{i}_{unit}")));
-        }
-        let (mut np, mut nr) = (0, 0);
-        for kind in controller.element_kinds() {
-            match kind {
-                'p' => {
-                    let tag = if np == 0 {
-                        String::new()
-                    } else {
-                        np.to_string()
-                    };
-                    for (name, unit) in [("p", "m"), ("p0", "m"), ("v", "m_s"), ("v0", "m_s")] {
-                        c.extend(
-                            ["x", "y", "z"]
-                                .iter()
-                                .map(|a| format!("{name}{tag}_{a}_{unit}")),
-                        );
-                    }
-                    np += 1;
-                }
-                'r' => {
-                    let tag = if nr == 0 {
-                        String::new()
-                    } else {
-                        nr.to_string()
-                    };
-                    c.push(format!("rot_err{tag}_rad"));
-                    nr += 1;
-                }
-                _ => {}
-            }
-        }
-        c.extend(robot.signal_names());
-        Self {
-            columns: c,
-            data: Vec::new(),
-        }
-    }
-
-    /// Number of columns.
-    pub fn width(&self) -> usize {
-        self.columns.len()
-    }
-
-    /// Number of rows.
-    pub fn rows(&self) -> usize {
-        if self.columns.is_empty() {
-            0
-        } else {
-            self.data.len() / self.width()
-        }
-    }
-
-    /// One row.
-    pub fn row(&self, k: usize) -> &[f64] {
-        let w = self.width();
-        &self.data[k * w..(k + 1) * w]
-    }
-
-    /// The index of a column.
-    pub fn index(&self, name: &str) -> Option<usize> {
-        self.columns.iter().position(|c| c == name)
-    }
-
-    /// A column's values (empty when it does not exist).
-    pub fn column(&self, name: &str) -> Vec<f64> {
-        match self.index(name) {
-            Some(i) => (0..self.rows()).map(|k| self.row(k)[i]).collect(),
-            None => Vec::new(),
-        }
-    }
-
-    /// Write as CSV with a header (units are in the column names).
-    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
-        writeln!(w, "{}", self.columns.join(","))?;
-        let mut line = String::new();
-        for k in 0..self.rows() {
-            line.clear();
-            for (i, v) in self.row(k).iter().enumerate() {
-                if i > 0 {
-                    line.push(',');
-                }
-                line.push_str(&format!("{v}"));
-            }
-            writeln!(w, "{line}")?;
-        }
-        w.flush()
-    }
-}
 
 /// Where the controller's q̇ comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -148,7 +42,7 @@ pub struct RunOutcome {
 }
 
 /// Run `controller` on `robot` for `options.duration_s`; the controller sees time since the
-/// start of this run. Appends rows to `log` (its columns from [`Log::for_run`]).
+/// start of this run. Appends rows to `log` (its columns from [`Log::for_run`], in that order).
 pub fn run(
     robot: &mut dyn Robot,
     controller: &mut Controller,
@@ -206,9 +100,9 @@ pub fn run(
         log.data.extend_from_slice(&state.q);
         log.data.extend_from_slice(qd);
         log.data.extend_from_slice(tau);
-        for (kind, r) in controller.element_kinds_iter().zip(controller.readings()) {
+        for (kind, r) in controller.element_kinds().zip(controller.readings()) {
             match kind {
-                'p' => {
+                ElementKind::Position => {
                     for v in [
                         &r.position,
                         &r.reference,
@@ -218,8 +112,8 @@ pub fn run(
                         log.data.extend_from_slice(v.as_slice());
                     }
                 }
-                'r' => log.data.push(r.orientation_error_rad),
-                _ => {}
+                ElementKind::Orientation => log.data.push(r.orientation_error_rad),
+                ElementKind::JointDamping | ElementKind::JointImpedance => {}
             }
         }
         log.data.extend_from_slice(robot.signals());
@@ -238,45 +132,4 @@ pub fn run(
         end_time_s: end,
         fault: None,
     })
-}
-
-impl Log {
-    /// Read a log written by [`Log::write_csv`]; `origin` names it in errors.
-    pub fn from_csv_str(text: &str, origin: &str) -> crate::Result<Self> {
-        let err = |line: usize, message: String| crate::Error::Csv {
-            path: origin.to_owned(),
-            line,
-            message,
-        };
-        let mut lines = text.lines().enumerate();
-        let (_, header) = lines.next().ok_or_else(|| err(1, "empty log".into()))?;
-        let columns: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
-        if columns.first().map(String::as_str) != Some("t_s") {
-            return Err(err(
-                1,
-                format!("the header must start with t_s, found '{header}'"),
-            ));
-        }
-        let mut data = Vec::new();
-        for (i, line) in lines {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != columns.len() {
-                return Err(err(
-                    i + 1,
-                    format!("{} values for {} columns", fields.len(), columns.len()),
-                ));
-            }
-            for (f, c) in fields.iter().zip(&columns) {
-                data.push(
-                    f.trim()
-                        .parse::<f64>()
-                        .map_err(|_| err(i + 1, format!("column '{c}': '{f}' is not a number")))?,
-                );
-            }
-        }
-        Ok(Self { columns, data })
-    }
 }

@@ -210,8 +210,8 @@ impl<R: Robot> Robot for Guarded<R> {
         }
     }
 
-    fn signal_names(&self) -> Vec<String> {
-        self.inner.signal_names()
+    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+        self.inner.signal_quantities()
     }
 
     fn signals(&self) -> &[f64] {

@@ -39,6 +39,19 @@ impl OrientationReference {
     }
 }
 
+/// The kinds of impedance element a [`Controller`] sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ElementKind {
+    /// −B_q q̇.
+    JointDamping,
+    /// K_q (q0 − q) + B_q (q̇0 − q̇).
+    JointImpedance,
+    /// J_pᵀ [K_p (p0 − p) + B_p (ṗ0 − ṗ)] on a frame.
+    Position,
+    /// J_rᵀ [K_r R Log(Rᵀ R0) − B_r ω] on a frame.
+    Orientation,
+}
+
 #[derive(Debug)]
 enum Element {
     JointDamping {
@@ -236,17 +249,13 @@ impl Controller {
         &self.readings
     }
 
-    /// Which elements are position (`'p'`), orientation (`'r'`) or joint (`'q'`) terms.
-    pub fn element_kinds(&self) -> Vec<char> {
-        self.element_kinds_iter().collect()
-    }
-
-    /// As [`Controller::element_kinds`], without allocating.
-    pub fn element_kinds_iter(&self) -> impl Iterator<Item = char> + '_ {
+    /// The kind of each element, in the order they were added (allocation-free).
+    pub fn element_kinds(&self) -> impl Iterator<Item = ElementKind> + '_ {
         self.elements.iter().map(|e| match e {
-            Element::Position { .. } => 'p',
-            Element::Orientation { .. } => 'r',
-            _ => 'q',
+            Element::JointDamping { .. } => ElementKind::JointDamping,
+            Element::JointImpedance { .. } => ElementKind::JointImpedance,
+            Element::Position { .. } => ElementKind::Position,
+            Element::Orientation { .. } => ElementKind::Orientation,
         })
     }
 

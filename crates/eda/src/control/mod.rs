@@ -7,7 +7,7 @@ mod position;
 mod velocity;
 
 pub use guard::{Guarded, Limits};
-pub use impedance::{Controller, DampingMode, ElementReading, OrientationReference};
+pub use impedance::{Controller, DampingMode, ElementKind, ElementReading, OrientationReference};
 pub use position::{PositionActuated, PositionActuation};
 pub use velocity::VelocityEstimator;
 

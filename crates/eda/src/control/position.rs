@@ -170,8 +170,8 @@ impl<R: PositionRobot> Robot for PositionActuated<R> {
             .position_command(&self.q, &self.qd, tau, &mut self.q_cmd);
         self.robot.command_position(&self.q_cmd)
     }
-    fn signal_names(&self) -> Vec<String> {
-        self.robot.signal_names()
+    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+        self.robot.signal_quantities()
     }
     fn signals(&self) -> &[f64] {
         self.robot.signals()

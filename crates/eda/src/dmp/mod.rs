@@ -57,7 +57,7 @@ pub(crate) fn rollout_steps(duration: f64, dt: f64) -> Result<usize> {
 pub const MAX_BASIS: usize = 2000;
 
 /// How the forcing weights are fitted.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Regression {
     /// Linear least squares over all bases at once, W* = B Aᵀ (A Aᵀ + λI)⁻¹, by Cholesky (the paper's).

@@ -3,6 +3,8 @@
 //! transformation parts are left out: eda does not use them, and prost skips them on decoding.
 #![allow(missing_docs)]
 
+pub use eda_fri::protocol::{ClientCommandMode, ConnectionQuality, SessionState};
+
 /// Joint values: encoded **unpacked**, one tag per value (what KUKA's encoder writes).
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct JointValues {
@@ -142,34 +144,47 @@ pub struct FriCommandMessage {
     pub end_of_message_data: Option<MessageEndOf>,
 }
 
-/// FRISessionState.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum SessionState {
-    Idle = 0,
-    MonitoringWait = 1,
-    MonitoringReady = 2,
-    CommandingWait = 3,
-    CommandingActive = 4,
-}
-
-/// FRIConnectionQuality.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ConnectionQuality {
-    Poor = 0,
-    Fair = 1,
-    Good = 2,
-    Excellent = 3,
-}
-
-/// ClientCommandMode (CARTESIAN_POSE = 4 exists in 2.x only).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ClientCommandMode {
-    NoCommandMode = 0,
-    Position = 1,
-    Wrench = 2,
-    Torque = 3,
-    CartesianPose = 4,
+/// A full 7-joint monitoring message: every field FRI 1.x sends in COMMANDING_ACTIVE, with
+/// sequence 42 reflecting 3, EXCELLENT quality, a 1 ms period, torque mode (for tests and
+/// benches of the codec).
+pub fn full_monitoring(q: &[f64], tau: &[f64]) -> FriMonitoringMessage {
+    let jv = |v: &[f64]| Some(JointValues { value: v.to_vec() });
+    FriMonitoringMessage {
+        header: MessageHeader {
+            message_identifier: eda_fri::MONITOR_MESSAGE_ID,
+            sequence_counter: 42,
+            reflected_sequence_counter: 3,
+        },
+        robot_info: Some(RobotInfo {
+            number_of_joints: Some(7),
+            safety_state: Some(0),
+            drive_state: vec![2; 7],
+            operation_mode: Some(2),
+            control_mode: Some(2),
+        }),
+        monitor_data: Some(MessageMonitorData {
+            measured_joint_position: jv(q),
+            measured_torque: jv(tau),
+            commanded_joint_position: jv(q),
+            commanded_torque: jv(tau),
+            external_torque: jv(&[0.0; 7]),
+            timestamp: Some(TimeStamp {
+                sec: 1_765_000_000,
+                nanosec: 123_456_789,
+            }),
+        }),
+        connection_info: Some(ConnectionInfo {
+            session_state: 4,
+            quality: 3,
+            send_period: Some(1),
+            receive_multiplier: Some(1),
+        }),
+        ipo_data: Some(MessageIpoData {
+            joint_position: jv(q),
+            client_command_mode: Some(3),
+            overlay_type: Some(1),
+            tracking_performance: Some(1.0),
+        }),
+        end_of_message_data: None,
+    }
 }

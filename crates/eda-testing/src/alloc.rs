@@ -1,11 +1,11 @@
-//! A counting global allocator for the zero-allocation tests of every crate (included with
-//! `#[path]`): it forwards to the system allocator and counts, per thread, the allocations and
-//! reallocations made.
+//! A counting global allocator for the zero-allocation tests of every crate: it forwards to
+//! the system allocator and counts, per thread, the allocations and reallocations made.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-struct Counting;
+/// Counts allocations per thread.
+pub struct Counting;
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };

@@ -1,0 +1,121 @@
+//! What every command that runs a task shares: loading task files, the progress bar, and
+//! writing a run's outputs (log, record, metrics, figures, report).
+
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context};
+use eda_task::{Actuation, TaskError, TaskRun, TaskSpec};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+
+use crate::Failure;
+
+/// A task-file error: bad input, exit code 2.
+pub fn task_error(e: TaskError) -> Failure {
+    Failure::Input(anyhow!("{e}"))
+}
+
+/// Load a task, with its `actuation` overridden when given.
+pub fn load(path: &Path, actuation: Option<Actuation>) -> Result<TaskSpec, Failure> {
+    let mut spec = TaskSpec::from_file(path).map_err(task_error)?;
+    if let Some(a) = actuation {
+        spec.actuation = a;
+    }
+    Ok(spec)
+}
+
+/// `--actuation`: `torque`, `position` or `position_admittance`.
+pub fn parse_actuation(s: &str) -> Result<Actuation, String> {
+    match s {
+        "torque" => Ok(Actuation::Torque),
+        "position" => Ok(Actuation::Position),
+        "position_admittance" => Ok(Actuation::PositionAdmittance),
+        other => Err(format!(
+            "'{other}': expected torque, position or position_admittance"
+        )),
+    }
+}
+
+/// A bar of `n` steps on a terminal's stderr, hidden otherwise.
+pub fn progress(n: u64) -> ProgressBar {
+    let bar = ProgressBar::new(n);
+    if std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+/// Write everything a run produced into `out/<task name>`: the log (first, so that it exists
+/// even if a figure fails), the run record, the metrics, the figures and the report. Returns
+/// the folder.
+pub fn write_outputs(
+    spec: &TaskSpec,
+    run: &TaskRun,
+    out: &Path,
+    wall_s: f64,
+) -> anyhow::Result<PathBuf> {
+    let dir = out.join(&run.name);
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let file = std::fs::File::create(dir.join("log.csv"))
+        .with_context(|| format!("cannot write {}", dir.join("log.csv").display()))?;
+    run.log
+        .write_csv(std::io::BufWriter::new(file))
+        .context("writing log.csv")?;
+    let record = run.record(spec);
+    std::fs::write(
+        dir.join("record.json"),
+        serde_json::to_string(&record).context("writing record.json")?,
+    )?;
+    let robot_time = run.log.rows() as f64 * spec.control_period_s;
+    let metrics = json!({
+        "task": run.name,
+        "actuation": spec.actuation,
+        "start_q_rad": run.start_q,
+        "fault": run.fault.map(|(f, t)| json!({"what": f.to_string(), "time_s": t})),
+        "robot_time_s": robot_time,
+        "wall_time_s": wall_s,
+        "faster_than_real_time": robot_time / wall_s.max(1e-9),
+        "phases": run.phases.iter().map(|p| json!({"name": p.name, "span_s": [p.span_s.0, p.span_s.1], "metrics": p.metrics})).collect::<Vec<_>>(),
+    });
+    std::fs::write(
+        dir.join("metrics.json"),
+        serde_json::to_string_pretty(&metrics)?,
+    )?;
+    let figures = eda_report::figures::task_figures(&record, &run.log);
+    for (name, svg) in &figures {
+        std::fs::write(dir.join(name), svg)?;
+    }
+    let replay_dt_s = spec.control_period_s * run.replay_stride as f64;
+    let page = eda_report::html::report(&record, &run.log, &run.replay, replay_dt_s, &figures);
+    std::fs::write(dir.join("report.html"), page)?;
+    Ok(dir)
+}
+
+/// The headline figures of each phase, one line each.
+pub fn summary(run: &TaskRun) -> String {
+    let mut s = String::new();
+    for p in &run.phases {
+        let pick = [
+            "tracking_rms_m",
+            "tracking_final_m",
+            "contact_fraction",
+            "contact_force_mean_n",
+            "ink_to_demo_mean_mm",
+            "ink_erased_fraction",
+        ];
+        let parts: Vec<String> = pick
+            .iter()
+            .filter_map(|k| p.metrics.get(*k).map(|v| format!("{k} {v:.4}")))
+            .collect();
+        let _ = writeln!(s, "  {:<8} {}", p.name, parts.join(", "));
+    }
+    s
+}

@@ -1,0 +1,43 @@
+//! `eda plot`: redraw the figures of a log.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context};
+use eda::run::Log;
+
+use crate::Failure;
+
+/// Arguments of `eda plot`.
+#[derive(clap::Args)]
+pub struct PlotArgs {
+    /// A log written by `eda run`.
+    log: PathBuf,
+    /// Where to write the figures; the log's folder by default.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// `eda plot`.
+pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(&a.log)
+        .with_context(|| format!("cannot read {}", a.log.display()))?;
+    let log = Log::from_csv_str(&text, &a.log.display().to_string())?;
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| a.log.parent().map(Path::to_path_buf).unwrap_or_default());
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let figures = eda_report::figures::log_figures(&log, &[]);
+    if figures.is_empty() {
+        return Err(Failure::Input(anyhow!(
+            "{}: no position columns (p_x_m …) to plot",
+            a.log.display()
+        )));
+    }
+    for (name, svg) in &figures {
+        std::fs::write(dir.join(name), svg).with_context(|| format!("cannot write {name}"))?;
+        println!("{}", dir.join(name).display());
+    }
+    Ok(())
+}
+

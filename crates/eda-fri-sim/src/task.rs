@@ -1,0 +1,136 @@
+//! A task over FRI against the simulated robot in the same process: eda's client runs the
+//! task's phases on one side, the simulated robot serves the task's world on the other, and
+//! a shared phase index makes it mount each phase's tool and keep its canvas.
+
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
+use eda_sim::task::{prepare, simulator};
+use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
+use eda_task::runner::{PhasesRun, TaskOptions, World};
+use eda_task::schema::TaskSpec;
+use eda_task::TaskError;
+
+use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
+
+/// A task run over FRI against the simulated robot, with what both sides saw.
+#[derive(Debug)]
+pub struct FriSimTaskRun {
+    /// The run and the client's view of the session.
+    pub fri: FriTaskRun,
+    /// The simulated robot's view (none when its thread failed).
+    pub robot_side: Option<SimFriReport>,
+}
+
+/// The client's world: tells the simulated robot which phase runs and, after the run, waits
+/// for it to close the session and takes the ink figures from its canvas snapshots.
+struct Linked {
+    phase: Arc<AtomicUsize>,
+    server: Option<JoinHandle<std::io::Result<SimFriReport>>>,
+    tools: Vec<Option<eda_sim::Tool>>,
+    report: Option<SimFriReport>,
+}
+
+impl Linked {
+    /// Wait for the simulated robot's session to end (it notices the client stopped).
+    fn join(&mut self) {
+        if let Some(h) = self.server.take() {
+            self.report = h.join().ok().and_then(Result::ok);
+        }
+    }
+}
+
+impl<R> World<R> for Linked {
+    fn begin_phase(&mut self, _robot: &mut R, index: usize, _phase: &eda_task::schema::PhaseSpec) {
+        self.phase.store(index, Ordering::Release);
+    }
+    fn finish(&mut self, run: &mut PhasesRun) {
+        self.join();
+        let Some(r) = &self.report else { return };
+        let mut before = 0;
+        let snapshots = r
+            .ink_after_phase
+            .iter()
+            .map(|(cells, ink)| {
+                let s = CanvasSnapshot {
+                    cells_before: before,
+                    cells: *cells,
+                    ink: ink.clone(),
+                };
+                before = *cells;
+                s
+            })
+            .collect();
+        add_canvas_figures(&self.tools, run, snapshots);
+    }
+}
+
+/// Run every phase of `spec` over FRI against the simulated robot on loopback, in real time,
+/// with `inject`'s faults on the robot side: the same client and runner as on a real arm.
+pub fn run_task_over_fri_sim(
+    spec: &TaskSpec,
+    inject: &Injection,
+    options: &TaskOptions,
+    client_options: &ClientOptions,
+) -> Result<FriSimTaskRun, FriTaskError> {
+    let bind: SocketAddr = "127.0.0.1:0".parse().expect("valid");
+    let task = FriTask::bind(spec, bind, *client_options)?;
+    let client = task
+        .local_addr()
+        .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
+    let (model, q0) = prepare(spec)?;
+    let sim = simulator(spec, &model, &q0)?;
+    let total: f64 = spec
+        .phases
+        .iter()
+        .map(|p| p.duration_s * options.time_scale)
+        .sum();
+    let config = SimFriConfig {
+        client_command_mode: command_mode(spec.actuation),
+        inject: inject.clone(),
+        ..SimFriConfig::loopback(client, period_ms(spec), total + 1.0)
+    };
+    let phase = Arc::new(AtomicUsize::new(0));
+    let world = SimWorld::new(spec, &model);
+    let phases = spec.phases.clone();
+    let link = PhaseLink {
+        phase: phase.clone(),
+        mount: Box::new(move |i, sim| world.mount(sim, &phases[i])),
+    };
+    let mut linked = Linked {
+        phase,
+        server: Some(std::thread::spawn(move || {
+            serve_linked(sim, &config, Some(link))
+        })),
+        tools: phase_tools(spec),
+        report: None,
+    };
+    let fri = task.run(options, &mut linked);
+    // on an error the session may still be open: the simulated robot closes it by itself
+    linked.join();
+    Ok(FriSimTaskRun {
+        fri: fri?,
+        robot_side: linked.report,
+    })
+}
+
+/// Serve a task's simulated world (settled at its start, the first phase's tool mounted) over
+/// FRI to a client at `client` until the session ends.
+pub fn serve_task(
+    spec: &TaskSpec,
+    client: SocketAddr,
+    period_ms: u32,
+    active_s: f64,
+) -> Result<std::io::Result<SimFriReport>, TaskError> {
+    let (model, q0) = prepare(spec)?;
+    let sim = simulator(spec, &model, &q0)?;
+    let config = SimFriConfig {
+        bind: "0.0.0.0:0".parse().expect("valid"),
+        client_command_mode: command_mode(spec.actuation),
+        ..SimFriConfig::loopback(client, period_ms, active_s)
+    };
+    Ok(serve(sim, &config))
+}

@@ -1,0 +1,238 @@
+//! The simulator's figures of a run: contact from its signals, and the drawing on its canvas
+//! (ink against the demonstrated shapes, ink erased).
+
+use std::collections::{BTreeMap, HashMap};
+
+use eda::log::{Axis, Quantity};
+use eda::run::Log;
+use eda_task::scene::Tool;
+use eda_task::DrawnPath;
+use nalgebra::Vector2;
+
+/// Contact figures over log rows [a, b), from the simulator's signals: `contact_fraction`,
+/// and over the rows in contact `contact_force_{mean,max,min}_n` (the normal force).
+pub fn contact_metrics(log: &Log, a: usize, b: usize, m: &mut BTreeMap<String, f64>) {
+    if b <= a {
+        return;
+    }
+    if let (Some(c), Some(fz)) = (
+        log.find(Quantity::Contact),
+        log.find(Quantity::ContactForce(Axis::Z)),
+    ) {
+        let n_contact = (a..b).filter(|&k| log.row(k)[c] > 0.0).count();
+        m.insert("contact_fraction".into(), n_contact as f64 / (b - a) as f64);
+        if n_contact > 0 {
+            let forces: Vec<f64> = (a..b)
+                .filter(|&k| log.row(k)[c] > 0.0)
+                .map(|k| log.row(k)[fz])
+                .collect();
+            m.insert(
+                "contact_force_mean_n".into(),
+                forces.iter().sum::<f64>() / forces.len() as f64,
+            );
+            m.insert(
+                "contact_force_max_n".into(),
+                forces.iter().cloned().fold(0.0, f64::max),
+            );
+            m.insert(
+                "contact_force_min_n".into(),
+                forces.iter().cloned().fold(f64::INFINITY, f64::min),
+            );
+        }
+    }
+}
+
+/// The drawing figures of a phase: ink against every shape drawn so far (with a pen), or the
+/// fraction of the ink erased (with an eraser).
+pub fn canvas_metrics(
+    tool: Option<&Tool>,
+    paths: &[DrawnPath],
+    ink_before: usize,
+    ink: &[[f64; 2]],
+    ink_cells: usize,
+    metrics: &mut BTreeMap<String, f64>,
+) {
+    metrics.insert("ink_cells".into(), ink_cells as f64);
+    match tool {
+        Some(Tool::Pen) if !paths.is_empty() => {
+            // all ink against every shape drawn so far (a word has several)
+            let demos: Vec<&[[f64; 2]]> = paths.iter().map(|(d, _)| d.as_slice()).collect();
+            let (mean, coverage) = ink_vs_paths(ink, &demos, 0.002);
+            metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
+            metrics.insert("demo_covered_within_2mm".into(), coverage);
+        }
+        Some(Tool::Eraser { .. }) if ink_before > 0 => {
+            metrics.insert(
+                "ink_erased_fraction".into(),
+                1.0 - ink_cells as f64 / ink_before as f64,
+            );
+        }
+        _ => {}
+    }
+}
+
+/// Mean distance (m) from ink points to the nearest of several polylines, and the fraction of
+/// all their vertices that have ink within `radius_m`.
+pub fn ink_vs_paths(ink: &[[f64; 2]], paths: &[&[[f64; 2]]], radius_m: f64) -> (f64, f64) {
+    let paths: Vec<&[[f64; 2]]> = paths.iter().copied().filter(|p| p.len() >= 2).collect();
+    if ink.is_empty() || paths.is_empty() {
+        return (f64::NAN, 0.0);
+    }
+    let mut index: Vec<PathIndex> = paths.iter().map(|p| PathIndex::new(p)).collect();
+    let mean = ink
+        .iter()
+        .map(|p| {
+            index
+                .iter_mut()
+                .fold(f64::INFINITY, |best, i| i.distance(p, best))
+        })
+        .sum::<f64>()
+        / ink.len() as f64;
+    // coverage: a vertex is covered when some ink point lies within the radius (grid lookup)
+    let mut grid: HashMap<(i64, i64), Vec<[f64; 2]>> = HashMap::new();
+    for p in ink {
+        grid.entry((
+            (p[0] / radius_m).floor() as i64,
+            (p[1] / radius_m).floor() as i64,
+        ))
+        .or_default()
+        .push(*p);
+    }
+    let near = |q: &[f64; 2]| {
+        let (ci, cj) = (
+            (q[0] / radius_m).floor() as i64,
+            (q[1] / radius_m).floor() as i64,
+        );
+        (ci - 1..=ci + 1).any(|i| {
+            (cj - 1..=cj + 1).any(|j| {
+                grid.get(&(i, j)).is_some_and(|pts| {
+                    pts.iter()
+                        .any(|p| (p[0] - q[0]).hypot(p[1] - q[1]) <= radius_m)
+                })
+            })
+        })
+    };
+    let total: usize = paths.iter().map(|p| p.len()).sum();
+    let covered = paths
+        .iter()
+        .flat_map(|p| p.iter())
+        .filter(|q| near(q))
+        .count();
+    (mean, covered as f64 / total as f64)
+}
+
+/// Mean distance (m) from ink points to a polyline, and the fraction of the polyline's
+/// vertices that have ink within `radius_m`.
+pub fn ink_vs_path(ink: &[[f64; 2]], path: &[[f64; 2]], radius_m: f64) -> (f64, f64) {
+    ink_vs_paths(ink, &[path], radius_m)
+}
+
+/// Nearest-segment queries on a polyline: every segment is listed in the grid cells its
+/// bounding box touches, so a segment within d of a point has a cell within d of it.
+struct PathIndex<'a> {
+    path: &'a [[f64; 2]],
+    origin: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+    /// The segment nearest to the previous query: queries come in neighbouring order (canvas
+    /// rows), so its distance is a tight first bound.
+    last: usize,
+}
+
+impl<'a> PathIndex<'a> {
+    /// The cell size: 2 mm, coarser for paths longer than 2 m across (at most ~10⁶ cells).
+    fn new(path: &'a [[f64; 2]]) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in path {
+            for a in 0..2 {
+                lo[a] = lo[a].min(q[a]);
+                hi[a] = hi[a].max(q[a]);
+            }
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let cell = (extent / 1000.0).max(0.002);
+        let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
+        let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let mut index = Self {
+            path,
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+            last: 0,
+        };
+        for s in 0..path.len() - 1 {
+            let (a, b) = (path[s], path[s + 1]);
+            let (i0, j0) = index.cell_of(a[0].min(b[0]), a[1].min(b[1]));
+            let (i1, j1) = index.cell_of(a[0].max(b[0]), a[1].max(b[1]));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    index.cells[j * nx + i].push(s as u32);
+                }
+            }
+        }
+        index
+    }
+
+    /// The cell holding (x, y), clamped to the grid.
+    fn cell_of(&self, x: f64, y: f64) -> (usize, usize) {
+        let f =
+            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        (f(x, self.origin[0], self.nx), f(y, self.origin[1], self.ny))
+    }
+
+    fn segment(&self, s: usize, p: &[f64; 2]) -> f64 {
+        let (a, b) = (Vector2::from(self.path[s]), Vector2::from(self.path[s + 1]));
+        let p = Vector2::from(*p);
+        let ab = b - a;
+        let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-30)).clamp(0.0, 1.0);
+        (a + ab * t - p).norm()
+    }
+
+    /// min(`bound`, the distance from p to the polyline). Rings of cells around p's cell are
+    /// searched outwards; a cell of ring r is at least (r − 1) cells away (more when p lies
+    /// outside the grid), so the search stops once that exceeds the best distance. Cells farther
+    /// than the best distance so far are skipped.
+    fn distance(&mut self, p: &[f64; 2], bound: f64) -> f64 {
+        let mut best = bound.min(self.segment(self.last, p));
+        let (ci, cj) = self.cell_of(p[0], p[1]);
+        let (ci, cj) = (ci as isize, cj as isize);
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        for r in 0isize.. {
+            if (r - 1) as f64 * self.cell >= best
+                || (ci - r < 0 && cj - r < 0 && ci + r >= nx && cj + r >= ny)
+            {
+                break;
+            }
+            for j in (cj - r).max(0)..=(cj + r).min(ny - 1) {
+                let y0 = self.origin[1] + j as f64 * self.cell;
+                let dy = (y0 - p[1]).max(p[1] - (y0 + self.cell)).max(0.0);
+                // on the ring: every cell of its top and bottom rows, the two ends otherwise
+                let edge = (j - cj).abs() == r;
+                let step = if edge { 1 } else { (2 * r).max(1) };
+                let mut i = ci - r;
+                while i <= ci + r {
+                    if (0..nx).contains(&i) {
+                        let x0 = self.origin[0] + i as f64 * self.cell;
+                        let dx = (x0 - p[0]).max(p[0] - (x0 + self.cell)).max(0.0);
+                        if dx * dx + dy * dy < best * best {
+                            for &s in &self.cells[(j * nx + i) as usize] {
+                                let d = self.segment(s as usize, p);
+                                if d < best {
+                                    best = d;
+                                    self.last = s as usize;
+                                }
+                            }
+                        }
+                    }
+                    i += step;
+                }
+            }
+        }
+        best
+    }
+}
+

@@ -1,0 +1,362 @@
+//! From a task's values to eda objects: the model with its tool frames, the virtual
+//! trajectories of position elements (Eq. 5: a sum of primitives), and each phase's
+//! [`Controller`] (the sum of its impedances) for the robot where it stands.
+
+use eda::control::{Controller, OrientationReference};
+use eda::dmp::Demonstration;
+use eda::kinematics::{forward_kinematics, frame_pose};
+use eda::model::UrdfOptions;
+use eda::primitives::{
+    OrientationSubmovement, Oscillation, Plane, Reversed, SampledTrajectory,
+    Submovement, VirtualTrajectory,
+};
+use eda::spatial::so3;
+use eda::{Data, Model, Pose};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::dmp_term::{DrawnPath, TaskCache};
+use crate::load::{invalid, TaskError};
+use crate::schema::{Gain, JointImpedanceSpec, OrientationSpec, PhaseSpec, TaskSpec, TermSpec};
+
+/// The task's model with its tool frames.
+pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
+    let mut model = if spec.robot.model == "iiwa14" {
+        Model::from_urdf_str(
+            eda::model::IIWA14_URDF,
+            "iiwa14",
+            &UrdfOptions {
+                tip: spec.robot.tip.clone(),
+                armature: spec.robot.armature,
+                ..Default::default()
+            },
+        )
+    } else {
+        Model::from_urdf_file(
+            spec.resolve(&spec.robot.model),
+            &UrdfOptions {
+                tip: spec.robot.tip.clone(),
+                armature: spec.robot.armature,
+                ..Default::default()
+            },
+        )
+    }
+    .map_err(|e| invalid(spec, "robot.model".into(), e))?;
+    for (i, t) in spec.robot.tools.iter().enumerate() {
+        model
+            .add_frame(
+                &t.name,
+                &t.parent,
+                Pose::from_xyz_rpy(t.offset_m, t.rpy_rad),
+            )
+            .map_err(|e| invalid(spec, format!("robot.tools[{i}]"), e))?;
+    }
+    Ok(model)
+}
+
+fn plane(spec: &TaskSpec, key: &str, name: &str) -> Result<Plane<3>, TaskError> {
+    let (i, j) = match name {
+        "xy" => (0, 1),
+        "yz" => (1, 2),
+        "xz" => (0, 2),
+        other => {
+            return Err(invalid(
+                spec,
+                format!("{key}.plane"),
+                format!("'{other}' is not one of \"xy\", \"yz\", \"xz\""),
+            ))
+        }
+    };
+    Plane::axes(i, j).map_err(|e| invalid(spec, key.into(), e))
+}
+
+/// The virtual trajectory of a position element, plus the DMP terms' paths.
+pub(crate) fn build_trajectory(
+    spec: &TaskSpec,
+    key: &str,
+    terms: &[TermSpec],
+    period: f64,
+    paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
+) -> Result<VirtualTrajectory<3>, TaskError> {
+    let mut x0 = VirtualTrajectory::new();
+    for (k, term) in terms.iter().enumerate() {
+        let key = format!("{key}.trajectory[{k}]");
+        let err = |e: eda::Error| invalid(spec, key.clone(), e);
+        match term {
+            TermSpec::Constant { position_m } => {
+                x0.add(eda::primitives::Constant(Vector3::from(*position_m)));
+            }
+            TermSpec::Submovement {
+                start_s,
+                duration_s,
+                from_m,
+                to_m,
+                amplitude_m,
+                basis,
+            } => {
+                let sub = match (from_m, to_m, amplitude_m) {
+                    (Some(a), Some(b), None) => Submovement::from_to(
+                        Vector3::from(*a),
+                        Vector3::from(*b),
+                        *start_s,
+                        *duration_s,
+                        *basis,
+                    ),
+                    (None, None, Some(a)) => {
+                        Submovement::displacement(Vector3::from(*a), *start_s, *duration_s, *basis)
+                    }
+                    _ => {
+                        return Err(invalid(
+                            spec,
+                            key,
+                            "give either from_m and to_m, or amplitude_m",
+                        ))
+                    }
+                }
+                .map_err(err)?;
+                x0.add(sub);
+            }
+            TermSpec::Oscillation {
+                radius_m,
+                radius2_m,
+                omega_rad_s,
+                plane: p,
+                phase_rad,
+                start_s,
+                stop_s,
+                ramp_s,
+            } => {
+                let pl = plane(spec, &key, p)?;
+                let osc = Oscillation::new(
+                    pl,
+                    *radius_m,
+                    radius2_m.unwrap_or(*radius_m),
+                    *omega_rad_s,
+                    *phase_rad,
+                    *start_s,
+                    stop_s.unwrap_or(f64::INFINITY),
+                    *ramp_s,
+                )
+                .map_err(err)?;
+                x0.add(osc);
+            }
+            TermSpec::Dmp {
+                reversed, start_s, ..
+            } => {
+                let d = cache.dmp(spec, &key, term, period)?;
+                paths.push((d.demo, d.rollout));
+                if *reversed {
+                    let r = Reversed::new(d.trajectory, *start_s)
+                        .ok_or_else(|| invalid(spec, key.clone(), "cannot reverse"))?;
+                    x0.add(r);
+                } else {
+                    x0.add(eda::primitives::Shifted {
+                        inner: d.trajectory,
+                        delay_s: *start_s,
+                        offset: Vector3::zeros(),
+                    });
+                }
+            }
+            TermSpec::Sampled {
+                file,
+                speed,
+                start_s,
+            } => {
+                let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
+                if demo.dim() != 3 {
+                    return Err(invalid(
+                        spec,
+                        key,
+                        format!(
+                            "{} has {} position columns; expected 3 (x, y, z in m)",
+                            file,
+                            demo.dim()
+                        ),
+                    ));
+                }
+                let pos = demo
+                    .positions
+                    .iter()
+                    .map(|p| Vector3::new(p[0], p[1], p[2]))
+                    .collect();
+                let t = SampledTrajectory::from_positions(demo.times.clone(), pos)
+                    .map_err(err)?
+                    .played(*start_s, *speed)
+                    .map_err(err)?;
+                x0.add(t);
+            }
+        }
+    }
+    Ok(x0)
+}
+
+/// The controller of phase `index` of `spec` for the robot at `q` (an orientation "hold" and
+/// joint targets start from the measured pose). Its DMP terms come from `cache` and their
+/// paths are appended to `paths`.
+pub fn phase_controller(
+    spec: &TaskSpec,
+    model: &Model,
+    index: usize,
+    q: &[f64],
+    paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
+) -> Result<Controller, TaskError> {
+    let phase = spec
+        .phases
+        .get(index)
+        .ok_or_else(|| invalid(spec, "phases".into(), format!("no phase {index}")))?;
+    build_controller(spec, model, index, phase, q, paths, cache)
+}
+
+/// [`phase_controller`] for a phase given by value (the settle's frozen copy of phase 0).
+pub(crate) fn build_controller(
+    spec: &TaskSpec,
+    model: &Model,
+    index: usize,
+    phase: &PhaseSpec,
+    q: &[f64],
+    paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
+) -> Result<Controller, TaskError> {
+    let n = model.dof();
+    let key = |s: &str| format!("phases[{index}].{s}");
+    let mut c = Controller::new(model.clone());
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    if let Some(b) = &phase.joint_damping {
+        let m = b
+            .matrix(n, &key("joint_damping"))
+            .map_err(|e| invalid(spec, key("joint_damping"), e))?;
+        c.add_joint_damping(m)
+            .map_err(|e| invalid(spec, key("joint_damping"), e))?;
+    }
+    for (k, j) in phase.joint_impedance.iter().enumerate() {
+        let kk = key(&format!("joint_impedance[{k}]"));
+        let err = |e: eda::Error| invalid(spec, kk.clone(), e);
+        c.add_joint_impedance(
+            j.stiffness.matrix(n, &kk).map_err(err)?,
+            j.damping.matrix(n, &kk).map_err(err)?,
+            joint_references(spec, &kk, j, q)?,
+        )
+        .map_err(err)?;
+    }
+    for (k, p) in phase.position.iter().enumerate() {
+        let kk = key(&format!("position[{k}]"));
+        let frame = model
+            .frame_id(&p.frame)
+            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+        let x0 = build_trajectory(spec, &kk, &p.trajectory, spec.control_period_s, paths, cache)?;
+        c.add_position(
+            frame,
+            matrix3(spec, &p.stiffness, &format!("{kk}.stiffness"))?,
+            matrix3(spec, &p.damping, &format!("{kk}.damping"))?,
+            p.damping_mode,
+            x0,
+        )
+        .map_err(|e| invalid(spec, kk.clone(), e))?;
+    }
+    for (k, o) in phase.orientation.iter().enumerate() {
+        let kk = key(&format!("orientation[{k}]"));
+        let frame = model
+            .frame_id(&o.frame)
+            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+        let here = frame_pose(model, &data, frame).rotation;
+        c.add_orientation(
+            frame,
+            matrix3(spec, &o.stiffness, &format!("{kk}.stiffness"))?,
+            matrix3(spec, &o.damping, &format!("{kk}.damping"))?,
+            o.damping_mode,
+            orientation_reference(spec, &kk, o, here)?,
+        )
+        .map_err(|e| invalid(spec, kk.clone(), e))?;
+    }
+    Ok(c)
+}
+
+fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskError> {
+    let m = g
+        .matrix(3, key)
+        .map_err(|e| invalid(spec, key.to_owned(), e))?;
+    Ok(Matrix3::from_fn(|i, j| m[(i, j)]))
+}
+
+/// q0(t) of a joint impedance: the measured start plus its joint submovements.
+fn joint_references(
+    spec: &TaskSpec,
+    key: &str,
+    j: &JointImpedanceSpec,
+    q: &[f64],
+) -> Result<Vec<VirtualTrajectory<1>>, TaskError> {
+    let n = q.len();
+    let mut refs: Vec<VirtualTrajectory<1>> = q
+        .iter()
+        .map(|&qi| VirtualTrajectory::starting_at(nalgebra::Vector1::new(qi)))
+        .collect();
+    for (m, mv) in j.moves.iter().enumerate() {
+        if mv.amplitude_rad.len() != n {
+            return Err(invalid(
+                spec,
+                format!("{key}.moves[{m}].amplitude_rad"),
+                format!("has {} entries, expected {n}", mv.amplitude_rad.len()),
+            ));
+        }
+        for (i, r) in refs.iter_mut().enumerate() {
+            r.add(
+                Submovement::displacement(
+                    nalgebra::Vector1::new(mv.amplitude_rad[i]),
+                    mv.start_s,
+                    mv.duration_s,
+                    mv.basis,
+                )
+                .map_err(|e| invalid(spec, key.to_owned(), e))?,
+            );
+        }
+    }
+    Ok(refs)
+}
+
+/// R0(t) of an orientation element: rpy, a matrix, or `here` (the measured orientation), and
+/// its turn.
+fn orientation_reference(
+    spec: &TaskSpec,
+    key: &str,
+    o: &OrientationSpec,
+    here: Rotation3<f64>,
+) -> Result<OrientationReference, TaskError> {
+    let r0 = match (o.rpy_rad, o.matrix) {
+        (Some(rpy), None) => so3::from_rpy(rpy[0], rpy[1], rpy[2]),
+        (None, Some(m)) => {
+            let mm = Matrix3::from_fn(|i, j| m[i][j]);
+            if (mm.transpose() * mm - Matrix3::identity()).amax() > 1e-6 || mm.determinant() < 0.0
+            {
+                return Err(invalid(
+                    spec,
+                    format!("{key}.matrix"),
+                    "is not a rotation (orthonormal, determinant +1)",
+                ));
+            }
+            so3::orthonormalize(&mm)
+        }
+        (None, None) => here,
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                spec,
+                key.to_owned(),
+                "give rpy_rad or matrix, not both",
+            ))
+        }
+    };
+    Ok(match &o.turn {
+        None => OrientationReference::Constant(r0),
+        Some(t) => OrientationReference::Submovement(
+            OrientationSubmovement::new(
+                r0,
+                so3::from_rpy(t.to_rpy_rad[0], t.to_rpy_rad[1], t.to_rpy_rad[2]),
+                t.start_s,
+                t.duration_s,
+                t.basis,
+            )
+            .map_err(|e| invalid(spec, format!("{key}.turn"), e))?,
+        ),
+    })
+}

@@ -1,0 +1,71 @@
+//! # eda-task: task files, and the one runner every robot uses
+//!
+//! A task file (TOML, `docs/task-files.md`) describes an experiment: the robot and its tools,
+//! the scene around it, and phases of impedances with their virtual trajectories. This crate
+//! holds everything between that file and a [`Robot`](eda::robot::Robot):
+//!
+//! - [`schema`] and [`scene`]: the file as values (strict: an unknown key is an error);
+//!   [`load`]: reading it, with errors that name the file, line and key;
+//! - [`validate`]: every check that needs no building;
+//! - [`build`]: the model with tool frames, virtual trajectories and each phase's controller;
+//!   [`TaskCache`] learns each DMP term once per run, before a real robot commands;
+//! - [`runner`]: [`run_phases`](runner::run_phases) on any robot, [`settle`](runner::settle),
+//!   and the [`World`](runner::World) hooks through which a simulator adds tools and ink;
+//! - [`metrics`] and [`record`]: figures of each phase and the [`RunRecord`] of a run.
+//!
+//! It never sees a simulator type or a socket: `eda-sim` runs tasks on its simulated arm,
+//! `eda-fri` on a real one, both through [`runner::run_phases`].
+//!
+//! ## Check a task file
+//! ```
+//! use eda_task::TaskSpec;
+//! let text = r#"
+//! name = "hold"
+//! [robot]
+//! initial_q_rad = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0]
+//! [[phases]]
+//! name = "rest"
+//! duration_s = 1.0
+//! joint_damping = 2.0
+//! "#;
+//! let spec = TaskSpec::from_toml(text, "hold.toml")?;
+//! let model = eda_task::check(&spec)?;
+//! assert_eq!(model.dof(), 7);
+//! // a typo is refused with the file, the line and the key meant
+//! let bad = TaskSpec::from_toml(&text.replace("duration_s", "duraton_s"), "hold.toml");
+//! let message = bad.unwrap_err().to_string();
+//! assert!(message.starts_with("hold.toml:8:"), "{message}");
+//! assert!(message.contains("did you mean `duration_s`"), "{message}");
+//! # Ok::<(), eda_task::TaskError>(())
+//! ```
+
+pub mod build;
+mod dmp_term;
+pub mod load;
+pub mod metrics;
+pub mod record;
+pub mod runner;
+pub mod scene;
+pub mod schema;
+pub mod validate;
+
+pub use dmp_term::{DrawnPath, TaskCache};
+pub use load::TaskError;
+pub use record::{PhaseRecord, RunRecord, TaskRun};
+pub use runner::{PhaseResult, PhasesRun, TaskOptions, World};
+pub use schema::{Actuation, TaskSpec};
+
+/// Check a task without running it: its values, its model and tools, and every phase's
+/// controller and trajectories (DMPs are learned) at the start configuration. Returns the
+/// model. The scene is checked by value here; a simulator checks the world it builds too.
+pub fn check(spec: &TaskSpec) -> Result<eda::Model, TaskError> {
+    validate::validate(spec)?;
+    let model = build::build_model(spec)?;
+    let q = validate::start_guess(spec, &model)?;
+    let mut paths = Vec::new();
+    let mut cache = TaskCache::default();
+    for i in 0..spec.phases.len() {
+        build::phase_controller(spec, &model, i, &q, &mut paths, &mut cache)?;
+    }
+    Ok(model)
+}

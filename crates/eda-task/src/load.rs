@@ -1,0 +1,137 @@
+//! Reading task files: TOML text into a [`TaskSpec`], with errors that name the file, the
+//! line and the key (and suggest the key meant when one is unknown).
+
+use std::path::{Path, PathBuf};
+
+use crate::schema::TaskSpec;
+
+/// Why a task file was refused.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TaskError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax, an unknown or missing key, a wrong type.
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong (names the key).
+        message: String,
+    },
+    /// A value that parses but is not valid (names the phase and key).
+    #[error("{path}: {key}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key, e.g. `phases[0].position[0].stiffness`.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// An [`TaskError::Invalid`] for `key` of `spec`.
+pub(crate) fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -> TaskError {
+    TaskError::Invalid {
+        path: if spec.origin.is_empty() {
+            spec.base_dir.display().to_string()
+        } else {
+            spec.origin.clone()
+        },
+        key,
+        message: e.to_string(),
+    }
+}
+
+
+impl TaskSpec {
+    /// A [`TaskError::Invalid`] naming this task's file and `key` (for checks made outside
+    /// this crate, such as building a simulated world).
+    pub fn invalid(&self, key: &str, e: impl std::fmt::Display) -> TaskError {
+        invalid(self, key.to_owned(), e)
+    }
+
+    /// Read and parse a task file; relative paths inside resolve against its directory.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, TaskError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut spec = Self::from_toml(&text, &path.display().to_string())?;
+        spec.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(spec)
+    }
+
+    /// Parse TOML text; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, TaskError> {
+        let mut spec: TaskSpec = toml::from_str(text).map_err(|e| {
+            let (line, column) = match e.span() {
+                Some(span) => line_col(text, span.start),
+                None => (1, 1),
+            };
+            let mut message = e.message().to_owned();
+            // name the key of the offending line when the parser's message does not
+            if let Some(key) = text
+                .lines()
+                .nth(line - 1)
+                .and_then(|l| l.split_once('='))
+                .map(|(k, _)| k.trim())
+            {
+                if !key.is_empty() && !message.contains(key) && !key.starts_with('[') {
+                    message = format!("key `{key}`: {message}");
+                }
+            }
+            if let Some(hint) = suggestion(&message) {
+                message = format!("{message}; did you mean `{hint}`?");
+            }
+            TaskError::Parse {
+                path: origin.to_owned(),
+                line,
+                column,
+                message,
+            }
+        })?;
+        spec.origin = origin.to_owned();
+        Ok(spec)
+    }
+
+    /// Resolve a path given in the file.
+    pub fn resolve(&self, p: &str) -> PathBuf {
+        let p = Path::new(p);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.base_dir.join(p)
+        }
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`, …": the expected key nearest to
+/// `x` (the keys valid where it stands, so the list is the schema's own).
+fn suggestion(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (unknown, expected) = rest.split_once('`')?;
+    let keys = expected.split('`').skip(1).step_by(2);
+    // eda's ", did you mean 'x'?" → "x"
+    let hint = eda::error::did_you_mean(unknown, keys);
+    hint.split('\'').nth(1).map(str::to_owned)
+}

@@ -1,0 +1,273 @@
+//! The phase runner: a task's phases one after the other on any [`Robot`], each phase's
+//! controller built from where the robot is, its start checked for continuity or bridged; the
+//! settle that finds a simulated start; and the [`World`] hooks through which a simulator adds
+//! what a real robot does not have.
+
+use std::collections::BTreeMap;
+
+use eda::control::{Guarded, Limits, PositionActuated, PositionActuation};
+use eda::log::Quantity;
+use eda::primitives::Primitive;
+use eda::robot::{Fault, Robot};
+use eda::run::{run, Log, RunOptions, VelocitySource};
+use eda::Model;
+use nalgebra::Vector3;
+
+use crate::build::{build_controller, build_trajectory};
+use crate::dmp_term::{DrawnPath, TaskCache};
+use crate::load::{invalid, TaskError};
+use crate::metrics::phase_metrics;
+use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
+use crate::validate::start_guess;
+
+/// How to run a task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskOptions {
+    /// Multiply every phase duration by this (< 1 for short test runs; phases of a shortened
+    /// run that start away from their virtual trajectory are bridged over 0.5 s).
+    pub time_scale: f64,
+}
+
+impl Default for TaskOptions {
+    fn default() -> Self {
+        Self { time_scale: 1.0 }
+    }
+}
+
+/// The outcome of one phase.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhaseResult {
+    /// The phase's name.
+    pub name: String,
+    /// Robot time at its start and end (s).
+    pub span_s: (f64, f64),
+    /// Rows of the log belonging to it.
+    pub rows: (usize, usize),
+    /// Named figures (units in the names).
+    pub metrics: BTreeMap<String, f64>,
+}
+
+/// What a run needs from the world around the robot beyond the [`Robot`] trait, at fixed
+/// points of [`run_phases`] and [`settle`]: the simulator mounts each phase's tool and keeps its
+/// canvas; a real robot has nothing to add (`()`: every hook does nothing), like rapier's
+/// `PhysicsHooks` for `()`. Per-tick signals (a contact force, say) are the robot's own
+/// ([`Robot::signal_quantities`]), so no hook runs between two ticks of a phase.
+pub trait World<R: ?Sized> {
+    /// The robot's configuration now (rad), when the world knows it between ticks without a
+    /// read (the simulator does); otherwise a phase is built from the last measured one.
+    fn configuration(&self, _robot: &R) -> Option<Vec<f64>> {
+        None
+    }
+    /// Before phase `index` starts (and before the settle, with phase 0): mount the phase's
+    /// tool (`phase.tool`, a name of `robot.tools`).
+    fn begin_phase(&mut self, _robot: &mut R, _index: usize, _phase: &PhaseSpec) {}
+    /// Right after phase `index` ended, between two ticks: record what only the world knows
+    /// now (cheap; figures come in `finish`).
+    fn end_phase(&mut self, _robot: &R, _index: usize) {}
+    /// After the run: add the world's figures to the phases' metrics.
+    fn finish(&mut self, _run: &mut PhasesRun) {}
+}
+
+impl<R: ?Sized> World<R> for () {}
+
+/// What running a task's phases on a robot produced.
+#[derive(Debug)]
+pub struct PhasesRun {
+    /// One row per control tick of every phase.
+    pub log: Log,
+    /// Per phase.
+    pub phases: Vec<PhaseResult>,
+    /// The fault that ended the run early, with its robot time.
+    pub fault: Option<(Fault, f64)>,
+    /// The DMP terms' demonstrations and reproductions (world x, y in m), in the order the
+    /// phases built them.
+    pub paths: Vec<DrawnPath>,
+    /// How many of `paths` had been built by the end of each phase run.
+    pub paths_after_phase: Vec<usize>,
+    /// Ink on the canvas at the end of each phase (world x, y in m), from the world.
+    pub ink_after_phase: Vec<Vec<[f64; 2]>>,
+}
+
+/// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
+/// where the robot is, its start checked for continuity or bridged, and run for the phase's
+/// duration; a fault stops the run with the log kept. The same code drives the simulator and a
+/// robot over FRI; `world` adds what only the simulator has.
+pub fn run_phases<R: Robot, W: World<R>>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    start_q: &[f64],
+    options: &TaskOptions,
+    world: &mut W,
+    cache: &mut TaskCache,
+) -> Result<PhasesRun, TaskError> {
+    let mut log = Log::default();
+    let mut phases = Vec::new();
+    let mut fault = None;
+    let mut paths = Vec::new();
+    let mut paths_after_phase = Vec::new();
+    let n = model.dof();
+    for (i, phase) in spec.phases.iter().enumerate() {
+        let q_now = match world.configuration(robot.inner()) {
+            Some(q) => q,
+            None if log.rows() > 0 => {
+                let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
+                log.row(log.rows() - 1)[q0..q0 + n].to_vec()
+            }
+            None => start_q.to_vec(),
+        };
+        let mut c = build_controller(spec, model, i, phase, &q_now, &mut paths, cache)?;
+        // a shortened run cuts phases short, so later phases may start away from where they
+        // expect: bridge them instead of refusing
+        let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
+        match bridge {
+            Some(b) => {
+                let (dp, _, _) = c.mismatch(0.0, &q_now);
+                if dp > phase.max_start_jump_m {
+                    c.bridge_from(0.0, &q_now, b, Vector3::new(0.0, 0.0, phase.bridge_lift_m))
+                        .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
+                }
+            }
+            None => c
+                .check_continuity(0.0, &q_now, phase.max_start_jump_m, 0.35, 0.35)
+                .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
+        }
+        world.begin_phase(robot.inner_mut(), i, phase);
+        if log.layout.is_empty() {
+            log = Log::for_run(&c, robot);
+        } else if Log::for_run(&c, robot).layout != log.layout {
+            return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
+        }
+        let row0 = log.rows();
+        let opts = RunOptions {
+            duration_s: phase.duration_s * options.time_scale,
+            phase: i,
+            velocity: VelocitySource::FiniteDifference {
+                alpha: spec.velocity_filter_alpha,
+            },
+        };
+        let out = run(robot, &mut c, &opts, &mut log)
+            .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
+        // what only the world knows now (its state is the phase's end); the figures after the
+        // run, so that nothing heavy runs between two phases' ticks on a real robot
+        world.end_phase(robot.inner(), i);
+        paths_after_phase.push(paths.len());
+        let t = |k: usize| log.row(k)[0];
+        let span_s = if log.rows() > row0 {
+            (t(row0), t(log.rows() - 1) + robot.period_s())
+        } else {
+            (out.end_time_s, out.end_time_s)
+        };
+        phases.push(PhaseResult {
+            name: phase.name.clone(),
+            span_s,
+            rows: (row0, log.rows()),
+            metrics: BTreeMap::new(),
+        });
+        if let Some(f) = out.fault {
+            fault = Some((f, out.end_time_s));
+            break;
+        }
+    }
+    for p in &mut phases {
+        p.metrics = phase_metrics(&log, p.rows.0, p.rows.1);
+    }
+    let mut run = PhasesRun {
+        log,
+        phases,
+        fault,
+        paths,
+        paths_after_phase,
+        ink_after_phase: Vec::new(),
+    };
+    world.finish(&mut run);
+    Ok(run)
+}
+
+/// Settle `robot`, standing at the home posture, at the first virtual pose of phase 0 with
+/// phase 0's own gains, for `robot.settle_s`; returns where it ends (the simulated start of a
+/// task whose file gives no `initial_q_rad`).
+pub fn settle<R: Robot, W: World<R>>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut R,
+    world: &mut W,
+    cache: &mut TaskCache,
+) -> Result<Vec<f64>, TaskError> {
+    let home = start_guess(spec, model)?;
+    let first = &spec.phases[0];
+    // the same elements, every trajectory frozen at its value at t = 0
+    // (the phase's own controller is built, and fully checked, when the phase starts)
+    let mut frozen = first.clone();
+    for (k, p) in frozen.position.iter_mut().enumerate() {
+        let x0 = build_trajectory(
+            spec,
+            &format!("phases[0].position[{k}]"),
+            &p.trajectory,
+            spec.control_period_s,
+            &mut Vec::new(),
+            cache,
+        )?;
+        let start = x0.eval(0.0).position;
+        p.trajectory = vec![TermSpec::Constant {
+            position_m: [start.x, start.y, start.z],
+        }];
+    }
+    for o in &mut frozen.orientation {
+        o.turn = None;
+    }
+    frozen.joint_impedance.clear();
+    let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new(), cache)?;
+    world.begin_phase(robot, 0, first);
+    let mut log = Log::for_run(&c, robot);
+    let opts = RunOptions {
+        duration_s: spec.robot.settle_s,
+        phase: 0,
+        velocity: VelocitySource::FiniteDifference {
+            alpha: spec.velocity_filter_alpha,
+        },
+    };
+    let out = run(robot, &mut c, &opts, &mut log)
+        .map_err(|e| invalid(spec, "robot.settle_s".into(), e))?;
+    if let Some(f) = out.fault {
+        return Err(invalid(
+            spec,
+            "robot.home_q_rad".into(),
+            format!("settling from the home posture faulted: {f}"),
+        ));
+    }
+    Ok(match world.configuration(robot) {
+        Some(q) => q,
+        None => {
+            let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
+            log.row(log.rows().saturating_sub(1))[q0..q0 + model.dof()].to_vec()
+        }
+    })
+}
+
+
+/// The robot's own limits guard every run: a fault stops it with the log kept.
+pub fn guarded<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: R,
+) -> Result<Guarded<R>, TaskError> {
+    Guarded::new(robot, Limits::from_model(model)).map_err(|e| invalid(spec, "robot".into(), e))
+}
+
+/// `robot` driven through positions as the task's `actuation` says (one semi-implicit model
+/// step per period; the external torque added for `position_admittance`).
+pub fn position_actuated<R: eda::robot::PositionRobot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: R,
+) -> Result<PositionActuated<R>, TaskError> {
+    let map = PositionActuation::new(model, spec.control_period_s, 1)
+        .map_err(|e| invalid(spec, "control_period_s".into(), e))?;
+    let robot = PositionActuated::new(robot, map);
+    Ok(match spec.actuation {
+        Actuation::PositionAdmittance => robot.with_external_torque(),
+        _ => robot,
+    })
+}
+

@@ -1,0 +1,328 @@
+//! The scene a task describes around the robot: the table, the tools' contact geometry, the
+//! canvas and the simulator's settings. Plain values with their checks; `eda-sim` turns them
+//! into physics, a real robot ignores them.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// A horizontal table top at height `height_m` with compliant contact.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Table {
+    /// Height of the surface (m, world z).
+    pub height_m: f64,
+    /// Normal stiffness of the contact (N/m), shared by a tool's contact points.
+    pub stiffness_n_per_m: f64,
+    /// Normal damping of the contact (N·s/m), shared by a tool's contact points.
+    pub damping_n_s_per_m: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Velocity scale of the regularised friction (m/s): F_t = −μ F_n v_t / √(|v_t|² + ε²).
+    pub friction_velocity_m_s: f64,
+}
+
+fn invalid(what: &str, message: String) -> eda::Error {
+    eda::Error::InvalidValue {
+        what: what.into(),
+        message,
+    }
+}
+
+/// `v` must be finite and > 0 (or ≥ 0 when `zero_ok`).
+pub fn check_value(what: &str, name: &str, v: f64, zero_ok: bool) -> eda::Result<()> {
+    let ok = v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0));
+    if ok {
+        Ok(())
+    } else {
+        let bound = if zero_ok { "non-negative" } else { "positive" };
+        Err(invalid(
+            what,
+            format!("{name} = {v} must be finite and {bound}"),
+        ))
+    }
+}
+
+impl Table {
+    /// Check the values: a finite height, positive stiffness and friction velocity,
+    /// non-negative damping and friction.
+    pub fn validate(&self) -> eda::Result<()> {
+        if !self.height_m.is_finite() {
+            return Err(invalid(
+                "table",
+                format!("height_m = {} must be finite", self.height_m),
+            ));
+        }
+        check_value("table", "stiffness_n_per_m", self.stiffness_n_per_m, false)?;
+        check_value("table", "damping_n_s_per_m", self.damping_n_s_per_m, true)?;
+        check_value("table", "friction", self.friction, true)?;
+        check_value(
+            "table",
+            "friction_velocity_m_s",
+            self.friction_velocity_m_s,
+            false,
+        )
+    }
+}
+
+impl Default for Table {
+    fn default() -> Self {
+        Self {
+            height_m: 0.0,
+            stiffness_n_per_m: 2.0e4,
+            damping_n_s_per_m: 200.0,
+            friction: 0.2,
+            friction_velocity_m_s: 0.01,
+        }
+    }
+}
+
+/// The contact geometry of the tool at the end of the arm, in the tool frame's coordinates.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", deny_unknown_fields)]
+pub enum Tool {
+    /// No contact geometry.
+    None,
+    /// A point at the tool frame's origin.
+    Pen,
+    /// A rectangular pad in the tool frame's xy plane, centred at its origin, sampled by
+    /// `points_x × points_y` contact points.
+    Eraser {
+        /// Pad length along the frame's x (m).
+        length_m: f64,
+        /// Pad width along the frame's y (m).
+        width_m: f64,
+        /// Contact points along x.
+        points_x: usize,
+        /// Contact points along y.
+        points_y: usize,
+    },
+}
+
+/// The most contact points along one side of an eraser pad.
+pub const MAX_PAD_POINTS: usize = 100;
+
+impl Tool {
+    /// Check an eraser's size (positive) and sampling (1 to [`MAX_PAD_POINTS`] per side).
+    pub fn validate(&self) -> eda::Result<()> {
+        if let Tool::Eraser {
+            length_m,
+            width_m,
+            points_x,
+            points_y,
+        } = *self
+        {
+            check_value("eraser", "length_m", length_m, false)?;
+            check_value("eraser", "width_m", width_m, false)?;
+            for (name, n) in [("points_x", points_x), ("points_y", points_y)] {
+                if !(1..=MAX_PAD_POINTS).contains(&n) {
+                    return Err(invalid(
+                        "eraser",
+                        format!("{name} = {n} must be 1 to {MAX_PAD_POINTS}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The contact points in the tool frame (m).
+    pub fn points(&self) -> Vec<Vector3<f64>> {
+        match *self {
+            Tool::None => Vec::new(),
+            Tool::Pen => vec![Vector3::zeros()],
+            Tool::Eraser {
+                length_m,
+                width_m,
+                points_x,
+                points_y,
+            } => {
+                let mut v = Vec::new();
+                for i in 0..points_x.max(1) {
+                    for j in 0..points_y.max(1) {
+                        let fx = if points_x > 1 {
+                            i as f64 / (points_x - 1) as f64 - 0.5
+                        } else {
+                            0.0
+                        };
+                        let fy = if points_y > 1 {
+                            j as f64 / (points_y - 1) as f64 - 0.5
+                        } else {
+                            0.0
+                        };
+                        v.push(Vector3::new(fx * length_m, fy * width_m, 0.0));
+                    }
+                }
+                v
+            }
+        }
+    }
+}
+
+/// Where the canvas lies on the table and how ink is made.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CanvasConfig {
+    /// World x, y of the canvas corner with the smallest coordinates (m).
+    pub origin_m: [f64; 2],
+    /// Extent along world x and y (m).
+    pub size_m: [f64; 2],
+    /// Cell size (m).
+    pub resolution_m: f64,
+    /// Radius of the pen's stroke (m).
+    pub pen_radius_m: f64,
+    /// Normal force above which the pen leaves ink and the eraser removes it (N).
+    pub threshold_n: f64,
+}
+
+impl Default for CanvasConfig {
+    fn default() -> Self {
+        Self {
+            origin_m: [0.3, -0.3],
+            size_m: [0.6, 0.6],
+            resolution_m: 0.0005,
+            pen_radius_m: 0.001,
+            threshold_n: 0.5,
+        }
+    }
+}
+
+/// The most cells a canvas may have (one byte each).
+pub const MAX_CANVAS_CELLS: f64 = 1e8;
+
+impl CanvasConfig {
+    /// Check the values: finite, a positive size, resolution and pen radius, a non-negative
+    /// threshold, and at most [`MAX_CANVAS_CELLS`] cells.
+    pub fn validate(&self) -> eda::Result<()> {
+        let bad = |message: String| eda::Error::InvalidValue {
+            what: "canvas".into(),
+            message,
+        };
+        let all = [
+            self.origin_m[0],
+            self.origin_m[1],
+            self.size_m[0],
+            self.size_m[1],
+        ];
+        if all.iter().any(|x| !x.is_finite()) {
+            return Err(bad("origin_m and size_m must be finite".into()));
+        }
+        for (what, v) in [
+            ("size_m[0]", self.size_m[0]),
+            ("size_m[1]", self.size_m[1]),
+            ("resolution_m", self.resolution_m),
+            ("pen_radius_m", self.pen_radius_m),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!("{what} = {v} must be positive")));
+            }
+        }
+        if !(self.threshold_n.is_finite() && self.threshold_n >= 0.0) {
+            return Err(bad(format!(
+                "threshold_n = {} must be non-negative",
+                self.threshold_n
+            )));
+        }
+        let cells = (self.size_m[0] / self.resolution_m).ceil()
+            * (self.size_m[1] / self.resolution_m).ceil();
+        if cells > MAX_CANVAS_CELLS {
+            return Err(bad(format!(
+                "{:.3} m × {:.3} m at {} m is {cells:.3e} cells, more than {MAX_CANVAS_CELLS:e}",
+                self.size_m[0], self.size_m[1], self.resolution_m
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// How the simulated robot behaves (the task file's `[environment.sim]`; the control period
+/// and the table come from the task's own keys).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Physics substeps per control period (semi-implicit Euler).
+    pub substeps: usize,
+    /// Viscous joint friction (N·m·s/rad), every joint.
+    pub viscous_friction: f64,
+    /// Coulomb joint friction (N·m), every joint, regularised over `coulomb_velocity_rad_s`.
+    pub coulomb_friction: f64,
+    /// Velocity scale of the regularised Coulomb friction (rad/s).
+    pub coulomb_velocity_rad_s: f64,
+    /// The robot's built-in gravity compensation of the modelled arm and tool.
+    pub gravity_compensation: bool,
+    /// Standard deviation of the noise on measured q (rad).
+    pub q_noise_rad: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Clamp commanded torques to the model's effort limits, as the drives do.
+    pub torque_limits: bool,
+    /// How joint position commands are followed: `None`, an ideal position-controlled arm (it
+    /// is at the command a period later; no contact); or a drive-side servo on the simulated
+    /// dynamics (contact, friction and canvas included).
+    pub position_servo: Option<PositionServo>,
+}
+
+/// A drive-side joint position servo, as a position-controlled robot runs it: each command is
+/// interpolated linearly over the control period, and every substep the drives apply
+/// τ = K (q_ref − q) + D (q̇_ref − q̇) on top of the gravity compensation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionServo {
+    /// K (N·m/rad), every joint.
+    pub stiffness_nm_per_rad: f64,
+    /// D (N·m·s/rad), every joint.
+    pub damping_nms_per_rad: f64,
+}
+
+impl SimSpec {
+    /// Check the values: 1 to 1000 substeps, non-negative friction and noise, a positive
+    /// Coulomb velocity, and the servo's own values.
+    pub fn validate(&self) -> eda::Result<()> {
+        if !(1..=1000).contains(&self.substeps) {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: format!("substeps = {} must be 1 to 1000", self.substeps),
+            });
+        }
+        check_value("sim", "viscous_friction", self.viscous_friction, true)?;
+        check_value("sim", "coulomb_friction", self.coulomb_friction, true)?;
+        check_value(
+            "sim",
+            "coulomb_velocity_rad_s",
+            self.coulomb_velocity_rad_s,
+            false,
+        )?;
+        check_value("sim", "q_noise_rad", self.q_noise_rad, true)?;
+        if let Some(servo) = self.position_servo {
+            check_value(
+                "position_servo",
+                "stiffness_nm_per_rad",
+                servo.stiffness_nm_per_rad,
+                false,
+            )?;
+            check_value(
+                "position_servo",
+                "damping_nms_per_rad",
+                servo.damping_nms_per_rad,
+                true,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self {
+            substeps: 1,
+            viscous_friction: 0.0,
+            coulomb_friction: 0.0,
+            coulomb_velocity_rad_s: 0.01,
+            gravity_compensation: true,
+            q_noise_rad: 0.0,
+            seed: 1,
+            torque_limits: true,
+            position_servo: None,
+        }
+    }
+}
+

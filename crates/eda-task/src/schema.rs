@@ -1,0 +1,432 @@
+//! Tasks as values: the robot, its tools, the environment, and phases of impedances with
+//! their virtual trajectories, as read from a TOML task file (`docs/task-files.md`). Parsing
+//! is strict (an unknown key is an error); [`crate::load`] reads files, [`crate::validate`]
+//! checks what parsing cannot.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::scene::{CanvasConfig, SimSpec, Table, Tool};
+use eda::control::DampingMode;
+use eda::dmp::DmpConfig;
+use eda::primitives::Basis;
+
+/// A gain: a scalar (× identity), a diagonal, or a full symmetric matrix.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Gain {
+    /// k · I.
+    Scalar(f64),
+    /// diag(k₁, …).
+    Diagonal(Vec<f64>),
+    /// Rows of a full matrix.
+    Full(Vec<Vec<f64>>),
+}
+
+impl<'de> Deserialize<'de> for Gain {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Scalar(f64),
+            Diagonal(Vec<f64>),
+            Full(Vec<Vec<f64>>),
+        }
+        match Raw::deserialize(d) {
+            Ok(Raw::Scalar(k)) => Ok(Gain::Scalar(k)),
+            Ok(Raw::Diagonal(v)) => Ok(Gain::Diagonal(v)),
+            Ok(Raw::Full(m)) => Ok(Gain::Full(m)),
+            Err(_) => Err(serde::de::Error::custom("a gain must be a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)")),
+        }
+    }
+}
+
+impl Gain {
+    /// As an n×n matrix.
+    pub fn matrix(&self, n: usize, what: &str) -> eda::Result<nalgebra::DMatrix<f64>> {
+        let bad = |m: String| eda::Error::InvalidValue {
+            what: what.into(),
+            message: m,
+        };
+        match self {
+            Gain::Scalar(k) => Ok(nalgebra::DMatrix::identity(n, n) * *k),
+            Gain::Diagonal(d) if d.len() == n => Ok(nalgebra::DMatrix::from_diagonal(
+                &nalgebra::DVector::from_column_slice(d),
+            )),
+            Gain::Diagonal(d) => Err(bad(format!(
+                "has {} diagonal entries, expected {n}",
+                d.len()
+            ))),
+            Gain::Full(rows) if rows.len() == n && rows.iter().all(|r| r.len() == n) => {
+                Ok(nalgebra::DMatrix::from_fn(n, n, |i, j| rows[i][j]))
+            }
+            Gain::Full(_) => Err(bad(format!("must be {n}×{n}"))),
+        }
+    }
+}
+
+/// A whole task file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Short name.
+    pub name: String,
+    /// What it shows.
+    #[serde(default)]
+    pub description: String,
+    /// Control period (s); the paper's robot ran at about 3 ms.
+    #[serde(default = "default_period")]
+    pub control_period_s: f64,
+    /// Low-pass α of the finite-difference q̇ (1: unfiltered, the paper's).
+    #[serde(default = "one")]
+    pub velocity_filter_alpha: f64,
+    /// How the controller's torque reaches the robot.
+    #[serde(default)]
+    pub actuation: Actuation,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The world around it.
+    #[serde(default)]
+    pub environment: EnvironmentSpec,
+    /// The phases, run one after the other.
+    pub phases: Vec<PhaseSpec>,
+    /// Paths in this file are relative to this directory (set by the loader).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// Where the task came from (the file, or the origin given to `from_toml`), for errors.
+    #[serde(skip)]
+    pub origin: String,
+}
+
+impl TaskSpec {
+    /// The tool `phase` holds, from `robot.tools` (`None`: no tool, or a name not there, which
+    /// validation refuses).
+    pub fn tool_of(&self, phase: &PhaseSpec) -> Option<&ToolSpec> {
+        let name = phase.tool.as_ref()?;
+        self.robot.tools.iter().find(|t| &t.name == name)
+    }
+}
+
+/// How the controller's torque reaches the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Actuation {
+    /// Joint torques (the paper's torque-controlled iiwa).
+    #[default]
+    Torque,
+    /// Joint positions: each torque becomes the position the model reaches in one period (paper
+    /// Sec. V; `eda::control::PositionActuation`).
+    Position,
+    /// Joint positions as in `Position`, with the measured external joint torque added to the
+    /// model's (M q̈ = τ + τ_ext − c): a stiff position-controlled arm then yields to contact
+    /// with the impedance's compliance (admittance).
+    PositionAdmittance,
+}
+
+fn default_period() -> f64 {
+    0.001
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The robot and its tools.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// `"iiwa14"` (built in) or a URDF path.
+    #[serde(default = "iiwa")]
+    pub model: String,
+    /// Chain tip link for URDFs with branches.
+    #[serde(default)]
+    pub tip: Option<String>,
+    /// Use the model's rotor inertia (armature).
+    #[serde(default = "yes")]
+    pub armature: bool,
+    /// Start here (rad); otherwise settle from `home_q_rad`.
+    #[serde(default)]
+    pub initial_q_rad: Option<Vec<f64>>,
+    /// Posture to settle from (rad) when `initial_q_rad` is not given.
+    #[serde(default)]
+    pub home_q_rad: Option<Vec<f64>>,
+    /// How long the controller settles the tool at the first virtual pose (s).
+    #[serde(default = "settle_default")]
+    pub settle_s: f64,
+    /// Tool frames.
+    #[serde(default)]
+    pub tools: Vec<ToolSpec>,
+}
+
+fn iiwa() -> String {
+    "iiwa14".into()
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn settle_default() -> f64 {
+    3.0
+}
+
+/// A tool frame attached to a link, with its contact geometry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolSpec {
+    /// Frame name.
+    pub name: String,
+    /// Frame it hangs from.
+    #[serde(default = "flange")]
+    pub parent: String,
+    /// Offset in the parent frame (m).
+    #[serde(default)]
+    pub offset_m: [f64; 3],
+    /// Rotation in the parent frame, roll-pitch-yaw (rad).
+    #[serde(default)]
+    pub rpy_rad: [f64; 3],
+    /// Contact geometry.
+    #[serde(default = "no_tool")]
+    pub contact: Tool,
+}
+
+fn flange() -> String {
+    "flange".into()
+}
+
+fn no_tool() -> Tool {
+    Tool::None
+}
+
+/// Table, canvas and simulator behaviour.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    /// The table.
+    #[serde(default)]
+    pub table: Option<Table>,
+    /// A canvas on the table.
+    #[serde(default)]
+    pub canvas: Option<CanvasConfig>,
+    /// Simulator settings.
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+/// One phase: a controller with its virtual trajectories, for a duration, with a tool.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSpec {
+    /// Name (e.g. "draw").
+    pub name: String,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// The tool in contact during this phase (a tool name).
+    #[serde(default)]
+    pub tool: Option<String>,
+    /// Largest allowed jump of the virtual trajectory at the start (m); default 0.02.
+    #[serde(default = "max_jump")]
+    pub max_start_jump_m: f64,
+    /// Bridge a larger jump with a submovement of this duration (s) instead of refusing.
+    #[serde(default)]
+    pub bridge_s: Option<f64>,
+    /// Lift the tool by this much (m, world z) while bridging (a pen moving between letters).
+    #[serde(default)]
+    pub bridge_lift_m: f64,
+    /// Joint damping B_q (N·m·s/rad).
+    #[serde(default)]
+    pub joint_damping: Option<Gain>,
+    /// Joint impedance elements.
+    #[serde(default)]
+    pub joint_impedance: Vec<JointImpedanceSpec>,
+    /// Task-space position elements.
+    #[serde(default)]
+    pub position: Vec<PositionSpec>,
+    /// Orientation elements.
+    #[serde(default)]
+    pub orientation: Vec<OrientationSpec>,
+}
+
+fn max_jump() -> f64 {
+    0.02
+}
+
+/// K_q (q0 − q) + B_q (q̇0 − q̇), q0 starting at the measured q plus displacements.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointImpedanceSpec {
+    /// K_q (N·m/rad).
+    pub stiffness: Gain,
+    /// B_q (N·m·s/rad).
+    pub damping: Gain,
+    /// Joint submovements superimposed on the measured start.
+    #[serde(default)]
+    pub moves: Vec<JointMoveSpec>,
+}
+
+/// A joint-space submovement (a displacement).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointMoveSpec {
+    /// Start (s).
+    pub start_s: f64,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Displacement per joint (rad).
+    pub amplitude_rad: Vec<f64>,
+    /// Basis.
+    #[serde(default)]
+    pub basis: Basis,
+}
+
+/// J_pᵀ [K_p (p0 − p) + B_p (ṗ0 − ṗ)] on a frame, p0 the sum of `trajectory`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionSpec {
+    /// Frame name.
+    pub frame: String,
+    /// K_p (N/m).
+    pub stiffness: Gain,
+    /// B_p (N·s/m).
+    pub damping: Gain,
+    /// Damping on the velocity error (default) or on the velocity alone.
+    #[serde(default)]
+    pub damping_mode: DampingMode,
+    /// The primitives whose sum is p0(t).
+    pub trajectory: Vec<TermSpec>,
+}
+
+/// J_rᵀ [K_r R Log(Rᵀ R0) − B_r ω] on a frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationSpec {
+    /// Frame name.
+    pub frame: String,
+    /// K_r (N·m/rad).
+    pub stiffness: Gain,
+    /// B_r (N·m·s/rad).
+    pub damping: Gain,
+    /// Default `absolute` (−B_r ω, the paper's).
+    #[serde(default = "absolute")]
+    pub damping_mode: DampingMode,
+    /// R0 as roll-pitch-yaw (rad); the measured orientation at the start when absent.
+    #[serde(default)]
+    pub rpy_rad: Option<[f64; 3]>,
+    /// R0 as a rotation matrix (rows).
+    #[serde(default)]
+    pub matrix: Option<[[f64; 3]; 3]>,
+    /// A turn to this orientation (rpy, rad) during the phase.
+    #[serde(default)]
+    pub turn: Option<TurnSpec>,
+}
+
+fn absolute() -> DampingMode {
+    DampingMode::Absolute
+}
+
+/// An orientation submovement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurnSpec {
+    /// Goal orientation, roll-pitch-yaw (rad).
+    pub to_rpy_rad: [f64; 3],
+    /// Start (s).
+    pub start_s: f64,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Basis.
+    #[serde(default)]
+    pub basis: Basis,
+}
+
+/// One term of a virtual trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TermSpec {
+    /// A constant position (m).
+    Constant {
+        /// Position (m).
+        position_m: [f64; 3],
+    },
+    /// A submovement: `from_m` → `to_m`, or a displacement `amplitude_m`.
+    Submovement {
+        /// Start (s).
+        start_s: f64,
+        /// Duration (s).
+        duration_s: f64,
+        /// Start position (m) (with `to_m`).
+        #[serde(default)]
+        from_m: Option<[f64; 3]>,
+        /// Goal position (m) (with `from_m`).
+        #[serde(default)]
+        to_m: Option<[f64; 3]>,
+        /// Displacement (m).
+        #[serde(default)]
+        amplitude_m: Option<[f64; 3]>,
+        /// Basis.
+        #[serde(default)]
+        basis: Basis,
+    },
+    /// A circle or ellipse.
+    Oscillation {
+        /// Radius (m).
+        radius_m: f64,
+        /// Second radius for an ellipse (m).
+        #[serde(default)]
+        radius2_m: Option<f64>,
+        /// Angular velocity (rad/s).
+        omega_rad_s: f64,
+        /// "xy", "yz" or "xz".
+        plane: String,
+        /// Phase (rad).
+        #[serde(default)]
+        phase_rad: f64,
+        /// Start (s).
+        #[serde(default)]
+        start_s: f64,
+        /// Stop (s); runs on when absent.
+        #[serde(default)]
+        stop_s: Option<f64>,
+        /// Smooth amplitude onset/offset (s); 0 is the paper's form (a jump of r at the start).
+        #[serde(default)]
+        ramp_s: f64,
+    },
+    /// A shape learned by a DMP from a 2-D demonstration, drawn in the table's xy plane.
+    Dmp {
+        /// The demonstration CSV (t, x, y), relative to the task file.
+        demo: String,
+        /// Scale the demonstration so its larger extent is this many metres.
+        size_m: f64,
+        /// Where the centre of the demonstration's bounding box goes (m); z is the height.
+        centre_m: [f64; 3],
+        /// Resample the demonstration to this many samples (the paper: 2331).
+        #[serde(default)]
+        samples: Option<usize>,
+        /// τ (s): the duration it is stretched to (the paper: 7 s).
+        duration_s: f64,
+        /// Gaussian smoothing window (s) of velocity and acceleration (the paper: 0.165).
+        #[serde(default)]
+        smooth_window_s: Option<f64>,
+        /// DMP parameters (defaults are the paper's).
+        #[serde(default)]
+        dmp: DmpConfig,
+        /// Play it backwards (erasing retraces the drawing).
+        #[serde(default)]
+        reversed: bool,
+        /// Start (s).
+        #[serde(default)]
+        start_s: f64,
+    },
+    /// A recorded trajectory: CSV with columns t, x, y, z (s, m).
+    Sampled {
+        /// The CSV, relative to the task file.
+        file: String,
+        /// Playback speed.
+        #[serde(default = "one")]
+        speed: f64,
+        /// Start (s).
+        #[serde(default)]
+        start_s: f64,
+    },
+}

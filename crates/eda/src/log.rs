@@ -1,0 +1,422 @@
+//! The log of a run: one row per control tick, its columns declared once as typed
+//! [`Quantity`]s with their units. Column names (`q1_rad`, `p0_x_m`, `fz_n`) are derived from
+//! the quantities when a log is written and parsed back into them when it is read; readers look
+//! a column up by what it holds ([`Log::find`]), never by its name.
+
+use std::fmt;
+use std::io::Write;
+
+use crate::control::{Controller, ElementKind};
+use crate::robot::Robot;
+
+/// A world axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Axis {
+    /// World x.
+    X,
+    /// World y.
+    Y,
+    /// World z.
+    Z,
+}
+
+impl Axis {
+    /// x, y, z in order.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// `"x"`, `"y"` or `"z"`.
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z"][self as usize]
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == s)
+    }
+}
+
+/// A task-space signal of a position element.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Spatial {
+    /// The frame's position p (m).
+    Position,
+    /// The virtual position p0 (m).
+    VirtualPosition,
+    /// The frame's velocity ṗ (m/s).
+    Velocity,
+    /// The virtual velocity ṗ0 (m/s).
+    VirtualVelocity,
+}
+
+impl Spatial {
+    const ALL: [Spatial; 4] = [
+        Spatial::Position,
+        Spatial::VirtualPosition,
+        Spatial::Velocity,
+        Spatial::VirtualVelocity,
+    ];
+
+    fn prefix(self) -> &'static str {
+        match self {
+            Spatial::Position => "p",
+            Spatial::VirtualPosition => "p0",
+            Spatial::Velocity => "v",
+            Spatial::VirtualVelocity => "v0",
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            Spatial::Position | Spatial::VirtualPosition => "m",
+            Spatial::Velocity | Spatial::VirtualVelocity => "m_s",
+        }
+    }
+}
+
+/// What one log column holds. Joints and elements count from 0 here; names count joints from
+/// 1 and tag the second and later position or orientation elements with their index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Quantity {
+    /// Robot time (s): `t_s`.
+    Time,
+    /// The task phase index: `phase`.
+    Phase,
+    /// Measured joint position (rad): `q1_rad`.
+    JointPosition(usize),
+    /// Joint velocity the controller used (rad/s): `qd1_rad_s`.
+    JointVelocity(usize),
+    /// Commanded joint torque (N·m, without gravity): `tau1_nm`.
+    JointTorque(usize),
+    /// A position element's signal along an axis: `p_x_m`, `p01_y_m`, `v_z_m_s`.
+    Spatial {
+        /// Which signal.
+        signal: Spatial,
+        /// The position element (0 for the first).
+        element: usize,
+        /// The axis.
+        axis: Axis,
+    },
+    /// An orientation element's error angle |Log(Rᵀ R0)| (rad): `rot_err_rad`.
+    OrientationError {
+        /// The orientation element (0 for the first).
+        element: usize,
+    },
+    /// The contact force of the environment on the tool (N, world): `fx_n`.
+    ContactForce(Axis),
+    /// 1 while the tool touches the environment, else 0: `contact`.
+    Contact,
+}
+
+fn tag(element: usize) -> String {
+    if element == 0 {
+        String::new()
+    } else {
+        element.to_string()
+    }
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Quantity::Time => write!(f, "t_s"),
+            Quantity::Phase => write!(f, "phase"),
+            Quantity::JointPosition(i) => write!(f, "q{}_rad", i + 1),
+            Quantity::JointVelocity(i) => write!(f, "qd{}_rad_s", i + 1),
+            Quantity::JointTorque(i) => write!(f, "tau{}_nm", i + 1),
+            Quantity::Spatial {
+                signal,
+                element,
+                axis,
+            } => write!(
+                f,
+                "{}{}_{}_{}",
+                signal.prefix(),
+                tag(element),
+                axis.name(),
+                signal.unit()
+            ),
+            Quantity::OrientationError { element } => write!(f, "rot_err{}_rad", tag(element)),
+            Quantity::ContactForce(a) => write!(f, "f{}_n", a.name()),
+            Quantity::Contact => write!(f, "contact"),
+        }
+    }
+}
+
+impl Quantity {
+    /// The quantity a column name stands for (the inverse of its `Display`), if eda knows it.
+    pub fn parse(name: &str) -> Option<Self> {
+        let index = |s: &str| -> Option<usize> {
+            let i: usize = s.parse().ok()?;
+            (i >= 1 && !s.starts_with('0')).then(|| i - 1)
+        };
+        let element = |s: &str| -> Option<usize> {
+            match s {
+                "" => Some(0),
+                s if s.starts_with('0') => None,
+                s => s.parse().ok().filter(|&e| e >= 1),
+            }
+        };
+        match name {
+            "t_s" => return Some(Quantity::Time),
+            "phase" => return Some(Quantity::Phase),
+            "contact" => return Some(Quantity::Contact),
+            _ => {}
+        }
+        if let Some(a) = name
+            .strip_prefix('f')
+            .and_then(|s| s.strip_suffix("_n"))
+            .and_then(Axis::parse)
+        {
+            return Some(Quantity::ContactForce(a));
+        }
+        if let Some(e) = name
+            .strip_prefix("rot_err")
+            .and_then(|s| s.strip_suffix("_rad"))
+        {
+            return element(e).map(|element| Quantity::OrientationError { element });
+        }
+        for (prefix, unit, make) in [
+            ("qd", "_rad_s", Quantity::JointVelocity as fn(usize) -> Quantity),
+            ("q", "_rad", Quantity::JointPosition),
+            ("tau", "_nm", Quantity::JointTorque),
+        ] {
+            if let Some(i) = name
+                .strip_prefix(prefix)
+                .and_then(|s| s.strip_suffix(unit))
+                .and_then(index)
+            {
+                return Some(make(i));
+            }
+        }
+        // p{tag}_{axis}_m, p0{tag}_…, v{tag}_{axis}_m_s, v0{tag}_…: the longest prefix first
+        for signal in [
+            Spatial::VirtualPosition,
+            Spatial::VirtualVelocity,
+            Spatial::Position,
+            Spatial::Velocity,
+        ] {
+            let Some(rest) = name
+                .strip_prefix(signal.prefix())
+                .and_then(|s| s.strip_suffix(signal.unit()))
+                .and_then(|s| s.strip_suffix('_'))
+            else {
+                continue;
+            };
+            let Some((e, a)) = rest.rsplit_once('_') else {
+                continue;
+            };
+            if let (Some(element), Some(axis)) = (element(e), Axis::parse(a)) {
+                let q = Quantity::Spatial {
+                    signal,
+                    element,
+                    axis,
+                };
+                // "p01_x_m" is p0 of element 1, never p of element 01
+                if q.to_string() == name {
+                    return Some(q);
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The columns of a log: for each, its name and, when eda knows it, the quantity it holds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LogLayout {
+    names: Vec<String>,
+    quantities: Vec<Option<Quantity>>,
+}
+
+impl LogLayout {
+    /// The columns for a controller's elements and a robot's signals, in the order
+    /// [`crate::run::run`] writes them: time, phase, q, q̇, τ of every joint, then per position
+    /// element p, p0, ṗ, ṗ0 (x, y, z each), per orientation element its error, then the
+    /// robot's signals.
+    pub fn for_run(controller: &Controller, robot: &dyn Robot) -> Self {
+        let n = robot.dof();
+        let mut q = vec![Quantity::Time, Quantity::Phase];
+        q.extend((0..n).map(Quantity::JointPosition));
+        q.extend((0..n).map(Quantity::JointVelocity));
+        q.extend((0..n).map(Quantity::JointTorque));
+        let (mut np, mut nr) = (0, 0);
+        for kind in controller.element_kinds() {
+            match kind {
+                ElementKind::Position => {
+                    for signal in Spatial::ALL {
+                        q.extend(Axis::ALL.map(|axis| Quantity::Spatial {
+                            signal,
+                            element: np,
+                            axis,
+                        }));
+                    }
+                    np += 1;
+                }
+                ElementKind::Orientation => {
+                    q.push(Quantity::OrientationError { element: nr });
+                    nr += 1;
+                }
+                ElementKind::JointDamping | ElementKind::JointImpedance => {}
+            }
+        }
+        q.extend_from_slice(robot.signal_quantities());
+        Self::from_quantities(&q)
+    }
+
+    /// Columns holding these quantities.
+    pub fn from_quantities(quantities: &[Quantity]) -> Self {
+        Self {
+            names: quantities.iter().map(Quantity::to_string).collect(),
+            quantities: quantities.iter().copied().map(Some).collect(),
+        }
+    }
+
+    /// Columns of these names (a log read from a file), each parsed into its quantity.
+    pub fn from_names(names: Vec<String>) -> Self {
+        let quantities = names.iter().map(|n| Quantity::parse(n)).collect();
+        Self { names, quantities }
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no columns.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The column holding `q`.
+    pub fn find(&self, q: Quantity) -> Option<usize> {
+        self.quantities.iter().position(|c| *c == Some(q))
+    }
+
+    /// How many joints the log has (its joint-position columns).
+    pub fn joints(&self) -> usize {
+        (0..)
+            .take_while(|&i| self.find(Quantity::JointPosition(i)).is_some())
+            .count()
+    }
+}
+
+/// One row per control tick, in the columns of its [`LogLayout`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Log {
+    /// The columns.
+    pub layout: LogLayout,
+    /// Row-major values.
+    pub data: Vec<f64>,
+}
+
+impl Log {
+    /// An empty log with the columns for a controller's elements and a robot's signals.
+    pub fn for_run(controller: &Controller, robot: &dyn Robot) -> Self {
+        Self {
+            layout: LogLayout::for_run(controller, robot),
+            data: Vec::new(),
+        }
+    }
+
+    /// Number of columns.
+    pub fn width(&self) -> usize {
+        self.layout.len()
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        if self.layout.is_empty() {
+            0
+        } else {
+            self.data.len() / self.width()
+        }
+    }
+
+    /// One row.
+    pub fn row(&self, k: usize) -> &[f64] {
+        let w = self.width();
+        &self.data[k * w..(k + 1) * w]
+    }
+
+    /// The column holding `q`.
+    pub fn find(&self, q: Quantity) -> Option<usize> {
+        self.layout.find(q)
+    }
+
+    /// The values of the column holding `q` (empty when there is none).
+    pub fn values(&self, q: Quantity) -> Vec<f64> {
+        match self.find(q) {
+            Some(i) => (0..self.rows()).map(|k| self.row(k)[i]).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Write as CSV with a header (units are in the column names).
+    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
+        writeln!(w, "{}", self.layout.names().join(","))?;
+        let mut line = String::new();
+        for k in 0..self.rows() {
+            line.clear();
+            for (i, v) in self.row(k).iter().enumerate() {
+                if i > 0 {
+                    line.push(',');
+                }
+                line.push_str(&format!("{v}"));
+            }
+            writeln!(w, "{line}")?;
+        }
+        w.flush()
+    }
+
+    /// Read a log written by [`Log::write_csv`]; `origin` names it in errors.
+    pub fn from_csv_str(text: &str, origin: &str) -> crate::Result<Self> {
+        let err = |line: usize, message: String| crate::Error::Csv {
+            path: origin.to_owned(),
+            line,
+            message,
+        };
+        let mut lines = text.lines().enumerate();
+        let (_, header) = lines.next().ok_or_else(|| err(1, "empty log".into()))?;
+        let columns: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
+        if columns.first().map(String::as_str) != Some("t_s") {
+            return Err(err(
+                1,
+                format!("the header must start with t_s, found '{header}'"),
+            ));
+        }
+        let mut data = Vec::new();
+        for (i, line) in lines {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != columns.len() {
+                return Err(err(
+                    i + 1,
+                    format!("{} values for {} columns", fields.len(), columns.len()),
+                ));
+            }
+            for (f, c) in fields.iter().zip(&columns) {
+                data.push(
+                    f.trim()
+                        .parse::<f64>()
+                        .map_err(|_| err(i + 1, format!("column '{c}': '{f}' is not a number")))?,
+                );
+            }
+        }
+        Ok(Self {
+            layout: LogLayout::from_names(columns),
+            data,
+        })
+    }
+}
