@@ -1,7 +1,7 @@
 //! The robot side's command decoder never panics and agrees with prost's on structure.
 #![no_main]
 
-use eda_fri::messages::FriCommandMessage;
+use eda_fri_sim::messages::FriCommandMessage;
 use eda_fri::{decode_command, FriError};
 use libfuzzer_sys::fuzz_target;
 use prost::Message;

@@ -2,7 +2,7 @@
 //! whatever prost refuses, eda refuses; whatever eda accepts, prost parsed to the same values.
 #![no_main]
 
-use eda_fri::messages::FriMonitoringMessage;
+use eda_fri_sim::messages::FriMonitoringMessage;
 use eda_fri::{decode_monitoring, FriError};
 use libfuzzer_sys::fuzz_target;
 use prost::Message;

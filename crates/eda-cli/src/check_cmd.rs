@@ -31,4 +31,3 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
-

@@ -86,9 +86,17 @@ pub fn run_over_fri(
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
     let options = TaskOptions { time_scale };
     let result = match target {
-        RobotTarget::Fri(addr) => run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None)),
+        RobotTarget::Fri(addr) => {
+            run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None))
+        }
         RobotTarget::FriSim => run_task_over_fri_sim(spec, &Injection::default(), &options, client)
-            .map(|r| (r.fri, r.robot_side)),
+            .map(|r| {
+                let fri = FriTaskRun {
+                    run: r.run,
+                    session: r.session,
+                };
+                (fri, r.robot_side)
+            }),
         RobotTarget::Sim => unreachable!("simulated runs do not go over FRI"),
     };
     match result {

@@ -40,4 +40,3 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
-

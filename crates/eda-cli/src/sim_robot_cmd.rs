@@ -36,4 +36,3 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
     );
     Ok(())
 }
-

@@ -3,18 +3,16 @@
 //! allocation-free codec and prost's (the same schema) side by side.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use eda_fri::messages::*;
 use eda_fri::{decode_monitoring, encode_command, Command, COMMAND_MESSAGE_ID, MAX_DATAGRAM};
 use prost::Message;
 
-#[path = "../tests/support/mod.rs"]
-mod support;
+use eda_fri_sim::messages::*;
 
 const Q: [f64; 7] = [0.1, -0.5, 0.25, -1.5, 0.05, 1.0, -0.3];
 const TAU: [f64; 7] = [1.5, -20.0, 3.25, 10.0, -0.5, 0.125, 0.0];
 
 fn monitoring() -> Vec<u8> {
-    support::full_monitoring(&Q, &TAU).encode_to_vec()
+    full_monitoring(&Q, &TAU).encode_to_vec()
 }
 
 fn bench(c: &mut Criterion) {

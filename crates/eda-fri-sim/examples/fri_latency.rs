@@ -16,10 +16,11 @@ use std::time::Instant;
 
 use eda::robot::{Robot, RobotState};
 use eda_fri::realtime::make_current_thread_realtime;
-use eda_fri::sim_robot::{serve, SimFriConfig};
 use eda_fri::{FriConfig, FriRobot};
-use eda_sim::runner::{phase_controller, prepare, simulator};
-use eda_sim::task::TaskSpec;
+use eda_fri_sim::{serve, SimFriConfig};
+use eda_sim::task::{prepare, simulator};
+use eda_task::build::phase_controller;
+use eda_task::{TaskCache, TaskSpec};
 
 fn session(seconds: f64, realtime: bool, busy_poll: bool) {
     let path = concat!(
@@ -51,7 +52,15 @@ fn session(seconds: f64, realtime: bool, busy_poll: bool) {
             }
         }
         let q = client.wait_for_commanding().expect("commanding");
-        let mut c = phase_controller(&spec, &model, 0, &q).expect("controller");
+        let mut c = phase_controller(
+            &spec,
+            &model,
+            0,
+            &q,
+            &mut Vec::new(),
+            &mut TaskCache::default(),
+        )
+        .expect("controller");
         let mut state = RobotState::new(7);
         let mut est = eda::control::VelocityEstimator::new(7, 0.001, 1.0).unwrap();
         let ticks = (seconds * 1000.0) as usize;

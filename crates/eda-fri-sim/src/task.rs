@@ -8,19 +8,22 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 
 use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
+use eda_fri::SessionReport;
 use eda_sim::task::{prepare, simulator};
 use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
 use eda_task::runner::{PhasesRun, TaskOptions, World};
 use eda_task::schema::TaskSpec;
-use eda_task::TaskError;
+use eda_task::{TaskError, TaskRun};
 
 use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
 
 /// A task run over FRI against the simulated robot, with what both sides saw.
 #[derive(Debug)]
 pub struct FriSimTaskRun {
-    /// The run and the client's view of the session.
-    pub fri: FriTaskRun,
+    /// The run (log, phases and their metrics, fault).
+    pub run: TaskRun,
+    /// The client's view of the session.
+    pub session: SessionReport,
     /// The simulated robot's view (none when its thread failed).
     pub robot_side: Option<SimFriReport>,
 }
@@ -111,8 +114,10 @@ pub fn run_task_over_fri_sim(
     let fri = task.run(options, &mut linked);
     // on an error the session may still be open: the simulated robot closes it by itself
     linked.join();
+    let FriTaskRun { run, session } = fri?;
     Ok(FriSimTaskRun {
-        fri: fri?,
+        run,
+        session,
         robot_side: linked.report,
     })
 }

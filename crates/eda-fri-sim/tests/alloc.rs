@@ -3,14 +3,13 @@
 
 use eda::control::VelocityEstimator;
 use eda::robot::{Robot, RobotState};
-use eda_fri::sim_robot::{serve, SimFriConfig};
 use eda_fri::{FriConfig, FriRobot};
-use eda_sim::runner::{phase_controller, prepare, simulator};
-use eda_sim::task::TaskSpec;
+use eda_fri_sim::{serve, SimFriConfig};
+use eda_sim::task::{prepare, simulator};
+use eda_task::build::phase_controller;
+use eda_task::{TaskCache, TaskSpec};
 
-#[path = "../../../testing/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations_in;
+use eda_testing::allocations_in;
 
 #[test]
 fn the_fri_control_tick_allocates_nothing() {
@@ -31,7 +30,15 @@ fn the_fri_control_tick_allocates_nothing() {
     let config = SimFriConfig::loopback(client.local_addr().unwrap(), 3, 1.5);
     let server = std::thread::spawn(move || serve(sim, &config).unwrap());
     let q = client.wait_for_commanding().unwrap();
-    let mut c = phase_controller(&spec, &model, 0, &q).unwrap();
+    let mut c = phase_controller(
+        &spec,
+        &model,
+        0,
+        &q,
+        &mut Vec::new(),
+        &mut TaskCache::default(),
+    )
+    .unwrap();
     let mut state = RobotState::new(7);
     let mut est = VelocityEstimator::new(7, 0.003, 1.0).unwrap();
     let mut tau = [0.0; 7];

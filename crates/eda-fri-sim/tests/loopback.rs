@@ -1,14 +1,15 @@
-//! Task files run over FRI (`run_task_over_fri`, the CLI's code path) against the simulated FRI
+//! Task files run over FRI (`run_task_over_fri_sim`, the CLI's code path for `fri-sim`) against the simulated FRI
 //! robot on loopback, at the paper's 3 ms period, compared with the direct simulation.
 #![allow(missing_docs)]
 
 use std::time::Duration;
 
 use eda::robot::Fault;
-use eda_fri::sim_robot::Injection;
-use eda_fri::task::{run_task_over_fri, ClientOptions, FriTaskRun, Target};
-use eda_sim::runner::{run_task, TaskOptions, TaskRun};
-use eda_sim::task::{Actuation, TaskSpec};
+use eda_fri::task::ClientOptions;
+use eda_fri_sim::task::{run_task_over_fri_sim, FriSimTaskRun};
+use eda_fri_sim::Injection;
+use eda_sim::run_task;
+use eda_task::{Actuation, TaskOptions, TaskRun, TaskSpec};
 
 fn spec(name: &str) -> TaskSpec {
     let mut s = TaskSpec::from_file(
@@ -22,11 +23,11 @@ fn spec(name: &str) -> TaskSpec {
 /// Real-time sessions share two cores: one at a time.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn over_fri(spec: &TaskSpec, inject: Injection) -> FriTaskRun {
+fn over_fri(spec: &TaskSpec, inject: Injection) -> FriSimTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    run_task_over_fri(
+    run_task_over_fri_sim(
         spec,
-        &Target::Sim(inject),
+        &inject,
         &TaskOptions::default(),
         &ClientOptions::default(),
     )
@@ -56,7 +57,7 @@ fn assert_same_metrics(fri: &TaskRun, direct: &TaskRun, keys: &[&str], abs: f64)
 }
 
 /// Run `s` over FRI without faults and compare `keys` with its direct simulation.
-fn matches_direct(s: &TaskSpec, keys: &[&str]) -> FriTaskRun {
+fn matches_direct(s: &TaskSpec, keys: &[&str]) -> FriSimTaskRun {
     let o = over_fri(s, Injection::default());
     assert!(
         o.run.fault.is_none(),
@@ -244,9 +245,9 @@ fn a_command_mode_mismatch_is_refused_before_commanding() {
     let mut s = spec("task1_submovements.toml");
     s.phases[0].duration_s = 0.5;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let model = eda_sim::runner::build_model(&s).unwrap();
-    let (m, q0) = eda_sim::runner::prepare(&s).unwrap();
-    let sim = eda_sim::runner::simulator(&s, &m, &q0).unwrap();
+    let model = eda_task::build::build_model(&s).unwrap();
+    let (m, q0) = eda_sim::task::prepare(&s).unwrap();
+    let sim = eda_sim::task::simulator(&s, &m, &q0).unwrap();
     let mut client = eda_fri::FriRobot::bind(eda_fri::FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         joints: model.dof(),
@@ -256,8 +257,8 @@ fn a_command_mode_mismatch_is_refused_before_commanding() {
         ..Default::default()
     })
     .unwrap();
-    let config = eda_fri::sim_robot::SimFriConfig::loopback(client.local_addr().unwrap(), 3, 0.5);
-    let server = std::thread::spawn(move || eda_fri::sim_robot::serve(sim, &config).unwrap());
+    let config = eda_fri_sim::SimFriConfig::loopback(client.local_addr().unwrap(), 3, 0.5);
+    let server = std::thread::spawn(move || eda_fri_sim::serve(sim, &config).unwrap());
     assert_eq!(client.wait_for_commanding(), Err(Fault::Communication));
     let why = client.report().ended.clone().unwrap();
     assert!(

@@ -137,7 +137,9 @@ impl<'a> FriTask<'a> {
             Ok(q) => q,
             Err(f) => {
                 let why = client.report().ended.clone();
-                return Err(FriTaskError::NoSession(why.unwrap_or_else(|| f.to_string())));
+                return Err(FriTaskError::NoSession(
+                    why.unwrap_or_else(|| f.to_string()),
+                ));
             }
         };
         let (run, session) = match spec.actuation {

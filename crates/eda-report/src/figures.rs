@@ -179,7 +179,14 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
         })
         .collect();
     if !joints.is_empty() {
-        let svg = chart("Joint positions", "t (s)", "q (rad)", &joints, shaded, false);
+        let svg = chart(
+            "Joint positions",
+            "t (s)",
+            "q (rad)",
+            &joints,
+            shaded,
+            false,
+        );
         out.push(("joints.svg".into(), svg));
     }
     if log.find(spatial(Spatial::Position, Axis::X)).is_none() {
@@ -190,7 +197,13 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     out.push(("position.svg".into(), position_figure(log, plane, shaded)));
     out.push(("velocity.svg".into(), velocity_figure(log, plane, shaded)));
     if log.find(Quantity::ContactForce(Axis::Z)).is_some() {
-        let fz = series(log, Quantity::Time, Quantity::ContactForce(Axis::Z), "F_z", 0);
+        let fz = series(
+            log,
+            Quantity::Time,
+            Quantity::ContactForce(Axis::Z),
+            "F_z",
+            0,
+        );
         out.push((
             "force.svg".into(),
             chart(
@@ -239,7 +252,14 @@ fn position_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> St
         let p = spatial(Spatial::Position, axis);
         pos.push(series(log, t, p, &format!("p {name}"), 2 * k));
     }
-    chart("Position over time", "t (s)", "position (m)", &pos, shaded, false)
+    chart(
+        "Position over time",
+        "t (s)",
+        "position (m)",
+        &pos,
+        shaded,
+        false,
+    )
 }
 
 /// The speeds |ṗ0| and |ṗ| and the plane's two velocity coordinates over time.

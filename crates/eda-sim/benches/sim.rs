@@ -2,19 +2,14 @@
 //! One control tick (FK + Jacobians + the three impedances), 1 ms of simulated robot time with
 //! the pen pressed on the table, and the whole of task 3 (drawing + erasing, 18 s at 1 kHz).
 
-#[path = "../tests/common.rs"]
-#[allow(dead_code)]
-mod common;
-use common::pen_rig;
-
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda::primitives::{Basis, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
-use eda_sim::runner::{
-    phase_controller, phase_controller_cached, prepare, run_task, TaskCache, TaskOptions,
-};
-use eda_sim::task::TaskSpec;
+use eda_sim::task::{prepare, run_task};
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
+use eda_task::build::phase_controller;
+use eda_task::{TaskCache, TaskOptions, TaskSpec};
+use eda_testing::pen_rig;
 use nalgebra::Vector3;
 
 fn bench(c: &mut Criterion) {
@@ -78,10 +73,17 @@ fn bench(c: &mut Criterion) {
     let (model, q0) = prepare(&spec).unwrap();
     let mut cache = TaskCache::prepare(&spec).unwrap();
     g.bench_function("build_erase_controller_prepared", |b| {
-        b.iter(|| black_box(phase_controller_cached(&spec, &model, 1, &q0, &mut cache).unwrap()))
+        b.iter(|| {
+            let c = phase_controller(&spec, &model, 1, &q0, &mut Vec::new(), &mut cache);
+            black_box(c.unwrap())
+        })
     });
     g.bench_function("build_erase_controller_from_scratch", |b| {
-        b.iter(|| black_box(phase_controller(&spec, &model, 1, &q0).unwrap()))
+        b.iter(|| {
+            let mut fresh = TaskCache::default();
+            let c = phase_controller(&spec, &model, 1, &q0, &mut Vec::new(), &mut fresh);
+            black_box(c.unwrap())
+        })
     });
     g.finish();
 }

@@ -1,5 +1,5 @@
-use nalgebra::{Vector2, Vector3};
 use eda_task::scene::CanvasConfig;
+use nalgebra::{Vector2, Vector3};
 
 /// A grid of cells on the table: 1 where there is ink.
 #[derive(Clone, Debug, PartialEq)]

@@ -235,4 +235,3 @@ impl<'a> PathIndex<'a> {
         best
     }
 }
-

@@ -1,18 +1,18 @@
 use eda::dynamics::{forward_dynamics, gravity_torques, kinetic_energy};
 use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::log::{Axis, Quantity};
 use eda::model::RigidInertia;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::{Data, FrameId, Jacobian, Model};
-use nalgebra::Vector3;
-use eda::log::{Axis, Quantity};
 use eda_task::scene::{CanvasConfig, SimSpec, Table, Tool};
+use nalgebra::Vector3;
 
 use crate::canvas::Canvas;
 use crate::contact::table_force;
 
 /// How the simulated robot behaves: the control period, the table, and the task file's
 /// simulator settings ([`SimSpec`]: friction, noise, substeps, servo; read through `Deref`).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SimConfig {
     /// Control period (s): torque is held constant (zero-order hold) over it.
     pub period_s: f64,
@@ -26,6 +26,17 @@ impl std::ops::Deref for SimConfig {
     type Target = SimSpec;
     fn deref(&self) -> &SimSpec {
         &self.spec
+    }
+}
+
+impl Default for SimConfig {
+    /// 1 ms, no table, the default settings.
+    fn default() -> Self {
+        Self {
+            period_s: 0.001,
+            table: None,
+            spec: SimSpec::default(),
+        }
     }
 }
 

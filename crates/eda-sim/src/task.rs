@@ -19,8 +19,8 @@ pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, T
         table: spec.environment.table,
         spec: spec.environment.sim.clone(),
     };
-    let mut sim = SimRobot::new(model.clone(), q, config)
-        .map_err(|e| spec.invalid("environment.sim", e))?;
+    let mut sim =
+        SimRobot::new(model.clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))?;
     if let Some(c) = spec.environment.canvas {
         sim.set_canvas(c)
             .map_err(|e| spec.invalid("environment.canvas", e))?;
@@ -47,7 +47,13 @@ pub fn start_configuration(
         return Ok(q);
     }
     let mut sim = make_sim(spec, model, &q)?;
-    settle(spec, model, &mut sim, &mut SimWorld::new(spec, model), cache)
+    settle(
+        spec,
+        model,
+        &mut sim,
+        &mut SimWorld::new(spec, model),
+        cache,
+    )
 }
 
 /// The model with its tools and the start configuration of a task (checked and settled in

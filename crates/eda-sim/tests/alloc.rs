@@ -2,14 +2,12 @@
 
 use eda::primitives::{Basis, Oscillation, Plane, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
-use eda_sim::{SimConfig, SimRobot, Table, Tool};
+use eda_sim::{SimConfig, SimRobot, SimSpec, Table, Tool};
 use nalgebra::Vector3;
 
 use crate::common::pen_rig;
 
-#[path = "../../../testing/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations_in as count;
+use eda_testing::allocations_in as count;
 
 #[test]
 fn control_and_simulator_steps_allocate_nothing() {
@@ -32,7 +30,10 @@ fn control_and_simulator_steps_allocate_nothing() {
         &q0,
         SimConfig {
             table: Some(table),
-            substeps: 2,
+            spec: SimSpec {
+                substeps: 2,
+                ..Default::default()
+            },
             ..Default::default()
         },
     )

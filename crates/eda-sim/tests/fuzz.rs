@@ -1,8 +1,8 @@
 //! A few thousand random mutations of the task files through the parser and the checker: errors
 //! are fine, panics are not.
 
-use eda_sim::runner::check_task;
-use eda_sim::task::TaskSpec;
+use eda_sim::check_task;
+use eda_task::TaskSpec;
 
 struct Rng(u64);
 impl Rng {

@@ -7,8 +7,8 @@ use nalgebra::{Complex, DMatrix, Matrix6, Vector3, Vector6};
 
 use crate::common::run;
 
-fn col(r: &eda_sim::runner::TaskRun, name: &str) -> Vec<f64> {
-    let c = r.log.column(name);
+fn col(r: &eda_task::TaskRun, name: &str) -> Vec<f64> {
+    let c = r.log.values(eda::log::Quantity::parse(name).unwrap());
     assert!(!c.is_empty(), "column {name}");
     c
 }
@@ -67,9 +67,8 @@ fn task1_goal_change_converges_to_p3_with_two_overlapping_bumps() {
 /// Λ ẍ + B ẋ + K x = K x0 + B_p ẋ0 in 6-D task space at configuration q (the orientation spring
 /// and the joint damping included through the dynamically consistent Λ = (J M⁻¹ Jᵀ)⁻¹).
 fn linear_circle(q: &[f64], omega: f64, r: f64) -> (f64, f64) {
-    let model = eda_sim::runner::build_model(
-        &eda_sim::task::TaskSpec::from_file(crate::common::task_path("task2_rhythmic.toml"))
-            .unwrap(),
+    let model = eda_task::build::build_model(
+        &eda_task::TaskSpec::from_file(crate::common::task_path("task2_rhythmic.toml")).unwrap(),
     )
     .unwrap();
     let mut data = Data::new(&model);
@@ -134,7 +133,7 @@ fn task2_circle_matches_the_linearised_impedance_model() {
     let radius = 0.5 * (ay + az);
     let lag = phy; // y lags cos ωt by phy
     let q_mid: Vec<f64> = (1..=7)
-        .map(|i| r.log.column(&format!("q{i}_rad"))[sel[sel.len() / 2]])
+        .map(|i| col(&r, &format!("q{i}_rad"))[sel[sel.len() / 2]])
         .collect();
     let (r_lin, lag_lin) = linear_circle(&q_mid, omega, 0.03);
     eprintln!(

@@ -3,12 +3,13 @@
 
 use eda::control::{Controller, DampingMode, Guarded, Limits, OrientationReference};
 use eda::kinematics::{forward_kinematics, frame_pose};
+use eda::log::{Axis, Quantity, Spatial};
 use eda::primitives::VirtualTrajectory;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::run::{run, Log, RunOptions, VelocitySource};
 use eda::spatial::so3;
 use eda::{Data, Model};
-use eda_sim::{SimConfig, SimRobot, Table, Tool};
+use eda_sim::{SimConfig, SimRobot, SimSpec, Table, Tool};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::common::{pen_rig, run as run_file, task_path};
@@ -46,7 +47,7 @@ fn holding(model: &Model, q: &[f64], frame: &str, kp: f64) -> Controller {
 fn same_input_gives_a_bit_identical_log() {
     let a = run_file("task2_rhythmic.toml", 0.3);
     let b = run_file("task2_rhythmic.toml", 0.3);
-    assert_eq!(a.log.columns, b.log.columns);
+    assert_eq!(a.log.layout, b.log.layout);
     assert!(a
         .log
         .data
@@ -65,8 +66,11 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
     let mut c = holding(&model, &HOME, "flange", 800.0);
     let config = SimConfig {
         period_s: 0.003,
-        substeps: 12,
-        torque_limits: false,
+        spec: SimSpec {
+            substeps: 12,
+            torque_limits: false,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let mut sim = SimRobot::new(model, &HOME, config).unwrap();
@@ -83,7 +87,7 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
         &mut log,
     )
     .unwrap();
-    let qd7 = log.column("qd7_rad_s");
+    let qd7 = log.values(Quantity::JointVelocity(6));
     if out.fault.is_some() {
         return f64::INFINITY;
     }
@@ -110,7 +114,10 @@ fn constant_reference_without_contact_is_passive() {
     let mut c = holding(&model, &HOME, "flange", 800.0);
     let config = SimConfig {
         period_s: 0.001,
-        substeps: 4,
+        spec: SimSpec {
+            substeps: 4,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let mut sim = SimRobot::new(model.clone(), &HOME, config).unwrap();
@@ -346,7 +353,10 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
         model.clone(),
         &HOME,
         SimConfig {
-            viscous_friction: 1.0,
+            spec: SimSpec {
+                viscous_friction: 1.0,
+                ..Default::default()
+            },
             ..Default::default()
         },
     )
@@ -368,7 +378,13 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
         &mut log,
     )
     .unwrap();
-    let dz = log.column("p_z_m").last().unwrap() - log.column("p0_z_m").last().unwrap();
+    let p = |signal| Quantity::Spatial {
+        signal,
+        element: 0,
+        axis: Axis::Z,
+    };
+    let dz = log.values(p(Spatial::Position)).last().unwrap()
+        - log.values(p(Spatial::VirtualPosition)).last().unwrap();
     let expect = -2.0 * 9.81 / 800.0;
     assert!(
         (dz - expect).abs() < 0.15 * expect.abs(),
@@ -386,8 +402,8 @@ fn every_task_file_runs() {
     files.sort();
     assert!(files.len() >= 4);
     for f in files {
-        let spec = eda_sim::task::TaskSpec::from_file(&f).unwrap();
-        let r = eda_sim::runner::run_task(&spec, &eda_sim::runner::TaskOptions { time_scale: 0.2 })
+        let spec = eda_task::TaskSpec::from_file(&f).unwrap();
+        let r = eda_sim::run_task(&spec, &eda_task::TaskOptions { time_scale: 0.2 })
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(r.fault.is_none(), "{}: {:?}", f.display(), r.fault);
         assert!(
@@ -401,12 +417,12 @@ fn every_task_file_runs() {
 #[test]
 fn position_actuated_mode_reproduces_the_torque_mode_task() {
     use eda::control::{PositionActuated, PositionActuation};
-    use eda_sim::runner::{
-        log_metrics, phase_controller, prepare, run_task, simulator, TaskOptions,
-    };
-    use eda_sim::task::Actuation;
+    use eda_sim::task::{prepare, run_task, simulator};
     use eda_sim::PositionServo;
-    let spec = eda_sim::task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
+    use eda_task::build::phase_controller;
+    use eda_task::metrics::phase_metrics;
+    use eda_task::{Actuation, TaskCache, TaskOptions};
+    let spec = eda_task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
     let direct = run_task(&spec, &TaskOptions::default()).unwrap();
     let d = &direct.phases[0].metrics;
     // phase 0 through positions: on an ideal position source or a drive-side servo, with the
@@ -424,7 +440,15 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
         if fd {
             robot = robot.with_finite_difference_velocity();
         }
-        let mut c = phase_controller(&spec, &model, 0, &q0).unwrap();
+        let mut c = phase_controller(
+            &spec,
+            &model,
+            0,
+            &q0,
+            &mut Vec::new(),
+            &mut TaskCache::default(),
+        )
+        .unwrap();
         let mut log = Log::for_run(&c, &robot);
         let out = run(
             &mut robot,
@@ -437,7 +461,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
             &mut log,
         )
         .unwrap();
-        (out.fault, log_metrics(&log, 0, log.rows(), false))
+        (out.fault, phase_metrics(&log, 0, log.rows()))
     };
     let stiff = PositionServo {
         stiffness_nm_per_rad: 3e5,
@@ -500,9 +524,9 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
 /// as in torque mode.
 #[test]
 fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
-    use eda_sim::runner::{run_task, TaskOptions};
-    use eda_sim::task::Actuation;
-    let mut spec = eda_sim::task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    use eda_sim::run_task;
+    use eda_task::{Actuation, TaskOptions};
+    let mut spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     spec.phases.truncate(1);
     spec.phases[0].duration_s = 2.0;
     spec.environment.sim.substeps = 10;
@@ -534,7 +558,7 @@ fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
 /// jumps (two paths), ink points near and far, in canvas-row order and shuffled.
 #[test]
 fn ink_to_path_distances_equal_brute_force() {
-    use eda_sim::runner::ink_vs_paths;
+    use eda_sim::metrics::ink_vs_paths;
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut uniform = move || {
         seed ^= seed << 13;
@@ -595,16 +619,18 @@ fn ink_to_path_distances_equal_brute_force() {
 /// a prepared cache holds it once, and both phases build from it.
 #[test]
 fn a_task_cache_learns_each_dmp_once() {
-    use eda_sim::runner::{phase_controller_cached, prepare, TaskCache};
-    let spec = eda_sim::task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    use eda_sim::task::prepare;
+    use eda_task::build::phase_controller;
+    use eda_task::TaskCache;
+    let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     let mut cache = TaskCache::prepare(&spec).unwrap();
     assert_eq!(cache.len(), 1);
     let (model, q0) = prepare(&spec).unwrap();
     for phase in 0..2 {
-        phase_controller_cached(&spec, &model, phase, &q0, &mut cache).unwrap();
+        phase_controller(&spec, &model, phase, &q0, &mut Vec::new(), &mut cache).unwrap();
     }
     assert_eq!(cache.len(), 1);
-    let mut word = eda_sim::task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
+    let mut word = eda_task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3, "three letters");
     word.control_period_s *= 2.0;
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3);

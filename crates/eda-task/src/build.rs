@@ -7,8 +7,8 @@ use eda::dmp::Demonstration;
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::model::UrdfOptions;
 use eda::primitives::{
-    OrientationSubmovement, Oscillation, Plane, Reversed, SampledTrajectory,
-    Submovement, VirtualTrajectory,
+    OrientationSubmovement, Oscillation, Plane, Reversed, SampledTrajectory, Submovement,
+    VirtualTrajectory,
 };
 use eda::spatial::so3;
 use eda::{Data, Model, Pose};
@@ -245,7 +245,14 @@ pub(crate) fn build_controller(
         let frame = model
             .frame_id(&p.frame)
             .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
-        let x0 = build_trajectory(spec, &kk, &p.trajectory, spec.control_period_s, paths, cache)?;
+        let x0 = build_trajectory(
+            spec,
+            &kk,
+            &p.trajectory,
+            spec.control_period_s,
+            paths,
+            cache,
+        )?;
         c.add_position(
             frame,
             matrix3(spec, &p.stiffness, &format!("{kk}.stiffness"))?,
@@ -327,8 +334,7 @@ fn orientation_reference(
         (Some(rpy), None) => so3::from_rpy(rpy[0], rpy[1], rpy[2]),
         (None, Some(m)) => {
             let mm = Matrix3::from_fn(|i, j| m[i][j]);
-            if (mm.transpose() * mm - Matrix3::identity()).amax() > 1e-6 || mm.determinant() < 0.0
-            {
+            if (mm.transpose() * mm - Matrix3::identity()).amax() > 1e-6 || mm.determinant() < 0.0 {
                 return Err(invalid(
                     spec,
                     format!("{key}.matrix"),

@@ -233,4 +233,3 @@ fn build_dmp(
         rollout,
     })
 }
-

@@ -54,7 +54,6 @@ pub(crate) fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -
     }
 }
 
-
 impl TaskSpec {
     /// A [`TaskError::Invalid`] naming this task's file and `key` (for checks made outside
     /// this crate, such as building a simulated world).

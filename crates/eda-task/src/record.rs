@@ -39,12 +39,7 @@ pub struct TaskRun {
 }
 
 /// Assemble a task run's results, with the replay frames.
-pub fn task_run(
-    spec: &TaskSpec,
-    model: &Model,
-    start_q: Vec<f64>,
-    run: PhasesRun,
-) -> TaskRun {
+pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRun) -> TaskRun {
     let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
     let replay = replay_frames(model, &run.log, stride);
     let (demonstrations, reproductions) = run.paths.into_iter().unzip();
@@ -98,7 +93,6 @@ pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3
         })
         .collect()
 }
-
 
 /// What ran and what it gave, written beside the log (`record.json`): with the log, enough to
 /// draw every figure and the report of a run, whichever robot ran it.

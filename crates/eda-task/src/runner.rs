@@ -245,7 +245,6 @@ pub fn settle<R: Robot, W: World<R>>(
     })
 }
 
-
 /// The robot's own limits guard every run: a fault stops it with the log kept.
 pub fn guarded<R: Robot>(
     spec: &TaskSpec,
@@ -270,4 +269,3 @@ pub fn position_actuated<R: eda::robot::PositionRobot>(
         _ => robot,
     })
 }
-

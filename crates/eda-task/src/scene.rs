@@ -325,4 +325,3 @@ impl Default for SimSpec {
         }
     }
 }
-

@@ -46,7 +46,6 @@ impl Rng {
     }
 }
 
-
 /// The repository's folder (for its `models/`, `tasks/` and `data/`).
 pub fn repository() -> std::path::PathBuf {
     std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))

@@ -181,7 +181,11 @@ impl Quantity {
             return element(e).map(|element| Quantity::OrientationError { element });
         }
         for (prefix, unit, make) in [
-            ("qd", "_rad_s", Quantity::JointVelocity as fn(usize) -> Quantity),
+            (
+                "qd",
+                "_rad_s",
+                Quantity::JointVelocity as fn(usize) -> Quantity,
+            ),
             ("q", "_rad", Quantity::JointPosition),
             ("tau", "_nm", Quantity::JointTorque),
         ] {

@@ -4,9 +4,7 @@ use eda::dynamics::{forward_dynamics, gravity_torques, inverse_dynamics, mass_ma
 use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
 use eda::{Data, Model};
 
-#[path = "../../../testing/counting_alloc.rs"]
-mod counting_alloc;
-pub use counting_alloc::allocations_in;
+use eda_testing::allocations_in;
 
 #[test]
 fn algorithms_allocate_nothing_after_data_is_built() {
