@@ -112,28 +112,7 @@ fn fmt_limit(x: f64) -> String {
 
 /// Run `eda model`.
 pub fn run(args: &ModelArgs) -> Result<(), Failure> {
-    let options = UrdfOptions {
-        tip: args.tip.clone(),
-        locked_mass: if args.drop_locked_mass {
-            LockedMass::Drop
-        } else {
-            LockedMass::Merge
-        },
-        armature: !args.no_armature,
-    };
-    let mut model = match &args.urdf {
-        Some(path) => Model::from_urdf_file(path, &options)?,
-        None if args.tip.is_some() => {
-            Model::from_urdf_str(eda::model::IIWA14_URDF, "models/iiwa14.urdf", &options)?
-        }
-        None => {
-            let mut m = Model::iiwa14();
-            if args.no_armature {
-                m.set_armature(&vec![0.0; m.dof()])?;
-            }
-            m
-        }
-    };
+    let mut model = load_model(args)?;
     let tip_name = model.frame(model.tip()).name.clone();
     let mut reported: Vec<FrameId> = vec![model.tip()];
     for spec in &args.tool {
@@ -150,13 +129,78 @@ pub fn run(args: &ModelArgs) -> Result<(), Failure> {
             })?
         }
     };
-    let n = model.dof();
-    let mut data = Data::new(&model);
-    let mut jac = Jacobian::zeros(n);
-    let mut text = String::new();
+    let mut text = summary(&model, &tip_name);
     let mut out_states = Vec::new();
+    for (k, st) in states.iter().enumerate() {
+        out_states.push(state_report(&model, &reported, k, st, &mut text)?);
+    }
+    if args.json {
+        let joints: Vec<Value> = model
+            .joints()
+            .iter()
+            .zip(model.bodies())
+            .map(|(j, b)| {
+                let lim = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+                json!({
+                    "name": j.name, "kind": j.kind, "lower": lim(j.lower), "upper": lim(j.upper),
+                    "velocity_limit": lim(j.velocity_limit), "effort_limit": lim(j.effort_limit),
+                    "armature": j.armature, "body": b.name, "body_mass_kg": b.inertia.mass,
+                    "body_com_m": b.inertia.com().as_slice(),
+                })
+            })
+            .collect();
+        let frames: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
+        let doc = json!({
+            "robot": model.name, "dof": model.dof(), "joints": joints,
+            "total_mass_kg": model.total_mass(), "moving_mass_kg": model.moving_mass(),
+            "dropped_mass_kg": model.dropped_mass(),
+            "frames": frames, "tip": tip_name, "states": out_states,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).context("serialising JSON")?
+        );
+    } else {
+        print!("{text}");
+    }
+    Ok(())
+}
 
-    let _ = writeln!(text, "robot '{}': {} degrees of freedom", model.name, n);
+/// The URDF given (the built-in iiwa14 without one), with the options of the command line.
+fn load_model(args: &ModelArgs) -> Result<Model, Failure> {
+    let options = UrdfOptions {
+        tip: args.tip.clone(),
+        locked_mass: if args.drop_locked_mass {
+            LockedMass::Drop
+        } else {
+            LockedMass::Merge
+        },
+        armature: !args.no_armature,
+    };
+    Ok(match &args.urdf {
+        Some(path) => Model::from_urdf_file(path, &options)?,
+        None if args.tip.is_some() => {
+            Model::from_urdf_str(eda::model::IIWA14_URDF, "models/iiwa14.urdf", &options)?
+        }
+        None => {
+            let mut m = Model::iiwa14();
+            if args.no_armature {
+                m.set_armature(&vec![0.0; m.dof()])?;
+            }
+            m
+        }
+    })
+}
+
+/// The text summary of a model: joints, limits, armature, masses, frames.
+fn summary(model: &Model, tip_name: &str) -> String {
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "robot '{}': {} degrees of freedom",
+        model.name,
+        model.dof()
+    );
     let _ = writeln!(
         text,
         "{:<16} {:<9} {:>9} {:>9} {:>10} {:>10} {:>9} {:>9}",
@@ -190,95 +234,77 @@ pub fn run(args: &ModelArgs) -> Result<(), Failure> {
     let frames: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
     let _ = writeln!(text, "frames: {}", frames.join(", "));
     let _ = writeln!(text, "tip: {tip_name}");
+    text
+}
 
-    for (k, st) in states.iter().enumerate() {
-        let zeros = vec![0.0; n];
-        let qd = st.qd.as_deref().unwrap_or(&zeros);
-        let qdd = st.qdd.as_deref().unwrap_or(&zeros);
-        let tau = st.tau.as_deref().unwrap_or(&zeros);
-        model.check_vector(&format!("state {k}: q"), &st.q)?;
-        model.check_vector(&format!("state {k}: qd"), qd)?;
-        model.check_vector(&format!("state {k}: qdd"), qdd)?;
-        model.check_vector(&format!("state {k}: tau"), tau)?;
-        forward_kinematics(&model, &mut data, &st.q);
-        let _ = writeln!(text, "\nstate {k}: q = [{}]", fmt_vec(&st.q));
-        let mut frames_json = Vec::new();
-        for &f in &reported {
-            let x = frame_pose(&model, &data, f);
-            frame_jacobian(&model, &data, f, &mut jac);
-            let name = &model.frame(f).name;
-            let p = x.translation;
-            let _ = writeln!(
-                text,
-                "  {name} position [{:.6}, {:.6}, {:.6}] m, rotation vector [{}] rad",
-                p.x,
-                p.y,
-                p.z,
-                fmt_vec(so3::log(&x.rotation).as_slice())
-            );
-            let _ = writeln!(
-                text,
-                "  {name} Jacobian (6×{n}, world-aligned, [linear; angular]):"
-            );
-            for r in 0..6 {
-                let row: Vec<f64> = (0..n).map(|c| jac[(r, c)]).collect();
-                let _ = writeln!(text, "    {}", fmt_vec(&row));
-            }
-            let jm = DMatrix::from_fn(6, n, |r, c| jac[(r, c)]);
-            frames_json
-                .push(json!({"frame": name, "pose": pose_json(&x), "jacobian": matrix_rows(&jm)}));
-        }
-        mass_matrix(&model, &mut data, &st.q);
-        let m = data.mass_matrix.clone();
-        gravity_torques(&model, &mut data, &st.q);
-        let g = data.gravity.as_slice().to_vec();
-        inverse_dynamics(&model, &mut data, &st.q, qd, qdd);
-        let rnea = data.tau.as_slice().to_vec();
-        forward_dynamics(&model, &mut data, &st.q, qd, tau);
-        let aba = data.ddq.as_slice().to_vec();
-        let _ = writeln!(text, "  M(q) (kg·m²):");
-        for r in 0..n {
-            let row: Vec<f64> = (0..n).map(|c| m[(r, c)]).collect();
+/// State `k`: the reported frames' poses and Jacobians, M(q), g(q), RNEA and ABA, appended to
+/// `text` and returned as JSON.
+fn state_report(
+    model: &Model,
+    reported: &[FrameId],
+    k: usize,
+    st: &State,
+    text: &mut String,
+) -> Result<Value, Failure> {
+    let n = model.dof();
+    let mut data = Data::new(model);
+    let mut jac = Jacobian::zeros(n);
+    let zeros = vec![0.0; n];
+    let qd = st.qd.as_deref().unwrap_or(&zeros);
+    let qdd = st.qdd.as_deref().unwrap_or(&zeros);
+    let tau = st.tau.as_deref().unwrap_or(&zeros);
+    model.check_vector(&format!("state {k}: q"), &st.q)?;
+    model.check_vector(&format!("state {k}: qd"), qd)?;
+    model.check_vector(&format!("state {k}: qdd"), qdd)?;
+    model.check_vector(&format!("state {k}: tau"), tau)?;
+    forward_kinematics(model, &mut data, &st.q);
+    let _ = writeln!(text, "\nstate {k}: q = [{}]", fmt_vec(&st.q));
+    let mut frames_json = Vec::new();
+    for &f in reported {
+        let x = frame_pose(model, &data, f);
+        frame_jacobian(model, &data, f, &mut jac);
+        let name = &model.frame(f).name;
+        let p = x.translation;
+        let _ = writeln!(
+            text,
+            "  {name} position [{:.6}, {:.6}, {:.6}] m, rotation vector [{}] rad",
+            p.x,
+            p.y,
+            p.z,
+            fmt_vec(so3::log(&x.rotation).as_slice())
+        );
+        let _ = writeln!(
+            text,
+            "  {name} Jacobian (6×{n}, world-aligned, [linear; angular]):"
+        );
+        for r in 0..6 {
+            let row: Vec<f64> = (0..n).map(|c| jac[(r, c)]).collect();
             let _ = writeln!(text, "    {}", fmt_vec(&row));
         }
-        let _ = writeln!(text, "  g(q) (N·m):            [{}]", fmt_vec(&g));
-        let _ = writeln!(text, "  RNEA(q, qd, qdd) (N·m): [{}]", fmt_vec(&rnea));
-        let _ = writeln!(text, "  ABA(q, qd, tau) (rad/s²): [{}]", fmt_vec(&aba));
-        out_states.push(json!({
-            "q": st.q, "qd": qd, "qdd": qdd, "tau": tau,
-            "frames": frames_json,
-            "mass_matrix": matrix_rows(&m),
-            "gravity": g, "rnea": rnea, "aba": aba,
-        }));
+        let jm = DMatrix::from_fn(6, n, |r, c| jac[(r, c)]);
+        frames_json
+            .push(json!({"frame": name, "pose": pose_json(&x), "jacobian": matrix_rows(&jm)}));
     }
-
-    if args.json {
-        let joints: Vec<Value> = model
-            .joints()
-            .iter()
-            .zip(model.bodies())
-            .map(|(j, b)| {
-                let lim = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
-                json!({
-                    "name": j.name, "kind": j.kind, "lower": lim(j.lower), "upper": lim(j.upper),
-                    "velocity_limit": lim(j.velocity_limit), "effort_limit": lim(j.effort_limit),
-                    "armature": j.armature, "body": b.name, "body_mass_kg": b.inertia.mass,
-                    "body_com_m": b.inertia.com().as_slice(),
-                })
-            })
-            .collect();
-        let doc = json!({
-            "robot": model.name, "dof": n, "joints": joints,
-            "total_mass_kg": model.total_mass(), "moving_mass_kg": model.moving_mass(),
-            "dropped_mass_kg": model.dropped_mass(),
-            "frames": frames, "tip": tip_name, "states": out_states,
-        });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&doc).context("serialising JSON")?
-        );
-    } else {
-        print!("{text}");
+    mass_matrix(model, &mut data, &st.q);
+    let m = data.mass_matrix.clone();
+    gravity_torques(model, &mut data, &st.q);
+    let g = data.gravity.as_slice().to_vec();
+    inverse_dynamics(model, &mut data, &st.q, qd, qdd);
+    let rnea = data.tau.as_slice().to_vec();
+    forward_dynamics(model, &mut data, &st.q, qd, tau);
+    let aba = data.ddq.as_slice().to_vec();
+    let _ = writeln!(text, "  M(q) (kg·m²):");
+    for r in 0..n {
+        let row: Vec<f64> = (0..n).map(|c| m[(r, c)]).collect();
+        let _ = writeln!(text, "    {}", fmt_vec(&row));
     }
-    Ok(())
+    let _ = writeln!(text, "  g(q) (N·m):            [{}]", fmt_vec(&g));
+    let _ = writeln!(text, "  RNEA(q, qd, qdd) (N·m): [{}]", fmt_vec(&rnea));
+    let _ = writeln!(text, "  ABA(q, qd, tau) (rad/s²): [{}]", fmt_vec(&aba));
+    Ok(json!({
+        "q": st.q, "qd": qd, "qdd": qdd, "tau": tau,
+        "frames": frames_json,
+        "mass_matrix": matrix_rows(&m),
+        "gravity": g, "rnea": rnea, "aba": aba,
+    }))
 }

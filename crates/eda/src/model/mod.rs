@@ -9,6 +9,7 @@
 mod data;
 mod inertia;
 mod urdf;
+mod urdf_build;
 
 pub use data::{ArticulatedInertia, Data, Jacobian};
 pub use inertia::RigidInertia;

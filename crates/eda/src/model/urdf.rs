@@ -5,10 +5,10 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{Body, Frame, FrameId, Joint, JointKind, Model, RigidInertia, STANDARD_GRAVITY};
-use crate::error::{did_you_mean, Error, Result};
+use super::{JointKind, Model, RigidInertia};
+use crate::error::{Error, Result};
 use crate::spatial::Pose;
 
 /// What happens to the mass of links beyond the selected chain, whose joints are locked.
@@ -43,26 +43,26 @@ impl Default for UrdfOptions {
     }
 }
 
-struct UrdfLink {
-    name: String,
-    inertial: Option<(RigidInertia, u32)>,
+pub(super) struct UrdfLink {
+    pub(super) name: String,
+    pub(super) inertial: Option<(RigidInertia, u32)>,
 }
 
-struct UrdfJoint {
-    name: String,
-    line: u32,
-    kind: Option<JointKind>, // None = fixed
+pub(super) struct UrdfJoint {
+    pub(super) name: String,
+    pub(super) line: u32,
+    pub(super) kind: Option<JointKind>, // None = fixed
 
-    origin: Pose,
-    axis: Vector3<f64>,
-    parent: String,
-    child: String,
-    lower: f64,
-    upper: f64,
-    effort: f64,
-    velocity: f64,
-    damping: f64,
-    friction: f64,
+    pub(super) origin: Pose,
+    pub(super) axis: Vector3<f64>,
+    pub(super) parent: String,
+    pub(super) child: String,
+    pub(super) lower: f64,
+    pub(super) upper: f64,
+    pub(super) effort: f64,
+    pub(super) velocity: f64,
+    pub(super) damping: f64,
+    pub(super) friction: f64,
 }
 
 struct Ctx<'a> {
@@ -331,7 +331,7 @@ fn parse_transmission(ctx: &Ctx, node: roxmltree::Node) -> Result<Option<(String
 }
 
 /// The rotation taking the z axis to `axis` (unit).
-fn align_z_to(axis: &Vector3<f64>) -> Rotation3<f64> {
+pub(super) fn align_z_to(axis: &Vector3<f64>) -> Rotation3<f64> {
     let z = Vector3::z();
     if axis.dot(&z) < -1.0 + 1e-12 {
         return Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
@@ -377,7 +377,7 @@ impl Model {
                 _ => {}
             }
         }
-        build(
+        super::urdf_build::build(
             origin,
             robot.attribute("name").unwrap_or("robot"),
             links,
@@ -386,224 +386,4 @@ impl Model {
             options,
         )
     }
-}
-
-fn build(
-    origin: &str,
-    name: &str,
-    links: Vec<UrdfLink>,
-    joints: Vec<UrdfJoint>,
-    armature: &HashMap<String, f64>,
-    options: &UrdfOptions,
-) -> Result<Model> {
-    let not_tree = |message: String| Error::NotATree {
-        origin: origin.to_owned(),
-        message,
-    };
-    let mut link_index = HashMap::new();
-    for (i, l) in links.iter().enumerate() {
-        if link_index.insert(l.name.as_str(), i).is_some() {
-            return Err(not_tree(format!("link '{}' is defined twice", l.name)));
-        }
-    }
-    let names = || links.iter().map(|l| l.name.as_str());
-    // parent joint of each link, children joints of each link
-    let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
-    for (ji, j) in joints.iter().enumerate() {
-        let find = |link: &str, role: &'static str| {
-            link_index
-                .get(link)
-                .copied()
-                .ok_or_else(|| Error::MissingLink {
-                    origin: format!("{origin}:{}", j.line),
-                    joint: j.name.clone(),
-                    role,
-                    link: link.to_owned(),
-                    hint: did_you_mean(link, names()),
-                })
-        };
-        let p = find(&j.parent, "parent")?;
-        let c = find(&j.child, "child")?;
-        if let Some(other) = parent_joint[c] {
-            return Err(not_tree(format!(
-                "link '{}' is the child of two joints, '{}' and '{}' (joint loop or duplicate)",
-                j.child, joints[other].name, j.name
-            )));
-        }
-        parent_joint[c] = Some(ji);
-        children[p].push(ji);
-    }
-    let roots: Vec<usize> = (0..links.len())
-        .filter(|&i| parent_joint[i].is_none())
-        .collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
-        [] => {
-            return Err(not_tree(
-                "every link has a parent joint: the joints form a loop".into(),
-            ))
-        }
-        many => {
-            return Err(not_tree(format!(
-                "several root links ({}): the links must form one tree",
-                many.iter()
-                    .map(|&i| links[i].name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )))
-        }
-    };
-
-    // Links on the path root → tip, when a tip is selected.
-    let on_chain: Option<Vec<bool>> = match &options.tip {
-        None => None,
-        Some(tip) => {
-            let t = *link_index
-                .get(tip.as_str())
-                .ok_or_else(|| Error::UnknownFrame {
-                    name: tip.clone(),
-                    hint: did_you_mean(tip, names()),
-                })?;
-            let mut mark = vec![false; links.len()];
-            let mut l = t;
-            mark[l] = true;
-            while let Some(j) = parent_joint[l] {
-                l = link_index[joints[j].parent.as_str()];
-                mark[l] = true;
-            }
-            Some(mark)
-        }
-    };
-
-    let mut model = Model {
-        name: name.to_owned(),
-        gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
-        joints: Vec::new(),
-        bodies: Vec::new(),
-        frames: Vec::new(),
-        tip: FrameId(0),
-        fixed_mass: 0.0,
-        dropped_mass: 0.0,
-    };
-    // Depth-first from the root: (link, body it is fixed to, X_body_link, locked?)
-    let mut stack = vec![(root, None::<usize>, Pose::identity(), false)];
-    let mut visited = vec![false; links.len()];
-    let mut last_leaf = 0;
-    while let Some((li, body, x_bl, locked)) = stack.pop() {
-        visited[li] = true;
-        let link = &links[li];
-        if let Some((inertia, _)) = &link.inertial {
-            match body {
-                _ if locked && options.locked_mass == LockedMass::Drop => {
-                    model.dropped_mass += inertia.mass
-                }
-                None => model.fixed_mass += inertia.mass,
-                Some(b) => model.bodies[b].inertia += inertia.transformed(&x_bl),
-            }
-        }
-        model.frames.push(Frame {
-            name: link.name.clone(),
-            body,
-            placement: x_bl,
-        });
-        let frame_id = model.frames.len() - 1;
-        if children[li].is_empty() {
-            last_leaf = frame_id;
-        }
-        // push in reverse so that children are visited in document order
-        for &ji in children[li].iter().rev() {
-            let j = &joints[ji];
-            let ci = link_index[j.child.as_str()];
-            let active = j.kind.is_some() && !locked && on_chain.as_ref().is_none_or(|m| m[ci]);
-            if let (true, Some(kind)) = (active, j.kind) {
-                let r_axis = align_z_to(&j.axis);
-                let placement = x_bl * j.origin * Pose::new(r_axis, Vector3::zeros());
-                model.joints.push(Joint {
-                    name: j.name.clone(),
-                    kind,
-                    parent: body,
-                    placement,
-                    lower: j.lower,
-                    upper: j.upper,
-                    velocity_limit: j.velocity,
-                    effort_limit: j.effort,
-                    armature: if options.armature {
-                        armature.get(&j.name).copied().unwrap_or(0.0)
-                    } else {
-                        0.0
-                    },
-                    damping: j.damping,
-                    friction: j.friction,
-                });
-                model.bodies.push(Body {
-                    name: j.child.clone(),
-                    inertia: RigidInertia::zero(),
-                });
-                let b = model.bodies.len() - 1;
-                stack.push((
-                    ci,
-                    Some(b),
-                    Pose::new(r_axis.inverse(), Vector3::zeros()),
-                    false,
-                ));
-            } else {
-                // fixed, or locked at 0 clamped into its limits
-                let q = if j.kind.is_some() {
-                    0.0_f64.clamp(j.lower, j.upper)
-                } else {
-                    0.0
-                };
-                let motion = match j.kind {
-                    Some(JointKind::Revolute) => Pose::new(
-                        Rotation3::from_axis_angle(&Unit::new_unchecked(j.axis), q),
-                        Vector3::zeros(),
-                    ),
-                    Some(JointKind::Prismatic) => Pose::from_translation(j.axis * q),
-                    None => Pose::identity(),
-                };
-                let now_locked = locked || j.kind.is_some();
-                stack.push((ci, body, x_bl * j.origin * motion, now_locked));
-            }
-        }
-    }
-    if let Some(i) = visited.iter().position(|v| !v) {
-        return Err(not_tree(format!(
-            "link '{}' is not reachable from the root '{}' (joint loop)",
-            links[i].name, links[root].name
-        )));
-    }
-    model.tip = match &options.tip {
-        Some(t) => model.frame_id(t)?,
-        None => FrameId(last_leaf),
-    };
-    // A moving body without mass and inertia makes M(q) singular.
-    for (i, b) in model.bodies.iter().enumerate() {
-        let has_descendant_mass = model.bodies[i..]
-            .iter()
-            .enumerate()
-            .any(|(k, bb)| bb.inertia.mass > 0.0 && is_ancestor(&model, i, i + k));
-        if !has_descendant_mass && model.joints[i].armature == 0.0 {
-            return Err(Error::BadInertia {
-                link: b.name.clone(),
-                message: format!(
-                    "joint '{}' moves no mass and has no armature: the mass matrix would be singular",
-                    model.joints[i].name
-                ),
-            });
-        }
-    }
-    Ok(model)
-}
-
-/// Whether body `a` is `b` or an ancestor of `b`.
-pub(crate) fn is_ancestor(model: &Model, a: usize, b: usize) -> bool {
-    let mut k = Some(b);
-    while let Some(i) = k {
-        if i == a {
-            return true;
-        }
-        k = model.joints()[i].parent;
-    }
-    false
 }
