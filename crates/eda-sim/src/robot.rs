@@ -1,5 +1,5 @@
-use eda::dynamics::{forward_dynamics, gravity_torques, kinetic_energy};
-use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::dynamics::{forward_dynamics_after_kinematics, gravity_torques, kinetic_energy};
+use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose, frame_velocity};
 use eda::log::{Axis, Quantity};
 use eda::model::RigidInertia;
 use eda::robot::{Fault, Robot, RobotState};
@@ -232,11 +232,8 @@ impl SimRobot {
         }
         let x = frame_pose(&self.plant, &self.plant_data, frame);
         frame_jacobian(&self.plant, &self.plant_data, frame, &mut self.jacobian);
-        let (mut v, mut w) = (Vector3::zeros(), Vector3::zeros());
-        for j in 0..self.q.len() {
-            v += self.jacobian.fixed_view::<3, 1>(0, j) * self.qd[j];
-            w += self.jacobian.fixed_view::<3, 1>(3, j) * self.qd[j];
-        }
+        let twist = frame_velocity(&self.jacobian, &self.qd);
+        let (v, w) = (twist.linear, twist.angular);
         // the table's stiffness and damping are per tool: a pad's points share them
         let share = 1.0 / self.tool_points.len() as f64;
         let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
@@ -277,10 +274,10 @@ impl SimRobot {
             }
             self.tau_total[i] = t;
         }
-        forward_dynamics(
+        // the kinematics at q are the ones computed above for the contact
+        forward_dynamics_after_kinematics(
             &self.plant,
             &mut self.plant_data,
-            &self.q,
             &self.qd,
             &self.tau_total,
         );

@@ -1,6 +1,6 @@
 use eda::dynamics::{
-    coriolis_torques, forward_dynamics, gravity_torques, inverse_dynamics, kinetic_energy,
-    mass_matrix, potential_energy,
+    coriolis_torques, forward_dynamics, forward_dynamics_after_kinematics, gravity_torques,
+    inverse_dynamics, kinetic_energy, mass_matrix, potential_energy,
 };
 use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
 use eda::spatial::so3;
@@ -90,6 +90,12 @@ fn rnea_equals_mass_matrix_plus_bias_and_aba_inverts_it() {
             forward_dynamics(&model, &mut data, &q, &qd, tau.as_slice());
             let err = (&data.ddq - DVector::from_column_slice(&qdd)).amax();
             assert!(err <= 1e-9, "{name}: ABA(RNEA) vs q̈: {err:e}");
+            // with the kinematics already at q (after another algorithm ran them), the same bits
+            let ddq = data.ddq.clone();
+            data.ddq.fill(0.0);
+            forward_kinematics(&model, &mut data, &q);
+            forward_dynamics_after_kinematics(&model, &mut data, &qd, tau.as_slice());
+            assert_eq!(data.ddq, ddq, "{name}: ABA after kinematics");
             // M symmetric positive definite
             assert!(
                 (&m - m.transpose()).amax() <= 1e-12,

@@ -1,7 +1,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 use super::check_gain;
-use crate::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use crate::kinematics::{forward_kinematics, frame_jacobian, frame_pose, frame_velocity};
 use crate::primitives::{Basis, OrientationSubmovement, Primitive, Submovement, VirtualTrajectory};
 use crate::spatial::so3;
 use crate::{Data, Error, FrameId, Jacobian, Model, Result};
@@ -310,10 +310,7 @@ impl Controller {
                 } => {
                     let x = frame_pose(&self.model, &self.data, *frame);
                     frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
-                    let mut v = Vector3::zeros();
-                    for j in 0..n {
-                        v += self.jacobian.fixed_view::<3, 1>(0, j) * qd[j];
-                    }
+                    let v = frame_velocity(&self.jacobian, qd).linear;
                     let r = reference.eval(t);
                     let dv = match mode {
                         DampingMode::VelocityError => r.velocity - v,
@@ -341,10 +338,7 @@ impl Controller {
                 } => {
                     let x = frame_pose(&self.model, &self.data, *frame);
                     frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
-                    let mut w = Vector3::zeros();
-                    for j in 0..n {
-                        w += self.jacobian.fixed_view::<3, 1>(3, j) * qd[j];
-                    }
+                    let w = frame_velocity(&self.jacobian, qd).angular;
                     let (r0, w0) = reference.eval(t);
                     // R Log(Rᵀ R0): the rotation error as a world-frame rotation vector
                     let log_body = so3::log(&(x.rotation.inverse() * r0));

@@ -10,6 +10,13 @@ use crate::spatial::{skew, Pose, Twist, Wrench};
 #[doc(alias = "aba")]
 pub fn forward_dynamics(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], tau: &[f64]) {
     forward_kinematics(model, data, q);
+    forward_dynamics_after_kinematics(model, data, qd, tau);
+}
+
+/// [`forward_dynamics`] without its forward kinematics: `data` must hold
+/// [`forward_kinematics`] at the q the accelerations are for (a simulator that has just used
+/// them for contact saves a second pass).
+pub fn forward_dynamics_after_kinematics(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) {
     let n = model.dof();
     // Pass 1: velocities, velocity-product accelerations, rigid-body inertias and bias wrenches.
     for i in 0..n {

@@ -11,7 +11,7 @@ use crate::model::{Data, JointKind, Model};
 use crate::spatial::{Twist, Wrench};
 
 mod aba;
-pub use aba::forward_dynamics;
+pub use aba::{forward_dynamics, forward_dynamics_after_kinematics};
 
 /// Motion of body i from its parent's, both in their own frames (`X_iλ · m`).
 #[inline(always)]
