@@ -15,6 +15,18 @@
 //! [`scene`](eda_task::scene) types, re-exported here. [`SimWorld`] is the simulator's
 //! [`World`](eda_task::World) for `eda-task`'s phase runner, and [`task::run_task`] runs a whole
 //! task file on the simulated arm.
+//!
+//! ## Run a task file in simulation
+//! ```
+//! let spec = eda_task::TaskSpec::from_file("../../tasks/task1_submovements.toml")?;
+//! let short = eda_task::TaskOptions { time_scale: 0.1 };
+//! let run = eda_sim::run_task(&spec, &short)?;
+//! assert!(run.fault.is_none());
+//! // one log row per control tick of the 0.6 s run, tracking figures per phase
+//! assert_eq!(run.log.rows(), 600);
+//! assert!(run.phases[0].metrics["tracking_rms_m"] < 0.1);
+//! # Ok::<(), eda_task::TaskError>(())
+//! ```
 
 mod canvas;
 mod contact;

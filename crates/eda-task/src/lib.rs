@@ -34,7 +34,7 @@
 //! // a typo is refused with the file, the line and the key meant
 //! let bad = TaskSpec::from_toml(&text.replace("duration_s", "duraton_s"), "hold.toml");
 //! let message = bad.unwrap_err().to_string();
-//! assert!(message.starts_with("hold.toml:8:"), "{message}");
+//! assert!(message.starts_with("hold.toml:7:"), "{message}");
 //! assert!(message.contains("did you mean `duration_s`"), "{message}");
 //! # Ok::<(), eda_task::TaskError>(())
 //! ```
