@@ -5,6 +5,7 @@ mod alloc_count;
 mod common;
 mod dmp;
 mod dynamics;
+mod log;
 mod primitives;
 mod spatial;
 mod urdf;

@@ -1,0 +1,317 @@
+#![allow(missing_docs)]
+//! The task layer on its own, without a simulator: the phase runner on a robot written here,
+//! the World hooks, the run record, and the errors of parsing.
+
+use eda::log::Quantity;
+use eda::robot::{Fault, Robot, RobotState};
+use eda_task::build::build_model;
+use eda_task::record::task_run;
+use eda_task::runner::{guarded, run_phases, settle, PhasesRun, World};
+use eda_task::schema::PhaseSpec;
+use eda_task::{RunRecord, TaskCache, TaskOptions, TaskSpec};
+
+/// A robot whose joints are ideal dampers: q̇ = τ / b, integrated exactly over each period.
+/// Joint-space impedances on it settle at their virtual position, which makes every figure
+/// predictable without a simulator.
+struct Dampers {
+    q: Vec<f64>,
+    t: f64,
+    period: f64,
+    b: f64,
+    /// Fault at this tick (a dropped link, say).
+    fault_at: Option<usize>,
+    ticks: usize,
+}
+
+impl Dampers {
+    fn at(q: &[f64]) -> Self {
+        Self {
+            q: q.to_vec(),
+            t: 0.0,
+            period: 0.002,
+            b: 5.0,
+            fault_at: None,
+            ticks: 0,
+        }
+    }
+}
+
+impl Robot for Dampers {
+    fn dof(&self) -> usize {
+        self.q.len()
+    }
+    fn period_s(&self) -> f64 {
+        self.period
+    }
+    fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
+        state.time_s = self.t;
+        state.q.copy_from_slice(&self.q);
+        Ok(())
+    }
+    fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        if self.fault_at == Some(self.ticks) {
+            return Err(Fault::Communication);
+        }
+        for (q, t) in self.q.iter_mut().zip(tau) {
+            *q += t / self.b * self.period;
+        }
+        self.t += self.period;
+        self.ticks += 1;
+        Ok(())
+    }
+}
+
+/// Records every hook call, as (hook, phase index).
+#[derive(Default)]
+struct Recorder {
+    calls: Vec<(&'static str, usize)>,
+    tools: Vec<Option<String>>,
+}
+
+impl World<Dampers> for Recorder {
+    fn begin_phase(&mut self, _robot: &mut Dampers, index: usize, phase: &PhaseSpec) {
+        self.calls.push(("begin", index));
+        self.tools.push(phase.tool.clone());
+    }
+    fn end_phase(&mut self, _robot: &Dampers, index: usize) {
+        self.calls.push(("end", index));
+    }
+    fn finish(&mut self, run: &mut PhasesRun) {
+        self.calls.push(("finish", run.phases.len()));
+        run.phases[0].metrics.insert("world_figure".into(), 1.0);
+    }
+}
+
+const Q0: [f64; 7] = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0];
+
+/// Two joint-space phases: joint 1 moves 0.2 rad, then joint 4 moves −0.1 rad, each with a
+/// joint impedance stiff against the dampers.
+fn two_phases() -> TaskSpec {
+    let text = r#"
+name = "two-phases"
+control_period_s = 0.002
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+tools = [{ name = "pen", offset_m = [0.0, 0.0, 0.2], contact = { kind = "pen" } }]
+[[phases]]
+name = "first"
+duration_s = 1.0
+tool = "pen"
+[[phases.joint_impedance]]
+stiffness = 100.0
+damping = 1.0
+moves = [{ start_s = 0.1, duration_s = 0.5, amplitude_rad = [0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
+[[phases]]
+name = "second"
+duration_s = 0.5
+[[phases.joint_impedance]]
+stiffness = 100.0
+damping = 1.0
+moves = [{ start_s = 0.0, duration_s = 0.3, amplitude_rad = [0.0, 0.0, 0.0, -0.1, 0.0, 0.0, 0.0] }]
+"#;
+    TaskSpec::from_toml(text, "two-phases.toml").unwrap()
+}
+
+fn run_on(spec: &TaskSpec, robot: Dampers, world: &mut Recorder) -> PhasesRun {
+    let model = build_model(spec).unwrap();
+    let mut robot = guarded(spec, &model, robot).unwrap();
+    let mut cache = TaskCache::prepare(spec).unwrap();
+    run_phases(
+        spec,
+        &model,
+        &mut robot,
+        &Q0,
+        &TaskOptions::default(),
+        world,
+        &mut cache,
+    )
+    .unwrap()
+}
+
+#[test]
+fn phases_run_in_order_on_any_robot_with_the_world_hooks_at_their_points() {
+    let spec = two_phases();
+    let mut world = Recorder::default();
+    let run = run_on(&spec, Dampers::at(&Q0), &mut world);
+    assert!(run.fault.is_none());
+    assert_eq!(
+        world.calls,
+        [
+            ("begin", 0),
+            ("end", 0),
+            ("begin", 1),
+            ("end", 1),
+            ("finish", 2)
+        ]
+    );
+    assert_eq!(world.tools, [Some("pen".to_owned()), None]);
+    // 1 s and 0.5 s at 2 ms, the phase index in its column
+    assert_eq!(run.log.rows(), 750);
+    assert_eq!(
+        (run.phases[0].rows, run.phases[1].rows),
+        ((0, 500), (500, 750))
+    );
+    let phase = run.log.values(Quantity::Phase);
+    assert!(phase[..500].iter().all(|&p| p == 0.0) && phase[500..].iter().all(|&p| p == 1.0));
+    assert!(run.phases[0].span_s.0 == 0.0 && (run.phases[0].span_s.1 - 1.0).abs() < 1e-9);
+    assert!((run.phases[1].span_s.1 - 1.5).abs() < 1e-9);
+    assert_eq!(run.phases[0].metrics["world_figure"], 1.0);
+    // the second phase starts from where the first left the arm: joint 1 stays moved
+    let q1 = run.log.values(Quantity::JointPosition(0));
+    let q4 = run.log.values(Quantity::JointPosition(3));
+    assert!((q1[499] - 0.2).abs() < 2e-3, "{}", q1[499]);
+    assert!((q1[749] - 0.2).abs() < 2e-3, "{}", q1[749]);
+    assert!((q4[749] - (-1.6)).abs() < 2e-3, "{}", q4[749]);
+    // every tick's torque is in the log and within the model's limits
+    assert!(run.phases[0].metrics["torque_max_nm"] > 1.0);
+}
+
+#[test]
+fn a_fault_stops_the_run_and_keeps_the_log_up_to_it() {
+    let spec = two_phases();
+    let mut robot = Dampers::at(&Q0);
+    robot.fault_at = Some(600);
+    let mut world = Recorder::default();
+    let run = run_on(&spec, robot, &mut world);
+    assert_eq!(run.fault.map(|f| f.0), Some(Fault::Communication));
+    assert_eq!(run.log.rows(), 601, "the faulting tick is logged");
+    assert_eq!(run.phases.len(), 2);
+    assert_eq!(world.calls.last(), Some(&("finish", 2)));
+}
+
+#[test]
+fn a_phase_that_starts_away_from_the_robot_is_refused_unless_bridged() {
+    let text = r#"
+name = "jump"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "reach"
+duration_s = 1.2
+[[phases.position]]
+frame = "flange"
+stiffness = 300.0
+damping = 30.0
+trajectory = [{ type = "constant", position_m = [0.4, 0.3, 0.5] }]
+"#;
+    let spec = TaskSpec::from_toml(text, "jump.toml").unwrap();
+    let model = build_model(&spec).unwrap();
+    let robot = guarded(&spec, &model, Dampers::at(&Q0)).unwrap();
+    let mut robot = robot;
+    let err = run_phases(
+        &spec,
+        &model,
+        &mut robot,
+        &Q0,
+        &TaskOptions::default(),
+        &mut (),
+        &mut TaskCache::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("jump.toml") && err.contains("phases[0].max_start_jump_m"),
+        "{err}"
+    );
+    let mut bridged = spec.clone();
+    bridged.phases[0].bridge_s = Some(1.0);
+    let mut robot = guarded(&bridged, &model, Dampers::at(&Q0)).unwrap();
+    robot.inner_mut().b = 50.0;
+    let run = run_phases(
+        &bridged,
+        &model,
+        &mut robot,
+        &Q0,
+        &TaskOptions::default(),
+        &mut (),
+        &mut TaskCache::default(),
+    )
+    .unwrap();
+    // the bridge starts the virtual position at the flange (no jump in the first row) and
+    // ends it at the phase's own, which the arm then follows
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    assert_eq!(run.log.rows(), 600);
+    let row = run.log.row(0);
+    let p = |signal, axis| {
+        let q = Quantity::Spatial {
+            signal,
+            element: 0,
+            axis,
+        };
+        row[run.log.find(q).unwrap()]
+    };
+    use eda::log::{Axis, Spatial};
+    let jump: f64 = Axis::ALL
+        .iter()
+        .map(|&a| (p(Spatial::Position, a) - p(Spatial::VirtualPosition, a)).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(jump < 1e-9, "{jump}");
+    let m = &run.phases[0].metrics;
+    let end = [m["p0_final_x_m"], m["p0_final_y_m"], m["p0_final_z_m"]];
+    assert_eq!(end, [0.4, 0.3, 0.5]);
+    assert!(m["tracking_final_m"] < 0.6 * m["tracking_max_m"], "{m:?}");
+}
+
+#[test]
+fn settling_on_a_robot_without_world_ends_at_its_last_measured_configuration() {
+    let mut spec = two_phases();
+    spec.robot.initial_q_rad = None;
+    spec.robot.home_q_rad = Some(Q0.to_vec());
+    spec.robot.settle_s = 0.1;
+    let model = build_model(&spec).unwrap();
+    let mut robot = Dampers::at(&Q0);
+    let q = settle(
+        &spec,
+        &model,
+        &mut robot,
+        &mut (),
+        &mut TaskCache::default(),
+    )
+    .unwrap();
+    // the settle's joint impedances are dropped (only phase 0's other elements hold): the
+    // dampers stay where they are
+    assert_eq!(q, Q0.to_vec());
+    assert_eq!(robot.ticks, 50);
+}
+
+#[test]
+fn the_run_record_names_what_ran_and_survives_json() {
+    let spec = two_phases();
+    let model = build_model(&spec).unwrap();
+    let run = run_on(&spec, Dampers::at(&Q0), &mut Recorder::default());
+    let run = task_run(&spec, &model, Q0.to_vec(), run);
+    let record = run.record(&spec);
+    assert_eq!(record.task, "two-phases");
+    assert_eq!(record.phases.len(), 2);
+    assert_eq!(record.phases[1].rows, (500, 750));
+    assert!(record.phases[0].metrics.contains_key("torque_max_nm"));
+    assert_eq!(record.table_height_m, None);
+    let back: RunRecord = serde_json::from_str(&serde_json::to_string(&record).unwrap()).unwrap();
+    assert_eq!(back, record);
+    // one replay frame every 20 ms: body origins, the base and the tip
+    assert_eq!(run.replay_stride, 10);
+    assert_eq!(run.replay.len(), 75);
+    assert_eq!(
+        run.replay[0].len(),
+        1 + 7 + 1 + 1,
+        "base, 7 bodies, tip, pen"
+    );
+}
+
+#[test]
+fn an_unknown_key_is_named_with_its_line_and_the_key_meant_where_it_stands() {
+    let text = "name = \"t\"\n[robot]\nsettle = 1.0\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n";
+    let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
+    assert!(err.starts_with("t.toml:3:"), "{err}");
+    // the suggestion comes from the keys valid in [robot], not from the whole schema
+    assert!(err.contains("did you mean `settle_s`"), "{err}");
+    let text =
+        "name = \"t\"\n[robot]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\nbridge_lift = 0.1\n";
+    let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
+    assert!(err.contains("did you mean `bridge_lift_m`"), "{err}");
+    // the simulator's section takes no period or table of its own
+    let text = "name = \"t\"\n[robot]\n[environment.sim]\nperiod_s = 0.003\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n";
+    let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
+    assert!(err.contains("unknown field `period_s`"), "{err}");
+}

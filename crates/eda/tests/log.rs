@@ -1,0 +1,95 @@
+//! The typed log layout: names derived from quantities parse back to them; CSV round trips.
+
+use eda::log::{Axis, Log, LogLayout, Quantity, Spatial};
+
+fn all_quantities() -> Vec<Quantity> {
+    let mut v = vec![Quantity::Time, Quantity::Phase, Quantity::Contact];
+    for i in 0..12 {
+        v.extend([
+            Quantity::JointPosition(i),
+            Quantity::JointVelocity(i),
+            Quantity::JointTorque(i),
+        ]);
+    }
+    for element in 0..12 {
+        v.push(Quantity::OrientationError { element });
+        for signal in [
+            Spatial::Position,
+            Spatial::VirtualPosition,
+            Spatial::Velocity,
+            Spatial::VirtualVelocity,
+        ] {
+            for axis in Axis::ALL {
+                v.push(Quantity::Spatial {
+                    signal,
+                    element,
+                    axis,
+                });
+            }
+        }
+    }
+    v.extend(Axis::ALL.map(Quantity::ContactForce));
+    v
+}
+
+#[test]
+fn every_quantity_name_parses_back_to_it_and_names_are_unique() {
+    let all = all_quantities();
+    let names: Vec<String> = all.iter().map(Quantity::to_string).collect();
+    for (q, name) in all.iter().zip(&names) {
+        assert_eq!(Quantity::parse(name), Some(*q), "{name}");
+    }
+    let mut sorted = names.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), names.len(), "two quantities share a name");
+    // the names the paper's logs have always had
+    for (name, q) in [
+        ("q1_rad", Quantity::JointPosition(0)),
+        ("qd7_rad_s", Quantity::JointVelocity(6)),
+        ("tau3_nm", Quantity::JointTorque(2)),
+        ("fz_n", Quantity::ContactForce(Axis::Z)),
+        ("rot_err_rad", Quantity::OrientationError { element: 0 }),
+        ("rot_err1_rad", Quantity::OrientationError { element: 1 }),
+    ] {
+        assert_eq!(Quantity::parse(name), Some(q), "{name}");
+    }
+    let p0 = |element| Quantity::Spatial {
+        signal: Spatial::VirtualPosition,
+        element,
+        axis: Axis::X,
+    };
+    assert_eq!(Quantity::parse("p0_x_m"), Some(p0(0)));
+    assert_eq!(Quantity::parse("p01_x_m"), Some(p0(1)), "p0 of element 1");
+    for unknown in [
+        "q0_rad", "qd1_rad", "p_w_m", "p_x_m_s", "v_x_m", "tau01_nm", "x", "",
+    ] {
+        assert_eq!(Quantity::parse(unknown), None, "{unknown}");
+    }
+}
+
+#[test]
+fn a_log_written_as_csv_reads_back_with_its_quantities() {
+    let quantities = [
+        Quantity::Time,
+        Quantity::JointPosition(0),
+        Quantity::ContactForce(Axis::Z),
+    ];
+    let log = Log {
+        layout: LogLayout::from_quantities(&quantities),
+        data: vec![0.0, 0.5, 1.25, 0.001, -0.1, 7.0],
+    };
+    let mut csv = Vec::new();
+    log.write_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    assert!(text.starts_with("t_s,q1_rad,fz_n\n"), "{text}");
+    let back = Log::from_csv_str(&text, "log.csv").unwrap();
+    assert_eq!(back, log);
+    assert_eq!(back.values(Quantity::ContactForce(Axis::Z)), [1.25, 7.0]);
+    assert_eq!(back.layout.joints(), 1);
+    // a column eda does not know is kept by name, found by no quantity
+    let other = Log::from_csv_str("t_s,battery_v\n0,24.1\n", "other.csv").unwrap();
+    assert_eq!(other.layout.names(), ["t_s", "battery_v"]);
+    assert_eq!(other.find(Quantity::Time), Some(0));
+    assert_eq!(other.layout.joints(), 0);
+}
