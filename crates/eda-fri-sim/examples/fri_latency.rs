@@ -52,15 +52,8 @@ fn session(seconds: f64, realtime: bool, busy_poll: bool) {
             }
         }
         let q = client.wait_for_commanding().expect("commanding");
-        let mut c = phase_controller(
-            &spec,
-            &model,
-            0,
-            &q,
-            &mut Vec::new(),
-            &mut TaskCache::default(),
-        )
-        .expect("controller");
+        let mut c =
+            phase_controller(&spec, &model, 0, &q, &mut TaskCache::default()).expect("controller");
         let mut state = RobotState::new(7);
         let mut est = eda::control::VelocityEstimator::new(7, 0.001, 1.0).unwrap();
         let ticks = (seconds * 1000.0) as usize;

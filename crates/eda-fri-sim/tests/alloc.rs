@@ -30,15 +30,7 @@ fn the_fri_control_tick_allocates_nothing() {
     let config = SimFriConfig::loopback(client.local_addr().unwrap(), 3, 1.5);
     let server = std::thread::spawn(move || serve(sim, &config).unwrap());
     let q = client.wait_for_commanding().unwrap();
-    let mut c = phase_controller(
-        &spec,
-        &model,
-        0,
-        &q,
-        &mut Vec::new(),
-        &mut TaskCache::default(),
-    )
-    .unwrap();
+    let mut c = phase_controller(&spec, &model, 0, &q, &mut TaskCache::default()).unwrap();
     let mut state = RobotState::new(7);
     let mut est = VelocityEstimator::new(7, 0.003, 1.0).unwrap();
     let mut tau = [0.0; 7];

@@ -74,14 +74,14 @@ fn bench(c: &mut Criterion) {
     let mut cache = TaskCache::prepare(&spec).unwrap();
     g.bench_function("build_erase_controller_prepared", |b| {
         b.iter(|| {
-            let c = phase_controller(&spec, &model, 1, &q0, &mut Vec::new(), &mut cache);
+            let c = phase_controller(&spec, &model, 1, &q0, &mut cache);
             black_box(c.unwrap())
         })
     });
     g.bench_function("build_erase_controller_from_scratch", |b| {
         b.iter(|| {
             let mut fresh = TaskCache::default();
-            let c = phase_controller(&spec, &model, 1, &q0, &mut Vec::new(), &mut fresh);
+            let c = phase_controller(&spec, &model, 1, &q0, &mut fresh);
             black_box(c.unwrap())
         })
     });

@@ -440,15 +440,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
         if fd {
             robot = robot.with_finite_difference_velocity();
         }
-        let mut c = phase_controller(
-            &spec,
-            &model,
-            0,
-            &q0,
-            &mut Vec::new(),
-            &mut TaskCache::default(),
-        )
-        .unwrap();
+        let mut c = phase_controller(&spec, &model, 0, &q0, &mut TaskCache::default()).unwrap();
         let mut log = Log::for_run(&c, &robot);
         let out = run(
             &mut robot,
@@ -627,7 +619,7 @@ fn a_task_cache_learns_each_dmp_once() {
     assert_eq!(cache.len(), 1);
     let (model, q0) = prepare(&spec).unwrap();
     for phase in 0..2 {
-        phase_controller(&spec, &model, phase, &q0, &mut Vec::new(), &mut cache).unwrap();
+        phase_controller(&spec, &model, phase, &q0, &mut cache).unwrap();
     }
     assert_eq!(cache.len(), 1);
     let mut word = eda_task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();

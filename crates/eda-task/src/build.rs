@@ -140,12 +140,11 @@ pub(crate) fn build_trajectory(
                 .map_err(err)?;
                 x0.add(osc);
             }
-            TermSpec::Dmp {
-                reversed, start_s, ..
-            } => {
-                let d = cache.dmp(spec, &key, term, period)?;
+            TermSpec::Dmp(dmp) => {
+                let d = cache.dmp(spec, &key, dmp, period)?;
                 paths.push((d.demo, d.rollout));
-                if *reversed {
+                let start_s = &dmp.start_s;
+                if dmp.reversed {
                     let r = Reversed::new(d.trajectory, *start_s)
                         .ok_or_else(|| invalid(spec, key.clone(), "cannot reverse"))?;
                     x0.add(r);
@@ -191,24 +190,24 @@ pub(crate) fn build_trajectory(
 }
 
 /// The controller of phase `index` of `spec` for the robot at `q` (an orientation "hold" and
-/// joint targets start from the measured pose). Its DMP terms come from `cache` and their
-/// paths are appended to `paths`.
+/// joint targets start from the measured pose), its DMP terms from `cache` (learned there on
+/// first use).
 pub fn phase_controller(
     spec: &TaskSpec,
     model: &Model,
     index: usize,
     q: &[f64],
-    paths: &mut Vec<DrawnPath>,
     cache: &mut TaskCache,
 ) -> Result<Controller, TaskError> {
     let phase = spec
         .phases
         .get(index)
         .ok_or_else(|| invalid(spec, "phases".into(), format!("no phase {index}")))?;
-    build_controller(spec, model, index, phase, q, paths, cache)
+    build_controller(spec, model, index, phase, q, &mut Vec::new(), cache)
 }
 
-/// [`phase_controller`] for a phase given by value (the settle's frozen copy of phase 0).
+/// [`phase_controller`] for a phase given by value (the settle's frozen copy of phase 0), the
+/// DMP terms' paths appended to `paths`.
 pub(crate) fn build_controller(
     spec: &TaskSpec,
     model: &Model,

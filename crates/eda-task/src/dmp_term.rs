@@ -10,7 +10,7 @@ use eda::primitives::{InPlane, SampledTrajectory};
 use nalgebra::Vector3;
 
 use crate::load::{invalid, TaskError};
-use crate::schema::{TaskSpec, TermSpec};
+use crate::schema::{DmpTermSpec, TaskSpec, TermSpec};
 use crate::validate::MAX_PHASE_S;
 
 /// A DMP term's demonstration and its reproduction (world x, y in m).
@@ -50,9 +50,9 @@ impl TaskCache {
         for (i, phase) in spec.phases.iter().enumerate() {
             for (k, p) in phase.position.iter().enumerate() {
                 for (j, term) in p.trajectory.iter().enumerate() {
-                    if matches!(term, TermSpec::Dmp { .. }) {
+                    if let TermSpec::Dmp(d) = term {
                         let key = format!("phases[{i}].position[{k}].trajectory[{j}]");
-                        cache.dmp(spec, &key, term, spec.control_period_s)?;
+                        cache.dmp(spec, &key, d, spec.control_period_s)?;
                     }
                 }
             }
@@ -65,7 +65,7 @@ impl TaskCache {
         &mut self,
         spec: &TaskSpec,
         key: &str,
-        term: &TermSpec,
+        term: &DmpTermSpec,
         period: f64,
     ) -> Result<DmpTerm, TaskError> {
         let id = DmpKey::new(spec, term, period);
@@ -93,27 +93,15 @@ struct DmpKey {
 }
 
 impl DmpKey {
-    fn new(spec: &TaskSpec, term: &TermSpec, period: f64) -> Self {
-        let TermSpec::Dmp {
-            demo,
-            size_m,
-            centre_m,
-            samples,
-            duration_s,
-            smooth_window_s,
-            dmp,
-            ..
-        } = term
-        else {
-            unreachable!("DMP keys are made for DMP terms")
-        };
+    fn new(spec: &TaskSpec, term: &DmpTermSpec, period: f64) -> Self {
+        let (c, dmp) = (term.centre_m, &term.dmp);
         let reals = [
-            *size_m,
-            centre_m[0],
-            centre_m[1],
-            centre_m[2],
-            *duration_s,
-            smooth_window_s.unwrap_or(f64::NAN),
+            term.size_m,
+            c[0],
+            c[1],
+            c[2],
+            term.duration_s,
+            term.smooth_window_s.unwrap_or(f64::NAN),
             dmp.alpha_z,
             dmp.beta_z,
             dmp.alpha_s,
@@ -123,8 +111,8 @@ impl DmpKey {
         ]
         .map(f64::to_bits);
         Self {
-            demo: spec.resolve(demo),
-            samples: *samples,
+            demo: spec.resolve(&term.demo),
+            samples: term.samples,
             n_basis: dmp.n_basis,
             regression: dmp.regression,
             reals,
@@ -135,10 +123,10 @@ impl DmpKey {
 fn build_dmp(
     spec: &TaskSpec,
     key: &str,
-    term: &TermSpec,
+    term: &DmpTermSpec,
     period: f64,
 ) -> Result<DmpTerm, TaskError> {
-    let TermSpec::Dmp {
+    let DmpTermSpec {
         demo,
         size_m,
         centre_m,
@@ -147,10 +135,7 @@ fn build_dmp(
         smooth_window_s,
         dmp,
         ..
-    } = term
-    else {
-        unreachable!()
-    };
+    } = term;
     let err = |e: eda::Error| invalid(spec, key.to_owned(), e);
     let raw = Demonstration::from_csv(spec.resolve(demo)).map_err(err)?;
     if raw.dim() != 2 {

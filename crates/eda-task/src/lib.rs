@@ -62,10 +62,9 @@ pub fn check(spec: &TaskSpec) -> Result<eda::Model, TaskError> {
     validate::validate(spec)?;
     let model = build::build_model(spec)?;
     let q = validate::start_guess(spec, &model)?;
-    let mut paths = Vec::new();
     let mut cache = TaskCache::default();
     for i in 0..spec.phases.len() {
-        build::phase_controller(spec, &model, i, &q, &mut paths, &mut cache)?;
+        build::phase_controller(spec, &model, i, &q, &mut cache)?;
     }
     Ok(model)
 }

@@ -393,31 +393,7 @@ pub enum TermSpec {
         ramp_s: f64,
     },
     /// A shape learned by a DMP from a 2-D demonstration, drawn in the table's xy plane.
-    Dmp {
-        /// The demonstration CSV (t, x, y), relative to the task file.
-        demo: String,
-        /// Scale the demonstration so its larger extent is this many metres.
-        size_m: f64,
-        /// Where the centre of the demonstration's bounding box goes (m); z is the height.
-        centre_m: [f64; 3],
-        /// Resample the demonstration to this many samples (the paper: 2331).
-        #[serde(default)]
-        samples: Option<usize>,
-        /// τ (s): the duration it is stretched to (the paper: 7 s).
-        duration_s: f64,
-        /// Gaussian smoothing window (s) of velocity and acceleration (the paper: 0.165).
-        #[serde(default)]
-        smooth_window_s: Option<f64>,
-        /// DMP parameters (defaults are the paper's).
-        #[serde(default)]
-        dmp: DmpConfig,
-        /// Play it backwards (erasing retraces the drawing).
-        #[serde(default)]
-        reversed: bool,
-        /// Start (s).
-        #[serde(default)]
-        start_s: f64,
-    },
+    Dmp(DmpTermSpec),
     /// A recorded trajectory: CSV with columns t, x, y, z (s, m).
     Sampled {
         /// The CSV, relative to the task file.
@@ -429,4 +405,33 @@ pub enum TermSpec {
         #[serde(default)]
         start_s: f64,
     },
+}
+
+/// A virtual-trajectory term learned by a DMP from a 2-D demonstration (`type = "dmp"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DmpTermSpec {
+    /// The demonstration CSV (t, x, y), relative to the task file.
+    pub demo: String,
+    /// Scale the demonstration so its larger extent is this many metres.
+    pub size_m: f64,
+    /// Where the centre of the demonstration's bounding box goes (m); z is the height.
+    pub centre_m: [f64; 3],
+    /// Resample the demonstration to this many samples (the paper: 2331).
+    #[serde(default)]
+    pub samples: Option<usize>,
+    /// τ (s): the duration it is stretched to (the paper: 7 s).
+    pub duration_s: f64,
+    /// Gaussian smoothing window (s) of velocity and acceleration (the paper: 0.165).
+    #[serde(default)]
+    pub smooth_window_s: Option<f64>,
+    /// DMP parameters (defaults are the paper's).
+    #[serde(default)]
+    pub dmp: DmpConfig,
+    /// Play it backwards (erasing retraces the drawing).
+    #[serde(default)]
+    pub reversed: bool,
+    /// Start (s).
+    #[serde(default)]
+    pub start_s: f64,
 }

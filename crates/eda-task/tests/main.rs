@@ -196,37 +196,21 @@ trajectory = [{ type = "constant", position_m = [0.4, 0.3, 0.5] }]
 "#;
     let spec = TaskSpec::from_toml(text, "jump.toml").unwrap();
     let model = build_model(&spec).unwrap();
-    let robot = guarded(&spec, &model, Dampers::at(&Q0)).unwrap();
-    let mut robot = robot;
-    let err = run_phases(
-        &spec,
-        &model,
-        &mut robot,
-        &Q0,
-        &TaskOptions::default(),
-        &mut (),
-        &mut TaskCache::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    // on slow dampers (b = 50 N·m·s/rad), with a real robot's world
+    let run = |spec: &TaskSpec| {
+        let mut robot = guarded(spec, &model, Dampers::at(&Q0)).unwrap();
+        robot.inner_mut().b = 50.0;
+        let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
+        run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
+    };
+    let err = run(&spec).unwrap_err().to_string();
     assert!(
         err.contains("jump.toml") && err.contains("phases[0].max_start_jump_m"),
         "{err}"
     );
     let mut bridged = spec.clone();
     bridged.phases[0].bridge_s = Some(1.0);
-    let mut robot = guarded(&bridged, &model, Dampers::at(&Q0)).unwrap();
-    robot.inner_mut().b = 50.0;
-    let run = run_phases(
-        &bridged,
-        &model,
-        &mut robot,
-        &Q0,
-        &TaskOptions::default(),
-        &mut (),
-        &mut TaskCache::default(),
-    )
-    .unwrap();
+    let run = run(&bridged).unwrap();
     // the bridge starts the virtual position at the flange (no jump in the first row) and
     // ends it at the phase's own, which the arm then follows
     assert!(run.fault.is_none(), "{:?}", run.fault);
