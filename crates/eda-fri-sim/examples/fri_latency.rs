@@ -1,7 +1,7 @@
 //! Latency of the client's receive → decode → control → encode → send path over loopback at
 //! 1 kHz, and the cycles the robot side counted as missed.
 //!
-//! `cargo run --release -p eda-fri --example fri_latency -- [SECONDS] [--busy-poll] [--rt]`
+//! `cargo run --release -p eda-fri-sim --example fri_latency -- [SECONDS] [--busy-poll] [--rt]`
 //! (default 60 s):
 //! the simulated FRI robot serves task 1 of the paper; the client runs the paper's controller.
 //! For every control tick it takes the time from the monitoring datagram's arrival (`recv`
