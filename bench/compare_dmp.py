@@ -1,6 +1,6 @@
 """movement_primitives side by side with eda's DMP benches, on the same demonstration.
 
-The demonstration is bench/../shared LASA Angle_1 resampled to P = 2331 samples and stretched to
+The demonstration is the repository's LASA Angle_1 (data/lasa) resampled to P = 2331 samples and stretched to
 tau = 7 s (the paper's drawing), learned with N = 100 weights; the rollout covers 7 s at 1 ms.
 Run by bench/compare_dmp.sh, which runs eda's criterion benches in the same session and prints
 the ratios. Reference tool only: nothing of it is used by eda.

@@ -3,7 +3,7 @@
 # session, and the ratios. Needs: pip install movement-primitives pytransform3d.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-DEMO=../shared/data/lasa/Angle_1.csv
+DEMO=data/lasa/Angle_1.csv
 python3 bench/compare_dmp.py "$DEMO" > target/compare_dmp.json
 cargo bench -p eda --bench dmp -- --warm-up-time 1 --measurement-time 3 >/dev/null 2>&1
 python3 - <<'PY'

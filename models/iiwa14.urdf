@@ -4,7 +4,7 @@
 
   Source: Drake's model (RobotLocomotion/drake, manipulation/models/iiwa_description/urdf/
   iiwa14_no_collision.urdf, now RobotLocomotion/models iiwa_description; BSD-3-Clause), as
-  tabulated in shared/docs/iiwa14-parameters.md section 2.2: joint origins and axes, masses,
+  tabulated in the project's notes on the iiwa14's parameters: joint origins and axes, masses,
   centres of mass, inertias (2023-07 orientation for links 2 and 4), KUKA datasheet limits
   (position, velocity, torque), and the rotor inertia and gear ratio of each drive
   (Drake PR #19344), which give the reflected armature G^2 J_r = 3.382 (joints 1-4), 1.321 (5)

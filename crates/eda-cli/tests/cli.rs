@@ -298,7 +298,7 @@ moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0,
 fn learn_writes_a_model_and_reports_the_reproduction_error() {
     let demo = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/lasa/Angle_1.csv"
+        "/../../data/lasa/Angle_1.csv"
     );
     let dir = out_dir("learn");
     std::fs::create_dir_all(&dir).unwrap();

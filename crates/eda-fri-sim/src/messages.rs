@@ -1,4 +1,4 @@
-//! FRI 1.14–1.16 messages, field numbers and labels as documented (shared/docs/fri-protocol.md
+//! FRI 1.14–1.16 messages, field numbers and labels as KUKA documents them (the message tables of
 //! §1.3); FRI 2.x messages decode with this schema (new fields are skipped). The IO and
 //! transformation parts are left out: eda does not use them, and prost skips them on decoding.
 #![allow(missing_docs)]

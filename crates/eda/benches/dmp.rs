@@ -8,7 +8,7 @@ use eda::dmp::{Demonstration, Dmp, DmpConfig, Preprocess, RolloutOptions};
 fn demo() -> Demonstration {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/lasa/Angle_1.csv"
+        "/../../data/lasa/Angle_1.csv"
     );
     let raw = Demonstration::from_csv(path).unwrap();
     // resample to 2331 samples over the demonstration, then give it the paper's τ = 7 s

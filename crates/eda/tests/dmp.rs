@@ -7,13 +7,13 @@ use std::path::PathBuf;
 fn lasa_dir() -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/lasa"
+        "/../../data/lasa"
     ))
 }
 
 fn lasa_files() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(lasa_dir())
-        .expect("../shared/data/lasa")
+        .expect("data/lasa")
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "csv"))
         .collect();
@@ -38,7 +38,7 @@ fn reproduction_error(demo: &Demonstration, config: &DmpConfig) -> f64 {
 #[test]
 fn dmp_reproduces_every_lasa_demonstration() {
     let files = lasa_files();
-    assert_eq!(files.len(), 70, "the LASA set in ../shared/data/lasa");
+    assert_eq!(files.len(), 70, "the LASA set in data/lasa");
     let config = DmpConfig::default();
     let mut worst_raw: (f64, String) = (0.0, String::new());
     let mut worst_smooth: (f64, String) = (0.0, String::new());
