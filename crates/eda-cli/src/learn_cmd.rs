@@ -41,7 +41,8 @@ pub struct LearnArgs {
     /// Central instead of the paper's forward differences.
     #[arg(long)]
     central: bool,
-    /// Also write the rollout at the demonstration's time stamps (CSV).
+    /// Also write the rollout at the demonstration's time stamps (CSV; one row per row of the
+    /// demonstration, the rollout interpolated linearly between its steps).
     #[arg(long, value_name = "OUT.csv")]
     rollout: Option<PathBuf>,
 }
@@ -98,14 +99,32 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
         .with_context(|| format!("cannot write {}", a.output.display()))?;
     println!("model written to {}", a.output.display());
     if let Some(path) = &a.rollout {
+        // one row per time stamp of the demonstration as given, the rollout interpolated there
         let mut text = format!("t,{}\n", dmp.names.join(","));
-        for k in 0..r.len() {
-            let t = pre.times[k.min(pre.len() - 1)];
-            let row: Vec<String> = r.position(k).iter().map(|x| format!("{x}")).collect();
+        for &t in &demo.times {
+            let row: Vec<String> = rollout_at(&r, t - demo.times[0])
+                .iter()
+                .map(|x| format!("{x}"))
+                .collect();
             text.push_str(&format!("{t},{}\n", row.join(",")));
         }
         std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
         println!("rollout written to {}", path.display());
     }
     Ok(())
+}
+
+/// The rollout's position at time `t` (s from its start), linear between its samples and held
+/// beyond its ends.
+fn rollout_at(r: &eda::dmp::Rollout, t: f64) -> Vec<f64> {
+    let last = r.len() - 1;
+    let k = r.times.partition_point(|&s| s <= t).clamp(1, last.max(1)) - 1;
+    let (a, b) = (r.position(k), r.position((k + 1).min(last)));
+    let span = r.times[(k + 1).min(last)] - r.times[k];
+    let w = if span > 0.0 {
+        ((t - r.times[k]) / span).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a.iter().zip(b).map(|(x, y)| x + w * (y - x)).collect()
 }

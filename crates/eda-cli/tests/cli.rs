@@ -296,10 +296,7 @@ moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0,
 
 #[test]
 fn learn_writes_a_model_and_reports_the_reproduction_error() {
-    let demo = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/lasa/Angle_1.csv"
-    );
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa/Angle_1.csv");
     let dir = out_dir("learn");
     std::fs::create_dir_all(&dir).unwrap();
     let model = dir.join("angle.json");
@@ -326,6 +323,29 @@ fn learn_writes_a_model_and_reports_the_reproduction_error() {
         std::fs::read_to_string(&rollout).unwrap().lines().count(),
         1001
     );
+    // a demonstration whose 6-decimal time stamps once lost its last sample to a floor: every
+    // sample is learned, and the rollout has a row at every time stamp of the file
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa/CShape_5.csv");
+    let (code, stdout, err) = eda(&[
+        "learn",
+        demo,
+        "-o",
+        model.to_str().unwrap(),
+        "--rollout",
+        rollout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("from 1000 samples"), "{stdout}");
+    let stamps = |text: &str| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_owned())
+            .collect()
+    };
+    let written = std::fs::read_to_string(&rollout).unwrap();
+    let given = std::fs::read_to_string(demo).unwrap();
+    let parse = |v: Vec<String>| -> Vec<f64> { v.iter().map(|t| t.parse().unwrap()).collect() };
+    assert_eq!(parse(stamps(&written)), parse(stamps(&given)));
     let bad = tmp("demo.csv", "t,x\n0,1\n1,2\n");
     let (code, _, err) = eda(&[
         "learn",

@@ -6,10 +6,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda::dmp::{Demonstration, Dmp, DmpConfig, Preprocess, RolloutOptions};
 
 fn demo() -> Demonstration {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/lasa/Angle_1.csv"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa/Angle_1.csv");
     let raw = Demonstration::from_csv(path).unwrap();
     // resample to 2331 samples over the demonstration, then give it the paper's τ = 7 s
     let dt = raw.duration_s() / 2330.0;

@@ -5,10 +5,7 @@ use eda::dmp::{
 use std::path::PathBuf;
 
 fn lasa_dir() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/lasa"
-    ))
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa"))
 }
 
 fn lasa_files() -> Vec<PathBuf> {
@@ -407,6 +404,53 @@ fn preprocessing_resamples_nonuniform_time() {
         p.velocities.iter().all(|v| (v[0] - 2.0).abs() < 1e-9),
         "velocity of a line"
     );
+}
+
+/// Time stamps written with 6 decimals (LASA's CSVs) are not uniform to 1e-6 and get
+/// resampled: every sample count and step must keep the first and the last sample (the DMP's
+/// start and goal), never drop the last one to a floor.
+#[test]
+fn resampling_keeps_the_first_and_the_last_sample() {
+    for (n, duration) in [(1000, 4.69), (1000, 1.0), (999, 3.3), (2331, 7.0), (7, 0.5)] {
+        let times: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = duration * k as f64 / (n - 1) as f64;
+                (t * 1e6).round() / 1e6
+            })
+            .collect();
+        let pos: Vec<Vec<f64>> = times.iter().map(|&t| vec![t.sin(), t * t]).collect();
+        let demo = Demonstration::from_samples(vec!["x".into(), "y".into()], times, pos).unwrap();
+        let p = demo.preprocess(&Preprocess::default()).unwrap();
+        assert_eq!(p.len(), n, "{n} samples over {duration} s");
+        assert_eq!(p.times[n - 1], demo.times[n - 1]);
+        assert_eq!(p.positions[n - 1], demo.positions[n - 1], "the goal");
+        assert_eq!(p.positions[0], demo.positions[0], "the start");
+        // resampled to P samples (task files' `samples`), whatever P
+        for samples in [5, 100, 2331, 4000] {
+            let dt = demo.duration_s() / (samples - 1) as f64;
+            let r = demo
+                .preprocess(&Preprocess {
+                    resample_dt_s: Some(dt),
+                    ..Default::default()
+                })
+                .unwrap();
+            assert_eq!(r.len(), samples, "{n} → {samples}");
+            assert_eq!(r.positions[samples - 1], demo.positions[n - 1]);
+        }
+    }
+    // a step that does not divide the span: the nearest smaller one that does
+    let times: Vec<f64> = (0..11).map(|k| k as f64 * 0.1).collect();
+    let pos: Vec<Vec<f64>> = times.iter().map(|&t| vec![t]).collect();
+    let demo = Demonstration::from_samples(vec!["x".into()], times, pos).unwrap();
+    let r = demo
+        .preprocess(&Preprocess {
+            resample_dt_s: Some(0.3),
+            ..Default::default()
+        })
+        .unwrap();
+    assert_eq!(r.len(), 5, "4 steps of 0.25 s");
+    assert_eq!(r.positions[4], vec![1.0]);
+    assert!((r.times[1] - 0.25).abs() < 1e-15);
 }
 
 #[test]

@@ -26,7 +26,9 @@ pub enum Differences {
 #[serde(deny_unknown_fields, default)]
 pub struct Preprocess {
     /// Resample to this step (s); `None` resamples to the mean step only when the steps are not
-    /// uniform (to 1e-6 relative).
+    /// uniform (to 1e-6 relative). The span is divided into equal steps as close to this as
+    /// divide it (the number of steps rounded when within 1e-6 of a whole number, else rounded
+    /// up), so that the first and the last sample are always kept.
     pub resample_dt_s: Option<f64>,
     /// The finite-difference scheme.
     pub differences: Differences,
@@ -275,9 +277,13 @@ impl Demonstration {
             None => None,
         };
         if let Some(dt) = dt {
-            let count = (self.duration_s() / dt).floor() as usize + 1;
-            let t0 = self.times[0];
-            out.times = (0..count).map(|k| t0 + k as f64 * dt).collect();
+            let steps = resample_steps(self.duration_s(), dt)?;
+            let (t0, t1) = (self.times[0], self.times[n - 1]);
+            let step = (t1 - t0) / steps as f64;
+            // the first and the last sample stay where they are
+            out.times = (0..=steps)
+                .map(|k| if k == steps { t1 } else { t0 + k as f64 * step })
+                .collect();
             out.positions = out.times.iter().map(|&t| self.interpolate(t)).collect();
         }
         let step = (out.times[out.len() - 1] - out.times[0]) / (out.len() - 1) as f64;
@@ -306,6 +312,27 @@ impl Demonstration {
             .map(|(x0, x1)| x0 + a * (x1 - x0))
             .collect()
     }
+}
+
+/// The most samples a resampled demonstration may have.
+pub const MAX_RESAMPLED: usize = 10_000_000;
+
+/// The number of equal steps into which a span of `duration_s` is resampled at about `dt`
+/// (see [`Preprocess::resample_dt_s`]), bounded by [`MAX_RESAMPLED`].
+fn resample_steps(duration_s: f64, dt: f64) -> Result<usize> {
+    let k = duration_s / dt;
+    let steps = if (k - k.round()).abs() <= 1e-6 * k.max(1.0) {
+        k.round()
+    } else {
+        k.ceil()
+    };
+    if !(steps.is_finite() && steps < MAX_RESAMPLED as f64) {
+        return Err(Error::InvalidValue {
+            what: "resample_dt_s".into(),
+            message: format!("{duration_s} s at {dt} s steps is more than {MAX_RESAMPLED} samples"),
+        });
+    }
+    Ok((steps as usize).max(1))
 }
 
 /// The window length in samples for a window of `window_s` seconds at step `dt`.
