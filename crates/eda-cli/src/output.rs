@@ -53,15 +53,38 @@ pub fn progress(n: u64) -> ProgressBar {
     bar
 }
 
-/// Write everything a run produced into `out/<task name>`: the log (first, so that it exists
-/// even if a figure fails), the run record, the metrics, the figures and the report. Returns
-/// the folder.
+/// What a run writes beside its log, record and metrics (`--report`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReportLevel {
+    /// Nothing more (sweeps, scripts).
+    None,
+    /// The figures (SVG).
+    Figures,
+    /// The figures and the HTML report.
+    #[default]
+    Full,
+}
+
+/// What [`write_outputs`] wrote.
+pub struct Written {
+    /// The run's folder.
+    pub dir: PathBuf,
+    /// The run record.
+    pub record: eda_task::RunRecord,
+    /// The key figure's file name, when figures were written.
+    pub thumbnail: Option<String>,
+}
+
+/// Write what a run produced into `out/<task name>`: the log (first, so that it exists even if
+/// a figure fails), the run record, the metrics with the checks, then as `level` says the
+/// figures and the report.
 pub fn write_outputs(
     spec: &TaskSpec,
     run: &TaskRun,
     out: &Path,
     wall_s: f64,
-) -> anyhow::Result<PathBuf> {
+    level: ReportLevel,
+) -> anyhow::Result<Written> {
     let dir = out.join(&run.name);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let file = std::fs::File::create(dir.join("log.csv"))
@@ -84,19 +107,32 @@ pub fn write_outputs(
         "wall_time_s": wall_s,
         "faster_than_real_time": robot_time / wall_s.max(1e-9),
         "phases": run.phases.iter().map(|p| json!({"name": p.name, "span_s": [p.span_s.0, p.span_s.1], "metrics": p.metrics})).collect::<Vec<_>>(),
+        "checks": record.checks,
     });
     std::fs::write(
         dir.join("metrics.json"),
         serde_json::to_string_pretty(&metrics)?,
     )?;
+    if level == ReportLevel::None {
+        return Ok(Written {
+            dir,
+            record,
+            thumbnail: None,
+        });
+    }
     let figures = eda_report::figures::task_figures(&record, &run.log);
     for (name, svg) in &figures {
         std::fs::write(dir.join(name), svg)?;
     }
-    let replay_dt_s = spec.control_period_s * run.replay_stride as f64;
-    let page = eda_report::html::report(&record, &run.log, &run.replay, replay_dt_s, &figures);
-    std::fs::write(dir.join("report.html"), page)?;
-    Ok(dir)
+    if level == ReportLevel::Full {
+        let page = eda_report::html::report(&record, &run.log, &run.replay, &figures);
+        std::fs::write(dir.join("report.html"), page)?;
+    }
+    Ok(Written {
+        dir,
+        record,
+        thumbnail: eda_report::html::key_figure(&figures),
+    })
 }
 
 /// The headline figures of each phase, one line each.

@@ -10,7 +10,8 @@ use crate::Failure;
 /// Arguments of `eda plot`.
 #[derive(clap::Args)]
 pub struct PlotArgs {
-    /// A log written by `eda run`.
+    /// A log written by `eda run` (with the `record.json` beside it, every figure of the run; a
+    /// log alone gives the log's own).
     log: PathBuf,
     /// Where to write the figures; the log's folder by default.
     #[arg(long)]
@@ -27,7 +28,16 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
         .clone()
         .unwrap_or_else(|| a.log.parent().map(Path::to_path_buf).unwrap_or_default());
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let figures = eda_report::figures::log_figures(&log, &[]);
+    // with the run record beside the log (eda run writes it), every figure of the run
+    let record_path = a.log.with_file_name("record.json");
+    let figures = match std::fs::read_to_string(&record_path) {
+        Ok(text) => {
+            let record: eda_task::RunRecord = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a run record", record_path.display()))?;
+            eda_report::figures::task_figures(&record, &log)
+        }
+        Err(_) => eda_report::figures::log_figures(&log, &[]),
+    };
     if figures.is_empty() {
         return Err(Failure::Input(anyhow!(
             "{}: no position columns (p_x_m …) to plot",

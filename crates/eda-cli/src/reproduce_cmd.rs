@@ -1,10 +1,12 @@
 //! `eda reproduce`: the paper's three tasks and an index of their reports.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
 
+use eda_report::html::IndexEntry;
+
+use crate::output::ReportLevel;
 use crate::Failure;
 
 /// Arguments of `eda reproduce`.
@@ -18,6 +20,9 @@ pub struct ReproduceArgs {
     /// OUT/inputs/ with the demonstration they draw, and run from there).
     #[arg(long)]
     tasks: Option<PathBuf>,
+    /// What to write beside each log, record and metrics: `none`, `figures` or `full`.
+    #[arg(long, value_enum, default_value_t = ReportLevel::Full)]
+    report: ReportLevel,
 }
 
 /// The paper's tasks, and the stiffened variant of task 3.
@@ -73,21 +78,34 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         None => write_built_in(&a.out.join("inputs")).map_err(Failure::Run)?,
     };
     let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
-    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None)?;
-    let mut index = String::from("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: the paper's tasks</title></head><body style=\"font-family:sans-serif\">\n<h1>On the Modularity of Elementary Dynamic Actions: the three tasks in simulation</h1>\n<ul>\n");
-    for (name, dir, ok) in &results {
-        let rel = dir.strip_prefix(&a.out).unwrap_or(dir);
-        let _ = writeln!(
-            index,
-            "<li><a href=\"{}/report.html\">{name}</a>{}</li>",
-            rel.display(),
-            if *ok { "" } else { " (failed)" }
-        );
-    }
-    index.push_str("</ul>\n</body></html>\n");
+    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report)?;
+    let entries: Vec<IndexEntry> = results
+        .iter()
+        .map(|w| IndexEntry {
+            record: &w.record,
+            dir: w
+                .dir
+                .strip_prefix(&a.out)
+                .unwrap_or(&w.dir)
+                .display()
+                .to_string(),
+            report: a.report == ReportLevel::Full,
+            thumbnail: w.thumbnail.clone(),
+        })
+        .collect();
+    let page = eda_report::html::index(
+        "On the Modularity of Elementary Dynamic Actions: the paper's tasks in simulation",
+        "Each task with the paper's claims beside what this run measured, and the criterion each is held to (the task files' [[checks]]).",
+        &entries,
+    );
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
-    std::fs::write(a.out.join("index.html"), index).context("writing index.html")?;
+    std::fs::write(a.out.join("index.html"), page).context("writing index.html")?;
+    let (all, passed) = results.iter().fold((0, 0), |(n, p), w| {
+        let c = &w.record.checks;
+        (n + c.len(), p + c.iter().filter(|c| c.passed).count())
+    });
+    println!("checks: {passed} of {all} pass");
     println!("report: {}", a.out.join("index.html").display());
     Ok(())
 }

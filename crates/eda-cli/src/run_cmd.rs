@@ -7,7 +7,9 @@ use anyhow::anyhow;
 use eda_task::{Actuation, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
-use crate::output::{load, parse_actuation, progress, summary, task_error, write_outputs};
+use crate::output::{
+    load, parse_actuation, progress, summary, task_error, write_outputs, ReportLevel, Written,
+};
 use crate::Failure;
 
 /// Arguments of `eda run`.
@@ -33,6 +35,10 @@ pub struct RunArgs {
     /// (the same, with the measured external torque in the model).
     #[arg(long, value_parser = parse_actuation)]
     actuation: Option<Actuation>,
+    /// What to write beside each log, record and metrics: `none`, `figures` (SVG) or `full`
+    /// (figures and the HTML report).
+    #[arg(long, value_enum, default_value_t = ReportLevel::Full)]
+    report: ReportLevel,
     /// Over FRI: spin on the socket instead of sleeping in `recv` (one core busy; a shorter,
     /// steadier receive→send latency).
     #[arg(long)]
@@ -57,7 +63,8 @@ pub fn run_files(
     out: &Path,
     time_scale: f64,
     actuation: Option<Actuation>,
-) -> Result<Vec<(String, PathBuf, bool)>, Failure> {
+    level: ReportLevel,
+) -> Result<Vec<Written>, Failure> {
     let specs: Vec<_> = files
         .iter()
         .map(|f| load(f, actuation))
@@ -70,7 +77,8 @@ pub fn run_files(
         let start = Instant::now();
         let run = eda_sim::run_task(spec, &TaskOptions { time_scale }).map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
-        let dir = write_outputs(spec, &run, out, wall).map_err(Failure::Run)?;
+        let written = write_outputs(spec, &run, out, wall, level).map_err(Failure::Run)?;
+        let dir = &written.dir;
         bar.inc(1);
         bar.suspend(|| {
             println!(
@@ -89,7 +97,7 @@ pub fn run_files(
                 dir.display()
             ));
         }
-        results.push((run.name.clone(), dir, run.fault.is_none()));
+        results.push(written);
     }
     bar.finish_and_clear();
     if !failed.is_empty() {
@@ -101,7 +109,7 @@ pub fn run_files(
 /// `eda run`.
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.robot == RobotTarget::Sim {
-        return run_files(&a.tasks, &a.out, a.time_scale, a.actuation).map(|_| ());
+        return run_files(&a.tasks, &a.out, a.time_scale, a.actuation, a.report).map(|_| ());
     }
     let client = eda_fri::task::ClientOptions {
         busy_poll: a.busy_poll,
@@ -112,8 +120,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         let start = Instant::now();
         let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client)?;
         let run = &fri.run;
-        let dir = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64())
+        let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)
             .map_err(Failure::Run)?;
+        let dir = &written.dir;
         println!("{} over {} → {}", run.name, a.robot, dir.display());
         print!("{}", summary(run));
         println!("{}", session_line(&fri, robot_side.as_ref()));

@@ -164,6 +164,69 @@ fn run_writes_log_metrics_figures_and_report() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("path.svg") && out.join("replot/velocity.svg").exists());
+    // the run record beside the log, and what --report leaves out
+    let record: eda_task::RunRecord =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("record.json")).unwrap()).unwrap();
+    assert_eq!(record.task, "task2-rhythmic");
+    assert_eq!(record.checks.len(), 1);
+    for (level, svg, html) in [("none", false, false), ("figures", true, false)] {
+        let out = out_dir(&format!("run-report-{level}"));
+        let (code, _, err) = eda(&[
+            "run",
+            task.to_str().unwrap(),
+            "--time-scale",
+            "0.1",
+            "--report",
+            level,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let dir = out.join("task2-rhythmic");
+        assert!(dir.join("log.csv").exists() && dir.join("record.json").exists());
+        assert_eq!(dir.join("path.svg").exists(), svg, "{level}");
+        assert_eq!(dir.join("report.html").exists(), html, "{level}");
+    }
+}
+
+/// A whole 18 s run's report and figures stay under 2 MB (figures are decimated; the log
+/// keeps every row), and the paper's claims all hold in the index of `eda reproduce`.
+#[test]
+fn reports_stay_small_and_reproduce_indexes_the_claims() {
+    let out = out_dir("reproduce");
+    let (code, stdout, err) = eda(&["reproduce", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let dir = out.join("task3-draw-erase");
+    let size: u64 = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg" || e == "html"))
+        .map(|p| p.metadata().unwrap().len())
+        .sum();
+    assert!(size < 2_000_000, "report and figures of 18 s: {size} bytes");
+    let log = dir.join("log.csv").metadata().unwrap().len();
+    assert!(log > 10_000_000, "the log keeps every row: {log} bytes");
+    // the task files built into eda were written beside the outputs
+    assert!(out.join("inputs/tasks/task3_draw_erase.toml").exists());
+    assert!(out.join("inputs/data/lasa/GShape_1.csv").exists());
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(stdout.contains("checks: 11 of 11 pass"), "{stdout}");
+    assert!(index.contains("11 of 11 checks pass") && !index.contains("✗ fail"));
+    for task in [
+        "task1-submovements",
+        "task2-rhythmic",
+        "task3-draw-erase",
+        "task3-draw-erase-stiff",
+    ] {
+        assert!(
+            index.contains(&format!("href=\"{task}/report.html\"")),
+            "{task}"
+        );
+    }
+    assert!(
+        index.contains("task3-draw-erase/drawing.svg")
+            && index.contains("task1-submovements/path.svg")
+    );
 }
 
 #[test]
@@ -435,6 +498,42 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
     assert!(
         png.starts_with(b"\x89PNG") && png.len() > 30_000,
         "screenshot of {} bytes",
+        png.len()
+    );
+    // the replay opened at 4 s (report.html#t=4), in the erasing phase: drawn, no errors
+    let dom = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(format!("{url}#t=4"))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""));
+    // the index of the paper's tasks, as a picture: its size and that it is not blank (four
+    // thumbnails and the tables: a blank page of this size compresses to a few kB)
+    let repro = out.join("reproduce");
+    let (code, _, err) = eda(&["reproduce", "--out", repro.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let index_shot = out.join("index.png");
+    let status = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", index_shot.display()))
+        .arg(format!("file://{}", repro.join("index.html").display()))
+        .output()
+        .unwrap();
+    assert!(status.status.success());
+    let png = std::fs::read(&index_shot).unwrap();
+    let dims = |b: &[u8]| {
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    };
+    assert!(png.starts_with(b"\x89PNG"));
+    assert_eq!(dims(&png), (1200, 1600), "the window size");
+    assert!(
+        png.len() > 100_000,
+        "index screenshot of {} bytes",
         png.len()
     );
 }

@@ -16,16 +16,65 @@ pub struct Series {
     pub color: usize,
     /// Draw as dots instead of a line.
     pub dots: bool,
+    /// Line width (px); a wide light line under a thin one keeps both visible.
+    pub width: u32,
 }
 
-const PALETTE: [RGBColor; 6] = [
+impl Series {
+    /// A line of width 2.
+    pub fn line(name: &str, points: Vec<(f64, f64)>, color: usize) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            color,
+            dots: false,
+            width: 2,
+        }
+    }
+}
+
+const PALETTE: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(110, 110, 110),
+    RGBColor(190, 190, 190),
 ];
+
+/// The most points a line keeps (a figure of a 20 s run at 1 kHz stays small; the log keeps
+/// every sample).
+pub const MAX_LINE_POINTS: usize = 1600;
+
+/// The most dots a dotted series keeps.
+pub const MAX_DOTS: usize = 3000;
+
+/// `points` reduced to about `max` by keeping, in each of `max / 2` buckets of consecutive
+/// points, the lowest and the highest in y (in their order): peaks survive, the shape stays.
+pub fn decimate(points: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
+    if points.len() <= max || max < 4 {
+        return points.to_vec();
+    }
+    let buckets = max / 2;
+    let size = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(max + 2);
+    for chunk in points.chunks(size) {
+        let lo = (0..chunk.len()).min_by(|&i, &j| chunk[i].1.total_cmp(&chunk[j].1));
+        let hi = (0..chunk.len()).max_by(|&i, &j| chunk[i].1.total_cmp(&chunk[j].1));
+        let (Some(lo), Some(hi)) = (lo, hi) else {
+            continue;
+        };
+        out.push(chunk[lo.min(hi)]);
+        if lo != hi {
+            out.push(chunk[lo.max(hi)]);
+        }
+    }
+    if out.last() != points.last() {
+        out.push(points[points.len() - 1]);
+    }
+    out
+}
 
 fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
@@ -56,8 +105,13 @@ fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// Height (px) of the legend strip under the plot, one row per this many entries.
+const LEGEND_ROW_PX: u32 = 22;
+const LEGEND_PER_ROW: usize = 4;
+
 /// A chart of curves with optional shaded x-intervals; `equal` keeps the axes' scales equal
-/// (paths in a plane). Returns the SVG text.
+/// (paths in a plane). The legend sits in a strip under the plot, never over the data. Lines
+/// are decimated to [`MAX_LINE_POINTS`], dots to [`MAX_DOTS`]. Returns the SVG text.
 pub fn chart(
     title: &str,
     x_label: &str,
@@ -67,12 +121,15 @@ pub fn chart(
     equal: bool,
 ) -> String {
     let mut svg = String::new();
-    let size = if equal { (560, 560) } else { (760, 420) };
+    let rows = legend_entries(series).len().div_ceil(LEGEND_PER_ROW) as u32;
+    let (w, h) = if equal { (560, 560) } else { (760, 420) };
+    let size = (w, h + rows * LEGEND_ROW_PX + 6);
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         let _ = root.fill(&WHITE);
+        let (plot, legend) = root.split_vertically(h);
         let ((x0, x1), (y0, y1)) = bounds(series, equal);
-        let Ok(mut c) = ChartBuilder::on(&root)
+        let Ok(mut c) = ChartBuilder::on(&plot)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
@@ -96,33 +153,56 @@ pub fn chart(
         for s in series {
             let color = PALETTE[s.color % PALETTE.len()];
             if s.dots {
-                let step = (s.points.len() / 4000).max(1);
-                if let Ok(a) = c.draw_series(
-                    s.points
-                        .iter()
-                        .step_by(step)
-                        .map(|&p| Circle::new(p, 1, color.filled())),
-                ) {
-                    a.label(s.name.clone())
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
-                }
-            } else if let Ok(a) = c.draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                color.stroke_width(2),
-            )) {
-                a.label(s.name.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                let step = s.points.len().div_ceil(MAX_DOTS).max(1);
+                let dots = s.points.iter().step_by(step);
+                let _ = c.draw_series(dots.map(|&p| Circle::new(p, 1, color.filled())));
+            } else {
+                let points = decimate(&s.points, MAX_LINE_POINTS);
+                let _ = c.draw_series(LineSeries::new(points, color.stroke_width(s.width)));
             }
         }
-        let _ = c
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw();
+        draw_legend(&legend, series);
         let _ = root.present();
     }
     svg
+}
+
+/// The series that name a legend entry: the first of each name.
+fn legend_entries(series: &[Series]) -> Vec<&Series> {
+    let mut seen = Vec::new();
+    series
+        .iter()
+        .filter(|s| {
+            let new = !seen.contains(&&s.name);
+            seen.push(&s.name);
+            new
+        })
+        .collect()
+}
+
+/// The series' names with their marks, left to right in rows under the plot.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &[Series],
+) {
+    let (width, _) = area.dim_in_pixel();
+    let cell = (width as i32 - 80) / LEGEND_PER_ROW as i32;
+    for (k, s) in legend_entries(series).into_iter().enumerate() {
+        let color = PALETTE[s.color % PALETTE.len()];
+        let x = 70 + (k % LEGEND_PER_ROW) as i32 * cell;
+        let y = 10 + (k / LEGEND_PER_ROW) as i32 * LEGEND_ROW_PX as i32;
+        if s.dots {
+            let _ = area.draw(&Circle::new((x + 10, y), 3, color.filled()));
+        } else {
+            let mark = PathElement::new(
+                vec![(x, y), (x + 20, y)],
+                color.stroke_width(s.width.min(6)),
+            );
+            let _ = area.draw(&mark);
+        }
+        let text = Text::new(s.name.clone(), (x + 26, y - 7), ("sans-serif", 13));
+        let _ = area.draw(&text);
+    }
 }
 
 fn svg_error(title: &str) -> String {
@@ -159,12 +239,7 @@ fn plane_axes(log: &Log) -> (Axis, Axis) {
 
 fn series(log: &Log, x: Quantity, y: Quantity, name: &str, color: usize) -> Series {
     let (xs, ys) = (log.values(x), log.values(y));
-    Series {
-        name: name.into(),
-        points: xs.into_iter().zip(ys).collect(),
-        color,
-        dots: false,
-    }
+    Series::line(name, xs.into_iter().zip(ys).collect(), color)
 }
 
 /// Figures from a log alone (what `eda plot` redraws): the joints, the path in the task's
@@ -277,15 +352,9 @@ fn velocity_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> St
             })
             .collect()
     };
-    let line = |name: &str, points, color| Series {
-        name: name.into(),
-        points,
-        color,
-        dots: false,
-    };
     let mut vel = vec![
-        line("|ṗ0|", speed(Spatial::VirtualVelocity), 1),
-        line("|ṗ|", speed(Spatial::Velocity), 0),
+        Series::line("|ṗ0|", speed(Spatial::VirtualVelocity), 1),
+        Series::line("|ṗ|", speed(Spatial::Velocity), 0),
     ];
     for (k, axis) in [a, b].into_iter().enumerate() {
         let v = spatial(Spatial::Velocity, axis);
@@ -323,21 +392,15 @@ pub fn task_figures(record: &RunRecord, log: &Log) -> Vec<(String, String)> {
 fn drawing_figure(record: &RunRecord) -> String {
     let mut s = Vec::new();
     let pts = |v: &Vec<[f64; 2]>| v.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
-    if let Some(d) = record.demonstrations.first() {
+    // the demonstration wide and light under the thin DMP line: both stay visible
+    for d in &record.demonstrations {
         s.push(Series {
-            name: "demonstration".into(),
-            points: pts(d),
-            color: 5,
-            dots: false,
+            width: 7,
+            ..Series::line("demonstration", pts(d), 6)
         });
     }
-    if let Some(r) = record.reproductions.first() {
-        s.push(Series {
-            name: "DMP reproduction".into(),
-            points: pts(r),
-            color: 1,
-            dots: false,
-        });
+    for r in &record.reproductions {
+        s.push(Series::line("DMP reproduction", pts(r), 1));
     }
     for (k, ink) in record.ink_after_phase.iter().enumerate() {
         let name = format!(
@@ -345,10 +408,8 @@ fn drawing_figure(record: &RunRecord) -> String {
             record.phases.get(k).map(|p| p.name.as_str()).unwrap_or("?")
         );
         s.push(Series {
-            name,
-            points: pts(ink),
-            color: if k == 0 { 0 } else { 2 },
             dots: true,
+            ..Series::line(&name, pts(ink), if k == 0 { 0 } else { 2 })
         });
     }
     chart(

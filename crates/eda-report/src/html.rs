@@ -1,11 +1,16 @@
-//! One self-contained HTML page per run: the task, its metrics, the figures, and a 3-D replay
-//! of the arm (link origins as a stick figure, the tool path and the table) in plain
-//! JavaScript on a canvas, with play/pause and a time slider. No network access.
+//! One self-contained HTML page per run, and an index of runs. A run's page opens with a
+//! summary (what the task is, whether it completed, its checks against the paper's claims),
+//! then the metrics by phase with their units, the figures, and a replay of the arm with its
+//! tool, the table and the ink as it is drawn and erased. No network access: everything is
+//! inlined.
 
 use std::fmt::Write as _;
 
+use eda::log::Quantity;
 use eda::run::Log;
-use eda_task::RunRecord;
+use eda_task::record::Replay;
+use eda_task::scene::Tool;
+use eda_task::{CheckRecord, RunRecord};
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -14,43 +19,146 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The report page of a run: its record, its log, the replay frames (body origins and the
-/// tip, world, m) taken every `replay_dt_s` of robot time, and its figures.
+const STYLE: &str = "body{font-family:sans-serif;margin:24px;max-width:1150px;color:#222;line-height:1.4}\
+table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right;vertical-align:top}\
+th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}\
+.bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
+.fig{display:inline-block;margin:6px;vertical-align:top}.phases{display:flex;flex-wrap:wrap;gap:16px}\
+#replay{border:1px solid #bbb;background:#fff}img.thumb{width:220px;border:1px solid #ddd;background:#fff}";
+
+/// A metric's label and unit from its name's suffix (`tracking_rms_m` → "tracking rms", "m").
+pub fn metric_label(name: &str) -> (String, &'static str) {
+    const UNITS: [(&str, &str); 8] = [
+        ("_within_2mm", "fraction"),
+        ("_fraction", "fraction"),
+        ("_mm", "mm"),
+        ("_nm", "N·m"),
+        ("_rad", "rad"),
+        ("_m", "m"),
+        ("_n", "N"),
+        ("_s", "s"),
+    ];
+    for (suffix, unit) in UNITS {
+        if let Some(stem) = name.strip_suffix(suffix) {
+            let stem = if unit == "fraction" { name } else { stem };
+            return (stem.replace('_', " "), unit);
+        }
+    }
+    let unit = if name.ends_with("_cells") {
+        "cells"
+    } else {
+        ""
+    };
+    (name.replace('_', " "), unit)
+}
+
+/// A value with four significant figures, without exponent noise for ordinary sizes.
+fn number(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e9 {
+        format!("{v:.0}")
+    } else if (1e-4..1e6).contains(&v.abs()) {
+        let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 7) as usize;
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The checks of a run as table rows: claim, phase, measured, criterion, verdict.
+fn check_rows(checks: &[CheckRecord], h: &mut String) {
+    h.push_str("<table><tr><th>claim</th><th>phase</th><th>measured</th><th>criterion</th><th>verdict</th></tr>\n");
+    for c in checks {
+        let (label, unit) = metric_label(&c.metric);
+        let measured = c
+            .value
+            .map_or("not measured".into(), |v| format!("{} {unit}", number(v)));
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"k\">{}</td><td class=\"k\">{}</td><td>{label}: {measured}</td><td>{} {unit}</td><td class=\"{}\">{}</td></tr>",
+            escape(&c.claim),
+            escape(&c.phase),
+            escape(&c.criterion()),
+            if c.passed { "pass" } else { "fail" },
+            if c.passed { "✓ pass" } else { "✗ fail" },
+        );
+    }
+    h.push_str("</table>\n");
+}
+
+/// "completed: N ticks at P ms", or where and why the run stopped.
+fn status(record: &RunRecord, log: &Log) -> String {
+    match &record.fault {
+        Some((f, t)) => format!(
+            "<span class=\"bad\">stopped at t = {t:.3} s: {}</span>",
+            escape(f)
+        ),
+        None => format!(
+            "completed: {} control ticks at {} ms",
+            log.rows(),
+            record.control_period_s * 1e3
+        ),
+    }
+}
+
+/// The report page of a run: its record, its log, the replay frames and its figures.
 pub fn report(
     record: &RunRecord,
     log: &Log,
-    replay: &[Vec<[f64; 3]>],
-    replay_dt_s: f64,
+    replay: &Replay,
     figures: &[(String, String)],
 ) -> String {
     let mut h = String::new();
     let title = escape(&record.task);
     let _ = write!(
         h,
-        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>\
-body{{font-family:sans-serif;margin:24px;max-width:1100px;color:#222}} table{{border-collapse:collapse;margin:8px 0}}\
-td,th{{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}} th{{background:#f3f3f3}} td.k{{text-align:left}}\
-.fig{{display:inline-block;margin:6px;vertical-align:top}} #replay{{border:1px solid #bbb;background:#fff}} .bad{{color:#b00}}\
-</style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n<p>{}</p>\n",
-        escape(&record.description)
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>{STYLE}</style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n<div class=\"summary\"><p>{}</p>\n<p>Robot {}, {} actuation; {}.</p>\n",
+        escape(&record.description),
+        escape(&record.robot),
+        serde_json::to_value(record.actuation).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+        status(record, log)
     );
-    match &record.fault {
-        Some((f, t)) => {
-            let _ = writeln!(
-                h,
-                "<p class=\"bad\">The run stopped at t = {t:.3} s: {}.</p>",
-                escape(&f.to_string())
-            );
-        }
-        None => {
-            let _ = writeln!(
-                h,
-                "<p>The run completed: {} control ticks at {} ms.</p>",
-                log.rows(),
-                record.control_period_s * 1e3
-            );
-        }
+    if !record.checks.is_empty() {
+        let passed = record.checks.iter().filter(|c| c.passed).count();
+        let _ = writeln!(
+            h,
+            "<p><b>{passed} of {} checks pass.</b></p>",
+            record.checks.len()
+        );
+        check_rows(&record.checks, &mut h);
     }
+    h.push_str("</div>\n<h2>Metrics by phase</h2>\n<div class=\"phases\">\n");
+    for p in &record.phases {
+        let tool = p
+            .tool
+            .as_ref()
+            .map_or(String::new(), |(t, _)| format!(", tool {}", escape(t)));
+        let _ = writeln!(
+            h,
+            "<div><h3>{} <small>({:.2}–{:.2} s{tool})</small></h3><table><tr><th>metric</th><th>value</th><th>unit</th></tr>",
+            escape(&p.name),
+            p.span_s.0,
+            p.span_s.1
+        );
+        for (k, v) in &p.metrics {
+            let (label, unit) = metric_label(k);
+            let _ = writeln!(
+                h,
+                "<tr><td class=\"k\" title=\"{}\">{label}</td><td>{}</td><td class=\"k\">{unit}</td></tr>",
+                escape(k),
+                number(*v)
+            );
+        }
+        h.push_str("</table></div>\n");
+    }
+    h.push_str("</div>\n<h2>Figures</h2>\n");
+    for (name, svg) in figures {
+        let _ = writeln!(
+            h,
+            "<div class=\"fig\" title=\"{}\">{svg}</div>",
+            escape(name)
+        );
+    }
+    h.push_str("<h2>Replay</h2>\n<canvas id=\"replay\" width=\"760\" height=\"560\"></canvas>\n<div><button id=\"play\">Pause</button> <input type=\"range\" id=\"slider\" min=\"0\" value=\"0\" style=\"width:520px\"> <span id=\"time\"></span></div>\n<p id=\"phases\"></p>\n");
     let _ = writeln!(
         h,
         "<p>Start configuration q (rad): [{}]</p>",
@@ -61,41 +169,178 @@ td,th{{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}} t
             .collect::<Vec<_>>()
             .join(", ")
     );
-    h.push_str("<h2>Metrics</h2>\n<table><tr><th>phase</th><th>metric</th><th>value</th></tr>\n");
-    for p in &record.phases {
-        for (k, v) in &p.metrics {
-            let _ = writeln!(
-                h,
-                "<tr><td class=\"k\">{}</td><td class=\"k\">{}</td><td>{v:.6}</td></tr>",
-                escape(&p.name),
-                escape(k)
-            );
-        }
-    }
-    h.push_str("</table>\n<h2>Replay</h2>\n<canvas id=\"replay\" width=\"760\" height=\"520\"></canvas>\n<div><button id=\"play\">Pause</button> <input type=\"range\" id=\"slider\" min=\"0\" value=\"0\" style=\"width:520px\"> <span id=\"time\"></span></div>\n<h2>Figures</h2>\n");
-    for (name, svg) in figures {
-        let _ = writeln!(
-            h,
-            "<div class=\"fig\" title=\"{}\">{}</div>",
-            escape(name),
-            svg
-        );
-    }
-    let frames = serde_json::to_string(replay).unwrap_or_else(|_| "[]".into());
-    let table = record.table_height_m;
     let _ = write!(
         h,
-        "<script>\nconst FRAMES = {frames};\nconst DT = {dt};\nconst TABLE = {table};\n{js}</script>\n</body></html>\n",
-        dt = replay_dt_s,
-        table = table.map_or("null".into(), |z| format!("{z}")),
-        js = REPLAY_JS
+        "<script>\nconst REPLAY = {};\n{REPLAY_JS}</script>\n</body></html>\n",
+        replay_json(record, log, replay)
     );
+    h
+}
+
+/// Points as JSON with 0.1 mm resolution (the replay's size stays small).
+fn points_json<const N: usize>(points: impl Iterator<Item = [f64; N]>) -> String {
+    let items: Vec<String> = points
+        .map(|p| {
+            let c: Vec<String> = p.iter().map(|x| format!("{x:.4}")).collect();
+            format!("[{}]", c.join(","))
+        })
+        .collect();
+    format!("[{}]", items.join(","))
+}
+
+/// What the replay script draws: the frames, the table, each phase's start, name and tool,
+/// contact per frame, and the ink after each phase (at most 3000 points each).
+fn replay_json(record: &RunRecord, log: &Log, replay: &Replay) -> String {
+    let stride = replay.stride.max(1);
+    let frames: Vec<String> = replay
+        .frames
+        .iter()
+        .map(|f| points_json(f.iter().copied()))
+        .collect();
+    let contact: Vec<&str> = log
+        .values(Quantity::Contact)
+        .iter()
+        .step_by(stride)
+        .map(|c| if *c > 0.0 { "1" } else { "0" })
+        .collect();
+    let phases: Vec<String> = record
+        .phases
+        .iter()
+        .map(|p| {
+            let (point, kind, width) = match &p.tool {
+                Some((name, tool)) => {
+                    let point = replay.names.iter().position(|n| n == name);
+                    let (kind, width) = match tool {
+                        Tool::Pen => ("pen", 0.0),
+                        Tool::Eraser { width_m, .. } => ("eraser", *width_m),
+                        Tool::None => ("none", 0.0),
+                    };
+                    (point, kind, width)
+                }
+                None => (None, "none", 0.0),
+            };
+            format!(
+                "{{\"name\":{},\"start\":{},\"point\":{},\"kind\":\"{kind}\",\"width\":{width}}}",
+                serde_json::to_string(&p.name).unwrap_or_else(|_| "\"?\"".into()),
+                p.rows.0 / stride,
+                point.map_or("null".into(), |i| i.to_string()),
+            )
+        })
+        .collect();
+    let ink: Vec<String> = record
+        .ink_after_phase
+        .iter()
+        .map(|ink| {
+            let step = ink.len().div_ceil(3000).max(1);
+            points_json(ink.iter().step_by(step).copied())
+        })
+        .collect();
+    format!(
+        "{{\"frames\":[{}],\"tip\":{},\"dt\":{},\"table\":{},\"phases\":[{}],\"contact\":[{}],\"ink\":[{}]}}",
+        frames.join(","),
+        replay.tip,
+        record.control_period_s * stride as f64,
+        record
+            .table_height_m
+            .map_or("null".into(), |z| format!("{z}")),
+        phases.join(","),
+        contact.join(","),
+        ink.join(",")
+    )
+}
+
+/// One run in an index: its record, where its outputs are (relative to the index), and what
+/// was written there.
+#[derive(Clone, Debug)]
+pub struct IndexEntry<'a> {
+    /// The run.
+    pub record: &'a RunRecord,
+    /// Its folder, relative to the index page.
+    pub dir: String,
+    /// Whether `report.html` was written.
+    pub report: bool,
+    /// Its key figure (an SVG file name in `dir`), when figures were written.
+    pub thumbnail: Option<String>,
+}
+
+/// The key figure of a run: the drawing when there is one, else the path, else the joints.
+pub fn key_figure(figures: &[(String, String)]) -> Option<String> {
+    ["drawing.svg", "path.svg", "joints.svg"]
+        .into_iter()
+        .find(|k| figures.iter().any(|(n, _)| n == k))
+        .map(str::to_owned)
+}
+
+/// An index page of runs: per run its key figure, status, and its claims beside what was
+/// measured with the verdicts.
+pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {}</title>\n<style>{STYLE}</style></head>\n<body>\n<h1>{}</h1>\n<p>{}</p>\n",
+        escape(title),
+        escape(title),
+        escape(intro)
+    );
+    let (all, passed) = entries.iter().fold((0, 0), |(a, p), e| {
+        (
+            a + e.record.checks.len(),
+            p + e.record.checks.iter().filter(|c| c.passed).count(),
+        )
+    });
+    if all > 0 {
+        let _ = writeln!(
+            h,
+            "<p class=\"{}\">{passed} of {all} checks pass.</p>",
+            if passed == all { "pass" } else { "fail" }
+        );
+    }
+    h.push_str(
+        "<table><tr><th>task</th><th>key figure</th><th>claims, measured, verdicts</th></tr>\n",
+    );
+    for e in entries {
+        let r = e.record;
+        let name = escape(&r.task);
+        let link = if e.report {
+            format!("<a href=\"{}/report.html\">{name}</a>", escape(&e.dir))
+        } else {
+            name
+        };
+        let thumb = e.thumbnail.as_ref().map_or(String::new(), |t| {
+            format!(
+                "<img class=\"thumb\" src=\"{}/{}\" alt=\"{}\">",
+                escape(&e.dir),
+                escape(t),
+                escape(t)
+            )
+        });
+        let status = match &r.fault {
+            Some((f, t)) => format!(
+                "<span class=\"bad\">stopped at {t:.3} s: {}</span>",
+                escape(f)
+            ),
+            None => "completed".into(),
+        };
+        let _ = write!(
+            h,
+            "<tr><td class=\"k\"><b>{link}</b><br>{}<br>{status}</td><td>{thumb}</td><td class=\"k\">",
+            escape(&r.description)
+        );
+        if r.checks.is_empty() {
+            h.push_str("no checks");
+        } else {
+            check_rows(&r.checks, &mut h);
+        }
+        h.push_str("</td></tr>\n");
+    }
+    h.push_str("</table>\n</body></html>\n");
     h
 }
 
 const REPLAY_JS: &str = r#"
 window.addEventListener('error', () => { document.body.dataset.errors = String(Number(document.body.dataset.errors) + 1); });
 (function () {
+  const R = REPLAY, FRAMES = R.frames;
   const canvas = document.getElementById('replay');
   const ctx = canvas.getContext('2d');
   const slider = document.getElementById('slider');
@@ -103,8 +348,9 @@ window.addEventListener('error', () => { document.body.dataset.errors = String(N
   const label = document.getElementById('time');
   if (!FRAMES.length) { document.body.dataset.status = 'empty'; return; }
   slider.max = String(FRAMES.length - 1);
-  // oblique view: azimuth 35°, elevation 20°
-  const az = 35 * Math.PI / 180, el = 20 * Math.PI / 180;
+  document.getElementById('phases').textContent = 'Phases: ' + R.phases.map(p => p.name + ' from ' + (p.start * R.dt).toFixed(2) + ' s' + (p.kind === 'none' ? '' : ' (' + p.kind + ')')).join(', ');
+  // oblique view: azimuth 35°, elevation 25°
+  const az = 35 * Math.PI / 180, el = 25 * Math.PI / 180;
   const view = (p) => {
     const x = p[0] * Math.cos(az) + p[1] * Math.sin(az);
     const d = -p[0] * Math.sin(az) + p[1] * Math.cos(az);
@@ -113,38 +359,68 @@ window.addEventListener('error', () => { document.body.dataset.errors = String(N
   let lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
   const grow = (p) => { const v = view(p); lo = [Math.min(lo[0], v[0]), Math.min(lo[1], v[1])]; hi = [Math.max(hi[0], v[0]), Math.max(hi[1], v[1])]; };
   FRAMES.forEach(f => f.forEach(grow));
-  const tz = TABLE === null ? null : TABLE;
+  const tz = R.table;
   const corners = tz === null ? [] : [[0.2, -0.4, tz], [0.9, -0.4, tz], [0.9, 0.4, tz], [0.2, 0.4, tz]];
   corners.forEach(grow);
   const s = 0.9 * Math.min(canvas.width / (hi[0] - lo[0]), canvas.height / (hi[1] - lo[1]));
   const px = (p) => { const v = view(p); return [canvas.width / 2 + (v[0] - (lo[0] + hi[0]) / 2) * s, canvas.height / 2 - (v[1] - (lo[1] + hi[1]) / 2) * s]; };
-  const tip = (f) => f[f.length - 1];
-  let k = 0, playing = true, last = null;
+  const phaseAt = (k) => { let i = 0; R.phases.forEach((p, j) => { if (p.start <= k) i = j; }); return i; };
+  const toolPoint = (f, ph) => ph.point === null ? f[Math.min(R.tip, f.length - 1)] : f[ph.point];
+  const onTable = (p) => [p[0], p[1], tz === null ? p[2] : tz];
+  const TABLE = '#efe6d6', INK = '#1f3f8f';
+  // report.html#t=6.5 opens the replay paused at 6.5 s
+  const at = /t=([0-9.]+)/.exec(location.hash);
+  let k = at ? Math.min(FRAMES.length - 1, Math.round(Number(at[1]) / R.dt)) : 0, playing = !at, last = null;
+  function path(points, stroke, width) {
+    ctx.strokeStyle = stroke; ctx.lineWidth = width; ctx.lineCap = 'round'; ctx.lineJoin = 'round'; ctx.beginPath();
+    let open = false;
+    points.forEach(p => { if (p === null) { open = false; return; } const q = px(p); if (open) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); open = true; });
+    ctx.stroke();
+  }
   function draw() {
     ctx.fillStyle = '#ffffff'; ctx.fillRect(0, 0, canvas.width, canvas.height);
     if (corners.length) {
-      ctx.fillStyle = '#efe6d6'; ctx.strokeStyle = '#b9a88a'; ctx.beginPath();
+      ctx.fillStyle = TABLE; ctx.strokeStyle = '#b9a88a'; ctx.lineWidth = 1; ctx.beginPath();
       corners.forEach((c, i) => { const q = px(c); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); });
       ctx.closePath(); ctx.fill(); ctx.stroke();
     }
-    ctx.strokeStyle = '#d62728'; ctx.lineWidth = 1.5; ctx.beginPath();
-    for (let i = 0; i <= k; i++) { const q = px(tip(FRAMES[i])); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); }
-    ctx.stroke();
+    const i = phaseAt(k), ph = R.phases[i];
+    // the ink when this phase began (exact), then what this phase does to it so far
+    const before = i > 0 ? R.ink[i - 1] : null;
+    if (before && tz !== null) {
+      ctx.fillStyle = INK;
+      before.forEach(p => { const q = px([p[0], p[1], tz]); ctx.fillRect(q[0] - 1, q[1] - 1, 2, 2); });
+    }
+    if (ph.kind !== 'none' && tz !== null) {
+      const touched = [];
+      for (let j = ph.start; j <= k; j++) touched.push(R.contact[j] === 1 ? onTable(toolPoint(FRAMES[j], ph)) : null);
+      if (ph.kind === 'pen') path(touched, INK, 2);
+      else path(touched, TABLE, Math.max(2, ph.width * s));
+    }
+    // the tool's path so far in this phase
+    const trace = [];
+    for (let j = ph.start; j <= k; j++) trace.push(toolPoint(FRAMES[j], ph));
+    path(trace, 'rgba(214,39,40,0.6)', 1);
     const f = FRAMES[k];
-    ctx.strokeStyle = '#1f77b4'; ctx.lineWidth = 5; ctx.lineCap = 'round'; ctx.beginPath();
-    f.forEach((p, i) => { const q = px(p); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); });
-    ctx.stroke();
+    path(f.slice(0, R.tip + 1), '#1f77b4', 5);
     ctx.fillStyle = '#333';
-    f.forEach(p => { const q = px(p); ctx.beginPath(); ctx.arc(q[0], q[1], 3.5, 0, 2 * Math.PI); ctx.fill(); });
+    f.slice(0, R.tip + 1).forEach(p => { const q = px(p); ctx.beginPath(); ctx.arc(q[0], q[1], 3.5, 0, 2 * Math.PI); ctx.fill(); });
+    if (ph.point !== null) {
+      path([f[R.tip], f[ph.point]], ph.kind === 'eraser' ? '#777' : '#222', ph.kind === 'eraser' ? 8 : 3);
+      const q = px(f[ph.point]); ctx.fillStyle = '#d62728'; ctx.beginPath(); ctx.arc(q[0], q[1], 3, 0, 2 * Math.PI); ctx.fill();
+    }
+    ctx.fillStyle = '#222'; ctx.font = '15px sans-serif';
+    ctx.fillText('phase "' + ph.name + '"' + (ph.kind === 'none' ? '' : ', ' + ph.kind) + (R.contact[k] === 1 ? ', in contact' : ''), 12, 22);
     slider.value = String(k);
-    label.textContent = 't = ' + (k * DT).toFixed(2) + ' s';
+    label.textContent = 't = ' + (k * R.dt).toFixed(2) + ' s';
   }
   function tick(ts) {
     if (playing) {
-      if (last === null || ts - last >= DT * 1000) { k = (k + 1) % FRAMES.length; last = ts; draw(); }
+      if (last === null || ts - last >= R.dt * 1000) { k = (k + 1) % FRAMES.length; last = ts; draw(); }
     }
     requestAnimationFrame(tick);
   }
+  button.textContent = playing ? 'Pause' : 'Play';
   button.addEventListener('click', () => { playing = !playing; button.textContent = playing ? 'Pause' : 'Play'; });
   slider.addEventListener('input', () => { k = Number(slider.value); draw(); });
   draw();

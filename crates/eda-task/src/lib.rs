@@ -51,7 +51,7 @@ pub mod validate;
 
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use load::TaskError;
-pub use record::{PhaseRecord, RunRecord, TaskRun};
+pub use record::{CheckRecord, PhaseRecord, RunRecord, TaskRun};
 pub use runner::{PhaseResult, PhasesRun, TaskOptions, World};
 pub use schema::{Actuation, TaskSpec};
 

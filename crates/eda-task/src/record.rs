@@ -11,7 +11,8 @@ use eda::{Data, Model};
 use serde::{Deserialize, Serialize};
 
 use crate::runner::{PhaseResult, PhasesRun};
-use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
+use crate::scene::Tool;
+use crate::schema::{Actuation, CheckSpec, PhaseSpec, TaskSpec, TermSpec};
 
 /// Everything a task run produced.
 #[derive(Debug)]
@@ -32,16 +33,33 @@ pub struct TaskRun {
     pub reproductions: Vec<Vec<[f64; 2]>>,
     /// Ink on the canvas at the end of each phase (world x, y in m).
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
-    /// World poses of every body at the log rows (sampled every `replay_stride` rows) for replay.
-    pub replay: Vec<Vec<[f64; 3]>>,
-    /// Rows between replay samples.
-    pub replay_stride: usize,
+    /// The arm's points every few rows, for the report's replay.
+    pub replay: Replay,
+}
+
+/// World positions of the arm's points every `stride` log rows: a stick figure to replay.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Replay {
+    /// What each point of a frame is: `base`, the bodies, the tip, then the frames beyond it
+    /// (the tools).
+    pub names: Vec<String>,
+    /// Per sampled row, the points (m, world).
+    pub frames: Vec<Vec<[f64; 3]>>,
+    /// Log rows between two frames.
+    pub stride: usize,
+    /// The index of the tip among the points.
+    pub tip: usize,
 }
 
 /// Assemble a task run's results, with the replay frames.
 pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRun) -> TaskRun {
     let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
-    let replay = replay_frames(model, &run.log, stride);
+    let replay = Replay {
+        names: replay_names(model),
+        frames: replay_frames(model, &run.log, stride),
+        stride,
+        tip: 1 + model.bodies().len(),
+    };
     let (demonstrations, reproductions) = run.paths.into_iter().unzip();
     TaskRun {
         name: spec.name.clone(),
@@ -53,8 +71,24 @@ pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRu
         reproductions,
         ink_after_phase: run.ink_after_phase,
         replay,
-        replay_stride: stride,
     }
+}
+
+/// The names of the points of [`replay_frames`].
+pub fn replay_names(model: &Model) -> Vec<String> {
+    let mut names = vec!["base".to_owned()];
+    names.extend(model.bodies().iter().map(|b| b.name.clone()));
+    let tip = &model.frame(model.tip()).name;
+    names.push(tip.clone());
+    names.extend(
+        model
+            .frames()
+            .iter()
+            .skip_while(|f| &f.name != tip)
+            .skip(1)
+            .map(|f| f.name.clone()),
+    );
+    names
 }
 
 /// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
@@ -122,6 +156,59 @@ pub struct RunRecord {
     pub reproductions: Vec<Vec<[f64; 2]>>,
     /// Ink on the canvas at the end of each phase (world x, y in m).
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
+    /// The task's checks and their verdicts.
+    pub checks: Vec<CheckRecord>,
+}
+
+/// A check of a [`RunRecord`]: the claim, its bounds, what was measured and the verdict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckRecord {
+    /// What is claimed.
+    pub claim: String,
+    /// The phase.
+    pub phase: String,
+    /// The metric.
+    pub metric: String,
+    /// The lowest passing value.
+    pub min: Option<f64>,
+    /// The highest passing value.
+    pub max: Option<f64>,
+    /// What the run measured (none: the phase did not run, or has no such metric).
+    pub value: Option<f64>,
+    /// Whether the value is within the bounds.
+    pub passed: bool,
+}
+
+impl CheckRecord {
+    /// Evaluate `check` on the phases run.
+    pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult]) -> Self {
+        let value = phases
+            .iter()
+            .find(|p| p.name == check.phase)
+            .and_then(|p| p.metrics.get(&check.metric).copied());
+        let passed = value.is_some_and(|v| {
+            check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
+        });
+        Self {
+            claim: check.claim.clone(),
+            phase: check.phase.clone(),
+            metric: check.metric.clone(),
+            min: check.min,
+            max: check.max,
+            value,
+            passed,
+        }
+    }
+
+    /// The bounds as text: `≤ 0.002`, `≥ 0.9`, `6 – 10`.
+    pub fn criterion(&self) -> String {
+        match (self.min, self.max) {
+            (Some(lo), Some(hi)) => format!("{lo} – {hi}"),
+            (Some(lo), None) => format!("≥ {lo}"),
+            (None, Some(hi)) => format!("≤ {hi}"),
+            (None, None) => String::new(),
+        }
+    }
 }
 
 /// One phase of a [`RunRecord`].
@@ -135,6 +222,8 @@ pub struct PhaseRecord {
     pub rows: (usize, usize),
     /// The time spans (robot time, s) of its position submovements.
     pub submovements_s: Vec<(f64, f64)>,
+    /// The tool it held, and the tool's contact geometry.
+    pub tool: Option<(String, Tool)>,
     /// Its figures (units in the names).
     pub metrics: BTreeMap<String, f64>,
 }
@@ -151,6 +240,9 @@ impl TaskRun {
                 span_s: result.span_s,
                 rows: result.rows,
                 submovements_s: submovement_spans(phase, result.span_s.0),
+                tool: spec
+                    .tool_of(phase)
+                    .map(|t| (t.name.clone(), t.contact.clone())),
                 metrics: result.metrics.clone(),
             })
             .collect();
@@ -167,6 +259,11 @@ impl TaskRun {
             demonstrations: self.demonstrations.clone(),
             reproductions: self.reproductions.clone(),
             ink_after_phase: self.ink_after_phase.clone(),
+            checks: spec
+                .checks
+                .iter()
+                .map(|c| CheckRecord::evaluate(c, &self.phases))
+                .collect(),
         }
     }
 }

@@ -91,6 +91,10 @@ pub struct TaskSpec {
     pub environment: EnvironmentSpec,
     /// The phases, run one after the other.
     pub phases: Vec<PhaseSpec>,
+    /// Claims the run should bear out, each a bound on a metric of a phase (the report's
+    /// verdicts).
+    #[serde(default)]
+    pub checks: Vec<CheckSpec>,
     /// Paths in this file are relative to this directory (set by the loader).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -106,6 +110,24 @@ impl TaskSpec {
         let name = phase.tool.as_ref()?;
         self.robot.tools.iter().find(|t| &t.name == name)
     }
+}
+
+/// A claim a run should bear out: a metric of a phase within bounds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckSpec {
+    /// What is claimed, and where it comes from (shown beside the verdict).
+    pub claim: String,
+    /// The phase whose metric is checked (a phase name).
+    pub phase: String,
+    /// The metric, e.g. `tracking_final_m` (the names of `metrics.json`).
+    pub metric: String,
+    /// The lowest passing value.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// The highest passing value.
+    #[serde(default)]
+    pub max: Option<f64>,
 }
 
 /// How the controller's torque reaches the robot.

@@ -4,7 +4,7 @@
 use eda::Model;
 
 use crate::load::{invalid, TaskError};
-use crate::schema::TaskSpec;
+use crate::schema::{CheckSpec, TaskSpec};
 
 /// The longest phase (s) a simulated run accepts (its log is kept in memory).
 pub const MAX_PHASE_S: f64 = 600.0;
@@ -64,7 +64,38 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
             }
         }
     }
+    for (i, c) in spec.checks.iter().enumerate() {
+        check_bounds(spec, &format!("checks[{i}]"), c)?;
+    }
     Ok(())
+}
+
+/// A check names a phase of the task and has finite, ordered bounds.
+fn check_bounds(spec: &TaskSpec, key: &str, c: &CheckSpec) -> Result<(), TaskError> {
+    if !spec.phases.iter().any(|p| p.name == c.phase) {
+        return Err(invalid(
+            spec,
+            format!("{key}.phase"),
+            format!("'{}' is not the name of a phase", c.phase),
+        ));
+    }
+    if c.metric.is_empty() {
+        return Err(invalid(spec, format!("{key}.metric"), "must name a metric"));
+    }
+    for (name, v) in [("min", c.min), ("max", c.max)] {
+        if v.is_some_and(|v| !v.is_finite()) {
+            return Err(invalid(spec, format!("{key}.{name}"), "must be finite"));
+        }
+    }
+    match (c.min, c.max) {
+        (None, None) => Err(invalid(spec, key.to_owned(), "give min, max or both")),
+        (Some(lo), Some(hi)) if lo > hi => Err(invalid(
+            spec,
+            format!("{key}.min"),
+            format!("{lo} is above max = {hi}"),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The configuration a run starts from before settling: `initial_q_rad`, else

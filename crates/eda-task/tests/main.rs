@@ -274,12 +274,18 @@ fn the_run_record_names_what_ran_and_survives_json() {
     let back: RunRecord = serde_json::from_str(&serde_json::to_string(&record).unwrap()).unwrap();
     assert_eq!(back, record);
     // one replay frame every 20 ms: body origins, the base and the tip
-    assert_eq!(run.replay_stride, 10);
-    assert_eq!(run.replay.len(), 75);
+    assert_eq!(run.replay.stride, 10);
+    assert_eq!(run.replay.frames.len(), 75);
     assert_eq!(
-        run.replay[0].len(),
+        run.replay.frames[0].len(),
         1 + 7 + 1 + 1,
         "base, 7 bodies, tip, pen"
+    );
+    assert_eq!(run.replay.names[run.replay.tip], "flange");
+    assert_eq!(run.replay.names.last().map(String::as_str), Some("pen"));
+    assert_eq!(
+        record.phases[0].tool.as_ref().map(|t| t.0.as_str()),
+        Some("pen")
     );
 }
 
