@@ -84,7 +84,7 @@ pub fn run_over_fri(
     time_scale: f64,
     client: &ClientOptions,
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
-    let options = TaskOptions { time_scale };
+    let options = TaskOptions::scaled(time_scale);
     let result = match target {
         RobotTarget::Fri(addr) => {
             run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None))

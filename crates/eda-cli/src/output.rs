@@ -4,8 +4,11 @@
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
+use eda_task::runner::Progress;
 use eda_task::{Actuation, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -38,19 +41,95 @@ pub fn parse_actuation(s: &str) -> Result<Actuation, String> {
     }
 }
 
-/// A bar of `n` steps on a terminal's stderr, hidden otherwise.
-pub fn progress(n: u64) -> ProgressBar {
-    let bar = ProgressBar::new(n);
-    if std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
+/// A bar on a terminal's stderr (hidden otherwise) that follows a run's robot time: the task,
+/// its phase, robot time done and left, and the wall-clock time to go.
+pub struct RunProgress {
+    bar: ProgressBar,
+}
+
+impl RunProgress {
+    /// A bar for runs, hidden when stderr is not a terminal.
+    pub fn new() -> Self {
+        let bar = ProgressBar::new(1);
+        if std::io::stderr().is_terminal() {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template("{bar:30} {msg} · {eta} to go")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+        } else {
+            bar.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        Self { bar }
     }
-    bar
+
+    /// Run `f` (task `label` of `spec`, reporting into `progress`) while a thread redraws the
+    /// bar five times a second from the run's counters.
+    pub fn follow<T>(
+        &self,
+        label: &str,
+        spec: &TaskSpec,
+        time_scale: f64,
+        progress: &Arc<Progress>,
+        f: impl FnOnce() -> T,
+    ) -> T {
+        if self.bar.is_hidden() {
+            return f();
+        }
+        let period = spec.control_period_s;
+        let phases: Vec<(String, u64)> = spec
+            .phases
+            .iter()
+            .map(|p| {
+                (
+                    p.name.clone(),
+                    (p.duration_s * time_scale / period).round() as u64,
+                )
+            })
+            .collect();
+        let total: u64 = phases.iter().map(|p| p.1).sum();
+        self.bar.reset();
+        self.bar.set_length(total.max(1));
+        let done = Arc::new(AtomicBool::new(false));
+        let (bar, watched, stop) = (self.bar.clone(), progress.clone(), done.clone());
+        let label = label.to_owned();
+        let poller = std::thread::spawn(move || {
+            while !stop.load(Ordering::Relaxed) {
+                let i = watched.phase.load(Ordering::Relaxed);
+                let message = if i == Progress::SETTLING {
+                    format!("{label}: settling")
+                } else {
+                    let before: u64 = phases[..i.min(phases.len())].iter().map(|p| p.1).sum();
+                    let at = before + watched.ticks.get();
+                    bar.set_position(at);
+                    format!(
+                        "{label}: phase '{}' ({}/{}) · {:.1} of {:.1} s robot time",
+                        phases.get(i).map_or("?", |p| p.0.as_str()),
+                        i + 1,
+                        phases.len(),
+                        at as f64 * period,
+                        total as f64 * period
+                    )
+                };
+                bar.set_message(message);
+                std::thread::sleep(std::time::Duration::from_millis(200));
+            }
+        });
+        let out = f();
+        done.store(true, Ordering::Relaxed);
+        let _ = poller.join();
+        out
+    }
+
+    /// Print above the bar.
+    pub fn println(&self, text: &str) {
+        self.bar.suspend(|| print!("{text}"));
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// What a run writes beside its log, record and metrics (`--report`).

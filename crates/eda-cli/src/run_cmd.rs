@@ -4,11 +4,14 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::anyhow;
+use std::sync::Arc;
+
+use eda_task::runner::Progress;
 use eda_task::{Actuation, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
-    load, parse_actuation, progress, summary, task_error, write_outputs, ReportLevel, Written,
+    load, parse_actuation, summary, task_error, write_outputs, ReportLevel, RunProgress, Written,
 };
 use crate::Failure;
 
@@ -69,27 +72,33 @@ pub fn run_files(
         .iter()
         .map(|f| load(f, actuation))
         .collect::<Result<_, _>>()?;
-    let bar = progress(specs.len() as u64);
+    let bar = RunProgress::new();
     let mut results = Vec::new();
     let mut failed = Vec::new();
-    for spec in &specs {
-        bar.set_message(spec.name.clone());
+    for (k, spec) in specs.iter().enumerate() {
         let start = Instant::now();
-        let run = eda_sim::run_task(spec, &TaskOptions { time_scale }).map_err(task_error)?;
+        let progress = Arc::new(Progress::default());
+        let options = TaskOptions {
+            progress: Some(progress.clone()),
+            ..TaskOptions::scaled(time_scale)
+        };
+        let label = format!("{} ({}/{})", spec.name, k + 1, specs.len());
+        let run = bar
+            .follow(&label, spec, time_scale, &progress, || {
+                eda_sim::run_task(spec, &options)
+            })
+            .map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
         let written = write_outputs(spec, &run, out, wall, level).map_err(Failure::Run)?;
         let dir = &written.dir;
-        bar.inc(1);
-        bar.suspend(|| {
-            println!(
-                "{} → {} ({:.2} s of robot time in {:.3} s)",
-                run.name,
-                dir.display(),
-                run.log.rows() as f64 * spec.control_period_s,
-                wall
-            );
-            print!("{}", summary(&run));
-        });
+        bar.println(&format!(
+            "{} → {} ({:.2} s of robot time in {:.3} s)\n{}",
+            run.name,
+            dir.display(),
+            run.log.rows() as f64 * spec.control_period_s,
+            wall,
+            summary(&run)
+        ));
         if let Some((f, t)) = run.fault {
             failed.push(format!(
                 "{}: {f} at t = {t:.3} s (log kept in {})",
@@ -99,7 +108,7 @@ pub fn run_files(
         }
         results.push(written);
     }
-    bar.finish_and_clear();
+    bar.finish();
     if !failed.is_empty() {
         return Err(Failure::Run(anyhow!("{}", failed.join("; "))));
     }

@@ -68,6 +68,14 @@ fn bench(c: &mut Criterion) {
     g.bench_function("whole_task3_draw_erase_18s", |b| {
         b.iter(|| black_box(run_task(&spec, &TaskOptions::default()).unwrap().log.rows()))
     });
+    // the same with the counters a progress display reads (a relaxed store per tick)
+    let counted = TaskOptions {
+        progress: Some(std::sync::Arc::new(eda_task::runner::Progress::default())),
+        ..TaskOptions::default()
+    };
+    g.bench_function("whole_task3_draw_erase_18s_with_progress", |b| {
+        b.iter(|| black_box(run_task(&spec, &counted).unwrap().log.rows()))
+    });
     // what a phase change costs between two ticks on a real robot: building the erase phase's
     // controller (a reversed DMP and an oscillation) with the task's DMPs prepared, and without
     let (model, q0) = prepare(&spec).unwrap();

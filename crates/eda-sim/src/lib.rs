@@ -19,7 +19,7 @@
 //! ## Run a task file in simulation
 //! ```
 //! let spec = eda_task::TaskSpec::from_file("../../tasks/task1_submovements.toml")?;
-//! let short = eda_task::TaskOptions { time_scale: 0.1 };
+//! let short = eda_task::TaskOptions::scaled(0.1);
 //! let run = eda_sim::run_task(&spec, &short)?;
 //! assert!(run.fault.is_none());
 //! // one log row per control tick of the 0.6 s run, tracking figures per phase

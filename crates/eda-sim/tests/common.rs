@@ -8,7 +8,7 @@ pub fn task_path(name: &str) -> std::path::PathBuf {
 
 pub fn run(name: &str, time_scale: f64) -> TaskRun {
     let spec = TaskSpec::from_file(task_path(name)).unwrap();
-    let r = run_task(&spec, &TaskOptions { time_scale }).unwrap();
+    let r = run_task(&spec, &TaskOptions::scaled(time_scale)).unwrap();
     for p in &r.phases {
         eprintln!("{name} / {}: {:?}", p.name, p.metrics);
     }

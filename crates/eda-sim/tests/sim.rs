@@ -83,6 +83,7 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
             duration_s: 2.0,
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+            progress: None,
         },
         &mut log,
     )
@@ -188,6 +189,7 @@ fn pen_pressed_on_the_table_feels_kz_times_eps() {
             duration_s: 3.0,
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+            progress: None,
         },
         &mut log,
     )
@@ -239,6 +241,7 @@ fn a_nan_state_stops_the_run_with_the_log_complete_up_to_it() {
             duration_s: 5.0,
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+            progress: None,
         },
         &mut log,
     )
@@ -374,6 +377,7 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
             duration_s: 6.0,
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+            progress: None,
         },
         &mut log,
     )
@@ -403,7 +407,7 @@ fn every_task_file_runs() {
     assert!(files.len() >= 4);
     for f in files {
         let spec = eda_task::TaskSpec::from_file(&f).unwrap();
-        let r = eda_sim::run_task(&spec, &eda_task::TaskOptions { time_scale: 0.2 })
+        let r = eda_sim::run_task(&spec, &eda_task::TaskOptions::scaled(0.2))
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(r.fault.is_none(), "{}: {:?}", f.display(), r.fault);
         assert!(
@@ -449,6 +453,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
                 duration_s: spec.phases[0].duration_s,
                 phase: 0,
                 velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+                progress: None,
             },
             &mut log,
         )

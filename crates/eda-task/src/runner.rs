@@ -4,12 +4,14 @@
 //! what a real robot does not have.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 
 use eda::control::{Guarded, Limits, PositionActuated, PositionActuation};
 use eda::log::Quantity;
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
-use eda::run::{run, Log, RunOptions, VelocitySource};
+use eda::run::{run, Log, RunOptions, TickCounter, VelocitySource};
 use eda::Model;
 use nalgebra::Vector3;
 
@@ -21,16 +23,53 @@ use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
 use crate::validate::start_guess;
 
 /// How to run a task.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct TaskOptions {
     /// Multiply every phase duration by this (< 1 for short test runs; phases of a shortened
     /// run that start away from their virtual trajectory are bridged over 0.5 s).
     pub time_scale: f64,
+    /// Where to show how far the run has got (read by another thread).
+    pub progress: Option<Arc<Progress>>,
+}
+
+impl TaskOptions {
+    /// Phase durations scaled by `time_scale`, no progress display.
+    pub fn scaled(time_scale: f64) -> Self {
+        Self {
+            time_scale,
+            progress: None,
+        }
+    }
+}
+
+/// How far a task's run has got, for a display on another thread: the phase running and the
+/// control ticks done in it. The control loop only stores into atomics (no lock, no
+/// allocation).
+#[derive(Debug)]
+pub struct Progress {
+    /// The phase running ([`Progress::SETTLING`] before the first).
+    pub phase: AtomicUsize,
+    /// Ticks done in the phase running.
+    pub ticks: TickCounter,
+}
+
+impl Progress {
+    /// The value of `phase` before the first phase starts.
+    pub const SETTLING: usize = usize::MAX;
+}
+
+impl Default for Progress {
+    fn default() -> Self {
+        Self {
+            phase: AtomicUsize::new(Self::SETTLING),
+            ticks: TickCounter::default(),
+        }
+    }
 }
 
 impl Default for TaskOptions {
     fn default() -> Self {
-        Self { time_scale: 1.0 }
+        Self::scaled(1.0)
     }
 }
 
@@ -139,12 +178,17 @@ pub fn run_phases<R: Robot, W: World<R>>(
             return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
         }
         let row0 = log.rows();
+        if let Some(p) = &options.progress {
+            p.ticks.reset();
+            p.phase.store(i, Ordering::Relaxed);
+        }
         let opts = RunOptions {
             duration_s: phase.duration_s * options.time_scale,
             phase: i,
             velocity: VelocitySource::FiniteDifference {
                 alpha: spec.velocity_filter_alpha,
             },
+            progress: options.progress.as_deref().map(|p| &p.ticks),
         };
         let out = run(robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
@@ -226,6 +270,7 @@ pub fn settle<R: Robot, W: World<R>>(
         velocity: VelocitySource::FiniteDifference {
             alpha: spec.velocity_filter_alpha,
         },
+        progress: None,
     };
     let out = run(robot, &mut c, &opts, &mut log)
         .map_err(|e| invalid(spec, "robot.settle_s".into(), e))?;

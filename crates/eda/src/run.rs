@@ -2,6 +2,8 @@
 //! command the robot and record one log row. Nothing in the loop allocates once the log's
 //! capacity is reserved.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::control::{Controller, ElementKind, VelocityEstimator};
 pub use crate::log::Log;
 use crate::robot::{Fault, Robot, RobotState};
@@ -20,14 +22,38 @@ pub enum VelocitySource {
 }
 
 /// How one run (one phase of a task) goes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunOptions {
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions<'a> {
     /// How long (s).
     pub duration_s: f64,
     /// The phase number written to the log.
     pub phase: usize,
     /// q̇ source.
     pub velocity: VelocitySource,
+    /// Where to count the ticks done, for a progress display on another thread.
+    pub progress: Option<&'a TickCounter>,
+}
+
+/// A tick counter that another thread may read while a run goes on (a progress display): the
+/// loop stores the number of ticks done after each tick, a relaxed atomic store (no lock, no
+/// allocation).
+#[derive(Debug, Default)]
+pub struct TickCounter(AtomicU64);
+
+impl TickCounter {
+    /// Ticks done in the current run.
+    pub fn get(&self) -> u64 {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    /// Back to zero (a new run starts).
+    pub fn reset(&self) {
+        self.set(0);
+    }
+
+    fn set(&self, ticks: usize) {
+        self.0.store(ticks as u64, Ordering::Relaxed);
+    }
 }
 
 /// How a run ended.
@@ -126,6 +152,9 @@ pub fn run(
             });
         }
         k += 1;
+        if let Some(p) = options.progress {
+            p.set(k);
+        }
     }
     Ok(RunOutcome {
         ticks: k,
