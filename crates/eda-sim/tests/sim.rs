@@ -525,6 +525,7 @@ fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
     use eda_task::{Actuation, TaskOptions};
     let mut spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     spec.phases.truncate(1);
+    spec.checks.clear();
     spec.phases[0].duration_s = 2.0;
     spec.environment.sim.substeps = 10;
     spec.environment.sim.position_servo = Some(eda_sim::PositionServo {
