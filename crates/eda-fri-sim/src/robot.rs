@@ -10,6 +10,20 @@
 //! commanded joint position a period later (no contact). With a [`PhaseLink`] it follows the
 //! client's task phases: mounting each phase's tool and keeping the ink at each phase's end.
 //!
+//! The robot's time follows its own send period (the simulation advances one send period per
+//! cycle, with physics substeps no longer than the task's), whatever the client's period.
+//! Monitoring carries what a KUKA controller sends: the measured joint position, the measured
+//! torque (ideal sensors at the drives: the commanded torque plus the gravity compensation),
+//! the commanded torque and joint position (as the client last sent them), the external torque
+//! (the simulated contact's), a time stamp (wall clock at the session's start plus the robot's
+//! time), and the interpolator's position.
+//!
+//! Limits stop the robot as a KUKA controller's safety does: a commanded torque above a joint's
+//! effort limit, or a joint past its position or velocity limit after a cycle, brakes the arm
+//! (an ideal brake: it stands where it is, at rest), leaves COMMANDING_ACTIVE and ends the
+//! session; the report names the joint and the limit. A client that sends a Cartesian wrench
+//! ends the session too: only TORQUE and POSITION client command modes are simulated.
+//!
 //! Connection-quality policy (KUKA's thresholds are not public): over the last 100 cycles, a
 //! cycle is *missed* when no reply reflecting its sequence counter arrived within 90 % of the
 //! period (a late reply is a missed one). EXCELLENT: no miss; GOOD: at most 2; FAIR: at most 10; POOR: more. Commanding needs
@@ -22,7 +36,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use eda::log::LogLayout;
 use eda::robot::{PositionRobot, Robot, RobotState};
+use eda::run::Log;
 use eda_fri::codec::{decode_command, DecodedCommand, MAX_DATAGRAM, MONITOR_MESSAGE_ID};
 use eda_sim::SimRobot;
 use prost::Message;
@@ -120,8 +136,15 @@ pub struct SimFriReport {
     pub missed_cycles: Vec<u64>,
     /// Why the session ended.
     pub ended: String,
+    /// The limit that stopped the robot, when one did (the joint and the limit, named).
+    pub limit: Option<String>,
+    /// Whether a client ever answered.
+    pub answered: bool,
     /// The simulated joint positions at the end (rad).
     pub final_q: Vec<f64>,
+    /// The session, one row per cycle: time, state, quality, whether the reply was missed, and
+    /// per joint q, the commanded, measured and external torque.
+    pub log: Log,
     /// With a [`PhaseLink`] and a canvas: the ink (cells, world x, y points in m) at the end of
     /// each phase.
     pub ink_after_phase: Vec<(usize, Vec<[f64; 2]>)>,
@@ -153,6 +176,21 @@ pub fn serve_linked(
     config: &SimFriConfig,
     link: Option<PhaseLink>,
 ) -> std::io::Result<SimFriReport> {
+    if config.client_command_mode != ClientCommandMode::Torque
+        && config.client_command_mode != ClientCommandMode::Position
+    {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "the {:?} client command mode is not simulated (TORQUE or POSITION are)",
+                config.client_command_mode
+            ),
+        ));
+    }
+    let mut sim = sim;
+    // the robot's time follows its own send period
+    sim.set_period(f64::from(config.send_period_ms.max(1)) * 1e-3)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
     let socket = UdpSocket::bind(config.bind)?;
     let mut s = Session::new(sim, config, link);
     let period = Duration::from_micros(config.send_period_ms.max(1) as u64 * 1000);
@@ -178,6 +216,7 @@ pub fn serve_linked(
             }
         }
         s.follow_phase();
+        s.record(expects_reply && !got);
         if s.session == SessionState::CommandingActive && !s.step(expects_reply && !got) {
             break;
         }
@@ -223,6 +262,12 @@ struct Session<'a> {
     /// Cycles since the session was ended (the client sees the drop before the close).
     linger: u32,
     dt: f64,
+    /// The joint position the client last sent (rad).
+    q_sent: Option<Vec<f64>>,
+    /// What the drives apply now: the measured torque (N·m).
+    tau_drive: Vec<f64>,
+    /// Wall-clock time at the session's start (s, ns since the Unix epoch).
+    epoch: Duration,
 }
 
 impl<'a> Session<'a> {
@@ -246,9 +291,93 @@ impl<'a> Session<'a> {
             cycle: 0,
             linger: 0,
             dt: config.send_period_ms as f64 * 1e-3,
+            q_sent: None,
+            tau_drive: vec![0.0; n],
+            epoch: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .unwrap_or_default(),
             sim,
             config,
         }
+    }
+
+    /// Append this cycle to the session's log.
+    fn record(&mut self, missed: bool) {
+        let n = self.n;
+        let misses = self.misses();
+        let log = &mut self.report.log;
+        if log.layout.is_empty() {
+            let mut names = vec!["t_s".to_owned(), "session_state".into(), "quality".into()];
+            names.push("missed".into());
+            for (prefix, unit) in [
+                ("q", "rad"),
+                ("tau_commanded", "nm"),
+                ("tau_measured", "nm"),
+                ("tau_external", "nm"),
+            ] {
+                names.extend((1..=n).map(|i| format!("{prefix}{i}_{unit}")));
+            }
+            log.layout = LogLayout::from_names(names);
+        }
+        log.data.push(self.sim.time_s());
+        log.data.push(self.session as i32 as f64);
+        log.data.push(quality(misses) as i32 as f64);
+        log.data.push(if missed { 1.0 } else { 0.0 });
+        log.data.extend_from_slice(&self.state.q);
+        log.data.extend_from_slice(&self.tau);
+        log.data.extend_from_slice(&self.tau_drive);
+        log.data.extend_from_slice(&self.state.tau_external);
+    }
+
+    /// The limit a commanded torque or the arm's state breaks, named; none when within all.
+    fn broken_limit(&self, before_step: bool) -> Option<String> {
+        let joints = self.sim.model().joints();
+        if before_step {
+            return (!self.position_mode)
+                .then(|| {
+                    (0..self.n).find_map(|i| {
+                        let (t, e) = (self.tau[i], joints[i].effort_limit);
+                        (t.abs() > e).then(|| {
+                            format!(
+                                "joint {} commanded {t:.2} N·m beyond its torque limit {e} N·m",
+                                i + 1
+                            )
+                        })
+                    })
+                })
+                .flatten();
+        }
+        let (q, qd) = (self.sim.q(), self.sim.qd());
+        (0..self.n).find_map(|i| {
+            let j = &joints[i];
+            if q[i] < j.lower || q[i] > j.upper {
+                Some(format!(
+                    "joint {} at {:.4} rad is past its position limits [{}, {}] rad",
+                    i + 1,
+                    q[i],
+                    j.lower,
+                    j.upper
+                ))
+            } else if qd[i].abs() > j.velocity_limit {
+                Some(format!(
+                    "joint {} at {:.4} rad/s is past its velocity limit {} rad/s",
+                    i + 1,
+                    qd[i],
+                    j.velocity_limit
+                ))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// Stop for `why`: brake (the arm at rest where it is), leave commanding, end the session.
+    fn stop(&mut self, why: String) {
+        let q = self.sim.q().to_vec();
+        self.sim.set_state(&q, &vec![0.0; self.n]);
+        self.report.ended = format!("{why}: the robot braked and left commanding");
+        self.report.limit = Some(why);
+        self.session = SessionState::MonitoringWait;
     }
 
     fn misses(&self) -> usize {
@@ -265,9 +394,16 @@ impl<'a> Session<'a> {
         if commanding && self.held_q.is_none() {
             self.held_q = Some(self.state.q.clone());
         }
+        self.sim.drive_torque(&mut self.tau_drive);
         let jv = |v: &[f64]| Some(JointValues { value: v.to_vec() });
         let n = self.n;
         let (state, tau) = (&self.state, &self.tau);
+        let stamp = self.epoch + Duration::from_secs_f64(self.sim.time_s());
+        let commanded_q = self
+            .q_sent
+            .as_deref()
+            .or(self.held_q.as_deref())
+            .unwrap_or(&state.q);
         FriMonitoringMessage {
             header: MessageHeader {
                 message_identifier: MONITOR_MESSAGE_ID,
@@ -283,11 +419,14 @@ impl<'a> Session<'a> {
             }),
             monitor_data: Some(MessageMonitorData {
                 measured_joint_position: jv(&state.q),
-                measured_torque: jv(tau),
-                commanded_joint_position: jv(self.held_q.as_deref().unwrap_or(&state.q)),
+                measured_torque: jv(&self.tau_drive),
+                commanded_joint_position: jv(commanded_q),
                 commanded_torque: jv(tau),
                 external_torque: jv(&state.tau_external),
-                timestamp: None,
+                timestamp: Some(TimeStamp {
+                    sec: stamp.as_secs() as u32,
+                    nanosec: stamp.subsec_nanos(),
+                }),
             }),
             connection_info: Some(ConnectionInfo {
                 session_state: self.session as i32,
@@ -358,6 +497,13 @@ impl<'a> Session<'a> {
             }
             self.client_seq = c.sequence_counter;
             if c.reflected_sequence_counter == self.cycle as u32 {
+                self.report.answered = true;
+                if let Some(q) = c.joint_position {
+                    let n = self.n;
+                    self.q_sent
+                        .get_or_insert_with(|| vec![0.0; n])
+                        .copy_from_slice(&q);
+                }
                 if active {
                     self.take_command(&c);
                 }
@@ -369,6 +515,14 @@ impl<'a> Session<'a> {
 
     /// Keep what an answer in COMMANDING_ACTIVE commands: the torque, or the joint position.
     fn take_command(&mut self, c: &DecodedCommand) {
+        if c.wrench.is_some() && self.report.ended.is_empty() {
+            self.report.ended = format!(
+                "the client sent a Cartesian wrench: this robot's application runs {} mode and applies no wrench",
+                if self.position_mode { "POSITION" } else { "TORQUE" }
+            );
+            self.session = SessionState::MonitoringWait;
+            return;
+        }
         if let (false, Some(t)) = (self.position_mode, c.joint_torque) {
             self.tau.copy_from_slice(&t);
         }
@@ -405,6 +559,10 @@ impl<'a> Session<'a> {
                 self.report.missed_cycles.push(active_cycle);
             }
         }
+        if let Some(why) = self.broken_limit(true) {
+            self.stop(why);
+            return true;
+        }
         let stepped = match (self.position_mode, &self.q_cmd) {
             (false, _) => self.sim.command(&self.tau),
             (true, Some(q)) => self.sim.command_position(q),
@@ -415,8 +573,12 @@ impl<'a> Session<'a> {
         };
         if stepped.is_err() {
             self.report.ended = "the simulation faulted".into();
+            return false;
         }
-        stepped.is_ok()
+        if let Some(why) = self.broken_limit(false) {
+            self.stop(why);
+        }
+        true
     }
 
     /// The session state after this cycle (the policy in the module doc).
@@ -426,6 +588,11 @@ impl<'a> Session<'a> {
         let misses = self.misses();
         let good = quality(misses) >= ConnectionQuality::Good;
         let c = self.config;
+        if !self.report.ended.is_empty() {
+            // an ended session stays out of commanding until it closes
+            self.session = SessionState::MonitoringWait;
+            return;
+        }
         self.session = match self.session {
             SessionState::MonitoringWait if good && self.in_state_s > 0.02 => {
                 SessionState::MonitoringReady

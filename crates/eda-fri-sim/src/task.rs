@@ -122,20 +122,60 @@ pub fn run_task_over_fri_sim(
     })
 }
 
-/// Serve a task's simulated world (settled at its start, the first phase's tool mounted) over
-/// FRI to a client at `client` until the session ends.
+/// How `eda sim-robot` serves a task's world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServeOptions {
+    /// Where the client listens.
+    pub client: SocketAddr,
+    /// The robot side's own address, the one it sends from (a KUKA controller's FRI port is
+    /// 30200).
+    pub bind: SocketAddr,
+    /// The send period (ms); the simulated robot's time follows it.
+    pub period_ms: u32,
+    /// How long to stay in COMMANDING_ACTIVE (s).
+    pub active_s: f64,
+    /// The robot application's client command mode (default: the task's actuation's).
+    pub mode: Option<eda_fri::ClientCommandMode>,
+    /// Start here instead of the task's settled start (rad).
+    pub start_q: Option<Vec<f64>>,
+}
+
+/// Serve a task's simulated world (at its settled start, or `options.start_q`, the first
+/// phase's tool mounted) over FRI to one client until the session ends.
 pub fn serve_task(
     spec: &TaskSpec,
-    client: SocketAddr,
-    period_ms: u32,
-    active_s: f64,
+    options: &ServeOptions,
 ) -> Result<std::io::Result<SimFriReport>, TaskError> {
-    let (model, q0) = prepare(spec)?;
+    let (model, settled) = prepare(spec)?;
+    let q0 = match &options.start_q {
+        Some(q) => {
+            model
+                .check_vector("--start-q", q)
+                .map_err(|e| spec.invalid("--start-q", e))?;
+            let joints = model.joints();
+            if let Some(i) =
+                (0..q.len()).find(|&i| q[i] < joints[i].lower || q[i] > joints[i].upper)
+            {
+                return Err(spec.invalid(
+                    "--start-q",
+                    format!(
+                        "joint {} at {} rad is outside its limits [{}, {}] rad",
+                        i + 1,
+                        q[i],
+                        joints[i].lower,
+                        joints[i].upper
+                    ),
+                ));
+            }
+            q.clone()
+        }
+        None => settled,
+    };
     let sim = simulator(spec, &model, &q0)?;
     let config = SimFriConfig {
-        bind: "0.0.0.0:0".parse().expect("valid"),
-        client_command_mode: command_mode(spec.actuation),
-        ..SimFriConfig::loopback(client, period_ms, active_s)
+        bind: options.bind,
+        client_command_mode: options.mode.unwrap_or(command_mode(spec.actuation)),
+        ..SimFriConfig::loopback(options.client, options.period_ms, options.active_s)
     };
     Ok(serve(sim, &config))
 }

@@ -140,6 +140,8 @@ pub struct Monitoring {
     pub external_torque: Option<JointVec>,
     /// Commanded joint positions (rad; FRI 1.x only).
     pub commanded_q: Option<JointVec>,
+    /// Commanded joint torques (N·m), when present.
+    pub commanded_torque: Option<JointVec>,
     /// The interpolator's joint positions (rad; commanding states only).
     pub ipo_q: Option<JointVec>,
     /// The command mode the robot application expects.
@@ -370,6 +372,7 @@ pub fn decode_monitoring(bytes: &[u8], n_joints: usize) -> Result<Monitoring, Fr
         measured_torque: optional_joints("measuredTorque", m.measured_torque, n_joints)?,
         external_torque: optional_joints("externalTorque", m.external_torque, n_joints)?,
         commanded_q: optional_joints("commandedJointPosition", m.commanded_q, n_joints)?,
+        commanded_torque: optional_joints("commandedTorque", m.commanded_torque, n_joints)?,
         ipo_q: optional_joints("ipoData.jointPosition", m.ipo_q, n_joints)?,
         client_command_mode,
         timestamp: m.timestamp,

@@ -186,6 +186,38 @@ impl SimRobot {
         self.qd.copy_from_slice(qd);
     }
 
+    /// Change the control period (a robot controller's own send period, say), keeping the
+    /// physics step no longer than it was: the substeps grow with the period.
+    pub fn set_period(&mut self, period_s: f64) -> eda::Result<()> {
+        eda_task::scene::check_value("sim", "period_s", period_s, false)?;
+        let step = self.config.period_s / self.config.substeps as f64;
+        let substeps = (period_s / step * (1.0 - 1e-9)).ceil().max(1.0);
+        if substeps > 1000.0 {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: format!(
+                    "a period of {period_s} s at {step} s physics steps needs {substeps} substeps, more than 1000"
+                ),
+            });
+        }
+        self.config.period_s = period_s;
+        self.config.spec.substeps = substeps as usize;
+        Ok(())
+    }
+
+    /// The joint torques the drives apply now (N·m): the last command (clamped to the effort
+    /// limits when the drives clamp) plus the built-in gravity compensation at the current q —
+    /// what ideal joint torque sensors at the drives measure.
+    pub fn drive_torque(&mut self, out: &mut [f64]) {
+        out.copy_from_slice(&self.tau_command);
+        if self.config.gravity_compensation {
+            gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
+            for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
+                *t += g;
+            }
+        }
+    }
+
     /// Simulated time (s).
     pub fn time_s(&self) -> f64 {
         self.time_s
