@@ -21,22 +21,22 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 100)]
     basis: usize,
     /// α_z.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     alpha_z: f64,
     /// β_z.
-    #[arg(long, default_value_t = 250.0)]
+    #[arg(long, default_value_t = 250.0, allow_negative_numbers = true)]
     beta_z: f64,
     /// α_s (canonical decay).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     alpha_s: f64,
     /// Ridge, relative to the mean diagonal of A Aᵀ.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     ridge: f64,
     /// Use locally weighted regression instead of least squares.
     #[arg(long)]
     lwr: bool,
     /// Gaussian smoothing window of velocity and acceleration (s); the paper: 0.165.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     smooth_window_s: Option<f64>,
     /// Central instead of the paper's forward differences.
     #[arg(long)]
@@ -49,6 +49,14 @@ pub struct LearnArgs {
 
 /// Run `eda learn`.
 pub fn run(a: &LearnArgs) -> Result<(), Failure> {
+    for (flag, out) in [("-o", Some(&a.output)), ("--rollout", a.rollout.as_ref())] {
+        if out.is_some_and(|o| same_file(o, &a.demo)) {
+            return Err(Failure::Input(anyhow::anyhow!(
+                "{flag} {} is the demonstration itself: it would be overwritten",
+                a.demo.display()
+            )));
+        }
+    }
     let demo = Demonstration::from_csv(&a.demo)?;
     let pre = demo.preprocess(&Preprocess {
         smooth_window_s: a.smooth_window_s,
@@ -82,6 +90,11 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
         ..RolloutOptions::at_step(dt)
     })?;
     let rms = r.rms_error(&pre);
+    if !rms.is_finite() || r.positions.iter().any(|x| !x.is_finite()) {
+        return Err(Failure::Run(anyhow::anyhow!(
+            "the learned DMP's rollout is not finite (RMS error {rms}): nothing written"
+        )));
+    }
     println!(
         "learned {} coordinates ({}) from {} samples over {:.3} s with N = {}",
         dmp.dim(),
@@ -127,4 +140,12 @@ fn rollout_at(r: &eda::dmp::Rollout, t: f64) -> Vec<f64> {
         0.0
     };
     a.iter().zip(b).map(|(x, y)| x + w * (y - x)).collect()
+}
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }

@@ -48,7 +48,7 @@ pub struct RunArgs {
     busy_poll: bool,
     /// Over FRI: run the control loop under SCHED_FIFO at this priority (1–99) with memory
     /// locked (needs root or CAP_SYS_NICE / CAP_IPC_LOCK; refused privileges stop the run).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
     realtime_priority: Option<i32>,
 }
 
@@ -57,6 +57,21 @@ fn parse_time_scale(s: &str) -> Result<f64, String> {
         Ok(x) if x > 0.0 && x <= 1.0 => Ok(x),
         _ => Err(format!("{s} must be in (0, 1]")),
     }
+}
+
+/// Two task files of one call must not name their runs alike: each writes into OUT/<name>.
+pub fn refuse_shared_names(files: &[PathBuf], specs: &[eda_task::TaskSpec]) -> Result<(), Failure> {
+    for (i, a) in specs.iter().enumerate() {
+        if let Some(j) = specs[..i].iter().position(|b| b.name == a.name) {
+            return Err(Failure::Input(anyhow!(
+                "{} and {} both name their run '{}': each would write into the same folder",
+                files[j].display(),
+                files[i].display(),
+                a.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Run task files in simulation and write their outputs; (name, folder, completed) per task.
@@ -72,6 +87,7 @@ pub fn run_files(
         .iter()
         .map(|f| load(f, actuation))
         .collect::<Result<_, _>>()?;
+    refuse_shared_names(files, &specs)?;
     let bar = RunProgress::new();
     let mut results = Vec::new();
     let mut failed = Vec::new();
@@ -124,8 +140,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         busy_poll: a.busy_poll,
         realtime_priority: a.realtime_priority,
     };
-    for f in &a.tasks {
-        let spec = load(f, a.actuation)?;
+    let specs: Vec<_> = a
+        .tasks
+        .iter()
+        .map(|f| load(f, a.actuation))
+        .collect::<Result<_, _>>()?;
+    refuse_shared_names(&a.tasks, &specs)?;
+    for spec in specs {
         let start = Instant::now();
         let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client)?;
         let run = &fri.run;

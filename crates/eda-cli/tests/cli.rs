@@ -683,3 +683,107 @@ fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
     assert_eq!(code, 1, "{stdout} {err}");
     assert!(err.contains("no client answered"), "{err}");
 }
+
+/// Every bad task file of the corpus (`tests/corpus/tasks`: sizes that would exhaust memory,
+/// NaN and out-of-range values, start configurations outside the limits, a start jump, a
+/// settle that faults, names that would write outside `--out`) is refused by `eda check` and by
+/// `eda run` alike: exit 2, the same message naming the file and the key, nothing written.
+#[test]
+fn check_refuses_all_that_run_refuses_before_its_first_tick() {
+    let corpus = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/tasks");
+    let mut files: Vec<_> = std::fs::read_dir(&corpus)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 30, "{} cases", files.len());
+    let out = out_dir("corpus");
+    for f in &files {
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let (check, _, check_err) = eda(&["check", f.to_str().unwrap()]);
+        let (run, _, run_err) = eda(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(
+            (check, run),
+            (2, 2),
+            "{name}: check {check_err} / run {run_err}"
+        );
+        let first = |s: &str| s.lines().next().unwrap_or("").to_owned();
+        assert_eq!(first(&check_err), first(&run_err), "{name}");
+        assert!(check_err.contains(&name), "{name}: {check_err}");
+        assert!(!check_err.contains("panicked"), "{name}: {check_err}");
+    }
+    let written = std::fs::read_dir(&out).map_or(0, |d| d.count());
+    assert_eq!(written, 0, "a refused run writes nothing");
+}
+
+/// Inputs that once lost or overwrote something, or wrote NaN with exit 0, are refused with a
+/// clear message: two runs of one name, a model or rollout over its own demonstration, DMP
+/// parameters that overflow or exceed the basis bound, negative values after a flag (read as
+/// values, then refused), a real-time priority out of range.
+#[test]
+fn outputs_are_never_lost_overwritten_or_nan() {
+    let task = tasks_dir().join("task1_submovements.toml");
+    let task = task.to_str().unwrap();
+    let out = out_dir("outputs");
+    let (code, _, err) = eda(&["run", task, task, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("both name their run 'task1-submovements'"),
+        "{err}"
+    );
+    let demo = tmp(
+        "own.csv",
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/lasa/Angle_1.csv"
+        ))
+        .unwrap(),
+    );
+    let demo = demo.to_str().unwrap();
+    let before = std::fs::read(demo).unwrap();
+    for flag in ["-o", "--rollout"] {
+        let model = out.join("m.json");
+        let args = match flag {
+            "-o" => vec!["learn", demo, "-o", demo],
+            _ => vec![
+                "learn",
+                demo,
+                "-o",
+                model.to_str().unwrap(),
+                "--rollout",
+                demo,
+            ],
+        };
+        let (code, _, err) = eda(&args);
+        assert_eq!(code, 2, "{flag}");
+        assert!(err.contains("the demonstration itself"), "{err}");
+    }
+    assert_eq!(
+        std::fs::read(demo).unwrap(),
+        before,
+        "the demonstration is intact"
+    );
+    let model = out.join("bad.json");
+    for (flag, value, expected) in [
+        ("--alpha-z", "1e300", "more than 1e6"),
+        ("--alpha-z", "-1000", "must be positive"),
+        ("--basis", "100000", "must be 2 to 2000"),
+        ("--smooth-window-s", "-1", "smooth_window_s"),
+    ] {
+        let (code, _, err) = eda(&["learn", demo, "-o", model.to_str().unwrap(), flag, value]);
+        assert_eq!(code, 2, "{flag} {value}: {err}");
+        assert!(err.contains(expected), "{flag} {value}: {err}");
+        assert!(!model.exists(), "{flag} {value} wrote a model");
+    }
+    let (code, _, err) = eda(&[
+        "run",
+        task,
+        "--robot",
+        "fri-sim",
+        "--realtime-priority",
+        "200",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("1..=99"), "{err}");
+}

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use eda::control::{Guarded, Limits, PositionActuated, PositionActuation};
+use eda::control::{Controller, Guarded, Limits, PositionActuated, PositionActuation};
 use eda::log::Quantity;
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
@@ -127,6 +127,39 @@ pub struct PhasesRun {
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
 }
 
+/// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
+/// phase's controller and check that its virtual trajectory starts near the robot (the
+/// phase's `max_start_jump_m`; 0.35 rad for orientations and joints) or bridge the jump
+/// (`bridge_s`; a shortened run bridges over 0.5 s). `eda check` runs it on the first phase.
+pub fn start_phase(
+    spec: &TaskSpec,
+    model: &Model,
+    i: usize,
+    q: &[f64],
+    options: &TaskOptions,
+    paths: &mut Vec<DrawnPath>,
+    cache: &mut TaskCache,
+) -> Result<Controller, TaskError> {
+    let phase = &spec.phases[i];
+    let mut c = build_controller(spec, model, i, phase, q, paths, cache)?;
+    // a shortened run cuts phases short, so later phases may start away from where they
+    // expect: bridge them instead of refusing
+    let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
+    match bridge {
+        Some(b) => {
+            let (dp, _, _) = c.mismatch(0.0, q);
+            if dp > phase.max_start_jump_m {
+                c.bridge_from(0.0, q, b, Vector3::new(0.0, 0.0, phase.bridge_lift_m))
+                    .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
+            }
+        }
+        None => c
+            .check_continuity(0.0, q, phase.max_start_jump_m, 0.35, 0.35)
+            .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
+    }
+    Ok(c)
+}
+
 /// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
 /// where the robot is, its start checked for continuity or bridged, and run for the phase's
 /// duration; a fault stops the run with the log kept. The same code drives the simulator and a
@@ -155,22 +188,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
             }
             None => start_q.to_vec(),
         };
-        let mut c = build_controller(spec, model, i, phase, &q_now, &mut paths, cache)?;
-        // a shortened run cuts phases short, so later phases may start away from where they
-        // expect: bridge them instead of refusing
-        let bridge = phase.bridge_s.or((options.time_scale < 1.0).then_some(0.5));
-        match bridge {
-            Some(b) => {
-                let (dp, _, _) = c.mismatch(0.0, &q_now);
-                if dp > phase.max_start_jump_m {
-                    c.bridge_from(0.0, &q_now, b, Vector3::new(0.0, 0.0, phase.bridge_lift_m))
-                        .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
-                }
-            }
-            None => c
-                .check_continuity(0.0, &q_now, phase.max_start_jump_m, 0.35, 0.35)
-                .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
-        }
+        let mut c = start_phase(spec, model, i, &q_now, options, &mut paths, cache)?;
         world.begin_phase(robot.inner_mut(), i, phase);
         if log.layout.is_empty() {
             log = Log::for_run(&c, robot);

@@ -1,26 +1,43 @@
 //! What can be checked of a task without building anything: periods, durations, phases and
 //! their tools, the scene's values.
 
+use eda::dmp::MAX_BASIS;
 use eda::Model;
 
 use crate::load::{invalid, TaskError};
-use crate::schema::{CheckSpec, TaskSpec};
+use crate::schema::{CheckSpec, DmpTermSpec, PhaseSpec, TaskSpec, TermSpec};
 
-/// The longest phase (s) a simulated run accepts (its log is kept in memory).
+/// The longest phase or settle (s) a run accepts (its log is kept in memory).
 pub const MAX_PHASE_S: f64 = 600.0;
 
-/// Check the values parsing cannot: a positive control period and phase durations, a
-/// velocity filter in (0, 1], at least one phase, phase tools among `robot.tools`, and the
-/// scene's values (tools' contact geometry, table, canvas, simulator settings).
+/// The shortest and the longest control period (s) a task may ask for.
+pub const CONTROL_PERIOD_RANGE_S: (f64, f64) = (1e-5, 0.1);
+
+/// The most control ticks a run may have, settle included (its log is kept in memory: about
+/// 0.5 GB at this count).
+pub const MAX_TICKS: f64 = 1e6;
+
+/// The longest task name (it names the output folder).
+pub const MAX_NAME_LEN: usize = 100;
+
+/// Check the values parsing cannot, before anything is built or allocated: the name (a plain
+/// folder name), the control period (within [`CONTROL_PERIOD_RANGE_S`]), every duration
+/// (positive, at most [`MAX_PHASE_S`], at most [`MAX_TICKS`] ticks in all), a velocity filter
+/// in (0, 1], at least one phase, the start-jump and bridge keys, phase tools among
+/// `robot.tools`, every number of every trajectory term (finite, and bounded where it sizes
+/// something), the tools' placements, the checks, and the scene's values (tools' contact
+/// geometry, table, canvas, simulator settings).
 pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
-    let pos = |k: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(invalid(spec, k.into(), format!("{v} must be positive")))
-        }
-    };
-    pos("control_period_s", spec.control_period_s)?;
+    check_name(spec)?;
+    let (lo, hi) = CONTROL_PERIOD_RANGE_S;
+    let period = spec.control_period_s;
+    if !(period.is_finite() && (lo..=hi).contains(&period)) {
+        return Err(invalid(
+            spec,
+            "control_period_s".into(),
+            format!("{} s must be between {lo:e} s and {hi} s", num(period)),
+        ));
+    }
     if !(spec.velocity_filter_alpha > 0.0 && spec.velocity_filter_alpha <= 1.0) {
         return Err(invalid(
             spec,
@@ -35,10 +52,29 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
             "a task needs at least one phase",
         ));
     }
+    duration(spec, "robot.settle_s", spec.robot.settle_s)?;
+    let mut ticks = spec.robot.settle_s / period;
+    for (i, p) in spec.phases.iter().enumerate() {
+        duration(spec, &format!("phases[{i}].duration_s"), p.duration_s)?;
+        ticks += p.duration_s / period;
+        check_phase(spec, i, p)?;
+    }
+    if ticks > MAX_TICKS {
+        return Err(invalid(
+            spec,
+            "control_period_s".into(),
+            format!(
+                "the settle and the phases are {ticks:.3e} control ticks at {period} s, more than {MAX_TICKS:e}: shorten them or lengthen the period"
+            ),
+        ));
+    }
     for (i, t) in spec.robot.tools.iter().enumerate() {
+        let key = format!("robot.tools[{i}]");
+        finite(spec, &format!("{key}.offset_m"), &t.offset_m)?;
+        finite(spec, &format!("{key}.rpy_rad"), &t.rpy_rad)?;
         t.contact
             .validate()
-            .map_err(|e| invalid(spec, format!("robot.tools[{i}].contact"), e))?;
+            .map_err(|e| invalid(spec, format!("{key}.contact"), e))?;
     }
     let env = &spec.environment;
     if let Some(t) = &env.table {
@@ -52,20 +88,215 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     env.sim
         .validate()
         .map_err(|e| invalid(spec, "environment.sim".into(), e))?;
-    for (i, p) in spec.phases.iter().enumerate() {
-        pos(&format!("phases[{i}].duration_s"), p.duration_s)?;
-        if let Some(t) = &p.tool {
-            if !spec.robot.tools.iter().any(|x| &x.name == t) {
-                return Err(invalid(
-                    spec,
-                    format!("phases[{i}].tool"),
-                    format!("'{t}' is not one of robot.tools"),
-                ));
-            }
-        }
-    }
     for (i, c) in spec.checks.iter().enumerate() {
         check_bounds(spec, &format!("checks[{i}]"), c)?;
+    }
+    Ok(())
+}
+
+/// The name names a folder inside the output folder: no separators, no `..`, no NUL.
+fn check_name(spec: &TaskSpec) -> Result<(), TaskError> {
+    let name = &spec.name;
+    let bad = name.is_empty()
+        || name.len() > MAX_NAME_LEN
+        || name == "."
+        || name == ".."
+        || name
+            .chars()
+            .any(|c| c == '/' || c == '\\' || c == '\0' || c.is_control());
+    if bad {
+        return Err(invalid(
+            spec,
+            "name".into(),
+            format!(
+                "{name:?} must be a plain folder name (1 to {MAX_NAME_LEN} characters, no '/', '\\', '..' or control characters)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A number for a message: plain when moderate, in exponent form when huge or tiny.
+fn num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A duration: finite, positive, at most [`MAX_PHASE_S`].
+fn duration(spec: &TaskSpec, key: &str, v: f64) -> Result<(), TaskError> {
+    if v.is_finite() && v > 0.0 && v <= MAX_PHASE_S {
+        Ok(())
+    } else {
+        Err(invalid(
+            spec,
+            key.into(),
+            format!("{} s must be positive and at most {MAX_PHASE_S} s", num(v)),
+        ))
+    }
+}
+
+fn finite(spec: &TaskSpec, key: &str, v: &[f64]) -> Result<(), TaskError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(invalid(
+            spec,
+            key.into(),
+            format!("entry {i} is {}, not a finite number", v[i]),
+        )),
+    }
+}
+
+/// A phase's own keys: the start jump, the bridge, the tool, every term's numbers.
+fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError> {
+    let key = |k: &str| format!("phases[{i}].{k}");
+    if !(p.max_start_jump_m.is_finite() && p.max_start_jump_m >= 0.0) {
+        return Err(invalid(
+            spec,
+            key("max_start_jump_m"),
+            format!("{} m must be finite and not negative", p.max_start_jump_m),
+        ));
+    }
+    if let Some(b) = p.bridge_s {
+        if !(b.is_finite() && b > 0.0 && b <= p.duration_s) {
+            return Err(invalid(
+                spec,
+                key("bridge_s"),
+                format!("{b} s must be positive and at most the phase's duration_s"),
+            ));
+        }
+    }
+    if !(p.bridge_lift_m.is_finite() && p.bridge_lift_m >= 0.0) {
+        return Err(invalid(
+            spec,
+            key("bridge_lift_m"),
+            format!("{} m must be finite and not negative", p.bridge_lift_m),
+        ));
+    }
+    if let Some(t) = &p.tool {
+        if !spec.robot.tools.iter().any(|x| &x.name == t) {
+            return Err(invalid(
+                spec,
+                key("tool"),
+                format!("'{t}' is not one of robot.tools"),
+            ));
+        }
+    }
+    for (k, e) in p.position.iter().enumerate() {
+        for (j, term) in e.trajectory.iter().enumerate() {
+            check_term(spec, &key(&format!("position[{k}].trajectory[{j}]")), term)?;
+        }
+    }
+    for (k, o) in p.orientation.iter().enumerate() {
+        let okey = key(&format!("orientation[{k}]"));
+        if let Some(r) = &o.rpy_rad {
+            finite(spec, &format!("{okey}.rpy_rad"), r)?;
+        }
+        if let Some(t) = &o.turn {
+            finite(spec, &format!("{okey}.turn.to_rpy_rad"), &t.to_rpy_rad)?;
+        }
+    }
+    Ok(())
+}
+
+/// A trajectory term's numbers: finite; a DMP's sizes bounded before anything is allocated.
+fn check_term(spec: &TaskSpec, key: &str, term: &TermSpec) -> Result<(), TaskError> {
+    match term {
+        TermSpec::Constant { position_m } => finite(spec, &format!("{key}.position_m"), position_m),
+        TermSpec::Submovement {
+            start_s,
+            duration_s,
+            from_m,
+            to_m,
+            amplitude_m,
+            ..
+        } => {
+            finite(spec, &format!("{key}.start_s"), &[*start_s])?;
+            finite(spec, &format!("{key}.duration_s"), &[*duration_s])?;
+            for (name, v) in [
+                ("from_m", from_m),
+                ("to_m", to_m),
+                ("amplitude_m", amplitude_m),
+            ] {
+                if let Some(v) = v {
+                    finite(spec, &format!("{key}.{name}"), v)?;
+                }
+            }
+            Ok(())
+        }
+        TermSpec::Oscillation {
+            radius_m,
+            radius2_m,
+            omega_rad_s,
+            phase_rad,
+            start_s,
+            stop_s,
+            ramp_s,
+            ..
+        } => {
+            let all = [
+                *radius_m,
+                radius2_m.unwrap_or(0.0),
+                *omega_rad_s,
+                *phase_rad,
+                *start_s,
+                stop_s.unwrap_or(0.0),
+                *ramp_s,
+            ];
+            finite(spec, key, &all)
+        }
+        TermSpec::Dmp(d) => check_dmp(spec, key, d),
+        TermSpec::Sampled { speed, start_s, .. } => {
+            finite(spec, &format!("{key}.speed"), &[*speed])?;
+            finite(spec, &format!("{key}.start_s"), &[*start_s])
+        }
+    }
+}
+
+/// The most samples a DMP term may resample its demonstration to.
+pub const MAX_DMP_SAMPLES: usize = 1_000_000;
+
+fn check_dmp(spec: &TaskSpec, key: &str, d: &DmpTermSpec) -> Result<(), TaskError> {
+    finite(spec, &format!("{key}.centre_m"), &d.centre_m)?;
+    finite(spec, &format!("{key}.start_s"), &[d.start_s])?;
+    if d.start_s < 0.0 {
+        return Err(invalid(
+            spec,
+            format!("{key}.start_s"),
+            "must not be negative",
+        ));
+    }
+    duration(spec, &format!("{key}.duration_s"), d.duration_s)?;
+    if let Some(w) = d.smooth_window_s {
+        if !(w.is_finite() && w > 0.0 && w <= d.duration_s) {
+            return Err(invalid(
+                spec,
+                format!("{key}.smooth_window_s"),
+                format!(
+                    "{} s must be positive and at most the term's duration_s",
+                    num(w)
+                ),
+            ));
+        }
+    }
+    if let Some(p) = d.samples {
+        if !(5..=MAX_DMP_SAMPLES).contains(&p) {
+            return Err(invalid(
+                spec,
+                format!("{key}.samples"),
+                format!("{p} must be 5 to {MAX_DMP_SAMPLES}"),
+            ));
+        }
+    }
+    let n = d.dmp.n_basis;
+    if !(1..=MAX_BASIS).contains(&n) || d.samples.is_some_and(|p| n > p) {
+        return Err(invalid(
+            spec,
+            format!("{key}.dmp.n_basis"),
+            format!("{n} must be 1 to {MAX_BASIS}, and at most the samples"),
+        ));
     }
     Ok(())
 }
@@ -99,16 +330,48 @@ fn check_bounds(spec: &TaskSpec, key: &str, c: &CheckSpec) -> Result<(), TaskErr
 }
 
 /// The configuration a run starts from before settling: `initial_q_rad`, else
-/// `home_q_rad`, else zeros; checked against the model.
+/// `home_q_rad`, else zeros; each given one checked against the model (its length, finite,
+/// within the joint limits) under its own key.
 pub fn start_guess(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
-    let q = spec
-        .robot
+    let robot = &spec.robot;
+    for (key, q) in [
+        ("robot.initial_q_rad", &robot.initial_q_rad),
+        ("robot.home_q_rad", &robot.home_q_rad),
+    ] {
+        if let Some(q) = q {
+            within_limits(spec, model, key, q)?;
+        }
+    }
+    Ok(robot
         .initial_q_rad
         .clone()
-        .or_else(|| spec.robot.home_q_rad.clone())
-        .unwrap_or_else(|| vec![0.0; model.dof()]);
+        .or_else(|| robot.home_q_rad.clone())
+        .unwrap_or_else(|| vec![0.0; model.dof()]))
+}
+
+/// `q` has the model's joint count, finite entries within the joint limits.
+pub fn within_limits(
+    spec: &TaskSpec,
+    model: &Model,
+    key: &str,
+    q: &[f64],
+) -> Result<(), TaskError> {
     model
-        .check_vector("robot.initial_q_rad", &q)
-        .map_err(|e| invalid(spec, "robot.initial_q_rad".into(), e))?;
-    Ok(q)
+        .check_vector("it", q)
+        .map_err(|e| invalid(spec, key.into(), e))?;
+    let joints = model.joints();
+    match (0..q.len()).find(|&i| q[i] < joints[i].lower || q[i] > joints[i].upper) {
+        None => Ok(()),
+        Some(i) => Err(invalid(
+            spec,
+            key.into(),
+            format!(
+                "joint {} at {} rad is outside its limits [{}, {}] rad",
+                i + 1,
+                q[i],
+                joints[i].lower,
+                joints[i].upper
+            ),
+        )),
+    }
 }

@@ -56,6 +56,9 @@ pub(crate) fn rollout_steps(duration: f64, dt: f64) -> Result<usize> {
 /// The most basis functions a DMP may have (the normal equations are N×N).
 pub const MAX_BASIS: usize = 2000;
 
+/// The largest α_z, β_z or α_s a DMP may have.
+pub const MAX_GAIN: f64 = 1e6;
+
 /// How the forcing weights are fitted.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -105,15 +108,25 @@ impl Default for DmpConfig {
 impl DmpConfig {
     /// Check the parameters.
     pub fn validate(&self) -> Result<()> {
-        if self.n_basis < 2 {
+        if !(2..=MAX_BASIS).contains(&self.n_basis) {
             return Err(Error::InvalidValue {
                 what: "DMP n_basis".into(),
-                message: format!("{} must be at least 2", self.n_basis),
+                message: format!("{} must be 2 to {MAX_BASIS}", self.n_basis),
             });
         }
-        check_positive("DMP alpha_z", self.alpha_z)?;
-        check_positive("DMP beta_z", self.beta_z)?;
-        check_positive("DMP alpha_s", self.alpha_s)?;
+        for (what, v, max) in [
+            ("DMP alpha_z", self.alpha_z, MAX_GAIN),
+            ("DMP beta_z", self.beta_z, MAX_GAIN),
+            ("DMP alpha_s", self.alpha_s, MAX_GAIN),
+        ] {
+            check_positive(what, v)?;
+            if v > max {
+                return Err(Error::InvalidValue {
+                    what: what.into(),
+                    message: format!("{v:e} is more than {max:e} (the rollout would overflow)"),
+                });
+            }
+        }
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
             return Err(Error::InvalidValue {
                 what: "DMP ridge".into(),
@@ -289,6 +302,15 @@ impl Dmp {
             });
         }
         let (p, dim) = (demo.len(), demo.dim());
+        if config.n_basis > p {
+            return Err(Error::InvalidValue {
+                what: "DMP n_basis".into(),
+                message: format!(
+                    "{} is more than the demonstration's {p} samples",
+                    config.n_basis
+                ),
+            });
+        }
         let tau = demo.duration_s();
         check_positive("demonstration duration", tau)?;
         let start = demo.positions[0].clone();
