@@ -83,8 +83,13 @@ pub fn run_over_fri(
     target: &RobotTarget,
     time_scale: f64,
     client: &ClientOptions,
+    log: std::path::PathBuf,
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
-    let options = TaskOptions::scaled(time_scale);
+    let options = TaskOptions {
+        stop: Some(crate::output::stop_flag()),
+        log_path: Some(log),
+        ..TaskOptions::scaled(time_scale)
+    };
     let result = match target {
         RobotTarget::Fri(addr) => {
             run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None))

@@ -1,6 +1,7 @@
 //! The `eda` command-line tool.
 //!
-//! Exit codes: 0 success, 1 a failed run (fault, NaN, limit), 2 bad input.
+//! Exit codes: 0 success, 1 a failed run (fault, NaN, limit), 2 bad input, 130 a run stopped
+//! by SIGINT or SIGTERM (its log and metrics written).
 
 use std::process::ExitCode;
 
@@ -50,6 +51,8 @@ pub enum Failure {
     Input(anyhow::Error),
     /// A run that failed (fault, NaN, limit): exit code 1.
     Run(anyhow::Error),
+    /// A run stopped by SIGINT or SIGTERM, its outputs written: exit code 130.
+    Interrupted(anyhow::Error),
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
@@ -78,6 +81,10 @@ fn main() -> ExitCode {
         Err(Failure::Run(e)) => {
             eprintln!("run failed: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(e)) => {
+            eprintln!("interrupted: {e:#}");
+            ExitCode::from(130)
         }
     }
 }

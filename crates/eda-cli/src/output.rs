@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
+use eda::robot::Fault;
 use eda_task::runner::Progress;
 use eda_task::{Actuation, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -132,6 +133,27 @@ impl RunProgress {
     }
 }
 
+/// The folder of run `name` in `out`, created, with no log of an earlier run left in it.
+pub fn run_dir(out: &Path, name: &str) -> anyhow::Result<PathBuf> {
+    let dir = out.join(name);
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    Ok(dir)
+}
+
+/// The stop flag that SIGINT and SIGTERM set (the handler is installed on first use): a run
+/// that sees it stops before its next tick, keeps its log and exits 130.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let set = flag.clone();
+        // without a handler a signal ends the process as before; the log is streamed anyway
+        let _ = ctrlc::set_handler(move || set.store(true, Ordering::SeqCst));
+        flag
+    })
+    .clone()
+}
+
 /// What a run writes beside its log, record and metrics (`--report`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReportLevel {
@@ -164,13 +186,15 @@ pub fn write_outputs(
     wall_s: f64,
     level: ReportLevel,
 ) -> anyhow::Result<Written> {
-    let dir = out.join(&run.name);
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let file = std::fs::File::create(dir.join("log.csv"))
-        .with_context(|| format!("cannot write {}", dir.join("log.csv").display()))?;
-    run.log
-        .write_csv(std::io::BufWriter::new(file))
-        .context("writing log.csv")?;
+    let dir = run_dir(out, &run.name)?;
+    // a streamed run wrote its log as it went (TaskOptions::log_path)
+    if !dir.join("log.csv").exists() {
+        let file = std::fs::File::create(dir.join("log.csv"))
+            .with_context(|| format!("cannot write {}", dir.join("log.csv").display()))?;
+        run.log
+            .write_csv(std::io::BufWriter::new(file))
+            .context("writing log.csv")?;
+    }
     let record = run.record(spec);
     std::fs::write(
         dir.join("record.json"),
@@ -181,6 +205,11 @@ pub fn write_outputs(
         "task": run.name,
         "actuation": spec.actuation,
         "start_q_rad": run.start_q,
+        "status": match run.fault {
+            None => "completed",
+            Some((Fault::Interrupted, _)) => "interrupted",
+            Some(_) => "fault",
+        },
         "fault": run.fault.map(|(f, t)| json!({"what": f.to_string(), "time_s": t})),
         "robot_time_s": robot_time,
         "wall_time_s": wall_s,

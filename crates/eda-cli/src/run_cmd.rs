@@ -6,12 +6,14 @@ use std::time::Instant;
 use anyhow::anyhow;
 use std::sync::Arc;
 
+use eda::robot::Fault;
 use eda_task::runner::Progress;
 use eda_task::{Actuation, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
-    load, parse_actuation, summary, task_error, write_outputs, ReportLevel, RunProgress, Written,
+    load, parse_actuation, stop_flag, summary, task_error, write_outputs, ReportLevel, RunProgress,
+    Written,
 };
 use crate::Failure;
 
@@ -94,8 +96,12 @@ pub fn run_files(
     for (k, spec) in specs.iter().enumerate() {
         let start = Instant::now();
         let progress = Arc::new(Progress::default());
+        let log = out.join(&spec.name).join("log.csv");
+        let _ = std::fs::remove_file(&log);
         let options = TaskOptions {
             progress: Some(progress.clone()),
+            stop: Some(stop_flag()),
+            log_path: Some(log),
             ..TaskOptions::scaled(time_scale)
         };
         let label = format!("{} ({}/{})", spec.name, k + 1, specs.len());
@@ -116,11 +122,16 @@ pub fn run_files(
             summary(&run)
         ));
         if let Some((f, t)) = run.fault {
-            failed.push(format!(
+            let why = format!(
                 "{}: {f} at t = {t:.3} s (log kept in {})",
                 run.name,
                 dir.display()
-            ));
+            );
+            if f == Fault::Interrupted {
+                bar.finish();
+                return Err(Failure::Interrupted(anyhow!("{why}")));
+            }
+            failed.push(why);
         }
         results.push(written);
     }
@@ -148,7 +159,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     refuse_shared_names(&a.tasks, &specs)?;
     for spec in specs {
         let start = Instant::now();
-        let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client)?;
+        let log = a.out.join(&spec.name).join("log.csv");
+        let _ = std::fs::remove_file(&log);
+        let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client, log)?;
         let run = &fri.run;
         let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)
             .map_err(Failure::Run)?;
@@ -157,11 +170,16 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         print!("{}", summary(run));
         println!("{}", session_line(&fri, robot_side.as_ref()));
         if let Some((f, t)) = run.fault {
-            return Err(Failure::Run(anyhow!(
+            let why = format!(
                 "{}: {f} at t = {t:.3} s (log kept in {})",
                 run.name,
                 dir.display()
-            )));
+            );
+            return Err(if f == Fault::Interrupted {
+                Failure::Interrupted(anyhow!("{why}"))
+            } else {
+                Failure::Run(anyhow!("{why}"))
+            });
         }
     }
     Ok(())

@@ -787,3 +787,82 @@ fn outputs_are_never_lost_overwritten_or_nan() {
     assert_eq!(code, 2);
     assert!(err.contains("1..=99"), "{err}");
 }
+
+/// A long run (a 300 s phase) and a signal after `after_s`: (exit code, the log's text, the
+/// metrics if written).
+fn signalled_run(signal: &str, after_s: f64) -> (Option<i32>, String, Option<serde_json::Value>) {
+    let text = std::fs::read_to_string(tasks_dir().join("task2_rhythmic.toml"))
+        .unwrap()
+        .replace("duration_s = 10.0", "duration_s = 300.0")
+        .replace(
+            "../data/",
+            &format!("{}/../../data/", env!("CARGO_MANIFEST_DIR")),
+        );
+    let task = tmp(&format!("long-{signal}.toml"), &text);
+    let out = out_dir(&format!("signal-{signal}"));
+    let child = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .args(["run", task.to_str().unwrap(), "--report", "none"])
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs_f64(after_s));
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let done = child.wait_with_output().unwrap();
+    let dir = out.join("task2-rhythmic");
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap_or_default();
+    let metrics = std::fs::read_to_string(dir.join("metrics.json"))
+        .ok()
+        .map(|m| serde_json::from_str(&m).unwrap());
+    (done.status.code(), log, metrics)
+}
+
+/// Every line of a CSV log has the header's column count and the file ends with a newline.
+fn whole_rows(log: &str) -> usize {
+    let mut lines = log.lines();
+    let width = lines.next().map_or(0, |h| h.split(',').count());
+    assert!(width > 20, "a header");
+    assert!(log.ends_with('\n'), "the last row is whole");
+    lines
+        .map(|l| assert_eq!(l.split(',').count(), width, "{l}"))
+        .count()
+}
+
+/// SIGINT and SIGTERM stop a run cleanly: exit 130, the log up to the stop, the metrics of the
+/// phase so far and the status `interrupted`. SIGKILL leaves the log streamed so far whole.
+#[test]
+fn signals_stop_a_run_and_keep_its_log() {
+    for signal in ["-INT", "-TERM"] {
+        let (code, log, metrics) = signalled_run(signal, 0.6);
+        assert_eq!(code, Some(130), "{signal}");
+        let rows = whole_rows(&log);
+        assert!(rows > 100 && rows < 300_000, "{signal}: {rows} rows");
+        let m = metrics.expect("metrics written");
+        assert_eq!(m["status"], "interrupted", "{signal}");
+        assert!(
+            m["phases"][0]["metrics"]["tracking_rms_m"]
+                .as_f64()
+                .unwrap()
+                > 0.0
+        );
+        let stop = m["fault"]["time_s"].as_f64().unwrap();
+        assert!(
+            (stop - rows as f64 * 0.001).abs() < 0.002,
+            "{stop} s, {rows} rows"
+        );
+    }
+    let (code, log, metrics) = signalled_run("-KILL", 0.6);
+    assert_eq!(code, None, "killed");
+    assert!(metrics.is_none());
+    let rows = whole_rows(&log);
+    assert!(
+        rows >= 100,
+        "flushed every 100 ms of robot time: {rows} rows"
+    );
+    assert_eq!(rows % 100, 0, "whole flushes");
+}

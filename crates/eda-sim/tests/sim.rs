@@ -84,6 +84,8 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
             progress: None,
+            stop: None,
+            stream: None,
         },
         &mut log,
     )
@@ -190,6 +192,8 @@ fn pen_pressed_on_the_table_feels_kz_times_eps() {
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
             progress: None,
+            stop: None,
+            stream: None,
         },
         &mut log,
     )
@@ -242,6 +246,8 @@ fn a_nan_state_stops_the_run_with_the_log_complete_up_to_it() {
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
             progress: None,
+            stop: None,
+            stream: None,
         },
         &mut log,
     )
@@ -378,6 +384,8 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
             phase: 0,
             velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
             progress: None,
+            stop: None,
+            stream: None,
         },
         &mut log,
     )
@@ -454,6 +462,8 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
                 phase: 0,
                 velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
                 progress: None,
+                stop: None,
+                stream: None,
             },
             &mut log,
         )

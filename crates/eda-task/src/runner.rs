@@ -3,15 +3,17 @@
 //! settle that finds a simulated start; and the [`World`] hooks through which a simulator adds
 //! what a real robot does not have.
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use eda::control::{Controller, Guarded, Limits, PositionActuated, PositionActuation};
 use eda::log::Quantity;
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
-use eda::run::{run, Log, RunOptions, TickCounter, VelocitySource};
+use eda::run::{run, Log, LogStream, RunOptions, TickCounter, VelocitySource};
 use eda::Model;
 use nalgebra::Vector3;
 
@@ -30,14 +32,34 @@ pub struct TaskOptions {
     pub time_scale: f64,
     /// Where to show how far the run has got (read by another thread).
     pub progress: Option<Arc<Progress>>,
+    /// When this becomes true (a signal handler sets it), the run stops before its next tick:
+    /// the robot gets [`STOP_DAMPING_NMS_PER_RAD`] of joint damping alone for `stop_ramp_s`
+    /// (not logged), and the run ends with [`Fault::Interrupted`], its log kept.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// How long the damping-only command lasts after a stop (s).
+    pub stop_ramp_s: f64,
+    /// Write the log's rows to this file as the run goes, flushed every `stream_every_s` of
+    /// robot time (a killed process leaves a valid CSV up to there).
+    pub log_path: Option<PathBuf>,
+    /// Robot time between two flushes of the streamed log (s).
+    pub stream_every_s: f64,
 }
 
+/// The joint damping (N·m·s/rad, every joint) commanded alone for `stop_ramp_s` after a run is
+/// stopped from outside, before the session ends: the arm is slowed, not pushed.
+pub const STOP_DAMPING_NMS_PER_RAD: f64 = 5.0;
+
 impl TaskOptions {
-    /// Phase durations scaled by `time_scale`, no progress display.
+    /// Phase durations scaled by `time_scale`; no progress display, no stop flag, no stream;
+    /// a 0.2 s damping ramp after a stop, flushes every 0.1 s of robot time when streaming.
     pub fn scaled(time_scale: f64) -> Self {
         Self {
             time_scale,
             progress: None,
+            stop: None,
+            stop_ramp_s: 0.2,
+            log_path: None,
+            stream_every_s: 0.1,
         }
     }
 }
@@ -179,6 +201,8 @@ pub fn run_phases<R: Robot, W: World<R>>(
     let mut paths = Vec::new();
     let mut paths_after_phase = Vec::new();
     let n = model.dof();
+    // opened once the first phase has started: a refused start writes nothing
+    let mut stream: Option<RefCell<LogStream>> = None;
     for (i, phase) in spec.phases.iter().enumerate() {
         let q_now = match world.configuration(robot.inner()) {
             Some(q) => q,
@@ -189,6 +213,9 @@ pub fn run_phases<R: Robot, W: World<R>>(
             None => start_q.to_vec(),
         };
         let mut c = start_phase(spec, model, i, &q_now, options, &mut paths, cache)?;
+        if let (None, Some(path)) = (&stream, &options.log_path) {
+            stream = Some(RefCell::new(open_stream(spec, path, options)?));
+        }
         world.begin_phase(robot.inner_mut(), i, phase);
         if log.layout.is_empty() {
             log = Log::for_run(&c, robot);
@@ -207,9 +234,14 @@ pub fn run_phases<R: Robot, W: World<R>>(
                 alpha: spec.velocity_filter_alpha,
             },
             progress: options.progress.as_deref().map(|p| &p.ticks),
+            stop: options.stop.as_deref(),
+            stream: stream.as_ref(),
         };
         let out = run(robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
+        if out.fault == Some(Fault::Interrupted) {
+            damp(spec, model, robot, options.stop_ramp_s)?;
+        }
         // what only the world knows now (its state is the phase's end); the figures after the
         // run, so that nothing heavy runs between two phases' ticks on a real robot
         world.end_phase(robot.inner(), i);
@@ -231,6 +263,17 @@ pub fn run_phases<R: Robot, W: World<R>>(
             break;
         }
     }
+    if let Some(s) = &stream {
+        s.borrow_mut()
+            .finish(&log)
+            .map_err(|source| TaskError::Io {
+                path: options
+                    .log_path
+                    .as_ref()
+                    .map_or(String::new(), |p| p.display().to_string()),
+                source,
+            })?;
+    }
     for p in &mut phases {
         p.metrics = phase_metrics(&log, p.rows.0, p.rows.1);
     }
@@ -244,6 +287,53 @@ pub fn run_phases<R: Robot, W: World<R>>(
     };
     world.finish(&mut run);
     Ok(run)
+}
+
+/// The log's stream to `path` (its folder created), flushed every `stream_every_s`.
+fn open_stream(
+    spec: &TaskSpec,
+    path: &std::path::Path,
+    options: &TaskOptions,
+) -> Result<LogStream, TaskError> {
+    let io = |source| TaskError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let every = (options.stream_every_s / spec.control_period_s).round() as usize;
+    LogStream::create(path, every).map_err(io)
+}
+
+/// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being
+/// answered, and slows), not logged.
+fn damp<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    ramp_s: f64,
+) -> Result<(), TaskError> {
+    if ramp_s.is_nan() || ramp_s <= 0.0 {
+        return Ok(());
+    }
+    let mut c = Controller::new(model.clone());
+    let b = nalgebra::DMatrix::identity(model.dof(), model.dof()) * STOP_DAMPING_NMS_PER_RAD;
+    c.add_joint_damping(b)
+        .map_err(|e| invalid(spec, "stop".into(), e))?;
+    let mut scratch = Log::for_run(&c, robot);
+    let opts = RunOptions {
+        duration_s: ramp_s,
+        phase: 0,
+        velocity: VelocitySource::FiniteDifference {
+            alpha: spec.velocity_filter_alpha,
+        },
+        progress: None,
+        stop: None,
+        stream: None,
+    };
+    run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "stop".into(), e))?;
+    Ok(())
 }
 
 /// Settle `robot`, standing at the home posture, at the first virtual pose of phase 0 with
@@ -289,6 +379,8 @@ pub fn settle<R: Robot, W: World<R>>(
             alpha: spec.velocity_filter_alpha,
         },
         progress: None,
+        stop: None,
+        stream: None,
     };
     let out = run(robot, &mut c, &opts, &mut log)
         .map_err(|e| invalid(spec, "robot.settle_s".into(), e))?;

@@ -314,6 +314,77 @@ impl LogLayout {
     }
 }
 
+/// A log's rows written to a file as a run goes: every `every` rows (100 ms of robot time,
+/// say) the rows not yet written go out and the file is flushed, so that a process that is
+/// killed leaves a valid CSV up to its last flushed row. Writing allocates nothing once the
+/// stream is open (numbers are formatted straight into the buffer); an I/O error stops the
+/// stream and is kept for [`LogStream::finish`].
+#[derive(Debug)]
+pub struct LogStream {
+    writer: std::io::BufWriter<std::fs::File>,
+    written: usize,
+    every: usize,
+    error: Option<std::io::Error>,
+}
+
+impl LogStream {
+    /// Create (or truncate) `path`, writing every `every` rows (at least 1).
+    pub fn create(path: &std::path::Path, every: usize) -> std::io::Result<Self> {
+        Ok(Self {
+            writer: std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?),
+            written: 0,
+            every: every.max(1),
+            error: None,
+        })
+    }
+
+    /// After a row was appended to `log`: write the pending rows when `every` have gathered.
+    pub fn append(&mut self, log: &Log) {
+        if log.rows() >= self.written + self.every {
+            self.write_pending(log);
+        }
+    }
+
+    /// Write every row not yet written and flush; the first I/O error of the stream, if any.
+    pub fn finish(&mut self, log: &Log) -> std::io::Result<()> {
+        self.write_pending(log);
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    fn write_pending(&mut self, log: &Log) {
+        if self.error.is_some() {
+            return;
+        }
+        let result = (|| {
+            if self.written == 0 && !log.layout.is_empty() && log.rows() > 0 {
+                writeln!(self.writer, "{}", log.layout.names().join(","))?;
+            }
+            for k in self.written..log.rows() {
+                write_row(&mut self.writer, log.row(k))?;
+            }
+            self.writer.flush()
+        })();
+        self.written = log.rows();
+        if let Err(e) = result {
+            self.error = Some(e);
+        }
+    }
+}
+
+/// One CSV row, the numbers as `{}` writes them (the same text as [`Log::write_csv`]).
+fn write_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+    for (i, v) in row.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{v}")?;
+    }
+    w.write_all(b"\n")
+}
+
 /// One row per control tick, in the columns of its [`LogLayout`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Log {
@@ -368,16 +439,8 @@ impl Log {
     /// Write as CSV with a header (units are in the column names).
     pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
         writeln!(w, "{}", self.layout.names().join(","))?;
-        let mut line = String::new();
         for k in 0..self.rows() {
-            line.clear();
-            for (i, v) in self.row(k).iter().enumerate() {
-                if i > 0 {
-                    line.push(',');
-                }
-                line.push_str(&format!("{v}"));
-            }
-            writeln!(w, "{line}")?;
+            write_row(&mut w, self.row(k))?;
         }
         w.flush()
     }

@@ -67,6 +67,8 @@ pub enum Fault {
     Communication,
     /// The robot side ended the session.
     Stopped,
+    /// The run was stopped from outside (SIGINT or SIGTERM, say).
+    Interrupted,
 }
 
 impl std::fmt::Display for Fault {
@@ -88,6 +90,7 @@ impl std::fmt::Display for Fault {
             ),
             Fault::Communication => write!(f, "communication with the robot failed"),
             Fault::Stopped => write!(f, "the robot ended the session"),
+            Fault::Interrupted => write!(f, "the run was interrupted"),
         }
     }
 }

@@ -2,10 +2,11 @@
 //! command the robot and record one log row. Nothing in the loop allocates once the log's
 //! capacity is reserved.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::control::{Controller, ElementKind, VelocityEstimator};
-pub use crate::log::Log;
+pub use crate::log::{Log, LogStream};
 use crate::robot::{Fault, Robot, RobotState};
 
 /// Where the controller's q̇ comes from.
@@ -32,6 +33,11 @@ pub struct RunOptions<'a> {
     pub velocity: VelocitySource,
     /// Where to count the ticks done, for a progress display on another thread.
     pub progress: Option<&'a TickCounter>,
+    /// When this becomes true (a signal handler sets it), the run ends before its next tick
+    /// with [`Fault::Interrupted`].
+    pub stop: Option<&'a AtomicBool>,
+    /// Where to write the log's rows as the run goes (see [`LogStream`]).
+    pub stream: Option<&'a RefCell<LogStream>>,
 }
 
 /// A tick counter that another thread may read while a run goes on (a progress display): the
@@ -96,6 +102,13 @@ pub fn run(
     let mut ticks = usize::MAX;
     let mut k = 0;
     while k < ticks {
+        if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Ok(RunOutcome {
+                ticks: k,
+                end_time_s: end,
+                fault: Some(Fault::Interrupted),
+            });
+        }
         if let Err(f) = robot.read(&mut state) {
             return Ok(RunOutcome {
                 ticks: k,
@@ -143,6 +156,9 @@ pub fn run(
             }
         }
         log.data.extend_from_slice(robot.signals());
+        if let Some(stream) = options.stream {
+            stream.borrow_mut().append(log);
+        }
         let tau = controller.last_torque();
         if let Err(f) = robot.command(tau) {
             return Ok(RunOutcome {

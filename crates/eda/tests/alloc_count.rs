@@ -62,3 +62,41 @@ fn evaluating_a_virtual_trajectory_allocates_nothing() {
     assert_eq!(n, 0);
     assert!(acc.norm() > 0.0);
 }
+
+/// Streaming a log to its file as a run goes (rows written and flushed every 10 rows) allocates
+/// nothing once the header is out; the file then holds exactly what `Log::write_csv` writes.
+#[test]
+fn streaming_a_log_allocates_nothing_after_its_header() {
+    use eda::log::{Axis, Log, LogLayout, LogStream, Quantity};
+    let quantities = [
+        Quantity::Time,
+        Quantity::JointPosition(0),
+        Quantity::ContactForce(Axis::Z),
+    ];
+    let mut log = Log {
+        layout: LogLayout::from_quantities(&quantities),
+        data: Vec::with_capacity(3 * 2000),
+    };
+    let path = std::env::temp_dir().join(format!("eda-stream-{}.csv", std::process::id()));
+    let mut stream = LogStream::create(&path, 10).unwrap();
+    let push = |log: &mut Log, stream: &mut LogStream, k: usize| {
+        let t = k as f64 * 1e-3;
+        log.data
+            .extend_from_slice(&[t, (t * 3.0).sin(), 1.0 / (1.0 + t)]);
+        stream.append(log);
+    };
+    for k in 0..10 {
+        push(&mut log, &mut stream, k);
+    }
+    let n = allocations_in(|| {
+        for k in 10..2000 {
+            push(&mut log, &mut stream, k);
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations while streaming");
+    stream.finish(&log).unwrap();
+    let mut whole = Vec::new();
+    log.write_csv(&mut whole).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), whole);
+    let _ = std::fs::remove_file(&path);
+}
