@@ -822,15 +822,21 @@ fn signalled_run(signal: &str, after_s: f64) -> (Option<i32>, String, Option<ser
     (done.status.code(), log, metrics)
 }
 
-/// Every line of a CSV log has the header's column count and the file ends with a newline.
-fn whole_rows(log: &str) -> usize {
-    let mut lines = log.lines();
-    let width = lines.next().map_or(0, |h| h.split(',').count());
+/// The whole rows of a CSV log: every line has the header's column count, but for a last line
+/// cut short (a process killed in the middle of a write: the kernel may stop a write between
+/// two pages), which `cut_ok` allows and which readers drop.
+fn whole_rows(log: &str, cut_ok: bool) -> usize {
+    let mut lines: Vec<&str> = log.lines().collect();
+    let width = lines.first().map_or(0, |h| h.split(',').count());
     assert!(width > 20, "a header");
-    assert!(log.ends_with('\n'), "the last row is whole");
-    lines
-        .map(|l| assert_eq!(l.split(',').count(), width, "{l}"))
-        .count()
+    if !log.ends_with('\n') {
+        assert!(cut_ok, "the last row is cut short");
+        lines.pop();
+    }
+    for l in &lines[1..] {
+        assert_eq!(l.split(',').count(), width, "{l}");
+    }
+    lines.len() - 1
 }
 
 /// SIGINT and SIGTERM stop a run cleanly: exit 130, the log up to the stop, the metrics of the
@@ -840,7 +846,7 @@ fn signals_stop_a_run_and_keep_its_log() {
     for signal in ["-INT", "-TERM"] {
         let (code, log, metrics) = signalled_run(signal, 0.6);
         assert_eq!(code, Some(130), "{signal}");
-        let rows = whole_rows(&log);
+        let rows = whole_rows(&log, false);
         assert!(rows > 100 && rows < 300_000, "{signal}: {rows} rows");
         let m = metrics.expect("metrics written");
         assert_eq!(m["status"], "interrupted", "{signal}");
@@ -859,10 +865,12 @@ fn signals_stop_a_run_and_keep_its_log() {
     let (code, log, metrics) = signalled_run("-KILL", 0.6);
     assert_eq!(code, None, "killed");
     assert!(metrics.is_none());
-    let rows = whole_rows(&log);
+    let rows = whole_rows(&log, true);
     assert!(
         rows >= 100,
         "flushed every 100 ms of robot time: {rows} rows"
     );
-    assert_eq!(rows % 100, 0, "whole flushes");
+    // what eda reads of it: the whole rows
+    let read = eda::run::Log::from_csv_str(&log, "killed.csv").unwrap();
+    assert_eq!(read.rows(), rows);
 }

@@ -445,7 +445,9 @@ impl Log {
         w.flush()
     }
 
-    /// Read a log written by [`Log::write_csv`]; `origin` names it in errors.
+    /// Read a log written by [`Log::write_csv`] or a [`LogStream`]; `origin` names it in
+    /// errors. A last row cut short (no newline, too few values: a writer killed in the middle
+    /// of a write) is dropped.
     pub fn from_csv_str(text: &str, origin: &str) -> crate::Result<Self> {
         let err = |line: usize, message: String| crate::Error::Csv {
             path: origin.to_owned(),
@@ -462,11 +464,17 @@ impl Log {
             ));
         }
         let mut data = Vec::new();
+        // a last line without its newline and short of fields was cut by a killed writer
+        let cut = !text.ends_with('\n');
+        let last = text.lines().count().saturating_sub(1);
         for (i, line) in lines {
             if line.trim().is_empty() {
                 continue;
             }
             let fields: Vec<&str> = line.split(',').collect();
+            if cut && i == last && fields.len() < columns.len() {
+                break;
+            }
             if fields.len() != columns.len() {
                 return Err(err(
                     i + 1,

@@ -87,6 +87,11 @@ fn a_log_written_as_csv_reads_back_with_its_quantities() {
     assert_eq!(back, log);
     assert_eq!(back.values(Quantity::ContactForce(Axis::Z)), [1.25, 7.0]);
     assert_eq!(back.layout.joints(), 1);
+    // a last row cut short by a killed writer is dropped; a short row inside is an error
+    let cut = format!("{text}0.002,-0.");
+    assert_eq!(Log::from_csv_str(&cut, "cut.csv").unwrap(), log);
+    let inside = text.replacen("0.001,-0.1,7", "0.001,-0.1", 1) + "0.002,1,2\n";
+    assert!(Log::from_csv_str(&inside, "bad.csv").is_err());
     // a column eda does not know is kept by name, found by no quantity
     let other = Log::from_csv_str("t_s,battery_v\n0,24.1\n", "other.csv").unwrap();
     assert_eq!(other.layout.names(), ["t_s", "battery_v"]);
