@@ -54,6 +54,9 @@ pub(crate) fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -
     }
 }
 
+/// The largest task file read (16 MiB; the paper's are 3 kB).
+pub const MAX_TASK_BYTES: u64 = 16 << 20;
+
 impl TaskSpec {
     /// A [`TaskError::Invalid`] naming this task's file and `key` (for checks made outside
     /// this crate, such as building a simulated world).
@@ -64,9 +67,15 @@ impl TaskSpec {
     /// Read and parse a task file; relative paths inside resolve against its directory.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, TaskError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
-            path: path.display().to_string(),
-            source,
+        let text = eda::io::read_text(path, MAX_TASK_BYTES).map_err(|e| match e {
+            eda::Error::Io { error, .. } => TaskError::Io {
+                path: path.display().to_string(),
+                source: error,
+            },
+            other => TaskError::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::other(other.to_string()),
+            },
         })?;
         let mut spec = Self::from_toml(&text, &path.display().to_string())?;
         spec.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();

@@ -9,12 +9,12 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message; not a separate source, so that it is said once).
+        error: std::io::Error,
     },
     /// The URDF is not well-formed XML or misses a required element or attribute.
     #[error("{origin}:{line}: {message}")]

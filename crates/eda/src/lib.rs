@@ -65,6 +65,7 @@ pub mod control;
 pub mod dmp;
 pub mod dynamics;
 pub mod error;
+pub mod io;
 pub mod kinematics;
 pub mod log;
 pub mod model;

@@ -116,12 +116,31 @@ fn bad_urdfs_get_clear_errors() {
             link("a"),
             link("b"),
             j("w", "b"),
-            j("a", "b")
+            j("a", "b").replace("j_b", "j_b2")
         ),
         &["child of two joints"],
     );
-    // non-positive mass, with the line
-    expect_err("<robot>\n<link name=\"w\"/>\n<link name=\"a\"><inertial><mass value=\"-1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n</robot>", &["link 'a'", "non-positive mass", "line 3"]);
+    // negative mass, with the file and the line
+    expect_err("<robot>\n<link name=\"w\"/>\n<link name=\"a\"><inertial><mass value=\"-1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n</robot>", &["bad.urdf:3", "link 'a'", "mass -1 kg"]);
+    // zero mass with an inertia
+    expect_err("<robot>\n<link name=\"a\"><inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/></inertial></link>\n</robot>", &["bad.urdf:2", "zero mass with a non-zero inertia"]);
+    // a joint named twice
+    expect_err(
+        &format!(
+            "<robot>{}{}{}{}{}</robot>",
+            link("w"),
+            link("a"),
+            link("b"),
+            j("w", "a"),
+            j("a", "b").replace("j_b", "j_a")
+        ),
+        &["joint 'j_a' is defined twice"],
+    );
+    // a revolute joint without <limit>
+    expect_err(&format!("<robot>{}{}<joint name=\"r\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>", link("a"), link("b")), &["joint 'r'", "needs <limit"]);
+    // elements nested 100 000 deep do not overflow the stack
+    let deep = format!("<robot>{}{}</robot>", "<a>".repeat(100_000), "</a>".repeat(100_000));
+    expect_err(&deep, &["bad.urdf:1", "nested 257 deep"]);
     // non-positive-definite inertia
     expect_err(
         r#"<robot><link name="a"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0.5"/></inertial></link></robot>"#,
@@ -170,4 +189,77 @@ fn builtin_iiwa_has_the_datasheet_limits() {
     assert_eq!(effort, vec![320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0]);
     assert!((m.joints()[0].upper - 170f64.to_radians()).abs() < 1e-9);
     assert_eq!(m.frame(m.tip()).name, "flange");
+}
+
+/// A description laid out as common arm descriptions are: a massless `world` and `base`, a
+/// rotated fixed joint with `<axis xyz="0 0 0"/>`, a massless flange and tool frame, and a
+/// gripper with a finger on a prismatic joint and a second finger that mimics it.
+const WILD: &str = r#"<robot name="wild">
+  <link name="world"/>
+  <link name="base"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="world_base" type="fixed"><parent link="world"/><child link="base"/><origin rpy="0 0 1.5708"/><axis xyz="0 0 0"/></joint>
+  <link name="l1"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <link name="l2"><inertial><origin xyz="0 0 0.15"/><mass value="1.5"/><inertia ixx="0.02" iyy="0.02" izz="0.005"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.1" rpy="1.5708 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <link name="flange"><inertial><mass value="0.0"/><inertia ixx="0" iyy="0" izz="0"/></inertial></link>
+  <joint name="l2_flange" type="fixed"><parent link="l2"/><child link="flange"/><origin xyz="0 0 0.3"/><axis xyz="0 0 0"/></joint>
+  <link name="tool0"/>
+  <joint name="flange_tool0" type="fixed"><parent link="flange"/><child link="tool0"/><origin xyz="0 0 0.05" rpy="3.1416 0 0"/></joint>
+  <link name="finger_left"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4"/></inertial></link>
+  <joint name="finger_left_joint" type="prismatic"><parent link="flange"/><child link="finger_left"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.1"/></joint>
+  <link name="finger_right"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4"/></inertial></link>
+  <joint name="finger_right_joint" type="prismatic"><parent link="flange"/><child link="finger_right"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.1"/><mimic joint="finger_left_joint"/></joint>
+</robot>"#;
+
+#[test]
+fn urdfs_as_they_are_in_the_wild_load() {
+    // the arm's chain to its tool frame: the fingers (one mimicking the other) are locked
+    let options = UrdfOptions {
+        tip: Some("tool0".into()),
+        ..Default::default()
+    };
+    let m = Model::from_urdf_str(WILD, "wild.urdf", &options).unwrap();
+    assert_eq!(m.dof(), 2);
+    assert_eq!(m.frame(m.tip()).name, "tool0");
+    for f in ["world", "base", "flange", "tool0", "finger_right"] {
+        m.frame_id(f).unwrap();
+    }
+    // the massless links add nothing; the locked fingers' mass is merged into the last body
+    assert!((m.total_mass() - 3.7).abs() < 1e-12, "{}", m.total_mass());
+    // a mimic joint on the chain is refused with a reason
+    let on_chain = UrdfOptions {
+        tip: Some("finger_right".into()),
+        ..Default::default()
+    };
+    let msg = Model::from_urdf_str(WILD, "wild.urdf", &on_chain)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("wild.urdf:") && msg.contains("mimics 'finger_left_joint'"),
+        "{msg}"
+    );
+}
+
+/// A chain of 20 000 joints loads (line numbers are found by binary search, not by scanning
+/// the text from its start for every element: 4 000 joints once took 1.1 s).
+#[test]
+fn a_long_chain_loads() {
+    let mut text = String::from("<robot name=\"c\">\n");
+    let n = 20_000;
+    for i in 0..=n {
+        text.push_str(&format!("<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\"/></inertial></link>\n"));
+    }
+    for i in 0..n {
+        text.push_str(&format!("<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{i}\"/><child link=\"l{}\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/></joint>\n", i + 1));
+    }
+    text.push_str("</robot>\n");
+    let m = Model::from_urdf_str(&text, "chain.urdf", &UrdfOptions::default()).unwrap();
+    assert_eq!(m.dof(), n);
+    // an error deep in the file names its line
+    let bad = text.replace("<joint name=\"j19999\" type=\"revolute\">", "<joint name=\"j19999\" type=\"screw\">");
+    let msg = Model::from_urdf_str(&bad, "chain.urdf", &UrdfOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(msg.starts_with(&format!("chain.urdf:{}:", 2 * n + 2)), "{msg}");
 }

@@ -68,10 +68,7 @@ impl Demonstration {
     /// Lines starting with `#` and blank lines are skipped. Errors name the file, line and column.
     pub fn from_csv(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
         Self::from_csv_str(&text, &path.display().to_string())
     }
 

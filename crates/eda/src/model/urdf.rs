@@ -52,6 +52,8 @@ pub(super) struct UrdfJoint {
     pub(super) name: String,
     pub(super) line: u32,
     pub(super) kind: Option<JointKind>, // None = fixed
+    /// The joint this one mimics (`<mimic joint>`).
+    pub(super) mimic: Option<String>,
 
     pub(super) origin: Pose,
     pub(super) axis: Vector3<f64>,
@@ -67,12 +69,14 @@ pub(super) struct UrdfJoint {
 
 struct Ctx<'a> {
     origin: &'a str,
-    doc: &'a roxmltree::Document<'a>,
+    /// Byte offset at which each line starts: a node's line by binary search (roxmltree's own
+    /// position lookup scans the text from its start, quadratic over a long file).
+    line_starts: Vec<usize>,
 }
 
 impl Ctx<'_> {
     fn line(&self, node: roxmltree::Node) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        self.line_starts.partition_point(|&s| s <= node.range().start) as u32
     }
 
     fn err(&self, node: roxmltree::Node, message: impl Into<String>) -> Error {
@@ -156,11 +160,9 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
                 ctx.err(inode, format!("link '{name}': <inertial> without <mass>"))
             })?;
             let mass = ctx.number(mnode, "value", None)?;
-            if mass <= 0.0 {
-                return Err(Error::BadInertia {
-                    link: name,
-                    message: format!("non-positive mass {mass} kg (line {})", ctx.line(mnode)),
-                });
+            let bad = |message: String| ctx.err(mnode, format!("link '{name}': {message}"));
+            if !(mass.is_finite() && mass >= 0.0) {
+                return Err(bad(format!("mass {mass} kg must be finite and not negative")));
             }
             let inode2 = child(inode, "inertia").ok_or_else(|| {
                 ctx.err(
@@ -172,7 +174,22 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
             let (ixx, iyy, izz) = (g("ixx")?, g("iyy")?, g("izz")?);
             let (ixy, ixz, iyz) = (g("ixy")?, g("ixz")?, g("iyz")?);
             let i_local = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-            check_inertia(&name, &i_local, ctx.line(inode2))?;
+            // an explicit zero mass with zero inertia: a massless frame (flanges, tool frames)
+            if mass == 0.0 {
+                if i_local.amax() != 0.0 {
+                    return Err(bad("zero mass with a non-zero inertia".into()));
+                }
+                return Ok(UrdfLink {
+                    name,
+                    inertial: None,
+                });
+            }
+            check_inertia(&name, &i_local, ctx.line(inode2)).map_err(|e| match e {
+                Error::BadInertia { link, message } => {
+                    ctx.err(inode2, format!("link '{link}': {message}"))
+                }
+                other => other,
+            })?;
             let r = pose.rotation.matrix();
             let i_link = r * i_local * r.transpose();
             Some((
@@ -245,6 +262,8 @@ fn parse_joint(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfJoint> {
             .ok_or_else(|| ctx.err(n, format!("joint '{name}': <{role}> without 'link'")))
     };
     let axis = match child(node, "axis") {
+        // an axis means nothing on a fixed joint (descriptions often write 0 0 0 there)
+        _ if kind.is_none() => Vector3::x(),
         None => Vector3::x(),
         Some(a) => {
             let v = Vector3::from(ctx.numbers::<3>(a, "xyz", Some([1.0, 0.0, 0.0]))?);
@@ -254,6 +273,13 @@ fn parse_joint(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfJoint> {
             v.normalize()
         }
     };
+    let mimic = child(node, "mimic").and_then(|m| m.attribute("joint").map(str::to_owned));
+    if kind.is_some() && !continuous && child(node, "limit").is_none() {
+        return Err(ctx.err(
+            node,
+            format!("joint '{name}': a {ty} joint needs <limit lower upper effort velocity> (the URDF specification requires it)"),
+        ));
+    }
     let (mut lower, mut upper, mut effort, mut velocity) = (
         f64::NEG_INFINITY,
         f64::INFINITY,
@@ -288,6 +314,7 @@ fn parse_joint(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfJoint> {
     Ok(UrdfJoint {
         line: ctx.line(node),
         kind,
+        mimic,
 
         origin: ctx.origin_pose(node)?,
         axis,
@@ -339,25 +366,90 @@ pub(super) fn align_z_to(axis: &Vector3<f64>) -> Rotation3<f64> {
     Rotation3::rotation_between(&z, axis).unwrap_or_else(Rotation3::identity)
 }
 
+/// The deepest element nesting a URDF may have (parsing recurses per level).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// The first place (line, depth) where elements nest deeper than `max`, by a scan that skips
+/// comments, processing instructions, declarations and CDATA and reads quoted attributes.
+fn too_deep(text: &str, max: usize) -> Option<(u32, usize)> {
+    let b = text.as_bytes();
+    let (mut i, mut depth, mut line) = (0, 0usize, 1u32);
+    while i < b.len() {
+        match b[i] {
+            b'\n' => line += 1,
+            b'<' if b[i..].starts_with(b"<!--") => {
+                let end = text[i..].find("-->").map_or(b.len(), |e| i + e + 3);
+                line += text[i..end].matches('\n').count() as u32;
+                i = end;
+                continue;
+            }
+            b'<' if b[i..].starts_with(b"<![CDATA[") => {
+                let end = text[i..].find("]]>").map_or(b.len(), |e| i + e + 3);
+                line += text[i..end].matches('\n').count() as u32;
+                i = end;
+                continue;
+            }
+            b'<' if b.get(i + 1).is_some_and(|c| *c == b'?' || *c == b'!') => {}
+            b'<' if b.get(i + 1) == Some(&b'/') => depth = depth.saturating_sub(1),
+            b'<' => {
+                // an opening tag: to its '>' (outside quotes); `/>` closes it at once
+                let mut j = i + 1;
+                let mut quote = None;
+                while j < b.len() {
+                    match (quote, b[j]) {
+                        (None, b'"' | b'\'') => quote = Some(b[j]),
+                        (Some(q), c) if c == q => quote = None,
+                        (None, b'>') => break,
+                        (_, b'\n') => line += 1,
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                if b[j.saturating_sub(1)] != b'/' {
+                    depth += 1;
+                    if depth > max {
+                        return Some((line, depth));
+                    }
+                }
+                i = j + 1;
+                continue;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
 impl Model {
     /// Load a URDF file. Errors name the file, the line and the element.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
         Self::from_urdf_str(&text, &path.display().to_string(), options)
     }
 
     /// Load a URDF from text; `origin` names it in error messages.
     pub fn from_urdf_str(text: &str, origin: &str, options: &UrdfOptions) -> Result<Self> {
+        if let Some((line, depth)) = too_deep(text, MAX_XML_DEPTH) {
+            return Err(Error::Urdf {
+                origin: origin.to_owned(),
+                line,
+                message: format!("elements nested {depth} deep; a URDF needs a few (at most {MAX_XML_DEPTH})"),
+            });
+        }
         let doc = roxmltree::Document::parse(text).map_err(|e| Error::Urdf {
             origin: origin.to_owned(),
             line: e.pos().row,
             message: format!("not well-formed XML: {e}"),
         })?;
-        let ctx = Ctx { origin, doc: &doc };
+        let line_starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        let ctx = Ctx {
+            origin,
+            line_starts,
+        };
         let robot = doc.root_element();
         if robot.tag_name().name() != "robot" {
             return Err(ctx.err(robot, "the root element must be <robot>"));

@@ -31,6 +31,12 @@ fn tree<'a>(origin: &str, links: &'a [UrdfLink], joints: &[UrdfJoint]) -> Result
         }
     }
     let names = || links.iter().map(|l| l.name.as_str());
+    let mut joint_names = std::collections::HashSet::new();
+    for j in joints {
+        if !joint_names.insert(j.name.as_str()) {
+            return Err(not_tree(format!("joint '{}' is defined twice (line {})", j.name, j.line)));
+        }
+    }
     let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
     for (ji, j) in joints.iter().enumerate() {
@@ -162,6 +168,15 @@ pub(super) fn build(
             let j = &joints[ji];
             let ci = tree.link_index[j.child.as_str()];
             let active = j.kind.is_some() && !locked && on_chain.as_ref().is_none_or(|m| m[ci]);
+            if let (true, Some(m)) = (active, &j.mimic) {
+                return Err(Error::NotATree {
+                    origin: format!("{origin}:{}", j.line),
+                    message: format!(
+                        "joint '{}' mimics '{m}': coupled joints are not modelled; select a chain without it (--tip), or make it fixed",
+                        j.name
+                    ),
+                });
+            }
             match (active, j.kind) {
                 (true, Some(kind)) => {
                     let (b, x_child) =
