@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
-# Coverage-guided fuzzing of the FRI decoders with libFuzzer on a stable toolchain: the same
-# instrumentation cargo-fuzz adds (sanitizer coverage, no address sanitizer), for SECONDS each.
-#   fuzz/run.sh [SECONDS]        (default 60; corpora in fuzz/corpus/, crashes in fuzz/artifacts/)
+# Coverage-guided fuzzing with libFuzzer on a stable toolchain: the same instrumentation
+# cargo-fuzz adds (sanitizer coverage, no address sanitizer), RUNS inputs per target (default
+# 100 000), each under 4 GB of memory (libFuzzer's -rss_limit_mb and ulimit -v), seeded with
+# the repository's own task files, demonstrations and URDFs.
+#   fuzz/run.sh [RUNS]        (corpora in fuzz/corpus/, crashes in fuzz/artifacts/)
 # With cargo-fuzz and a nightly toolchain: cd fuzz && cargo +nightly fuzz run decode_monitoring
 set -euo pipefail
 cd "$(dirname "$0")"
-seconds="${1:-60}"
+runs="${1:-100000}"
 target="$(rustc -vV | sed -n 's/^host: //p')"
 RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
 -Cllvm-args=-sanitizer-coverage-trace-compares -Cdebug-assertions -Coverflow-checks" \
   cargo build --release --target "$target" --target-dir target
-for t in decode_monitoring decode_command; do
+mkdir -p corpus/task_file corpus/demonstration corpus/urdf
+cp ../tasks/*.toml corpus/task_file/ 2>/dev/null || true
+cp ../data/lasa/GShape_1.csv ../data/lasa/Angle_1.csv corpus/demonstration/ 2>/dev/null || true
+cp ../models/*.urdf corpus/urdf/ 2>/dev/null || true
+ulimit -v 4194304
+for t in decode_monitoring decode_command task_file demonstration urdf; do
   mkdir -p "corpus/$t" "artifacts/$t"
-  "target/$target/release/$t" "corpus/$t" -max_total_time="$seconds" -max_len=1600 \
-    -artifact_prefix="artifacts/$t/" 2>&1 | tail -1
+  echo "== $t"
+  "target/$target/release/$t" "corpus/$t" -runs="$runs" -max_len=65536 -rss_limit_mb=4096 \
+    -malloc_limit_mb=4096 -artifact_prefix="artifacts/$t/" 2>&1 | grep -E "^(Done|==|#[0-9]+ +DONE)|panicked|ERROR|SUMMARY" | tail -3
 done

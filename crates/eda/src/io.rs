@@ -16,9 +16,7 @@ pub fn read_text(path: &Path, max_bytes: u64) -> Result<String> {
         path: path.to_owned(),
         error,
     };
-    let refuse = |why: String| {
-        io(std::io::Error::new(std::io::ErrorKind::InvalidInput, why))
-    };
+    let refuse = |why: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
     let meta = std::fs::metadata(path).map_err(io)?;
     if !meta.is_file() {
         return Err(refuse("not a regular file".into()));
@@ -36,7 +34,9 @@ pub fn read_text(path: &Path, max_bytes: u64) -> Result<String> {
         .read_to_end(&mut bytes)
         .map_err(io)?;
     if bytes.len() as u64 > max_bytes {
-        return Err(refuse(format!("more than the {max_bytes} bytes an input may have")));
+        return Err(refuse(format!(
+            "more than the {max_bytes} bytes an input may have"
+        )));
     }
     String::from_utf8(bytes).map_err(|e| refuse(format!("not UTF-8 text: {e}")))
 }

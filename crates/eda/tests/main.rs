@@ -5,6 +5,7 @@ mod alloc_count;
 mod common;
 mod dmp;
 mod dynamics;
+mod fuzz;
 mod log;
 mod primitives;
 mod spatial;

@@ -139,7 +139,11 @@ fn bad_urdfs_get_clear_errors() {
     // a revolute joint without <limit>
     expect_err(&format!("<robot>{}{}<joint name=\"r\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>", link("a"), link("b")), &["joint 'r'", "needs <limit"]);
     // elements nested 100 000 deep do not overflow the stack
-    let deep = format!("<robot>{}{}</robot>", "<a>".repeat(100_000), "</a>".repeat(100_000));
+    let deep = format!(
+        "<robot>{}{}</robot>",
+        "<a>".repeat(100_000),
+        "</a>".repeat(100_000)
+    );
     expect_err(&deep, &["bad.urdf:1", "nested 257 deep"]);
     // non-positive-definite inertia
     expect_err(
@@ -257,9 +261,15 @@ fn a_long_chain_loads() {
     let m = Model::from_urdf_str(&text, "chain.urdf", &UrdfOptions::default()).unwrap();
     assert_eq!(m.dof(), n);
     // an error deep in the file names its line
-    let bad = text.replace("<joint name=\"j19999\" type=\"revolute\">", "<joint name=\"j19999\" type=\"screw\">");
+    let bad = text.replace(
+        "<joint name=\"j19999\" type=\"revolute\">",
+        "<joint name=\"j19999\" type=\"screw\">",
+    );
     let msg = Model::from_urdf_str(&bad, "chain.urdf", &UrdfOptions::default())
         .unwrap_err()
         .to_string();
-    assert!(msg.starts_with(&format!("chain.urdf:{}:", 2 * n + 2)), "{msg}");
+    assert!(
+        msg.starts_with(&format!("chain.urdf:{}:", 2 * n + 2)),
+        "{msg}"
+    );
 }

@@ -76,7 +76,8 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn line(&self, node: roxmltree::Node) -> u32 {
-        self.line_starts.partition_point(|&s| s <= node.range().start) as u32
+        self.line_starts
+            .partition_point(|&s| s <= node.range().start) as u32
     }
 
     fn err(&self, node: roxmltree::Node, message: impl Into<String>) -> Error {
@@ -162,7 +163,9 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
             let mass = ctx.number(mnode, "value", None)?;
             let bad = |message: String| ctx.err(mnode, format!("link '{name}': {message}"));
             if !(mass.is_finite() && mass >= 0.0) {
-                return Err(bad(format!("mass {mass} kg must be finite and not negative")));
+                return Err(bad(format!(
+                    "mass {mass} kg must be finite and not negative"
+                )));
             }
             let inode2 = child(inode, "inertia").ok_or_else(|| {
                 ctx.err(
@@ -435,7 +438,9 @@ impl Model {
             return Err(Error::Urdf {
                 origin: origin.to_owned(),
                 line,
-                message: format!("elements nested {depth} deep; a URDF needs a few (at most {MAX_XML_DEPTH})"),
+                message: format!(
+                    "elements nested {depth} deep; a URDF needs a few (at most {MAX_XML_DEPTH})"
+                ),
             });
         }
         let doc = roxmltree::Document::parse(text).map_err(|e| Error::Urdf {

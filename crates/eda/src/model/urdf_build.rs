@@ -34,7 +34,10 @@ fn tree<'a>(origin: &str, links: &'a [UrdfLink], joints: &[UrdfJoint]) -> Result
     let mut joint_names = std::collections::HashSet::new();
     for j in joints {
         if !joint_names.insert(j.name.as_str()) {
-            return Err(not_tree(format!("joint '{}' is defined twice (line {})", j.name, j.line)));
+            return Err(not_tree(format!(
+                "joint '{}' is defined twice (line {})",
+                j.name, j.line
+            )));
         }
     }
     let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
