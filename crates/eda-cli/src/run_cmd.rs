@@ -27,7 +27,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Multiply every phase's duration (< 1 for a quick look).
-    #[arg(long, default_value_t = 1.0, value_parser = parse_time_scale)]
+    #[arg(long, default_value_t = 1.0, value_parser = parse_time_scale, allow_negative_numbers = true)]
     time_scale: f64,
     /// `sim` (eda's simulator, default), `fri[:ADDR:PORT]` (a KUKA robot over FRI; the client
     /// binds ADDR:PORT, default 0.0.0.0:30200, and answers the robot), or `fri-sim` (the same

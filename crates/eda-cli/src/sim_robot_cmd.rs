@@ -27,7 +27,7 @@ pub struct SimRobotArgs {
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
     period_ms: u32,
     /// How long to stay in COMMANDING_ACTIVE (s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     active_s: f64,
     /// The robot application's client command mode: torque or position (wrench is refused:
     /// not simulated); default the task's actuation's.

@@ -715,6 +715,12 @@ fn check_refuses_all_that_run_refuses_before_its_first_tick() {
     }
     let written = std::fs::read_dir(&out).map_or(0, |d| d.count());
     assert_eq!(written, 0, "a refused run writes nothing");
+    // a missing gain is named as missing, not as a malformed one
+    let (_, _, err) = eda(&[
+        "check",
+        corpus.join("missing-damping.toml").to_str().unwrap(),
+    ]);
+    assert!(err.contains("missing field `damping`"), "{err}");
 }
 
 /// Inputs that once lost or overwrote something, or wrote NaN with exit 0, are refused with a
@@ -770,6 +776,11 @@ fn outputs_are_never_lost_overwritten_or_nan() {
         ("--alpha-z", "-1000", "must be positive"),
         ("--basis", "100000", "must be 2 to 2000"),
         ("--smooth-window-s", "-1", "smooth_window_s"),
+        (
+            "--smooth-window-s",
+            "1e300",
+            "longer than the demonstration",
+        ),
     ] {
         let (code, _, err) = eda(&["learn", demo, "-o", model.to_str().unwrap(), flag, value]);
         assert_eq!(code, 2, "{flag} {value}: {err}");

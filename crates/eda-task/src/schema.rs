@@ -26,18 +26,73 @@ pub enum Gain {
 
 impl<'de> Deserialize<'de> for Gain {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // a visitor, not an untagged enum: a missing key keeps serde's "missing field"
+        d.deserialize_any(GainVisitor)
+    }
+}
+
+const GAIN_EXPECTED: &str =
+    "a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)";
+
+struct GainVisitor;
+
+impl<'de> serde::de::Visitor<'de> for GainVisitor {
+    type Value = Gain;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(GAIN_EXPECTED)
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Gain, E> {
+        Ok(Gain::Scalar(v))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Gain, E> {
+        Ok(Gain::Scalar(v as f64))
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Gain, E> {
+        Ok(Gain::Scalar(v as f64))
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Gain, A::Error> {
         #[derive(Deserialize)]
         #[serde(untagged)]
-        enum Raw {
-            Scalar(f64),
-            Diagonal(Vec<f64>),
-            Full(Vec<Vec<f64>>),
+        enum Item {
+            Number(f64),
+            Row(Vec<f64>),
         }
-        match Raw::deserialize(d) {
-            Ok(Raw::Scalar(k)) => Ok(Gain::Scalar(k)),
-            Ok(Raw::Diagonal(v)) => Ok(Gain::Diagonal(v)),
-            Ok(Raw::Full(m)) => Ok(Gain::Full(m)),
-            Err(_) => Err(serde::de::Error::custom("a gain must be a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)")),
+        let mut items = Vec::new();
+        while let Some(item) = seq
+            .next_element::<Item>()
+            .map_err(|_| serde::de::Error::custom(format!("a gain must be {GAIN_EXPECTED}")))?
+        {
+            items.push(item);
+        }
+        if items.iter().all(|i| matches!(i, Item::Number(_))) {
+            Ok(Gain::Diagonal(
+                items
+                    .into_iter()
+                    .map(|i| match i {
+                        Item::Number(x) => x,
+                        Item::Row(_) => unreachable!(),
+                    })
+                    .collect(),
+            ))
+        } else if items.iter().all(|i| matches!(i, Item::Row(_))) {
+            Ok(Gain::Full(
+                items
+                    .into_iter()
+                    .map(|i| match i {
+                        Item::Row(r) => r,
+                        Item::Number(_) => unreachable!(),
+                    })
+                    .collect(),
+            ))
+        } else {
+            Err(serde::de::Error::custom(
+                "a gain mixes numbers and rows: give a diagonal or a full matrix",
+            ))
         }
     }
 }

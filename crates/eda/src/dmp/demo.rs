@@ -287,6 +287,13 @@ impl Demonstration {
         let mut vel = differentiate(&out.positions, step, options.differences);
         if let Some(w) = options.smooth_window_s {
             crate::primitives::check_positive("smooth_window_s", w)?;
+            let span = out.times[out.len() - 1] - out.times[0];
+            if w > span {
+                return Err(Error::InvalidValue {
+                    what: "smooth_window_s".into(),
+                    message: format!("{w:e} s is longer than the demonstration ({span} s)"),
+                });
+            }
             vel = smooth_gaussian(&vel, window_samples(w, step));
         }
         let mut acc = differentiate(&vel, step, options.differences);
