@@ -175,9 +175,20 @@ pub fn start_phase(
                     .map_err(|e| invalid(spec, format!("phases[{i}].bridge_s"), e))?;
             }
         }
-        None => c
-            .check_continuity(0.0, q, phase.max_start_jump_m, 0.35, 0.35)
-            .map_err(|e| invalid(spec, format!("phases[{i}].max_start_jump_m"), e))?,
+        None => {
+            if let Err(e) = c.check_continuity(0.0, q, phase.max_start_jump_m, 0.35, 0.35) {
+                // after a settle the jump is the settle's: it did not bring the arm there
+                return Err(if i == 0 && spec.robot.initial_q_rad.is_none() {
+                    invalid(
+                        spec,
+                        "robot.settle_s".into(),
+                        format!("the settle from robot.home_q_rad with phase 0's gains did not bring the arm to phase 0's start ({e}); check those gains, the home posture and environment.sim"),
+                    )
+                } else {
+                    invalid(spec, format!("phases[{i}].max_start_jump_m"), e)
+                });
+            }
+        }
     }
     Ok(c)
 }
@@ -387,8 +398,8 @@ pub fn settle<R: Robot, W: World<R>>(
     if let Some(f) = out.fault {
         return Err(invalid(
             spec,
-            "robot.home_q_rad".into(),
-            format!("settling from the home posture faulted: {f}"),
+            "robot.settle_s".into(),
+            format!("settling from robot.home_q_rad with phase 0's gains faulted at t = {:.3} s: {f}; check those gains, the home posture and environment.sim (friction, substeps)", out.end_time_s),
         ));
     }
     Ok(match world.configuration(robot) {

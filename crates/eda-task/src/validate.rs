@@ -5,7 +5,7 @@ use eda::dmp::MAX_BASIS;
 use eda::Model;
 
 use crate::load::{invalid, TaskError};
-use crate::schema::{CheckSpec, DmpTermSpec, PhaseSpec, TaskSpec, TermSpec};
+use crate::schema::{CheckSpec, DmpTermSpec, Gain, PhaseSpec, TaskSpec, TermSpec};
 
 /// The longest phase or settle (s) a run accepts (its log is kept in memory).
 pub const MAX_PHASE_S: f64 = 600.0;
@@ -16,6 +16,14 @@ pub const CONTROL_PERIOD_RANGE_S: (f64, f64) = (1e-5, 0.1);
 /// The most control ticks a run may have, settle included (its log is kept in memory: about
 /// 0.5 GB at this count).
 pub const MAX_TICKS: f64 = 1e6;
+
+/// The largest stiffness entries a task may give: translational (N/m) and rotational or joint
+/// (N·m/rad), twenty and thirty times KUKA's own Cartesian impedance limits (5000 N/m, 300
+/// N·m/rad). Beyond them no arm is stable at the control periods eda accepts.
+pub const MAX_STIFFNESS: (f64, f64) = (1e5, 1e4);
+
+/// The largest damping entries: translational (N·s/m) and rotational or joint (N·m·s/rad).
+pub const MAX_DAMPING: (f64, f64) = (1e4, 1e3);
 
 /// The longest task name (it names the output folder).
 pub const MAX_NAME_LEN: usize = 100;
@@ -189,8 +197,49 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             check_term(spec, &key(&format!("position[{k}].trajectory[{j}]")), term)?;
         }
     }
+    let (kt, kr) = MAX_STIFFNESS;
+    let (bt, br) = MAX_DAMPING;
+    if let Some(b) = &p.joint_damping {
+        gain_bound(spec, &key("joint_damping"), b, br, "N·m·s/rad")?;
+    }
+    for (k, j) in p.joint_impedance.iter().enumerate() {
+        let jkey = key(&format!("joint_impedance[{k}]"));
+        gain_bound(
+            spec,
+            &format!("{jkey}.stiffness"),
+            &j.stiffness,
+            kr,
+            "N·m/rad",
+        )?;
+        gain_bound(
+            spec,
+            &format!("{jkey}.damping"),
+            &j.damping,
+            br,
+            "N·m·s/rad",
+        )?;
+    }
+    for (k, e) in p.position.iter().enumerate() {
+        let pkey = key(&format!("position[{k}]"));
+        gain_bound(spec, &format!("{pkey}.stiffness"), &e.stiffness, kt, "N/m")?;
+        gain_bound(spec, &format!("{pkey}.damping"), &e.damping, bt, "N·s/m")?;
+    }
     for (k, o) in p.orientation.iter().enumerate() {
         let okey = key(&format!("orientation[{k}]"));
+        gain_bound(
+            spec,
+            &format!("{okey}.stiffness"),
+            &o.stiffness,
+            kr,
+            "N·m/rad",
+        )?;
+        gain_bound(
+            spec,
+            &format!("{okey}.damping"),
+            &o.damping,
+            br,
+            "N·m·s/rad",
+        )?;
         if let Some(r) = &o.rpy_rad {
             finite(spec, &format!("{okey}.rpy_rad"), r)?;
         }
@@ -199,6 +248,26 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
         }
     }
     Ok(())
+}
+
+/// Every entry of a gain finite and at most `max` in size.
+fn gain_bound(spec: &TaskSpec, key: &str, g: &Gain, max: f64, unit: &str) -> Result<(), TaskError> {
+    let entries: Vec<f64> = match g {
+        Gain::Scalar(k) => vec![*k],
+        Gain::Diagonal(d) => d.clone(),
+        Gain::Full(rows) => rows.iter().flatten().copied().collect(),
+    };
+    match entries.iter().find(|x| !(x.is_finite() && x.abs() <= max)) {
+        None => Ok(()),
+        Some(x) => Err(invalid(
+            spec,
+            key.into(),
+            format!(
+                "{} {unit} is not a finite number of at most {max:e} {unit}",
+                num(*x)
+            ),
+        )),
+    }
 }
 
 /// A trajectory term's numbers: finite; a DMP's sizes bounded before anything is allocated.
