@@ -149,24 +149,7 @@ pub fn serve_task(
     let (model, settled) = prepare(spec)?;
     let q0 = match &options.start_q {
         Some(q) => {
-            model
-                .check_vector("--start-q", q)
-                .map_err(|e| spec.invalid("--start-q", e))?;
-            let joints = model.joints();
-            if let Some(i) =
-                (0..q.len()).find(|&i| q[i] < joints[i].lower || q[i] > joints[i].upper)
-            {
-                return Err(spec.invalid(
-                    "--start-q",
-                    format!(
-                        "joint {} at {} rad is outside its limits [{}, {}] rad",
-                        i + 1,
-                        q[i],
-                        joints[i].lower,
-                        joints[i].upper
-                    ),
-                ));
-            }
+            eda_task::validate::within_limits(spec, &model, "--start-q", q)?;
             q.clone()
         }
         None => settled,

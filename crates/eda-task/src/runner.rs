@@ -13,7 +13,7 @@ use eda::control::{Controller, Guarded, Limits, PositionActuated, PositionActuat
 use eda::log::Quantity;
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
-use eda::run::{run, Log, LogStream, RunOptions, TickCounter, VelocitySource};
+use eda::run::{run, Log, LogStream, RunOptions, TickCounter};
 use eda::Model;
 use nalgebra::Vector3;
 
@@ -239,14 +239,14 @@ pub fn run_phases<R: Robot, W: World<R>>(
             p.phase.store(i, Ordering::Relaxed);
         }
         let opts = RunOptions {
-            duration_s: phase.duration_s * options.time_scale,
-            phase: i,
-            velocity: VelocitySource::FiniteDifference {
-                alpha: spec.velocity_filter_alpha,
-            },
             progress: options.progress.as_deref().map(|p| &p.ticks),
             stop: options.stop.as_deref(),
             stream: stream.as_ref(),
+            ..RunOptions::new(
+                phase.duration_s * options.time_scale,
+                i,
+                spec.velocity_filter_alpha,
+            )
         };
         let out = run(robot, &mut c, &opts, &mut log)
             .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
@@ -333,16 +333,7 @@ fn damp<R: Robot>(
     c.add_joint_damping(b)
         .map_err(|e| invalid(spec, "stop".into(), e))?;
     let mut scratch = Log::for_run(&c, robot);
-    let opts = RunOptions {
-        duration_s: ramp_s,
-        phase: 0,
-        velocity: VelocitySource::FiniteDifference {
-            alpha: spec.velocity_filter_alpha,
-        },
-        progress: None,
-        stop: None,
-        stream: None,
-    };
+    let opts = RunOptions::new(ramp_s, 0, spec.velocity_filter_alpha);
     run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "stop".into(), e))?;
     Ok(())
 }
@@ -383,16 +374,7 @@ pub fn settle<R: Robot, W: World<R>>(
     let mut c = build_controller(spec, model, 0, &frozen, &home, &mut Vec::new(), cache)?;
     world.begin_phase(robot, 0, first);
     let mut log = Log::for_run(&c, robot);
-    let opts = RunOptions {
-        duration_s: spec.robot.settle_s,
-        phase: 0,
-        velocity: VelocitySource::FiniteDifference {
-            alpha: spec.velocity_filter_alpha,
-        },
-        progress: None,
-        stop: None,
-        stream: None,
-    };
+    let opts = RunOptions::new(spec.robot.settle_s, 0, spec.velocity_filter_alpha);
     let out = run(robot, &mut c, &opts, &mut log)
         .map_err(|e| invalid(spec, "robot.settle_s".into(), e))?;
     if let Some(f) = out.fault {

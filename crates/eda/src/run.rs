@@ -40,6 +40,21 @@ pub struct RunOptions<'a> {
     pub stream: Option<&'a RefCell<LogStream>>,
 }
 
+impl RunOptions<'_> {
+    /// A run of `duration_s` written to the log as `phase`, q̇ by finite differences with
+    /// low-pass `alpha` (1: none); no progress counter, stop flag or stream.
+    pub fn new(duration_s: f64, phase: usize, alpha: f64) -> Self {
+        Self {
+            duration_s,
+            phase,
+            velocity: VelocitySource::FiniteDifference { alpha },
+            progress: None,
+            stop: None,
+            stream: None,
+        }
+    }
+}
+
 /// A tick counter that another thread may read while a run goes on (a progress display): the
 /// loop stores the number of ticks done after each tick, a relaxed atomic store (no lock, no
 /// allocation).
