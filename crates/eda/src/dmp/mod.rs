@@ -143,6 +143,28 @@ impl DmpConfig {
     }
 }
 
+/// `config` is valid, `demo` preprocessed and long enough for its basis.
+fn check_learnable(demo: &Demonstration, config: &DmpConfig) -> Result<()> {
+    config.validate()?;
+    if demo.velocities.len() != demo.len() || demo.accelerations.len() != demo.len() {
+        return Err(Error::InvalidValue {
+            what: "demonstration".into(),
+            message: "not preprocessed: call Demonstration::preprocess first".into(),
+        });
+    }
+    if config.n_basis > demo.len() {
+        return Err(Error::InvalidValue {
+            what: "DMP n_basis".into(),
+            message: format!(
+                "{} is more than the demonstration's {} samples",
+                config.n_basis,
+                demo.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// A learned discrete DMP. Serialises to and from JSON.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -294,23 +316,8 @@ impl Dmp {
     /// τ is its duration, x_i and g its first and last samples, and the weights fit
     /// F(s_k) ≈ diag(g − x_i)⁻¹ (τ² ẍ_d + α_z τ ẋ_d + α_z β_z (x_d − g)).
     pub fn learn(demo: &Demonstration, config: &DmpConfig) -> Result<Self> {
-        config.validate()?;
-        if demo.velocities.len() != demo.len() || demo.accelerations.len() != demo.len() {
-            return Err(Error::InvalidValue {
-                what: "demonstration".into(),
-                message: "not preprocessed: call Demonstration::preprocess first".into(),
-            });
-        }
+        check_learnable(demo, config)?;
         let (p, dim) = (demo.len(), demo.dim());
-        if config.n_basis > p {
-            return Err(Error::InvalidValue {
-                what: "DMP n_basis".into(),
-                message: format!(
-                    "{} is more than the demonstration's {p} samples",
-                    config.n_basis
-                ),
-            });
-        }
         let tau = demo.duration_s();
         check_positive("demonstration duration", tau)?;
         let start = demo.positions[0].clone();
