@@ -61,7 +61,21 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
+/// Output into a closed pipe (`eda model | head`) ends the process quietly, as it does other
+/// Unix tools, instead of a panic in `println!`.
+#[cfg(target_os = "linux")]
+#[allow(unsafe_code)]
+fn default_sigpipe() {
+    // SAFETY: restores the default disposition of SIGPIPE before any thread is started; no
+    // handler is involved.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(target_os = "linux")]
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(args) => model_cmd::run(&args),
