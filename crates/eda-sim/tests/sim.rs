@@ -86,6 +86,7 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
             progress: None,
             stop: None,
             stream: None,
+            continue_from: None,
         },
         &mut log,
     )
@@ -194,6 +195,7 @@ fn pen_pressed_on_the_table_feels_kz_times_eps() {
             progress: None,
             stop: None,
             stream: None,
+            continue_from: None,
         },
         &mut log,
     )
@@ -248,6 +250,7 @@ fn a_nan_state_stops_the_run_with_the_log_complete_up_to_it() {
             progress: None,
             stop: None,
             stream: None,
+            continue_from: None,
         },
         &mut log,
     )
@@ -386,6 +389,7 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
             progress: None,
             stop: None,
             stream: None,
+            continue_from: None,
         },
         &mut log,
     )
@@ -464,6 +468,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
                 progress: None,
                 stop: None,
                 stream: None,
+                continue_from: None,
             },
             &mut log,
         )
@@ -642,4 +647,49 @@ fn a_task_cache_learns_each_dmp_once() {
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3, "three letters");
     word.control_period_s *= 2.0;
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3);
+}
+
+/// Two phases of joint damping alone on an arm that is moving at their boundary: the torque
+/// −B q̇ goes on smoothly into the second phase (its q̇ estimate continues the first's; a
+/// restart at zero would drop the torque to zero for one tick).
+#[test]
+fn torque_is_continuous_across_a_phase_boundary() {
+    use eda_task::runner::{guarded, run_phases};
+    use eda_task::{TaskCache, TaskOptions};
+    let text = r#"
+name = "coast"
+[robot]
+initial_q_rad = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0]
+[[phases]]
+name = "one"
+duration_s = 0.2
+joint_damping = 3.0
+[[phases]]
+name = "two"
+duration_s = 0.2
+joint_damping = 3.0
+"#;
+    let spec = eda_task::TaskSpec::from_toml(text, "coast.toml").unwrap();
+    let model = eda_task::build::build_model(&spec).unwrap();
+    let mut sim = eda_sim::task::make_sim(&spec, &model, &HOME).unwrap();
+    // the arm coasts: joint 1 turns at 1 rad/s, damped by 3 N·m·s/rad
+    sim.set_state(&HOME, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut robot = guarded(&spec, &model, sim).unwrap();
+    let mut world = eda_sim::SimWorld::new(&spec, &model);
+    let run = run_phases(
+        &spec,
+        &model,
+        &mut robot,
+        &HOME,
+        &TaskOptions::default(),
+        &mut world,
+        &mut TaskCache::default(),
+    )
+    .unwrap();
+    let k = run.phases[1].rows.0;
+    let tau = run.log.values(Quantity::JointTorque(0));
+    assert!(tau[k - 1] < -0.5, "damping the turn: {}", tau[k - 1]);
+    let (at, before) = ((tau[k] - tau[k - 1]).abs(), (tau[k - 1] - tau[k - 2]).abs());
+    eprintln!("torque step at the boundary {at:.2e} N·m, one tick before {before:.2e} N·m");
+    assert!(at <= 2.0 * before + 1e-9, "{at} vs {before}");
 }

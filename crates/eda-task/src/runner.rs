@@ -238,10 +238,18 @@ pub fn run_phases<R: Robot, W: World<R>>(
             p.ticks.reset();
             p.phase.store(i, Ordering::Relaxed);
         }
+        // the q̇ estimate goes on from the previous phase's last tick: no kick at the boundary
+        let previous = (log.rows() > 0).then(|| {
+            let row = log.row(log.rows() - 1);
+            let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
+            let qd0 = log.find(Quantity::JointVelocity(0)).expect("q̇ columns");
+            (row[q0..q0 + n].to_vec(), row[qd0..qd0 + n].to_vec())
+        });
         let opts = RunOptions {
             progress: options.progress.as_deref().map(|p| &p.ticks),
             stop: options.stop.as_deref(),
             stream: stream.as_ref(),
+            continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
             ..RunOptions::new(
                 phase.duration_s * options.time_scale,
                 i,

@@ -305,3 +305,40 @@ fn an_unknown_key_is_named_with_its_line_and_the_key_meant_where_it_stands() {
     let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
     assert!(err.contains("unknown field `period_s`"), "{err}");
 }
+
+/// The q̇ estimate goes on across a phase boundary: the first tick of a phase sees the arm's
+/// velocity, not zero (the torque side is eda-sim's test on the simulated arm).
+#[test]
+fn the_velocity_estimate_is_continuous_across_phases() {
+    let text = r#"
+name = "moving-boundary"
+control_period_s = 0.002
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "first"
+duration_s = 0.5
+[[phases.joint_impedance]]
+stiffness = 100.0
+damping = 1.0
+moves = [{ start_s = 0.1, duration_s = 1.0, amplitude_rad = [0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
+[[phases]]
+name = "second"
+duration_s = 0.5
+[[phases.joint_impedance]]
+stiffness = 100.0
+damping = 1.0
+"#;
+    let spec = TaskSpec::from_toml(text, "boundary.toml").unwrap();
+    let run = run_on(&spec, Dampers::at(&Q0), &mut Recorder::default());
+    let k = run.phases[1].rows.0;
+    let qd = run.log.values(Quantity::JointVelocity(0));
+    // joint 1 is moving when the second phase starts; its estimate changes there no more than
+    // from one tick to the next before (a restart at zero would drop it by all of it)
+    assert!(qd[k - 1] > 0.05, "{}", qd[k - 1]);
+    let (at, before) = ((qd[k] - qd[k - 1]).abs(), (qd[k - 1] - qd[k - 2]).abs());
+    assert!(
+        at <= 2.0 * before + 1e-12,
+        "{at} at the boundary, {before} before"
+    );
+}

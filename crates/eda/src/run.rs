@@ -38,6 +38,10 @@ pub struct RunOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Where to write the log's rows as the run goes (see [`LogStream`]).
     pub stream: Option<&'a RefCell<LogStream>>,
+    /// Continue the q̇ estimate of a run that ended one period before this one's first tick:
+    /// its last measured q and q̇ (the next phase of a task). Without it the first tick's q̇ is
+    /// zero.
+    pub continue_from: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl RunOptions<'_> {
@@ -51,6 +55,7 @@ impl RunOptions<'_> {
             progress: None,
             stop: None,
             stream: None,
+            continue_from: None,
         }
     }
 }
@@ -135,6 +140,11 @@ pub fn run(
             let period = robot.period_s();
             ticks = (options.duration_s / period).round() as usize;
             estimator = VelocityEstimator::new(n, period, alpha)?;
+            if let Some((q, qd)) = options.continue_from {
+                if q.len() == n && qd.len() == n {
+                    estimator.prime(q, qd);
+                }
+            }
             log.data.reserve(ticks * log.width());
         }
         let start = *t0.get_or_insert(state.time_s);

@@ -51,6 +51,14 @@ impl VelocityEstimator {
         &self.estimate
     }
 
+    /// Continue from an earlier run: the previous measured q and its q̇ estimate (the next
+    /// update differences against them instead of returning zero).
+    pub fn prime(&mut self, previous_q: &[f64], estimate: &[f64]) {
+        self.previous.copy_from_slice(previous_q);
+        self.estimate.copy_from_slice(estimate);
+        self.started = true;
+    }
+
     /// Forget the history (the next update returns zero).
     pub fn reset(&mut self) {
         self.started = false;
