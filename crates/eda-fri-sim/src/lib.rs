@@ -13,6 +13,7 @@
 
 pub mod messages;
 pub mod robot;
+mod session;
 pub mod task;
 
 pub use robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
