@@ -244,14 +244,13 @@ pub(crate) fn build_controller(
         let frame = model
             .frame_id(&p.frame)
             .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
-        let x0 = build_trajectory(
-            spec,
-            &kk,
-            &p.trajectory,
-            spec.control_period_s,
-            paths,
-            cache,
-        )?;
+        let x0 = if p.trajectory.is_empty() {
+            // a pure damper: p0 holds where the frame is
+            VirtualTrajectory::starting_at(frame_pose(model, &data, frame).translation)
+        } else {
+            let period = spec.control_period_s;
+            build_trajectory(spec, &kk, &p.trajectory, period, paths, cache)?
+        };
         c.add_position(
             frame,
             matrix3(spec, &p.stiffness, &format!("{kk}.stiffness"))?,

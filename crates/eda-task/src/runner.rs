@@ -151,7 +151,7 @@ pub struct PhasesRun {
 
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
 /// phase's controller and check that its virtual trajectory starts near the robot (the
-/// phase's `max_start_jump_m`; 0.35 rad for orientations and joints) or bridge the jump
+/// phase's `max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`) or bridge the jump
 /// (`bridge_s`; a shortened run bridges over 0.5 s). `eda check` runs it on the first phase.
 pub fn start_phase(
     spec: &TaskSpec,
@@ -176,7 +176,12 @@ pub fn start_phase(
             }
         }
         None => {
-            if let Err(e) = c.check_continuity(0.0, q, phase.max_start_jump_m, 0.35, 0.35) {
+            let (dp, da, dq) = (
+                phase.max_start_jump_m,
+                phase.max_start_angle_rad,
+                phase.max_start_joint_rad,
+            );
+            if let Err(e) = c.check_continuity(0.0, q, dp, da, dq) {
                 // after a settle the jump is the settle's: it did not bring the arm there
                 return Err(if i == 0 && spec.robot.initial_q_rad.is_none() {
                     invalid(
@@ -362,6 +367,9 @@ pub fn settle<R: Robot, W: World<R>>(
     // (the phase's own controller is built, and fully checked, when the phase starts)
     let mut frozen = first.clone();
     for (k, p) in frozen.position.iter_mut().enumerate() {
+        if p.trajectory.is_empty() {
+            continue; // a pure damper holds where it is
+        }
         let x0 = build_trajectory(
             spec,
             &format!("phases[0].position[{k}]"),

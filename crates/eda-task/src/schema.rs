@@ -305,6 +305,12 @@ pub struct PhaseSpec {
     /// Largest allowed jump of the virtual trajectory at the start (m); default 0.02.
     #[serde(default = "max_jump")]
     pub max_start_jump_m: f64,
+    /// Largest allowed jump of an orientation reference at the start (rad); default 0.35.
+    #[serde(default = "max_turn")]
+    pub max_start_angle_rad: f64,
+    /// Largest allowed jump of a joint reference at the start (rad); default 0.35.
+    #[serde(default = "max_turn")]
+    pub max_start_joint_rad: f64,
     /// Bridge a larger jump with a submovement of this duration (s) instead of refusing.
     #[serde(default)]
     pub bridge_s: Option<f64>,
@@ -327,6 +333,10 @@ pub struct PhaseSpec {
 
 fn max_jump() -> f64 {
     0.02
+}
+
+fn max_turn() -> f64 {
+    0.35
 }
 
 /// K_q (q0 − q) + B_q (q̇0 − q̇), q0 starting at the measured q plus displacements.
@@ -370,7 +380,9 @@ pub struct PositionSpec {
     /// Damping on the velocity error (default) or on the velocity alone.
     #[serde(default)]
     pub damping_mode: DampingMode,
-    /// The primitives whose sum is p0(t).
+    /// The primitives whose sum is p0(t); none for a pure damper (zero stiffness: p0 holds
+    /// where the frame is when the phase starts).
+    #[serde(default)]
     pub trajectory: Vec<TermSpec>,
 }
 

@@ -167,6 +167,18 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             format!("{} m must be finite and not negative", p.max_start_jump_m),
         ));
     }
+    for (name, v) in [
+        ("max_start_angle_rad", p.max_start_angle_rad),
+        ("max_start_joint_rad", p.max_start_joint_rad),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(
+                spec,
+                key(name),
+                format!("{v} rad must be finite and not negative"),
+            ));
+        }
+    }
     if let Some(b) = p.bridge_s {
         if !(b.is_finite() && b > 0.0 && b <= p.duration_s) {
             return Err(invalid(
@@ -193,6 +205,13 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
         }
     }
     for (k, e) in p.position.iter().enumerate() {
+        if e.trajectory.is_empty() && !gain_is_zero(&e.stiffness) {
+            return Err(invalid(
+                spec,
+                key(&format!("position[{k}].trajectory")),
+                "a position element with stiffness needs a trajectory (only a pure damper, stiffness = 0, may leave it out)",
+            ));
+        }
         for (j, term) in e.trajectory.iter().enumerate() {
             check_term(spec, &key(&format!("position[{k}].trajectory[{j}]")), term)?;
         }
@@ -248,6 +267,15 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
         }
     }
     Ok(())
+}
+
+/// Whether every entry of a gain is zero.
+fn gain_is_zero(g: &Gain) -> bool {
+    match g {
+        Gain::Scalar(k) => *k == 0.0,
+        Gain::Diagonal(d) => d.iter().all(|x| *x == 0.0),
+        Gain::Full(rows) => rows.iter().flatten().all(|x| *x == 0.0),
+    }
 }
 
 /// Every entry of a gain finite and at most `max` in size.

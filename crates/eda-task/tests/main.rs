@@ -342,3 +342,67 @@ damping = 1.0
         "{at} at the boundary, {before} before"
     );
 }
+
+/// A pure damper needs no trajectory (its p0 holds where the frame starts); a stiff element
+/// without one is refused by key; the start bounds are settable and named in the message.
+#[test]
+fn a_pure_damper_needs_no_trajectory_and_start_bounds_are_settable() {
+    let text = r#"
+name = "damper"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "slow"
+duration_s = 0.2
+[[phases.position]]
+frame = "flange"
+stiffness = 0.0
+damping = 20.0
+"#;
+    let spec = TaskSpec::from_toml(text, "damper.toml").unwrap();
+    let run = run_on(&spec, Dampers::at(&Q0), &mut Recorder::default());
+    assert!(run.fault.is_none());
+    // at rest it stays at rest: no pull toward a made-up p0
+    assert!(run.phases[0].metrics["torque_max_nm"] < 1e-9);
+    assert!(run.phases[0].metrics["tracking_max_m"] < 1e-12);
+    let stiff = TaskSpec::from_toml(
+        &text.replace("stiffness = 0.0", "stiffness = 300.0"),
+        "damper.toml",
+    )
+    .unwrap();
+    let err = eda_task::check(&stiff).unwrap_err().to_string();
+    assert!(
+        err.contains("phases[0].position[0].trajectory") && err.contains("pure damper"),
+        "{err}"
+    );
+    // an orientation reference far from the measured one: refused at the default 0.35 rad,
+    // accepted with the bound widened
+    let jump = r#"
+name = "jump"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "p"
+duration_s = 0.1
+[[phases.orientation]]
+frame = "flange"
+stiffness = 10.0
+damping = 1.0
+rpy_rad = [0.0, 0.0, 0.5]
+"#;
+    let spec = TaskSpec::from_toml(jump, "jump.toml").unwrap();
+    let model = build_model(&spec).unwrap();
+    let try_run = |spec: &TaskSpec| {
+        let mut robot = guarded(spec, &model, Dampers::at(&Q0)).unwrap();
+        let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
+        run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
+    };
+    let err = try_run(&spec).unwrap_err().to_string();
+    assert!(
+        err.contains("(max_start_angle_rad)") && err.contains("in orientation"),
+        "{err}"
+    );
+    let mut wide = spec.clone();
+    wide.phases[0].max_start_angle_rad = 3.2;
+    assert!(try_run(&wide).is_ok());
+}

@@ -410,7 +410,7 @@ impl Controller {
             return Err(Error::InvalidValue {
                 what: "start of the virtual trajectory".into(),
                 message: format!(
-                    "it is {dp:.4} m, {da:.4} rad (joint {dq:.4} rad) away from the measured pose; the bounds are {max_position_m} m, {max_angle_rad} rad, {max_joint_rad} rad (bridge it with a submovement from the measured pose, or start from the first virtual pose)"
+                    "it is {dp:.4} m in position, {da:.4} rad in orientation and {dq:.4} rad in the joints away from the measured pose; the bounds are {max_position_m} m (max_start_jump_m), {max_angle_rad} rad (max_start_angle_rad), {max_joint_rad} rad (max_start_joint_rad) (bridge it with a submovement from the measured pose, or start from the first virtual pose)"
                 ),
             });
         }
