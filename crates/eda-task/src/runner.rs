@@ -220,13 +220,12 @@ pub fn run_phases<R: Robot, W: World<R>>(
     // opened once the first phase has started: a refused start writes nothing
     let mut stream: Option<RefCell<LogStream>> = None;
     for (i, phase) in spec.phases.iter().enumerate() {
-        let q_now = match world.configuration(robot.inner()) {
-            Some(q) => q,
-            None if log.rows() > 0 => {
-                let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
-                log.row(log.rows() - 1)[q0..q0 + n].to_vec()
-            }
-            None => start_q.to_vec(),
+        // the last tick of the previous phase: where the robot was, and its q̇ estimate
+        let previous = last_state(&log, n);
+        let q_now = match (world.configuration(robot.inner()), &previous) {
+            (Some(q), _) => q,
+            (None, Some((q, _))) => q.clone(),
+            (None, None) => start_q.to_vec(),
         };
         let mut c = start_phase(spec, model, i, &q_now, options, &mut paths, cache)?;
         if let (None, Some(path)) = (&stream, &options.log_path) {
@@ -244,12 +243,6 @@ pub fn run_phases<R: Robot, W: World<R>>(
             p.phase.store(i, Ordering::Relaxed);
         }
         // the q̇ estimate goes on from the previous phase's last tick: no kick at the boundary
-        let previous = (log.rows() > 0).then(|| {
-            let row = log.row(log.rows() - 1);
-            let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
-            let qd0 = log.find(Quantity::JointVelocity(0)).expect("q̇ columns");
-            (row[q0..q0 + n].to_vec(), row[qd0..qd0 + n].to_vec())
-        });
         let opts = RunOptions {
             progress: options.progress.as_deref().map(|p| &p.ticks),
             stop: options.stop.as_deref(),
@@ -311,6 +304,14 @@ pub fn run_phases<R: Robot, W: World<R>>(
     };
     world.finish(&mut run);
     Ok(run)
+}
+
+/// The measured q and the q̇ estimate of the log's last row, when it has one.
+fn last_state(log: &Log, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+    let row = log.row(log.rows().checked_sub(1)?);
+    let q0 = log.find(Quantity::JointPosition(0))?;
+    let qd0 = log.find(Quantity::JointVelocity(0))?;
+    Some((row[q0..q0 + n].to_vec(), row[qd0..qd0 + n].to_vec()))
 }
 
 /// The log's stream to `path` (its folder created), flushed every `stream_every_s`.
@@ -402,10 +403,7 @@ pub fn settle<R: Robot, W: World<R>>(
     }
     Ok(match world.configuration(robot) {
         Some(q) => q,
-        None => {
-            let q0 = log.find(Quantity::JointPosition(0)).expect("q columns");
-            log.row(log.rows().saturating_sub(1))[q0..q0 + model.dof()].to_vec()
-        }
+        None => last_state(&log, model.dof()).map_or(home, |(q, _)| q),
     })
 }
 

@@ -128,6 +128,16 @@ fn run_on(spec: &TaskSpec, robot: Dampers, world: &mut Recorder) -> PhasesRun {
     .unwrap()
 }
 
+/// `spec` on dampers of `b` N·m·s/rad with a real robot's world (`()`): the run or its error.
+fn run_plain(spec: &TaskSpec, b: f64) -> Result<PhasesRun, eda_task::TaskError> {
+    let model = build_model(spec)?;
+    let mut dampers = Dampers::at(&Q0);
+    dampers.b = b;
+    let mut robot = guarded(spec, &model, dampers)?;
+    let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
+    run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
+}
+
 #[test]
 fn phases_run_in_order_on_any_robot_with_the_world_hooks_at_their_points() {
     let spec = two_phases();
@@ -195,14 +205,8 @@ damping = 30.0
 trajectory = [{ type = "constant", position_m = [0.4, 0.3, 0.5] }]
 "#;
     let spec = TaskSpec::from_toml(text, "jump.toml").unwrap();
-    let model = build_model(&spec).unwrap();
     // on slow dampers (b = 50 N·m·s/rad), with a real robot's world
-    let run = |spec: &TaskSpec| {
-        let mut robot = guarded(spec, &model, Dampers::at(&Q0)).unwrap();
-        robot.inner_mut().b = 50.0;
-        let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
-        run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
-    };
+    let run = |spec: &TaskSpec| run_plain(spec, 50.0);
     let err = run(&spec).unwrap_err().to_string();
     assert!(
         err.contains("jump.toml") && err.contains("phases[0].max_start_jump_m"),
@@ -391,12 +395,7 @@ damping = 1.0
 rpy_rad = [0.0, 0.0, 0.5]
 "#;
     let spec = TaskSpec::from_toml(jump, "jump.toml").unwrap();
-    let model = build_model(&spec).unwrap();
-    let try_run = |spec: &TaskSpec| {
-        let mut robot = guarded(spec, &model, Dampers::at(&Q0)).unwrap();
-        let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
-        run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
-    };
+    let try_run = |spec: &TaskSpec| run_plain(spec, 5.0);
     let err = try_run(&spec).unwrap_err().to_string();
     assert!(
         err.contains("(max_start_angle_rad)") && err.contains("in orientation"),
