@@ -19,6 +19,7 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
         let spec = load(f, None)?;
         let model = eda_sim::check_task(&spec).map_err(task_error)?;
         let time: f64 = spec.phases.iter().map(|p| p.duration_s).sum();
+        let stability = stability_line(&spec, &model)?;
         println!(
             "{}: ok — '{}', {} phase(s), {:.1} s, robot '{}' with {} joints",
             f.display(),
@@ -28,6 +29,52 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
             model.name,
             model.dof()
         );
+        if let Some(line) = stability {
+            println!("  {line}");
+        }
     }
     Ok(())
+}
+
+/// The worst stability margin of the task's phases at their start configuration, in eda's
+/// simulator and with one period of delay (a robot over FRI); `None` when the check does not
+/// apply (position actuation).
+pub fn stability_line(
+    spec: &eda_task::TaskSpec,
+    model: &eda::Model,
+) -> Result<Option<String>, Failure> {
+    use eda_task::stability::{applies, describe, report};
+    if !applies(spec) {
+        return Ok(None);
+    }
+    let q = eda_task::validate::start_guess(spec, model).map_err(task_error)?;
+    let sim = report(spec, model, &q, 0).map_err(task_error)?;
+    let fri = report(spec, model, &q, 1).map_err(task_error)?;
+    Ok(Some(format!(
+        "stability at {} ms: {} in simulation; {} with one period of delay (over FRI)",
+        spec.control_period_s * 1e3,
+        describe(&sim),
+        describe(&fri)
+    )))
+}
+
+/// "stability at … ms: …" for a run on a robot with `delay_periods` of delay, at the task's
+/// start configuration (`None`: position actuation).
+pub fn run_stability_line(
+    spec: &eda_task::TaskSpec,
+    delay_periods: usize,
+) -> Result<Option<String>, Failure> {
+    use eda_task::stability::{applies, describe, report};
+    if !applies(spec) {
+        return Ok(None);
+    }
+    let model = eda_task::build::build_model(spec).map_err(task_error)?;
+    let q = eda_task::validate::start_guess(spec, &model).map_err(task_error)?;
+    let phases = report(spec, &model, &q, delay_periods).map_err(task_error)?;
+    Ok(Some(format!(
+        "{}: stability at {} ms with {delay_periods} period(s) of delay: {}",
+        spec.name,
+        spec.control_period_s * 1e3,
+        describe(&phases)
+    )))
 }

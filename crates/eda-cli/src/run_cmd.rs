@@ -104,6 +104,9 @@ pub fn run_files(
             log_path: Some(log),
             ..TaskOptions::scaled(time_scale)
         };
+        if let Some(line) = crate::check_cmd::run_stability_line(spec, 0)? {
+            bar.println(&format!("{line}\n"));
+        }
         let label = format!("{} ({}/{})", spec.name, k + 1, specs.len());
         let run = bar
             .follow(&label, spec, time_scale, &progress, || {
@@ -161,6 +164,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         let start = Instant::now();
         let log = a.out.join(&spec.name).join("log.csv");
         let _ = std::fs::remove_file(&log);
+        if let Some(line) = crate::check_cmd::run_stability_line(&spec, 1)? {
+            println!("{line}");
+        }
         let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client, log)?;
         let run = &fri.run;
         let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)

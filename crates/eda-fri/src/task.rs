@@ -172,7 +172,12 @@ fn run_on<R: Robot, W: World<R>>(
     cache: &mut TaskCache,
 ) -> Result<(PhasesRun, R), FriTaskError> {
     let mut robot = guarded(spec, model, robot)?;
-    let run = run_phases(spec, model, &mut robot, start_q, options, world, cache)?;
+    // a real robot applies a torque a period after the state it answers (at least)
+    let options = TaskOptions {
+        loop_delay_periods: options.loop_delay_periods.max(1),
+        ..options.clone()
+    };
+    let run = run_phases(spec, model, &mut robot, start_q, &options, world, cache)?;
     Ok((run, robot.into_inner()))
 }
 

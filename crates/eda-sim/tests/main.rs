@@ -6,3 +6,4 @@ mod common;
 mod fuzz;
 mod paper_tasks;
 mod sim;
+mod stability;

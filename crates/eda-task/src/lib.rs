@@ -47,6 +47,7 @@ pub mod record;
 pub mod runner;
 pub mod scene;
 pub mod schema;
+pub mod stability;
 pub mod validate;
 
 pub use dmp_term::{DrawnPath, TaskCache};

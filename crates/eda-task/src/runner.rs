@@ -43,6 +43,9 @@ pub struct TaskOptions {
     pub log_path: Option<PathBuf>,
     /// Robot time between two flushes of the streamed log (s).
     pub stream_every_s: f64,
+    /// Whole control periods between a measurement and its torque taking effect, for the
+    /// stability check (0: eda's simulator; a run over FRI uses at least 1).
+    pub loop_delay_periods: usize,
 }
 
 /// The joint damping (N·m·s/rad, every joint) commanded alone for `stop_ramp_s` after a run is
@@ -60,6 +63,7 @@ impl TaskOptions {
             stop_ramp_s: 0.2,
             log_path: None,
             stream_every_s: 0.1,
+            loop_delay_periods: 0,
         }
     }
 }
@@ -152,7 +156,9 @@ pub struct PhasesRun {
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
 /// phase's controller and check that its virtual trajectory starts near the robot (the
 /// phase's `max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`) or bridge the jump
-/// (`bridge_s`; a shortened run bridges over 0.5 s). `eda check` runs it on the first phase.
+/// (`bridge_s`; a shortened run bridges over 0.5 s); refuse it when its sampled loop diverges
+/// at q (`crate::stability`, with `options.loop_delay_periods`). `eda check` runs it on the
+/// first phase.
 pub fn start_phase(
     spec: &TaskSpec,
     model: &Model,
@@ -195,6 +201,7 @@ pub fn start_phase(
             }
         }
     }
+    crate::stability::refuse_unstable(spec, i, &mut c, q, options.loop_delay_periods)?;
     Ok(c)
 }
 

@@ -4,10 +4,13 @@
 mod guard;
 mod impedance;
 mod position;
+pub mod stability;
 mod velocity;
 
 pub use guard::{Guarded, Limits};
-pub use impedance::{Controller, DampingMode, ElementKind, ElementReading, OrientationReference};
+pub use impedance::{
+    Controller, DampingMode, ElementKind, ElementReading, JointSpaceGains, OrientationReference,
+};
 pub use position::{PositionActuated, PositionActuation};
 pub use velocity::VelocityEstimator;
 
