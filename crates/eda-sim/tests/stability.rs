@@ -102,3 +102,62 @@ fn the_issue_example_is_predicted_unstable() {
     assert!(diverges(&model, 4.5, 0.003));
 }
 
+
+/// Overshoot (m) past a 5 cm step in x of the flange's position element with damping ratio
+/// ζ and damping on the velocity alone (a step response: B (ẋ0 − ẋ) would kick with ẋ0),
+/// K = 400 N/m, on the simulated arm (orientation held, the paper's joint damping).
+fn step_overshoot(zeta: f64) -> f64 {
+    let text = format!(
+        r#"
+name = "step"
+[robot]
+initial_q_rad = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0]
+[environment.sim]
+viscous_friction = 0.0
+[[phases]]
+name = "step"
+duration_s = 2.0
+joint_damping = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 400.0
+damping_ratio = {zeta}
+damping_mode = "absolute"
+trajectory = [
+  {{ type = "constant", position_m = [0.0, 0.0, 0.0] }},
+  {{ type = "submovement", amplitude_m = [0.05, 0.0, 0.0], start_s = 0.1, duration_s = 0.01 }},
+]
+[[phases.orientation]]
+frame = "flange"
+stiffness = 50.0
+damping = 5.0
+"#
+    );
+    let mut spec = eda_task::TaskSpec::from_toml(&text, "step.toml").unwrap();
+    // the constant is the flange's start: read it from the model
+    let model = eda_task::build::build_model(&spec).unwrap();
+    let mut data = eda::Data::new(&model);
+    eda::kinematics::forward_kinematics(&model, &mut data, &HOME);
+    let p = eda::kinematics::frame_pose(&model, &data, model.frame_id("flange").unwrap());
+    spec.phases[0].position[0].trajectory[0] = eda_task::schema::TermSpec::Constant {
+        position_m: p.translation.into(),
+    };
+    let run = eda_sim::run_task(&spec, &eda_task::TaskOptions::default()).unwrap();
+    assert!(run.fault.is_none());
+    let x = run.log.values(Quantity::Spatial {
+        signal: eda::log::Spatial::Position,
+        element: 0,
+        axis: eda::log::Axis::X,
+    });
+    let goal = p.translation.x + 0.05;
+    x.iter().fold(0.0f64, |a, &v| a.max(v - goal))
+}
+
+#[test]
+fn damping_ratio_one_steps_without_overshoot_on_the_arm() {
+    let critical = step_overshoot(1.0);
+    let light = step_overshoot(0.2);
+    eprintln!("overshoot of a 5 cm step: ζ = 1 {critical:.5} m, ζ = 0.2 {light:.5} m");
+    assert!(critical < 1e-3, "{critical}");
+    assert!(light > 0.01, "{light}");
+}

@@ -2,6 +2,7 @@
 //! trajectories of position elements (Eq. 5: a sum of primitives), and each phase's
 //! [`Controller`] (the sum of its impedances) for the robot where it stands.
 
+use eda::control::design::{damping_for_ratio, task_inertia, Motion};
 use eda::control::{Controller, OrientationReference};
 use eda::dmp::Demonstration;
 use eda::kinematics::{forward_kinematics, frame_pose};
@@ -12,7 +13,7 @@ use eda::primitives::{
 };
 use eda::spatial::so3;
 use eda::{Data, Model, Pose};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
@@ -232,12 +233,14 @@ pub(crate) fn build_controller(
     for (k, j) in phase.joint_impedance.iter().enumerate() {
         let kk = key(&format!("joint_impedance[{k}]"));
         let err = |e: eda::Error| invalid(spec, kk.clone(), e);
-        c.add_joint_impedance(
-            j.stiffness.matrix(n, &kk).map_err(err)?,
-            j.damping.matrix(n, &kk).map_err(err)?,
-            joint_references(spec, &kk, j, q)?,
-        )
-        .map_err(err)?;
+        let k = j.stiffness.matrix(n, &kk).map_err(err)?;
+        let b = damping(spec, &kk, &j.damping, j.damping_ratio, &k, || {
+            let mut d = Data::new(model);
+            eda::dynamics::mass_matrix(model, &mut d, q);
+            Ok(d.mass_matrix)
+        })?;
+        c.add_joint_impedance(k, b, joint_references(spec, &kk, j, q)?)
+            .map_err(err)?;
     }
     for (k, p) in phase.position.iter().enumerate() {
         let kk = key(&format!("position[{k}]"));
@@ -251,13 +254,11 @@ pub(crate) fn build_controller(
             let period = spec.control_period_s;
             build_trajectory(spec, &kk, &p.trajectory, period, paths, cache)?
         };
-        c.add_position(
-            frame,
-            matrix3(spec, &p.stiffness, &format!("{kk}.stiffness"))?,
-            matrix3(spec, &p.damping, &format!("{kk}.damping"))?,
-            p.damping_mode,
-            x0,
-        )
+        let k = matrix3(spec, &p.stiffness, &format!("{kk}.stiffness"))?;
+        let b = damping3(spec, &kk, &p.damping, p.damping_ratio, &k, || {
+            task_inertia(model, q, frame, Motion::Linear)
+        })?;
+        c.add_position(frame, k, b, p.damping_mode, x0)
         .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
     for (k, o) in phase.orientation.iter().enumerate() {
@@ -266,16 +267,59 @@ pub(crate) fn build_controller(
             .frame_id(&o.frame)
             .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
         let here = frame_pose(model, &data, frame).rotation;
+        let k = matrix3(spec, &o.stiffness, &format!("{kk}.stiffness"))?;
+        let b = damping3(spec, &kk, &o.damping, o.damping_ratio, &k, || {
+            task_inertia(model, q, frame, Motion::Angular)
+        })?;
         c.add_orientation(
             frame,
-            matrix3(spec, &o.stiffness, &format!("{kk}.stiffness"))?,
-            matrix3(spec, &o.damping, &format!("{kk}.damping"))?,
+            k,
+            b,
             o.damping_mode,
             orientation_reference(spec, &kk, o, here)?,
         )
         .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
     Ok(c)
+}
+
+/// An element's damping: its gain, or the one for `damping_ratio` ζ from its stiffness and
+/// the inertia at the phase's start configuration (computed once, when the phase starts).
+fn damping(
+    spec: &TaskSpec,
+    key: &str,
+    gain: &Option<Gain>,
+    ratio: Option<f64>,
+    k: &DMatrix<f64>,
+    inertia: impl FnOnce() -> eda::Result<DMatrix<f64>>,
+) -> Result<DMatrix<f64>, TaskError> {
+    let n = k.nrows();
+    match (gain, ratio) {
+        (Some(g), _) => g
+            .matrix(n, &format!("{key}.damping"))
+            .map_err(|e| invalid(spec, format!("{key}.damping"), e)),
+        (None, Some(z)) => {
+            let err = |e| invalid(spec, format!("{key}.damping_ratio"), e);
+            damping_for_ratio(k, &inertia().map_err(err)?, z).map_err(err)
+        }
+        (None, None) => Err(invalid(spec, key.into(), "missing field `damping`")),
+    }
+}
+
+/// [`damping`] for a task-space element (3×3).
+fn damping3(
+    spec: &TaskSpec,
+    key: &str,
+    gain: &Option<Gain>,
+    ratio: Option<f64>,
+    k: &Matrix3<f64>,
+    inertia: impl FnOnce() -> eda::Result<Matrix3<f64>>,
+) -> Result<Matrix3<f64>, TaskError> {
+    let kd = DMatrix::from_fn(3, 3, |i, j| k[(i, j)]);
+    let b = damping(spec, key, gain, ratio, &kd, || {
+        inertia().map(|m| DMatrix::from_fn(3, 3, |i, j| m[(i, j)]))
+    })?;
+    Ok(Matrix3::from_fn(|i, j| b[(i, j)]))
 }
 
 fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskError> {

@@ -345,8 +345,12 @@ fn max_turn() -> f64 {
 pub struct JointImpedanceSpec {
     /// K_q (N·m/rad).
     pub stiffness: Gain,
-    /// B_q (N·m·s/rad).
-    pub damping: Gain,
+    /// B_q (N·m·s/rad); or give `damping_ratio`.
+    #[serde(default)]
+    pub damping: Option<Gain>,
+    /// ζ: B_q from K_q and the arm's M(q) at the phase's start (every mode damped at ζ).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
     /// Joint submovements superimposed on the measured start.
     #[serde(default)]
     pub moves: Vec<JointMoveSpec>,
@@ -375,8 +379,12 @@ pub struct PositionSpec {
     pub frame: String,
     /// K_p (N/m).
     pub stiffness: Gain,
-    /// B_p (N·s/m).
-    pub damping: Gain,
+    /// B_p (N·s/m); or give `damping_ratio`.
+    #[serde(default)]
+    pub damping: Option<Gain>,
+    /// ζ: B_p from K_p and the frame's task-space inertia Λ(q) at the phase's start.
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
     /// Damping on the velocity error (default) or on the velocity alone.
     #[serde(default)]
     pub damping_mode: DampingMode,
@@ -394,8 +402,12 @@ pub struct OrientationSpec {
     pub frame: String,
     /// K_r (N·m/rad).
     pub stiffness: Gain,
-    /// B_r (N·m·s/rad).
-    pub damping: Gain,
+    /// B_r (N·m·s/rad); or give `damping_ratio`.
+    #[serde(default)]
+    pub damping: Option<Gain>,
+    /// ζ: B_r from K_r and the frame's rotational inertia Λ_r(q) at the phase's start.
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
     /// Default `absolute` (−B_r ω, the paper's).
     #[serde(default = "absolute")]
     pub damping_mode: DampingMode,

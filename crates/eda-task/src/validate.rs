@@ -230,18 +230,12 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             kr,
             "N·m/rad",
         )?;
-        gain_bound(
-            spec,
-            &format!("{jkey}.damping"),
-            &j.damping,
-            br,
-            "N·m·s/rad",
-        )?;
+        damping_bound(spec, &jkey, &j.damping, j.damping_ratio, br, "N·m·s/rad")?;
     }
     for (k, e) in p.position.iter().enumerate() {
         let pkey = key(&format!("position[{k}]"));
         gain_bound(spec, &format!("{pkey}.stiffness"), &e.stiffness, kt, "N/m")?;
-        gain_bound(spec, &format!("{pkey}.damping"), &e.damping, bt, "N·s/m")?;
+        damping_bound(spec, &pkey, &e.damping, e.damping_ratio, bt, "N·s/m")?;
     }
     for (k, o) in p.orientation.iter().enumerate() {
         let okey = key(&format!("orientation[{k}]"));
@@ -252,13 +246,7 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             kr,
             "N·m/rad",
         )?;
-        gain_bound(
-            spec,
-            &format!("{okey}.damping"),
-            &o.damping,
-            br,
-            "N·m·s/rad",
-        )?;
+        damping_bound(spec, &okey, &o.damping, o.damping_ratio, br, "N·m·s/rad")?;
         if let Some(r) = &o.rpy_rad {
             finite(spec, &format!("{okey}.rpy_rad"), r)?;
         }
@@ -279,6 +267,42 @@ fn gain_is_zero(g: &Gain) -> bool {
 }
 
 /// Every entry of a gain finite and at most `max` in size.
+/// An element's damping: a gain within bounds, or a ratio ζ in [0, 10], exactly one of them.
+fn damping_bound(
+    spec: &TaskSpec,
+    key: &str,
+    gain: &Option<Gain>,
+    ratio: Option<f64>,
+    max: f64,
+    unit: &str,
+) -> Result<(), TaskError> {
+    match (gain, ratio) {
+        (Some(g), None) => gain_bound(spec, &format!("{key}.damping"), g, max, unit),
+        (None, Some(z)) => {
+            let zmax = eda::control::design::MAX_DAMPING_RATIO;
+            if z.is_finite() && (0.0..=zmax).contains(&z) {
+                Ok(())
+            } else {
+                Err(invalid(
+                    spec,
+                    format!("{key}.damping_ratio"),
+                    format!("{} is not a number from 0 to {zmax}", num(z)),
+                ))
+            }
+        }
+        (None, None) => Err(invalid(
+            spec,
+            key.into(),
+            "missing field `damping` (give a damping gain, or `damping_ratio` ζ)",
+        )),
+        (Some(_), Some(_)) => Err(invalid(
+            spec,
+            key.into(),
+            "give `damping` or `damping_ratio`, not both",
+        )),
+    }
+}
+
 fn gain_bound(spec: &TaskSpec, key: &str, g: &Gain, max: f64, unit: &str) -> Result<(), TaskError> {
     let entries: Vec<f64> = match g {
         Gain::Scalar(k) => vec![*k],

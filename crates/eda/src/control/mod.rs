@@ -1,6 +1,7 @@
 //! The impedance controller (paper Sec. II-A.2/3, III-A): a sum of mechanical impedances, each
 //! mapped to joint torque through its Jacobian transpose; velocity estimation; safety guards.
 
+pub mod design;
 mod guard;
 mod impedance;
 mod position;
