@@ -11,13 +11,17 @@ pub struct CheckArgs {
     /// Task files (TOML).
     #[arg(required = true)]
     tasks: Vec<PathBuf>,
+    /// Say what a run would do from this configuration (rad, comma-separated: where a real
+    /// robot stands), beside the simulated start.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    start_q: Option<Vec<f64>>,
 }
 
 /// `eda check`.
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     for f in &a.tasks {
         let spec = load(f, None)?;
-        let model = eda_sim::check_task(&spec).map_err(task_error)?;
+        let (model, approach) = eda_sim::check_task(&spec).map_err(task_error)?;
         let time: f64 = spec.phases.iter().map(|p| p.duration_s).sum();
         let stability = stability_line(&spec, &model)?;
         println!(
@@ -31,6 +35,12 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
         );
         if let Some(line) = stability {
             println!("  {line}");
+        }
+        if let Some(plan) = approach {
+            println!("  in simulation, from its start: {plan}");
+        }
+        if let Some(q) = &a.start_q {
+            println!("  from --start-q: {}", approach_from(&spec, &model, q)?);
         }
     }
     Ok(())
@@ -77,4 +87,22 @@ pub fn run_stability_line(
         spec.control_period_s * 1e3,
         describe(&phases)
     )))
+}
+
+/// What phase 0's start needs from a robot standing at q: an approach, nothing, or a refusal.
+fn approach_from(spec: &eda_task::TaskSpec, model: &eda::Model, q: &[f64]) -> Result<String, Failure> {
+    eda_task::validate::within_limits(spec, model, "--start-q", q).map_err(task_error)?;
+    let mut cache = eda_task::TaskCache::default();
+    let mut c = eda_task::build::phase_controller(spec, model, 0, q, &mut cache).map_err(task_error)?;
+    Ok(match eda_task::runner::plan_approach(spec, &mut c, q).map_err(task_error)? {
+        Some(plan) => plan.to_string(),
+        None => {
+            let p = &spec.phases[0];
+            match c.check_continuity(0.0, q, p.max_start_jump_m, p.max_start_angle_rad, p.max_start_joint_rad) {
+                Ok(()) => "phase 0 starts there: no approach".into(),
+                Err(e) if p.bridge_s.is_some() => format!("phase 0 bridges the gap over bridge_s ({e})"),
+                Err(e) => format!("refused (robot.approach = \"refuse\"): {e}"),
+            }
+        }
+    })
 }

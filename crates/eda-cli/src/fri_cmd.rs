@@ -64,6 +64,7 @@ pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String
     if let Some(why) = &s.ended {
         line.push_str(&format!("; ended: {why}"));
     }
+
     if let Some(robot) = robot_side {
         // the client answered active cycles 0..=rows; after that the robot side sees it gone
         let ran = r.run.log.rows() as u64 + 1;
@@ -82,12 +83,18 @@ pub fn run_over_fri(
     spec: &TaskSpec,
     target: &RobotTarget,
     time_scale: f64,
+    hold_s: f64,
     client: &ClientOptions,
     log: std::path::PathBuf,
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
+    let name = spec.name.clone();
     let options = TaskOptions {
         stop: Some(crate::output::stop_flag()),
         log_path: Some(log),
+        hold_s,
+        notices: Some(eda_task::runner::Notices(std::sync::Arc::new(move |m: &str| {
+            println!("{name}: {m}")
+        }))),
         ..TaskOptions::scaled(time_scale)
     };
     let result = match target {

@@ -127,6 +127,15 @@ impl RunProgress {
         self.bar.suspend(|| print!("{text}"));
     }
 
+    /// Notices of task `name`'s run, printed above the bar.
+    pub fn notices(&self, name: &str) -> eda_task::runner::Notices {
+        let bar = self.bar.clone();
+        let name = name.to_owned();
+        eda_task::runner::Notices(std::sync::Arc::new(move |m: &str| {
+            bar.suspend(|| println!("{name}: {m}"))
+        }))
+    }
+
     /// Remove the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
@@ -260,6 +269,12 @@ pub fn summary(run: &TaskRun) -> String {
             .filter_map(|k| p.metrics.get(*k).map(|v| format!("{k} {v:.4}")))
             .collect();
         let _ = writeln!(s, "  {:<8} {}", p.name, parts.join(", "));
+    }
+    if let Some(a) = &run.approach {
+        let _ = writeln!(s, "  before   {a}");
+    }
+    if let Some(h) = &run.hold {
+        let _ = writeln!(s, "  hold     {:.3} s at the final pose; ended: {}", h.duration_s, h.ended);
     }
     s
 }

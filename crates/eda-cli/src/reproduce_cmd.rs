@@ -78,7 +78,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         None => write_built_in(&a.out.join("inputs")).map_err(Failure::Run)?,
     };
     let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
-    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report)?;
+    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0)?;
     let entries: Vec<IndexEntry> = results
         .iter()
         .map(|w| IndexEntry {

@@ -52,6 +52,19 @@ pub struct RunArgs {
     /// locked (needs root or CAP_SYS_NICE / CAP_IPC_LOCK; refused privileges stop the run).
     #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
     realtime_priority: Option<i32>,
+    /// After the last phase keep commanding its final impedance (every reference held where it
+    /// ended) for up to this long (s, 0 to 3600), until the robot ends the session or the run is
+    /// stopped; then stop answering, as KUKA's client examples end.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_hold, allow_negative_numbers = true)]
+    hold_s: f64,
+}
+
+fn parse_hold(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..=3600.0).contains(&x) => Ok(x),
+        Ok(_) => Err(format!("{s} must be from 0 to 3600 s")),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 fn parse_time_scale(s: &str) -> Result<f64, String> {
@@ -84,6 +97,7 @@ pub fn run_files(
     time_scale: f64,
     actuation: Option<Actuation>,
     level: ReportLevel,
+    hold_s: f64,
 ) -> Result<Vec<Written>, Failure> {
     let specs: Vec<_> = files
         .iter()
@@ -102,6 +116,8 @@ pub fn run_files(
             progress: Some(progress.clone()),
             stop: Some(stop_flag()),
             log_path: Some(log),
+            hold_s,
+            notices: Some(bar.notices(&spec.name)),
             ..TaskOptions::scaled(time_scale)
         };
         if let Some(line) = crate::check_cmd::run_stability_line(spec, 0)? {
@@ -148,7 +164,8 @@ pub fn run_files(
 /// `eda run`.
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.robot == RobotTarget::Sim {
-        return run_files(&a.tasks, &a.out, a.time_scale, a.actuation, a.report).map(|_| ());
+        return run_files(&a.tasks, &a.out, a.time_scale, a.actuation, a.report, a.hold_s)
+            .map(|_| ());
     }
     let client = eda_fri::task::ClientOptions {
         busy_poll: a.busy_poll,
@@ -167,7 +184,8 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         if let Some(line) = crate::check_cmd::run_stability_line(&spec, 1)? {
             println!("{line}");
         }
-        let (fri, robot_side) = run_over_fri(&spec, &a.robot, a.time_scale, &client, log)?;
+        let (fri, robot_side) =
+            run_over_fri(&spec, &a.robot, a.time_scale, a.hold_s, &client, log)?;
         let run = &fri.run;
         let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)
             .map_err(Failure::Run)?;

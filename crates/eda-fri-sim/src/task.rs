@@ -79,13 +79,37 @@ pub fn run_task_over_fri_sim(
     options: &TaskOptions,
     client_options: &ClientOptions,
 ) -> Result<FriSimTaskRun, FriTaskError> {
+    run_task_over_fri_sim_from(spec, None, inject, options, client_options)
+}
+
+/// [`run_task_over_fri_sim`] with the simulated arm standing at `start_q` (rad) instead of the
+/// task's start (a robot left elsewhere: the run approaches phase 0's start first). The robot
+/// side stays in COMMANDING_ACTIVE for the approach, the phases and one second more (so a
+/// longer `options.hold_s` is ended by the robot side).
+pub fn run_task_over_fri_sim_from(
+    spec: &TaskSpec,
+    start_q: Option<&[f64]>,
+    inject: &Injection,
+    options: &TaskOptions,
+    client_options: &ClientOptions,
+) -> Result<FriSimTaskRun, FriTaskError> {
     let bind: SocketAddr = "127.0.0.1:0".parse().expect("valid");
     let task = FriTask::bind(spec, bind, *client_options)?;
     let client = task
         .local_addr()
         .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
-    let (model, q0) = prepare(spec)?;
+    let (model, settled) = prepare(spec)?;
+    let q0 = match start_q {
+        Some(q) => {
+            eda_task::validate::within_limits(spec, &model, "start_q", q)?;
+            q.to_vec()
+        }
+        None => settled,
+    };
     let sim = simulator(spec, &model, &q0)?;
+    let mut c = eda_task::build::phase_controller(spec, &model, 0, &q0, &mut Default::default())?;
+    let approach = eda_task::runner::plan_approach(spec, &mut c, &q0)?
+        .map_or(0.0, |a| a.duration_s + a.hold_s);
     let total: f64 = spec
         .phases
         .iter()
@@ -94,7 +118,7 @@ pub fn run_task_over_fri_sim(
     let config = SimFriConfig {
         client_command_mode: command_mode(spec.actuation),
         inject: inject.clone(),
-        ..SimFriConfig::loopback(client, period_ms(spec), total + 1.0)
+        ..SimFriConfig::loopback(client, period_ms(spec), approach + total + 1.0)
     };
     let phase = Arc::new(AtomicUsize::new(0));
     let world = SimWorld::new(spec, &model);

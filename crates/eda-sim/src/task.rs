@@ -5,7 +5,10 @@ use eda::Model;
 use eda_task::build::build_model;
 use eda_task::load::TaskError;
 use eda_task::record::task_run;
-use eda_task::runner::{guarded, position_actuated, run_phases, settle, start_phase, TaskOptions};
+use eda_task::runner::{
+    guarded, plan_approach, position_actuated, run_phases, settle, start_phase, ApproachPlan,
+    TaskOptions,
+};
 use eda_task::schema::{Actuation, TaskSpec};
 use eda_task::validate::{start_guess, validate};
 use eda_task::{TaskCache, TaskRun};
@@ -68,22 +71,28 @@ pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
 /// Check a task without running it, refusing all that [`run_task`] would refuse before its
 /// first tick: everything `eda_task::check` checks, the simulated world built, the start
 /// found (settled, as a run settles), and the first phase started there (its start jump
-/// checked or bridged).
-pub fn check_task(spec: &TaskSpec) -> Result<Model, TaskError> {
+/// checked, bridged or approached). Returns the model and the approach the run will make.
+pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), TaskError> {
     let model = eda_task::check(spec)?;
     make_sim(spec, &model, &start_guess(spec, &model)?)?;
     let mut cache = TaskCache::default();
     let q = start_configuration(spec, &model, &mut cache)?;
-    start_phase(
-        spec,
-        &model,
-        0,
-        &q,
-        &TaskOptions::default(),
-        &mut Vec::new(),
-        &mut cache,
-    )?;
-    Ok(model)
+    let mut c = eda_task::build::phase_controller(spec, &model, 0, &q, &mut cache)?;
+    let plan = plan_approach(spec, &mut c, &q)?;
+    if plan.is_none() {
+        start_phase(
+            spec,
+            &model,
+            0,
+            &q,
+            &TaskOptions::default(),
+            &mut Vec::new(),
+            &mut cache,
+        )?;
+    } else {
+        eda_task::stability::refuse_unstable(spec, 0, &mut c, &q, 0)?;
+    }
+    Ok((model, plan))
 }
 
 /// Run a task in simulation, torque- or position-actuated as the task says.

@@ -10,7 +10,7 @@ use eda::run::Log;
 use eda::{Data, Model};
 use serde::{Deserialize, Serialize};
 
-use crate::runner::{PhaseResult, PhasesRun};
+use crate::runner::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
 use crate::scene::Tool;
 use crate::schema::{Actuation, CheckSpec, PhaseSpec, TaskSpec, TermSpec};
 
@@ -35,6 +35,10 @@ pub struct TaskRun {
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
     /// The arm's points every few rows, for the report's replay.
     pub replay: Replay,
+    /// The approach before phase 0 (not in the log), when there was one.
+    pub approach: Option<ApproachPlan>,
+    /// The hold after the last phase (not in the log), when there was one.
+    pub hold: Option<HoldResult>,
 }
 
 /// World positions of the arm's points every `stride` log rows: a stick figure to replay.
@@ -71,6 +75,8 @@ pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRu
         reproductions,
         ink_after_phase: run.ink_after_phase,
         replay,
+        approach: run.approach,
+        hold: run.hold,
     }
 }
 
@@ -158,6 +164,12 @@ pub struct RunRecord {
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
     /// The task's checks and their verdicts.
     pub checks: Vec<CheckRecord>,
+    /// What the approach before phase 0 did, when there was one.
+    #[serde(default)]
+    pub approach: Option<String>,
+    /// How the hold after the last phase went, when there was one.
+    #[serde(default)]
+    pub hold: Option<String>,
 }
 
 /// A check of a [`RunRecord`]: the claim, its bounds, what was measured and the verdict.
@@ -264,6 +276,8 @@ impl TaskRun {
                 .iter()
                 .map(|c| CheckRecord::evaluate(c, &self.phases))
                 .collect(),
+            approach: self.approach.map(|a| a.to_string()),
+            hold: self.hold.as_ref().map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
         }
     }
 }

@@ -21,7 +21,7 @@ use crate::build::{build_controller, build_trajectory};
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
 use crate::metrics::phase_metrics;
-use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
+use crate::schema::{Actuation, Approach, PhaseSpec, TaskSpec, TermSpec};
 use crate::validate::start_guess;
 
 /// How to run a task.
@@ -46,6 +46,22 @@ pub struct TaskOptions {
     /// Whole control periods between a measurement and its torque taking effect, for the
     /// stability check (0: eda's simulator; a run over FRI uses at least 1).
     pub loop_delay_periods: usize,
+    /// After the last phase, keep commanding its final impedance (every reference held where it
+    /// ended) for up to this long (s), until the robot ends the session or the run is stopped
+    /// (0: end with the last phase).
+    pub hold_s: f64,
+    /// Told what the run is about to do that the task file does not say (the approach).
+    pub notices: Option<Notices>,
+}
+
+/// A callback for messages to a person, called from the run's thread between ticks.
+#[derive(Clone)]
+pub struct Notices(pub Arc<dyn Fn(&str) + Send + Sync>);
+
+impl std::fmt::Debug for Notices {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Notices(..)")
+    }
 }
 
 /// The joint damping (N·m·s/rad, every joint) commanded alone for `stop_ramp_s` after a run is
@@ -64,6 +80,8 @@ impl TaskOptions {
             log_path: None,
             stream_every_s: 0.1,
             loop_delay_periods: 0,
+            hold_s: 0.0,
+            notices: None,
         }
     }
 }
@@ -151,6 +169,50 @@ pub struct PhasesRun {
     pub paths_after_phase: Vec<usize>,
     /// Ink on the canvas at the end of each phase (world x, y in m), from the world.
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
+    /// The approach run before phase 0, when there was one.
+    pub approach: Option<ApproachPlan>,
+    /// The hold after the last phase, when there was one.
+    pub hold: Option<HoldResult>,
+}
+
+/// The move from where the robot stands to phase 0's first virtual pose (`robot.approach`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApproachPlan {
+    /// How far the first virtual position is from the measured one (m).
+    pub position_m: f64,
+    /// How far the first orientation reference is (rad).
+    pub angle_rad: f64,
+    /// How far the first joint reference is (rad, the largest joint).
+    pub joint_rad: f64,
+    /// The minimum-jerk move's duration (s).
+    pub duration_s: f64,
+    /// The hold at the start before phase 0 (s).
+    pub hold_s: f64,
+}
+
+/// The longest approach (s): a robot farther than this from its task's start is refused.
+pub const MAX_APPROACH_S: f64 = 120.0;
+
+/// Peak over mean speed of a minimum-jerk move (15/8).
+const MINIMUM_JERK_PEAK: f64 = 1.875;
+
+impl std::fmt::Display for ApproachPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "approach: phase 0 starts {:.3} m, {:.3} rad (orientation), {:.3} rad (joints) away from the measured pose; a minimum-jerk move there over {:.2} s, then {:.2} s of hold",
+            self.position_m, self.angle_rad, self.joint_rad, self.duration_s, self.hold_s
+        )
+    }
+}
+
+/// How the hold after the last phase ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HoldResult {
+    /// How long it held (s).
+    pub duration_s: f64,
+    /// Why it ended: the robot ended the session, `hold_s` elapsed, a stop, or a fault.
+    pub ended: String,
 }
 
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
@@ -205,6 +267,106 @@ pub fn start_phase(
     Ok(c)
 }
 
+/// The approach phase 0 needs from q (`robot.approach = "move"`, no `bridge_s` on phase 0,
+/// a start beyond phase 0's bounds), or `None`; an approach longer than [`MAX_APPROACH_S`] is
+/// refused. `c` is phase 0's controller built at q.
+pub fn plan_approach(
+    spec: &TaskSpec,
+    c: &mut Controller,
+    q: &[f64],
+) -> Result<Option<ApproachPlan>, TaskError> {
+    let p = &spec.phases[0];
+    if spec.robot.approach == Approach::Refuse || p.bridge_s.is_some() {
+        return Ok(None);
+    }
+    let (dp, da, dq) = c.mismatch(0.0, q);
+    if dp <= p.max_start_jump_m && da <= p.max_start_angle_rad && dq <= p.max_start_joint_rad {
+        return Ok(None);
+    }
+    let r = &spec.robot;
+    let duration_s = (MINIMUM_JERK_PEAK * (dp / r.approach_speed_m_s).max(da.max(dq) / r.approach_speed_rad_s)).max(0.5);
+    let plan = ApproachPlan {
+        position_m: dp,
+        angle_rad: da,
+        joint_rad: dq,
+        duration_s,
+        hold_s: r.approach_hold_s,
+    };
+    if duration_s > MAX_APPROACH_S {
+        return Err(invalid(
+            spec,
+            "robot.approach".into(),
+            format!("{plan}: longer than {MAX_APPROACH_S} s; bring the robot nearer phase 0's start, raise approach_speed_m_s / approach_speed_rad_s, or set approach = \"refuse\""),
+        ));
+    }
+    Ok(Some(plan))
+}
+
+/// Run the approach on `robot` with phase 0's controller `c` (built at q): every reference
+/// held at its start, bridged from q over the plan's duration, then held. Unlogged; returns
+/// the fault that ended it, if any, with its time, and the last measured q.
+fn run_approach<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    mut c: Controller,
+    plan: &ApproachPlan,
+    q: &[f64],
+    options: &TaskOptions,
+) -> Result<(Option<(Fault, f64)>, Option<Vec<f64>>), TaskError> {
+    let key = || "robot.approach".to_owned();
+    c.freeze_at(0.0);
+    let lift = Vector3::new(0.0, 0.0, spec.phases[0].bridge_lift_m);
+    c.bridge_from(0.0, q, plan.duration_s, lift)
+        .map_err(|e| invalid(spec, key(), e))?;
+    let mut scratch = Log::for_run(&c, robot);
+    let opts = RunOptions {
+        stop: options.stop.as_deref(),
+        ..RunOptions::new(plan.duration_s + plan.hold_s, 0, spec.velocity_filter_alpha)
+    };
+    let out = run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, key(), e))?;
+    if out.fault == Some(Fault::Interrupted) {
+        damp(spec, model, robot, options.stop_ramp_s)?;
+    }
+    let end = last_state(&scratch, model.dof()).map(|(q, _)| q);
+    Ok((out.fault.map(|f| (f, out.end_time_s)), end))
+}
+
+/// After the last phase: its controller `c`, every reference held where it ended, for up to
+/// `options.hold_s`, the q̇ estimate continued from `previous`. Unlogged.
+fn run_hold<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    mut c: Controller,
+    previous: Option<(Vec<f64>, Vec<f64>)>,
+    options: &TaskOptions,
+) -> Result<HoldResult, TaskError> {
+    let last = spec.phases.len() - 1;
+    c.freeze_at(spec.phases[last].duration_s * options.time_scale);
+    let mut scratch = Log::for_run(&c, robot);
+    let opts = RunOptions {
+        stop: options.stop.as_deref(),
+        continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
+        ..RunOptions::new(options.hold_s, last, spec.velocity_filter_alpha)
+    };
+    let out = run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "hold".into(), e))?;
+    let held = scratch.rows() as f64 * robot.period_s();
+    let ended = match out.fault {
+        None => format!("hold_s ({} s) elapsed", options.hold_s),
+        Some(Fault::Stopped) => "the robot ended the session".into(),
+        Some(Fault::Interrupted) => {
+            damp(spec, model, robot, options.stop_ramp_s)?;
+            "stopped from outside".into()
+        }
+        Some(f) => format!("fault: {f}"),
+    };
+    Ok(HoldResult {
+        duration_s: held,
+        ended,
+    })
+}
+
 /// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
 /// where the robot is, its start checked for continuity or bridged, and run for the phase's
 /// duration; a fault stops the run with the log kept. The same code drives the simulator and a
@@ -226,13 +388,29 @@ pub fn run_phases<R: Robot, W: World<R>>(
     let n = model.dof();
     // opened once the first phase has started: a refused start writes nothing
     let mut stream: Option<RefCell<LogStream>> = None;
+    let mut start_q = start_q.to_vec();
+    let (approach, fault_in_approach) =
+        approach(spec, model, robot, &mut start_q, options, world, cache)?;
+    if let Some(f) = fault_in_approach {
+        return Ok(PhasesRun {
+            log,
+            phases,
+            fault: Some(f),
+            paths,
+            paths_after_phase,
+            ink_after_phase: Vec::new(),
+            approach,
+            hold: None,
+        });
+    }
+    let mut last_controller = None;
     for (i, phase) in spec.phases.iter().enumerate() {
         // the last tick of the previous phase: where the robot was, and its q̇ estimate
         let previous = last_state(&log, n);
         let q_now = match (world.configuration(robot.inner()), &previous) {
             (Some(q), _) => q,
             (None, Some((q, _))) => q.clone(),
-            (None, None) => start_q.to_vec(),
+            (None, None) => start_q.clone(),
         };
         let mut c = start_phase(spec, model, i, &q_now, options, &mut paths, cache)?;
         if let (None, Some(path)) = (&stream, &options.log_path) {
@@ -286,7 +464,15 @@ pub fn run_phases<R: Robot, W: World<R>>(
             fault = Some((f, out.end_time_s));
             break;
         }
+        last_controller = Some(c);
     }
+    let hold = match last_controller {
+        Some(c) if fault.is_none() && options.hold_s > 0.0 => {
+            let previous = last_state(&log, n);
+            Some(run_hold(spec, model, robot, c, previous, options)?)
+        }
+        _ => None,
+    };
     if let Some(s) = &stream {
         s.borrow_mut()
             .finish(&log)
@@ -308,9 +494,43 @@ pub fn run_phases<R: Robot, W: World<R>>(
         paths,
         paths_after_phase,
         ink_after_phase: Vec::new(),
+        approach,
+        hold,
     };
     world.finish(&mut run);
     Ok(run)
+}
+
+/// The approach before phase 0, when it needs one: planned from where the robot stands
+/// (`start_q`, updated to where the approach ends), announced, run. Returns the plan and the
+/// fault that ended it, if any.
+#[allow(clippy::type_complexity)]
+fn approach<R: Robot, W: World<R>>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    start_q: &mut Vec<f64>,
+    options: &TaskOptions,
+    world: &mut W,
+    cache: &mut TaskCache,
+) -> Result<(Option<ApproachPlan>, Option<(Fault, f64)>), TaskError> {
+    if let Some(q) = world.configuration(robot.inner()) {
+        *start_q = q;
+    }
+    let mut c = crate::build::phase_controller(spec, model, 0, start_q, cache)?;
+    let Some(plan) = plan_approach(spec, &mut c, start_q)? else {
+        return Ok((None, None));
+    };
+    if let Some(n) = &options.notices {
+        (n.0)(&plan.to_string());
+    }
+    crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
+    world.begin_phase(robot.inner_mut(), 0, &spec.phases[0]);
+    let (fault, end) = run_approach(spec, model, robot, c, &plan, start_q, options)?;
+    if let Some(q) = world.configuration(robot.inner()).or(end) {
+        *start_q = q;
+    }
+    Ok((Some(plan), fault))
 }
 
 /// The measured q and the q̇ estimate of the log's last row, when it has one.

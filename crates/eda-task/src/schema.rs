@@ -234,6 +234,44 @@ pub struct RobotSpec {
     /// Tool frames.
     #[serde(default)]
     pub tools: Vec<ToolSpec>,
+    /// When phase 0's virtual pose starts away from where the robot stands: move there first
+    /// (`"move"`, a minimum-jerk approach with phase 0's gains) or refuse (`"refuse"`).
+    #[serde(default)]
+    pub approach: Approach,
+    /// The approach's peak speed of the tool (m/s).
+    #[serde(default = "approach_speed")]
+    pub approach_speed_m_s: f64,
+    /// The approach's peak angular and joint speed (rad/s).
+    #[serde(default = "approach_turn")]
+    pub approach_speed_rad_s: f64,
+    /// How long the approach holds at phase 0's start before the phase begins (s).
+    #[serde(default = "approach_hold")]
+    pub approach_hold_s: f64,
+}
+
+/// What to do when phase 0's virtual pose starts away from the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Approach {
+    /// Move there first: phase 0's controller holding its first virtual pose, bridged from the
+    /// measured pose by a minimum-jerk submovement whose duration keeps the peak speeds under
+    /// `approach_speed_m_s` and `approach_speed_rad_s` (at least 0.5 s).
+    #[default]
+    Move,
+    /// Refuse to start (`max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`).
+    Refuse,
+}
+
+fn approach_speed() -> f64 {
+    0.05
+}
+
+fn approach_turn() -> f64 {
+    0.2
+}
+
+fn approach_hold() -> f64 {
+    0.5
 }
 
 fn iiwa() -> String {

@@ -61,6 +61,7 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
         ));
     }
     duration(spec, "robot.settle_s", spec.robot.settle_s)?;
+    check_approach(spec)?;
     let mut ticks = spec.robot.settle_s / period;
     for (i, p) in spec.phases.iter().enumerate() {
         duration(spec, &format!("phases[{i}].duration_s"), p.duration_s)?;
@@ -100,6 +101,30 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
         check_bounds(spec, &format!("checks[{i}]"), c)?;
     }
     Ok(())
+}
+
+/// The approach's peak speeds (m/s, rad/s) and its hold (s) are bounded: (0, 0.5], (0, 1],
+/// [0, 10].
+pub const APPROACH_BOUNDS: (f64, f64, f64) = (0.5, 1.0, 10.0);
+
+fn check_approach(spec: &TaskSpec) -> Result<(), TaskError> {
+    let r = &spec.robot;
+    let (v, w, h) = APPROACH_BOUNDS;
+    let within = |key: &str, x: f64, max: f64, zero_ok: bool| {
+        let ok = x.is_finite() && x <= max && (x > 0.0 || (zero_ok && x == 0.0));
+        if ok {
+            Ok(())
+        } else {
+            Err(invalid(
+                spec,
+                format!("robot.{key}"),
+                format!("{} must be {} and at most {max}", num(x), if zero_ok { "zero or more" } else { "positive" }),
+            ))
+        }
+    };
+    within("approach_speed_m_s", r.approach_speed_m_s, v, false)?;
+    within("approach_speed_rad_s", r.approach_speed_rad_s, w, false)?;
+    within("approach_hold_s", r.approach_hold_s, h, true)
 }
 
 /// The name names a folder inside the output folder: no separators, no `..`, no NUL.

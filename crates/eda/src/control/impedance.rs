@@ -376,6 +376,27 @@ impl Controller {
         &self.tau
     }
 
+    /// Hold every reference where it is at time t: each virtual trajectory becomes the constant
+    /// x0(t) (zero velocity), each orientation reference R0(t) (a hold at the end of a task).
+    pub fn freeze_at(&mut self, t: f64) {
+        for e in &mut self.elements {
+            match e {
+                Element::JointDamping { .. } => {}
+                Element::JointImpedance { reference, .. } => {
+                    for r in reference.iter_mut() {
+                        *r = VirtualTrajectory::starting_at(r.eval(t).position);
+                    }
+                }
+                Element::Position { reference, .. } => {
+                    *reference = VirtualTrajectory::starting_at(reference.eval(t).position);
+                }
+                Element::Orientation { reference, .. } => {
+                    *reference = OrientationReference::Constant(reference.eval(t).0);
+                }
+            }
+        }
+    }
+
     /// Every element's stiffness and damping seen from the joints at q, in the order they were
     /// added: Jᵀ K J and Jᵀ B J for task-space elements (the linearisation about a zero error;
     /// the orientation error's geometric term is dropped), K_q and B_q for joint elements. The

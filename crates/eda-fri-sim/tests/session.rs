@@ -1,0 +1,90 @@
+//! A session from start to end against the simulated FRI robot: the approach from a robot
+//! standing elsewhere, the hold at the end until the robot side closes the session.
+#![allow(missing_docs)]
+
+use eda_fri::task::ClientOptions;
+use eda_fri_sim::task::{run_task_over_fri_sim_from, FriSimTaskRun};
+use eda_fri_sim::Injection;
+use eda_task::{TaskOptions, TaskSpec};
+
+fn spec(name: &str) -> TaskSpec {
+    TaskSpec::from_file(
+        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks")).join(name),
+    )
+    .unwrap()
+}
+
+/// Real-time sessions share two cores: one at a time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn over_fri(
+    spec: &TaskSpec,
+    start_q: Option<&[f64]>,
+    inject: Injection,
+    options: &TaskOptions,
+) -> FriSimTaskRun {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    run_task_over_fri_sim_from(spec, start_q, &inject, options, &ClientOptions::default()).unwrap()
+}
+
+/// Where task 1 starts (settled in simulation).
+fn task1_start(s: &TaskSpec) -> Vec<f64> {
+    eda_sim::task::prepare(s).unwrap().1
+}
+
+#[test]
+fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
+    let mut s = spec("task1_submovements.toml");
+    s.control_period_s = 0.003;
+    s.robot.approach_speed_m_s = 0.25;
+    s.robot.approach_speed_rad_s = 1.0;
+    s.robot.approach_hold_s = 0.3;
+    let mut q = task1_start(&s);
+    for (qi, d) in q.iter_mut().zip([0.15, -0.1, 0.1, 0.15, 0.0, 0.1, 0.2]) {
+        *qi += d;
+    }
+    let o = over_fri(&s, Some(&q), Injection::default(), &TaskOptions::scaled(0.5));
+    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    let a = o.run.approach.expect("an approach");
+    eprintln!("{a}");
+    assert!(a.position_m > 0.05 && a.duration_s > 0.5, "{a:?}");
+    // the task ran from its own start: phase 0 converged as it does from the settled start
+    let p = &o.run.phases[0];
+    assert!(p.metrics["tracking_final_m"] < 0.01, "{:?}", p.metrics);
+    // refused instead when asked to (at full length: a shortened run bridges every phase)
+    s.robot.approach = eda_task::schema::Approach::Refuse;
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let refused = run_task_over_fri_sim_from(
+        &s,
+        Some(&q),
+        &Injection::default(),
+        &TaskOptions::default(),
+        &ClientOptions::default(),
+    );
+    match refused {
+        Ok(r) => panic!("not refused: {:?}", r.run.fault),
+        Err(e) => assert!(e.to_string().contains("max_start_jump_m"), "{e}"),
+    }
+}
+
+#[test]
+fn the_hold_answers_until_the_robot_side_ends_the_session() {
+    let mut s = spec("task1_submovements.toml");
+    s.control_period_s = 0.003;
+    // the robot side stays active 1 s past the task; the hold would last 5 s
+    let options = TaskOptions {
+        hold_s: 5.0,
+        ..TaskOptions::scaled(0.2)
+    };
+    let o = over_fri(&s, None, Injection::default(), &options);
+    assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
+    let hold = o.run.hold.as_ref().expect("a hold");
+    eprintln!("hold {hold:?}; robot side: {:?}", o.robot_side.as_ref().map(|r| &r.ended));
+    assert_eq!(hold.ended, "the robot ended the session");
+    assert!((hold.duration_s - 1.0).abs() < 0.1, "{hold:?}");
+    let robot = o.robot_side.unwrap();
+    assert!(robot.ended.contains("active time"), "{}", robot.ended);
+    assert!(robot.missed <= 20, "{} missed", robot.missed);
+    // the arm held the last virtual pose: the session's measured q barely moved in the hold
+    assert!(robot.limit.is_none(), "{:?}", robot.limit);
+}
