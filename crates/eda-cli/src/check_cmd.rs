@@ -78,6 +78,8 @@ pub fn run_stability_line(
     if !applies(spec) {
         return Ok(None);
     }
+    // a file the run refuses is refused with the run's own message
+    eda_task::validate::validate(spec).map_err(task_error)?;
     let model = eda_task::build::build_model(spec).map_err(task_error)?;
     let q = eda_task::validate::start_guess(spec, &model).map_err(task_error)?;
     let phases = report(spec, &model, &q, delay_periods).map_err(task_error)?;

@@ -61,6 +61,12 @@ pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String
         "  session  {} monitoring messages, {} commands, {} malformed datagrams ignored",
         s.received, s.sent, s.bad_datagrams
     );
+    if s.dropouts > 0 {
+        line.push_str(&format!(
+            "; {} dropout(s): {} monitoring messages lost, {} cycles of damping alone",
+            s.dropouts, s.lost_messages, s.damping_only_cycles
+        ));
+    }
     if let Some(why) = &s.ended {
         line.push_str(&format!("; ended: {why}"));
     }

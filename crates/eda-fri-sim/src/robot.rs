@@ -27,8 +27,8 @@
 //! Connection-quality policy (KUKA's thresholds are not public): over the last 100 cycles, a
 //! cycle is *missed* when no reply reflecting its sequence counter arrived within 90 % of the
 //! period (a late reply is a missed one). EXCELLENT: no miss; GOOD: at most 2; FAIR: at most 10; POOR: more. Commanding needs
-//! GOOD or better: below it the session drops from COMMANDING_ACTIVE to MONITORING_WAIT and the
-//! run is over.
+//! GOOD or better (`SimFriConfig::min_commanding_quality`): below it the session drops from
+//! COMMANDING_ACTIVE to MONITORING_WAIT and the run is over.
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::AtomicUsize;
@@ -52,6 +52,9 @@ pub struct Injection {
     /// From this many active cycles on, every reply arrives this much later (network latency):
     /// a reply whose delayed arrival falls after the reply window is late, i.e. missed.
     pub delay_replies: Option<(u64, Duration)>,
+    /// From active cycle `.0`, lose `.1` monitoring messages in the network (not sent; those
+    /// cycles get no reply and count as missed): a dropout burst.
+    pub lose_monitoring: Option<(u64, u64)>,
 }
 
 /// How the simulated robot runs.
@@ -75,6 +78,9 @@ pub struct SimFriConfig {
     /// torque drives the simulation) or `Position` (an ideal position-controlled arm: it is at
     /// the commanded joint position one period later; no contact is simulated).
     pub client_command_mode: ClientCommandMode,
+    /// The lowest connection quality at which commanding goes on (KUKA's application sets
+    /// it; default GOOD): below it the session drops out of COMMANDING_ACTIVE.
+    pub min_commanding_quality: ConnectionQuality,
     /// Injected faults.
     pub inject: Injection,
 }
@@ -93,6 +99,7 @@ impl SimFriConfig {
             commanding_wait_s: 0.03,
             active_s,
             client_command_mode: ClientCommandMode::Torque,
+            min_commanding_quality: ConnectionQuality::Good,
             inject: Injection::default(),
         }
     }
@@ -202,9 +209,16 @@ pub fn serve_linked(
         } else {
             msg.encode_to_vec()
         };
-        socket.send_to(&bytes, config.client)?;
+        let lost = s.session == SessionState::CommandingActive
+            && config
+                .inject
+                .lose_monitoring
+                .is_some_and(|(a, n)| (a..a + n).contains(&active_cycle));
+        if !lost {
+            socket.send_to(&bytes, config.client)?;
+        }
         let expects_reply = (s.cycle + 1) % config.receive_multiplier.max(1) as u64 == 0;
-        let got = expects_reply && s.await_reply(&socket, period, active_cycle)?;
+        let got = expects_reply && !lost && s.await_reply(&socket, period, active_cycle)?;
         if expects_reply {
             s.window.push_back(!got);
             if s.window.len() > 100 {

@@ -365,7 +365,8 @@ impl<'a> Session<'a> {
         self.in_state_s += self.dt;
         self.cycle += 1;
         let misses = self.misses();
-        let good = quality(misses) >= ConnectionQuality::Good;
+        let good = quality(misses) >= self.config.min_commanding_quality;
+        let floor = format!("{:?}", self.config.min_commanding_quality).to_uppercase();
         let c = self.config;
         if !self.report.ended.is_empty() {
             // an ended session stays out of commanding until it closes
@@ -386,11 +387,11 @@ impl<'a> Session<'a> {
                 SessionState::CommandingActive
             }
             SessionState::CommandingWait if !good => {
-                self.report.ended = format!("connection quality dropped below GOOD before commanding ({misses} missed replies in the last 100 cycles)");
+                self.report.ended = format!("connection quality dropped below {floor} before commanding ({misses} missed replies in the last 100 cycles)");
                 SessionState::MonitoringWait
             }
             SessionState::CommandingActive if !good => {
-                self.report.ended = format!("connection quality dropped below GOOD ({misses} missed replies in the last 100 cycles)");
+                self.report.ended = format!("connection quality dropped below {floor} ({misses} missed replies in the last 100 cycles)");
                 SessionState::MonitoringWait
             }
             s => s,

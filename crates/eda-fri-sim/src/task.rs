@@ -79,17 +79,34 @@ pub fn run_task_over_fri_sim(
     options: &TaskOptions,
     client_options: &ClientOptions,
 ) -> Result<FriSimTaskRun, FriTaskError> {
-    run_task_over_fri_sim_from(spec, None, inject, options, client_options)
+    let side = RobotSide {
+        inject: inject.clone(),
+        ..RobotSide::default()
+    };
+    run_task_over_fri_sim_with(spec, &side, options, client_options)
 }
 
-/// [`run_task_over_fri_sim`] with the simulated arm standing at `start_q` (rad) instead of the
-/// task's start (a robot left elsewhere: the run approaches phase 0's start first). The robot
-/// side stays in COMMANDING_ACTIVE for the approach, the phases and one second more (so a
-/// longer `options.hold_s` is ended by the robot side).
-pub fn run_task_over_fri_sim_from(
+/// How the simulated robot side of [`run_task_over_fri_sim_with`] differs from a loopback
+/// session at the task's own period.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RobotSide {
+    /// The arm stands here (rad) instead of at the task's start (a robot left elsewhere: the
+    /// run approaches phase 0's start first).
+    pub start_q: Option<Vec<f64>>,
+    /// Faults to inject.
+    pub inject: Injection,
+    /// One reply every this many messages (default 1).
+    pub receive_multiplier: Option<u32>,
+    /// The lowest connection quality at which commanding goes on (default GOOD).
+    pub min_commanding_quality: Option<eda_fri::protocol::ConnectionQuality>,
+}
+
+/// [`run_task_over_fri_sim`] with the robot side as `side` says. The robot side stays in
+/// COMMANDING_ACTIVE for the approach, the phases and one second more (so a longer
+/// `options.hold_s` is ended by the robot side).
+pub fn run_task_over_fri_sim_with(
     spec: &TaskSpec,
-    start_q: Option<&[f64]>,
-    inject: &Injection,
+    side: &RobotSide,
     options: &TaskOptions,
     client_options: &ClientOptions,
 ) -> Result<FriSimTaskRun, FriTaskError> {
@@ -99,10 +116,10 @@ pub fn run_task_over_fri_sim_from(
         .local_addr()
         .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
     let (model, settled) = prepare(spec)?;
-    let q0 = match start_q {
+    let q0 = match &side.start_q {
         Some(q) => {
             eda_task::validate::within_limits(spec, &model, "start_q", q)?;
-            q.to_vec()
+            q.clone()
         }
         None => settled,
     };
@@ -115,10 +132,15 @@ pub fn run_task_over_fri_sim_from(
         .iter()
         .map(|p| p.duration_s * options.time_scale)
         .sum();
+    let loopback = SimFriConfig::loopback(client, period_ms(spec), approach + total + 1.0);
     let config = SimFriConfig {
         client_command_mode: command_mode(spec.actuation),
-        inject: inject.clone(),
-        ..SimFriConfig::loopback(client, period_ms(spec), approach + total + 1.0)
+        inject: side.inject.clone(),
+        receive_multiplier: side.receive_multiplier.unwrap_or(1),
+        min_commanding_quality: side
+            .min_commanding_quality
+            .unwrap_or(loopback.min_commanding_quality),
+        ..loopback
     };
     let phase = Arc::new(AtomicUsize::new(0));
     let world = SimWorld::new(spec, &model);

@@ -3,7 +3,9 @@
 #![allow(missing_docs)]
 
 use eda_fri::task::ClientOptions;
-use eda_fri_sim::task::{run_task_over_fri_sim_from, FriSimTaskRun};
+use eda_fri::DROPOUT_RECOVERY_CYCLES;
+use eda_fri::ConnectionQuality;
+use eda_fri_sim::task::{run_task_over_fri_sim_with, FriSimTaskRun, RobotSide};
 use eda_fri_sim::Injection;
 use eda_task::{TaskOptions, TaskSpec};
 
@@ -17,14 +19,16 @@ fn spec(name: &str) -> TaskSpec {
 /// Real-time sessions share two cores: one at a time.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn over_fri(
-    spec: &TaskSpec,
-    start_q: Option<&[f64]>,
-    inject: Injection,
-    options: &TaskOptions,
-) -> FriSimTaskRun {
+fn over_fri(spec: &TaskSpec, side: &RobotSide, options: &TaskOptions) -> FriSimTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    run_task_over_fri_sim_from(spec, start_q, &inject, options, &ClientOptions::default()).unwrap()
+    run_task_over_fri_sim_with(spec, side, options, &ClientOptions::default()).unwrap()
+}
+
+fn from(q: &[f64]) -> RobotSide {
+    RobotSide {
+        start_q: Some(q.to_vec()),
+        ..RobotSide::default()
+    }
 }
 
 /// Where task 1 starts (settled in simulation).
@@ -43,7 +47,7 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
     for (qi, d) in q.iter_mut().zip([0.15, -0.1, 0.1, 0.15, 0.0, 0.1, 0.2]) {
         *qi += d;
     }
-    let o = over_fri(&s, Some(&q), Injection::default(), &TaskOptions::scaled(0.5));
+    let o = over_fri(&s, &from(&q), &TaskOptions::scaled(0.5));
     assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
     let a = o.run.approach.expect("an approach");
     eprintln!("{a}");
@@ -54,13 +58,8 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
     // refused instead when asked to (at full length: a shortened run bridges every phase)
     s.robot.approach = eda_task::schema::Approach::Refuse;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let refused = run_task_over_fri_sim_from(
-        &s,
-        Some(&q),
-        &Injection::default(),
-        &TaskOptions::default(),
-        &ClientOptions::default(),
-    );
+    let refused =
+        run_task_over_fri_sim_with(&s, &from(&q), &TaskOptions::default(), &ClientOptions::default());
     match refused {
         Ok(r) => panic!("not refused: {:?}", r.run.fault),
         Err(e) => assert!(e.to_string().contains("max_start_jump_m"), "{e}"),
@@ -76,7 +75,7 @@ fn the_hold_answers_until_the_robot_side_ends_the_session() {
         hold_s: 5.0,
         ..TaskOptions::scaled(0.2)
     };
-    let o = over_fri(&s, None, Injection::default(), &options);
+    let o = over_fri(&s, &RobotSide::default(), &options);
     assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
     let hold = o.run.hold.as_ref().expect("a hold");
     eprintln!("hold {hold:?}; robot side: {:?}", o.robot_side.as_ref().map(|r| &r.ended));
@@ -87,4 +86,52 @@ fn the_hold_answers_until_the_robot_side_ends_the_session() {
     assert!(robot.missed <= 20, "{} missed", robot.missed);
     // the arm held the last virtual pose: the session's measured q barely moved in the hold
     assert!(robot.limit.is_none(), "{:?}", robot.limit);
+}
+
+/// Task 1 at 3 ms, shortened, with `lost` monitoring messages lost from active cycle 200.
+fn with_burst(lost: u64, floor: ConnectionQuality) -> FriSimTaskRun {
+    let mut s = spec("task1_submovements.toml");
+    s.control_period_s = 0.003;
+    let side = RobotSide {
+        inject: Injection {
+            lose_monitoring: Some((200, lost)),
+            ..Injection::default()
+        },
+        min_commanding_quality: Some(floor),
+        ..RobotSide::default()
+    };
+    over_fri(&s, &side, &TaskOptions::scaled(0.3))
+}
+
+fn dropout_rows(o: &FriSimTaskRun) -> usize {
+    o.run
+        .log
+        .values(eda::log::Quantity::Dropout)
+        .iter()
+        .filter(|d| **d == 1.0)
+        .count()
+}
+
+#[test]
+fn a_dropout_burst_is_ridden_through_with_damping_and_counted() {
+    // a KUKA controller keeps commanding at GOOD quality (up to 2 misses in 100 cycles): two
+    // lost messages are ridden through
+    let o = with_burst(2, ConnectionQuality::Good);
+    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    eprintln!("{:?}", o.session);
+    assert_eq!((o.session.dropouts, o.session.lost_messages), (1, 2));
+    let n = DROPOUT_RECOVERY_CYCLES as u64;
+    assert_eq!(o.session.damping_only_cycles, n);
+    assert_eq!(dropout_rows(&o), n as usize, "the damping-only ticks are logged");
+    assert!(o.run.phases[0].metrics["tracking_final_m"] < 0.02);
+    // a robot application that allows FAIR: a burst of 8 is ridden through too
+    let o = with_burst(8, ConnectionQuality::Fair);
+    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    assert_eq!((o.session.dropouts, o.session.lost_messages), (1, 8));
+    assert_eq!(dropout_rows(&o), n as usize);
+    // the same burst at the GOOD floor ends the session on the robot side, whatever the client
+    let o = with_burst(8, ConnectionQuality::Good);
+    assert!(o.run.fault.is_some());
+    let robot = o.robot_side.unwrap();
+    assert!(robot.ended.contains("below GOOD"), "{}", robot.ended);
 }

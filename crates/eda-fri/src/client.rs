@@ -65,7 +65,21 @@ pub struct SessionReport {
     pub bad_datagrams: u64,
     /// Why it ended, if it did.
     pub ended: Option<String>,
+    /// Dropout bursts ridden through in COMMANDING_ACTIVE (monitoring messages lost).
+    pub dropouts: u64,
+    /// Monitoring messages lost in them.
+    pub lost_messages: u64,
+    /// Cycles commanded with damping alone (the bursts and their recoveries).
+    pub damping_only_cycles: u64,
 }
+
+/// Consecutive gap-free monitoring messages after a dropout before the controller's torque is
+/// commanded again.
+pub const DROPOUT_RECOVERY_CYCLES: u32 = 20;
+
+/// The joint damping (N·m·s/rad, every joint) commanded alone during a dropout and its
+/// recovery.
+pub const DROPOUT_DAMPING_NMS_PER_RAD: f64 = 5.0;
 
 /// A KUKA LBR over FRI in torque mode (or the simulated FRI robot).
 ///
@@ -99,6 +113,16 @@ pub struct FriRobot {
     active: bool,
     bad_in_a_row: u32,
     report: SessionReport,
+    /// The robot's sequence counter of the last message, in COMMANDING_ACTIVE.
+    last_sequence: Option<u32>,
+    /// Gap-free messages still needed before the controller commands again (0: not in a
+    /// dropout).
+    recovering: u32,
+    /// q of the previous message and the finite-difference q̇ over the gap (for the damping).
+    q_previous: Vec<f64>,
+    qd: Vec<f64>,
+    damping: Vec<f64>,
+    dropout_signal: [f64; 1],
 }
 
 impl FriRobot {
@@ -152,7 +176,16 @@ impl FriRobot {
                 sent: 0,
                 bad_datagrams: 0,
                 ended: None,
+                dropouts: 0,
+                lost_messages: 0,
+                damping_only_cycles: 0,
             },
+            last_sequence: None,
+            recovering: 0,
+            q_previous: vec![0.0; n],
+            qd: vec![0.0; n],
+            damping: vec![0.0; n],
+            dropout_signal: [0.0],
             config,
         })
     }
@@ -312,7 +345,9 @@ impl FriRobot {
                     if !self.active {
                         self.active = true;
                         self.q_command.copy_from_slice(&m.measured_q);
+                        self.q_previous.copy_from_slice(&m.measured_q);
                     }
+                    self.track_dropout(m.sequence_counter);
                     return Ok(SessionState::CommandingActive);
                 }
             }
@@ -321,6 +356,34 @@ impl FriRobot {
 }
 
 impl FriRobot {
+    /// A dropout: monitoring messages lost (a gap in the robot's sequence counter). From the
+    /// first message after the gap until [`DROPOUT_RECOVERY_CYCLES`] gap-free ones have come,
+    /// `command` sends joint damping alone ([`DROPOUT_DAMPING_NMS_PER_RAD`], on the q̇ of the
+    /// measured positions over the gap) instead of the controller's torque, and
+    /// `command_position` the measured position; the log's `dropout` column is 1 meanwhile.
+    /// The robot's time advances over the lost messages.
+    fn track_dropout(&mut self, sequence: u32) {
+        let gap = self.last_sequence.map_or(1, |s| sequence.wrapping_sub(s));
+        self.last_sequence = Some(sequence);
+        if gap > 1 && gap < 1 << 20 {
+            let lost = u64::from(gap - 1);
+            self.time_s += lost as f64 * self.period_s;
+            if self.recovering == 0 {
+                self.report.dropouts += 1;
+            }
+            self.report.lost_messages += lost;
+            self.recovering = DROPOUT_RECOVERY_CYCLES;
+        } else if self.recovering > 0 {
+            self.recovering -= 1;
+        }
+        let dt = f64::from(gap.clamp(1, 1 << 20)) * self.period_s;
+        for ((v, q), p) in self.qd.iter_mut().zip(&self.q).zip(&self.q_previous) {
+            *v = (q - p) / dt;
+        }
+        self.q_previous.copy_from_slice(&self.q);
+        self.dropout_signal[0] = if self.recovering > 0 { 1.0 } else { 0.0 };
+    }
+
     /// Block until the session reaches COMMANDING_ACTIVE (answering the robot as the protocol
     /// requires), answer that first message with the measured position and zero torque, and
     /// return the measured joint positions (rad): controllers are then built from where the
@@ -382,9 +445,28 @@ impl Robot for FriRobot {
             *c += a * (q - *c);
         }
         let q = std::mem::take(&mut self.q_command);
-        let r = self.send(Some(&q), Some(tau));
+        let r = if self.recovering > 0 {
+            self.report.damping_only_cycles += 1;
+            for (d, v) in self.damping.iter_mut().zip(&self.qd) {
+                *d = -DROPOUT_DAMPING_NMS_PER_RAD * v;
+            }
+            let damping = std::mem::take(&mut self.damping);
+            let r = self.send(Some(&q), Some(&damping));
+            self.damping = damping;
+            r
+        } else {
+            self.send(Some(&q), Some(tau))
+        };
         self.q_command = q;
         r
+    }
+
+    fn signal_quantities(&self) -> &[eda::log::Quantity] {
+        &[eda::log::Quantity::Dropout]
+    }
+
+    fn signals(&self) -> &[f64] {
+        &self.dropout_signal
     }
 }
 
@@ -398,7 +480,13 @@ impl PositionRobot for FriRobot {
                 Fault::Communication,
             );
         }
-        self.q_command.copy_from_slice(q);
+        if self.recovering > 0 {
+            // hold where the arm is until the stream is back
+            self.report.damping_only_cycles += 1;
+            self.q_command.copy_from_slice(&self.q);
+        } else {
+            self.q_command.copy_from_slice(q);
+        }
         let q = std::mem::take(&mut self.q_command);
         let r = self.send(Some(&q), None);
         self.q_command = q;

@@ -18,7 +18,9 @@ pub mod realtime;
 pub mod task;
 mod wire;
 
-pub use client::{FriConfig, FriRobot, SessionReport};
+pub use client::{
+    FriConfig, FriRobot, SessionReport, DROPOUT_DAMPING_NMS_PER_RAD, DROPOUT_RECOVERY_CYCLES,
+};
 
 pub use codec::{
     decode_command, decode_monitoring, encode_command, Command, DecodedCommand, FriError, JointVec,

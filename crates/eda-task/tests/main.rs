@@ -195,6 +195,7 @@ fn a_phase_that_starts_away_from_the_robot_is_refused_unless_bridged() {
 name = "jump"
 [robot]
 initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+approach = "refuse"
 [[phases]]
 name = "reach"
 duration_s = 1.2
@@ -385,6 +386,7 @@ damping = 20.0
 name = "jump"
 [robot]
 initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+approach = "refuse"
 [[phases]]
 name = "p"
 duration_s = 0.1

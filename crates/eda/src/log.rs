@@ -110,6 +110,8 @@ pub enum Quantity {
     ContactForce(Axis),
     /// 1 while the tool touches the environment, else 0: `contact`.
     Contact,
+    /// 1 while a robot link is in a dropout and commands damping alone, else 0: `dropout`.
+    Dropout,
 }
 
 fn tag(element: usize) -> String {
@@ -143,6 +145,7 @@ impl fmt::Display for Quantity {
             Quantity::OrientationError { element } => write!(f, "rot_err{}_rad", tag(element)),
             Quantity::ContactForce(a) => write!(f, "f{}_n", a.name()),
             Quantity::Contact => write!(f, "contact"),
+            Quantity::Dropout => write!(f, "dropout"),
         }
     }
 }
@@ -165,6 +168,7 @@ impl Quantity {
             "t_s" => return Some(Quantity::Time),
             "phase" => return Some(Quantity::Phase),
             "contact" => return Some(Quantity::Contact),
+            "dropout" => return Some(Quantity::Dropout),
             _ => {}
         }
         if let Some(a) = name
