@@ -135,3 +135,48 @@ fn a_dropout_burst_is_ridden_through_with_damping_and_counted() {
     let robot = o.robot_side.unwrap();
     assert!(robot.ended.contains("below GOOD"), "{}", robot.ended);
 }
+
+#[test]
+fn every_task_file_runs_over_the_simulated_fri_robot() {
+    // shortened to about 1.5 s each; every third with receiveMultiplier 2, every third at 5 ms
+    let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks"));
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "{files:?}");
+    let (mut multiplied, mut at_5ms) = (0, 0);
+    for (i, f) in files.iter().enumerate() {
+        let mut s = TaskSpec::from_file(f).unwrap();
+        let mut side = RobotSide::default();
+        match i % 3 {
+            0 => {
+                side.receive_multiplier = Some(2);
+                multiplied += 1;
+            }
+            1 => {
+                s.control_period_s = 0.005;
+                at_5ms += 1;
+            }
+            _ => {}
+        }
+        let total: f64 = s.phases.iter().map(|p| p.duration_s).sum();
+        let o = over_fri(&s, &side, &TaskOptions::scaled((1.5 / total).min(1.0)));
+        let name = f.file_name().unwrap().to_string_lossy();
+        let robot = o.robot_side.as_ref().unwrap();
+        eprintln!(
+            "{name}: {} phases, {} rows, robot {} active cycles, {} missed",
+            o.run.phases.len(),
+            o.run.log.rows(),
+            robot.active_cycles,
+            robot.missed
+        );
+        assert!(o.run.fault.is_none(), "{name}: {:?}; robot side {robot:?}", o.run.fault);
+        assert_eq!(o.run.phases.len(), s.phases.len(), "{name}");
+        assert!(robot.limit.is_none(), "{name}: {:?}", robot.limit);
+        assert!(robot.missed <= 20, "{name}: {} missed", robot.missed);
+    }
+    assert!(multiplied > 0 && at_5ms > 0);
+}
