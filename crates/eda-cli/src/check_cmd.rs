@@ -92,19 +92,34 @@ pub fn run_stability_line(
 }
 
 /// What phase 0's start needs from a robot standing at q: an approach, nothing, or a refusal.
-fn approach_from(spec: &eda_task::TaskSpec, model: &eda::Model, q: &[f64]) -> Result<String, Failure> {
+fn approach_from(
+    spec: &eda_task::TaskSpec,
+    model: &eda::Model,
+    q: &[f64],
+) -> Result<String, Failure> {
     eda_task::validate::within_limits(spec, model, "--start-q", q).map_err(task_error)?;
     let mut cache = eda_task::TaskCache::default();
-    let mut c = eda_task::build::phase_controller(spec, model, 0, q, &mut cache).map_err(task_error)?;
-    Ok(match eda_task::runner::plan_approach(spec, &mut c, q).map_err(task_error)? {
-        Some(plan) => plan.to_string(),
-        None => {
-            let p = &spec.phases[0];
-            match c.check_continuity(0.0, q, p.max_start_jump_m, p.max_start_angle_rad, p.max_start_joint_rad) {
-                Ok(()) => "phase 0 starts there: no approach".into(),
-                Err(e) if p.bridge_s.is_some() => format!("phase 0 bridges the gap over bridge_s ({e})"),
-                Err(e) => format!("refused (robot.approach = \"refuse\"): {e}"),
+    let mut c =
+        eda_task::build::phase_controller(spec, model, 0, q, &mut cache).map_err(task_error)?;
+    Ok(
+        match eda_task::runner::plan_approach(spec, &mut c, q).map_err(task_error)? {
+            Some(plan) => plan.to_string(),
+            None => {
+                let p = &spec.phases[0];
+                match c.check_continuity(
+                    0.0,
+                    q,
+                    p.max_start_jump_m,
+                    p.max_start_angle_rad,
+                    p.max_start_joint_rad,
+                ) {
+                    Ok(()) => "phase 0 starts there: no approach".into(),
+                    Err(e) if p.bridge_s.is_some() => {
+                        format!("phase 0 bridges the gap over bridge_s ({e})")
+                    }
+                    Err(e) => format!("refused (robot.approach = \"refuse\"): {e}"),
+                }
             }
-        }
-    })
+        },
+    )
 }

@@ -98,9 +98,9 @@ pub fn run_over_fri(
         stop: Some(crate::output::stop_flag()),
         log_path: Some(log),
         hold_s,
-        notices: Some(eda_task::runner::Notices(std::sync::Arc::new(move |m: &str| {
-            println!("{name}: {m}")
-        }))),
+        notices: Some(eda_task::runner::Notices(std::sync::Arc::new(
+            move |m: &str| println!("{name}: {m}"),
+        ))),
         ..TaskOptions::scaled(time_scale)
     };
     let result = match target {

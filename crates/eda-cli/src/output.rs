@@ -274,7 +274,11 @@ pub fn summary(run: &TaskRun) -> String {
         let _ = writeln!(s, "  before   {a}");
     }
     if let Some(h) = &run.hold {
-        let _ = writeln!(s, "  hold     {:.3} s at the final pose; ended: {}", h.duration_s, h.ended);
+        let _ = writeln!(
+            s,
+            "  hold     {:.3} s at the final pose; ended: {}",
+            h.duration_s, h.ended
+        );
     }
     s
 }

@@ -164,8 +164,15 @@ pub fn run_files(
 /// `eda run`.
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.robot == RobotTarget::Sim {
-        return run_files(&a.tasks, &a.out, a.time_scale, a.actuation, a.report, a.hold_s)
-            .map(|_| ());
+        return run_files(
+            &a.tasks,
+            &a.out,
+            a.time_scale,
+            a.actuation,
+            a.report,
+            a.hold_s,
+        )
+        .map(|_| ());
     }
     let client = eda_fri::task::ClientOptions {
         busy_poll: a.busy_poll,

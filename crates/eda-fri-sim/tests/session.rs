@@ -3,8 +3,8 @@
 #![allow(missing_docs)]
 
 use eda_fri::task::ClientOptions;
-use eda_fri::DROPOUT_RECOVERY_CYCLES;
 use eda_fri::ConnectionQuality;
+use eda_fri::DROPOUT_RECOVERY_CYCLES;
 use eda_fri_sim::task::{run_task_over_fri_sim_with, FriSimTaskRun, RobotSide};
 use eda_fri_sim::Injection;
 use eda_task::{TaskOptions, TaskSpec};
@@ -48,7 +48,12 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
         *qi += d;
     }
     let o = over_fri(&s, &from(&q), &TaskOptions::scaled(0.5));
-    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    assert!(
+        o.run.fault.is_none(),
+        "{:?} / {:?}",
+        o.run.fault,
+        o.robot_side
+    );
     let a = o.run.approach.expect("an approach");
     eprintln!("{a}");
     assert!(a.position_m > 0.05 && a.duration_s > 0.5, "{a:?}");
@@ -58,8 +63,12 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
     // refused instead when asked to (at full length: a shortened run bridges every phase)
     s.robot.approach = eda_task::schema::Approach::Refuse;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let refused =
-        run_task_over_fri_sim_with(&s, &from(&q), &TaskOptions::default(), &ClientOptions::default());
+    let refused = run_task_over_fri_sim_with(
+        &s,
+        &from(&q),
+        &TaskOptions::default(),
+        &ClientOptions::default(),
+    );
     match refused {
         Ok(r) => panic!("not refused: {:?}", r.run.fault),
         Err(e) => assert!(e.to_string().contains("max_start_jump_m"), "{e}"),
@@ -78,7 +87,10 @@ fn the_hold_answers_until_the_robot_side_ends_the_session() {
     let o = over_fri(&s, &RobotSide::default(), &options);
     assert!(o.run.fault.is_none(), "{:?}", o.run.fault);
     let hold = o.run.hold.as_ref().expect("a hold");
-    eprintln!("hold {hold:?}; robot side: {:?}", o.robot_side.as_ref().map(|r| &r.ended));
+    eprintln!(
+        "hold {hold:?}; robot side: {:?}",
+        o.robot_side.as_ref().map(|r| &r.ended)
+    );
     assert_eq!(hold.ended, "the robot ended the session");
     assert!((hold.duration_s - 1.0).abs() < 0.1, "{hold:?}");
     let robot = o.robot_side.unwrap();
@@ -117,16 +129,30 @@ fn a_dropout_burst_is_ridden_through_with_damping_and_counted() {
     // a KUKA controller keeps commanding at GOOD quality (up to 2 misses in 100 cycles): two
     // lost messages are ridden through
     let o = with_burst(2, ConnectionQuality::Good);
-    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    assert!(
+        o.run.fault.is_none(),
+        "{:?} / {:?}",
+        o.run.fault,
+        o.robot_side
+    );
     eprintln!("{:?}", o.session);
     assert_eq!((o.session.dropouts, o.session.lost_messages), (1, 2));
     let n = DROPOUT_RECOVERY_CYCLES as u64;
     assert_eq!(o.session.damping_only_cycles, n);
-    assert_eq!(dropout_rows(&o), n as usize, "the damping-only ticks are logged");
+    assert_eq!(
+        dropout_rows(&o),
+        n as usize,
+        "the damping-only ticks are logged"
+    );
     assert!(o.run.phases[0].metrics["tracking_final_m"] < 0.02);
     // a robot application that allows FAIR: a burst of 8 is ridden through too
     let o = with_burst(8, ConnectionQuality::Fair);
-    assert!(o.run.fault.is_none(), "{:?} / {:?}", o.run.fault, o.robot_side);
+    assert!(
+        o.run.fault.is_none(),
+        "{:?} / {:?}",
+        o.run.fault,
+        o.robot_side
+    );
     assert_eq!((o.session.dropouts, o.session.lost_messages), (1, 8));
     assert_eq!(dropout_rows(&o), n as usize);
     // the same burst at the GOOD floor ends the session on the robot side, whatever the client
@@ -173,7 +199,11 @@ fn every_task_file_runs_over_the_simulated_fri_robot() {
             robot.active_cycles,
             robot.missed
         );
-        assert!(o.run.fault.is_none(), "{name}: {:?}; robot side {robot:?}", o.run.fault);
+        assert!(
+            o.run.fault.is_none(),
+            "{name}: {:?}; robot side {robot:?}",
+            o.run.fault
+        );
         assert_eq!(o.run.phases.len(), s.phases.len(), "{name}");
         assert!(robot.limit.is_none(), "{name}: {:?}", robot.limit);
         assert!(robot.missed <= 20, "{name}: {} missed", robot.missed);

@@ -102,7 +102,6 @@ fn the_issue_example_is_predicted_unstable() {
     assert!(diverges(&model, 4.5, 0.003));
 }
 
-
 /// Overshoot (m) past a 5 cm step in x of the flange's position element with damping ratio
 /// ζ and damping on the velocity alone (a step response: B (ẋ0 − ẋ) would kick with ẋ0),
 /// K = 400 N/m, on the simulated arm (orientation held, the paper's joint damping).

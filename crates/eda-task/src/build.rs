@@ -3,21 +3,20 @@
 //! [`Controller`] (the sum of its impedances) for the robot where it stands.
 
 use eda::control::design::{damping_for_ratio, task_inertia, Motion};
-use eda::control::{Controller, OrientationReference};
+use eda::control::Controller;
 use eda::dmp::Demonstration;
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::model::UrdfOptions;
 use eda::primitives::{
-    OrientationSubmovement, Oscillation, Plane, Reversed, SampledTrajectory, Submovement,
-    VirtualTrajectory,
+    Oscillation, Plane, Reversed, SampledTrajectory, Submovement, VirtualTrajectory,
 };
-use eda::spatial::so3;
 use eda::{Data, Model, Pose};
-use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::dmp_term::{DrawnPath, TaskCache};
+use crate::goals::{joint_references, orientation_reference};
 use crate::load::{invalid, TaskError};
-use crate::schema::{Gain, JointImpedanceSpec, OrientationSpec, PhaseSpec, TaskSpec, TermSpec};
+use crate::schema::{Gain, PhaseSpec, SampledTimes, TaskSpec, TermSpec};
 
 /// The task's model with its tool frames.
 pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
@@ -161,6 +160,7 @@ pub(crate) fn build_trajectory(
                 file,
                 speed,
                 start_s,
+                times,
             } => {
                 let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
                 if demo.dim() != 3 {
@@ -179,9 +179,14 @@ pub(crate) fn build_trajectory(
                     .iter()
                     .map(|p| Vector3::new(p[0], p[1], p[2]))
                     .collect();
+                // played maps phase time start to the first row; the file's clock shifts it
+                let start = match times {
+                    SampledTimes::FromFirstRow => *start_s,
+                    SampledTimes::AsInFile => start_s + demo.times[0] / speed,
+                };
                 let t = SampledTrajectory::from_positions(demo.times.clone(), pos)
                     .map_err(err)?
-                    .played(*start_s, *speed)
+                    .played(start, *speed)
                     .map_err(err)?;
                 x0.add(t);
             }
@@ -233,6 +238,16 @@ pub(crate) fn build_controller(
     for (k, j) in phase.joint_impedance.iter().enumerate() {
         let kk = key(&format!("joint_impedance[{k}]"));
         let err = |e: eda::Error| invalid(spec, kk.clone(), e);
+        for (m, mv) in j.moves.iter().enumerate() {
+            if let Some(to) = &mv.to_rad {
+                crate::validate::within_limits(
+                    spec,
+                    model,
+                    &format!("{kk}.moves[{m}].to_rad"),
+                    to,
+                )?;
+            }
+        }
         let k = j.stiffness.matrix(n, &kk).map_err(err)?;
         let b = damping(spec, &kk, &j.damping, j.damping_ratio, &k, || {
             let mut d = Data::new(model);
@@ -259,7 +274,7 @@ pub(crate) fn build_controller(
             task_inertia(model, q, frame, Motion::Linear)
         })?;
         c.add_position(frame, k, b, p.damping_mode, x0)
-        .map_err(|e| invalid(spec, kk.clone(), e))?;
+            .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
     for (k, o) in phase.orientation.iter().enumerate() {
         let kk = key(&format!("orientation[{k}]"));
@@ -327,84 +342,4 @@ fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskErr
         .matrix(3, key)
         .map_err(|e| invalid(spec, key.to_owned(), e))?;
     Ok(Matrix3::from_fn(|i, j| m[(i, j)]))
-}
-
-/// q0(t) of a joint impedance: the measured start plus its joint submovements.
-fn joint_references(
-    spec: &TaskSpec,
-    key: &str,
-    j: &JointImpedanceSpec,
-    q: &[f64],
-) -> Result<Vec<VirtualTrajectory<1>>, TaskError> {
-    let n = q.len();
-    let mut refs: Vec<VirtualTrajectory<1>> = q
-        .iter()
-        .map(|&qi| VirtualTrajectory::starting_at(nalgebra::Vector1::new(qi)))
-        .collect();
-    for (m, mv) in j.moves.iter().enumerate() {
-        if mv.amplitude_rad.len() != n {
-            return Err(invalid(
-                spec,
-                format!("{key}.moves[{m}].amplitude_rad"),
-                format!("has {} entries, expected {n}", mv.amplitude_rad.len()),
-            ));
-        }
-        for (i, r) in refs.iter_mut().enumerate() {
-            r.add(
-                Submovement::displacement(
-                    nalgebra::Vector1::new(mv.amplitude_rad[i]),
-                    mv.start_s,
-                    mv.duration_s,
-                    mv.basis,
-                )
-                .map_err(|e| invalid(spec, key.to_owned(), e))?,
-            );
-        }
-    }
-    Ok(refs)
-}
-
-/// R0(t) of an orientation element: rpy, a matrix, or `here` (the measured orientation), and
-/// its turn.
-fn orientation_reference(
-    spec: &TaskSpec,
-    key: &str,
-    o: &OrientationSpec,
-    here: Rotation3<f64>,
-) -> Result<OrientationReference, TaskError> {
-    let r0 = match (o.rpy_rad, o.matrix) {
-        (Some(rpy), None) => so3::from_rpy(rpy[0], rpy[1], rpy[2]),
-        (None, Some(m)) => {
-            let mm = Matrix3::from_fn(|i, j| m[i][j]);
-            if (mm.transpose() * mm - Matrix3::identity()).amax() > 1e-6 || mm.determinant() < 0.0 {
-                return Err(invalid(
-                    spec,
-                    format!("{key}.matrix"),
-                    "is not a rotation (orthonormal, determinant +1)",
-                ));
-            }
-            so3::orthonormalize(&mm)
-        }
-        (None, None) => here,
-        (Some(_), Some(_)) => {
-            return Err(invalid(
-                spec,
-                key.to_owned(),
-                "give rpy_rad or matrix, not both",
-            ))
-        }
-    };
-    Ok(match &o.turn {
-        None => OrientationReference::Constant(r0),
-        Some(t) => OrientationReference::Submovement(
-            OrientationSubmovement::new(
-                r0,
-                so3::from_rpy(t.to_rpy_rad[0], t.to_rpy_rad[1], t.to_rpy_rad[2]),
-                t.start_s,
-                t.duration_s,
-                t.basis,
-            )
-            .map_err(|e| invalid(spec, format!("{key}.turn"), e))?,
-        ),
-    })
 }

@@ -41,6 +41,7 @@
 
 pub mod build;
 mod dmp_term;
+pub mod goals;
 pub mod load;
 pub mod metrics;
 pub mod record;

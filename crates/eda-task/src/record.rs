@@ -277,7 +277,10 @@ impl TaskRun {
                 .map(|c| CheckRecord::evaluate(c, &self.phases))
                 .collect(),
             approach: self.approach.map(|a| a.to_string()),
-            hold: self.hold.as_ref().map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
+            hold: self
+                .hold
+                .as_ref()
+                .map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
         }
     }
 }

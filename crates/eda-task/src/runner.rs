@@ -284,7 +284,9 @@ pub fn plan_approach(
         return Ok(None);
     }
     let r = &spec.robot;
-    let duration_s = (MINIMUM_JERK_PEAK * (dp / r.approach_speed_m_s).max(da.max(dq) / r.approach_speed_rad_s)).max(0.5);
+    let duration_s = (MINIMUM_JERK_PEAK
+        * (dp / r.approach_speed_m_s).max(da.max(dq) / r.approach_speed_rad_s))
+    .max(0.5);
     let plan = ApproachPlan {
         position_m: dp,
         angle_rad: da,
@@ -302,6 +304,9 @@ pub fn plan_approach(
     Ok(Some(plan))
 }
 
+/// How an approach ended: the fault that stopped it (with its time), and the last measured q.
+type ApproachEnd = (Option<(Fault, f64)>, Option<Vec<f64>>);
+
 /// Run the approach on `robot` with phase 0's controller `c` (built at q): every reference
 /// held at its start, bridged from q over the plan's duration, then held. Unlogged; returns
 /// the fault that ended it, if any, with its time, and the last measured q.
@@ -313,7 +318,7 @@ fn run_approach<R: Robot>(
     plan: &ApproachPlan,
     q: &[f64],
     options: &TaskOptions,
-) -> Result<(Option<(Fault, f64)>, Option<Vec<f64>>), TaskError> {
+) -> Result<ApproachEnd, TaskError> {
     let key = || "robot.approach".to_owned();
     c.freeze_at(0.0);
     let lift = Vector3::new(0.0, 0.0, spec.phases[0].bridge_lift_m);
@@ -350,7 +355,8 @@ fn run_hold<R: Robot>(
         continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
         ..RunOptions::new(options.hold_s, last, spec.velocity_filter_alpha)
     };
-    let out = run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "hold".into(), e))?;
+    let out =
+        run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "hold".into(), e))?;
     let held = scratch.rows() as f64 * robot.period_s();
     let ended = match out.fault {
         None => format!("hold_s ({} s) elapsed", options.hold_s),
@@ -484,8 +490,23 @@ pub fn run_phases<R: Robot, W: World<R>>(
                 source,
             })?;
     }
-    for p in &mut phases {
+    for (p, spec_p) in phases.iter_mut().zip(&spec.phases) {
         p.metrics = phase_metrics(&log, p.rows.0, p.rows.1);
+        if let Some(w) = spec_p.metrics_window_s {
+            // rows whose phase time lies in the window (the phase's time runs scaled)
+            let (from, to) = (w[0] * options.time_scale, w[1] * options.time_scale);
+            let t0 = p.span_s.0;
+            let inside = |k: &usize| {
+                let t = log.row(*k)[0] - t0;
+                t >= from - 1e-9 && t <= to + 1e-9
+            };
+            let rows: Vec<usize> = (p.rows.0..p.rows.1).filter(inside).collect();
+            if let (Some(&a), Some(&b)) = (rows.first(), rows.last()) {
+                for (k, v) in phase_metrics(&log, a, b + 1) {
+                    p.metrics.insert(format!("window_{k}"), v);
+                }
+            }
+        }
     }
     let mut run = PhasesRun {
         log,

@@ -367,6 +367,10 @@ pub struct PhaseSpec {
     /// Orientation elements.
     #[serde(default)]
     pub orientation: Vec<OrientationSpec>,
+    /// Also compute the phase's metrics over this window of phase time [from, to] (s), named
+    /// `window_…`.
+    #[serde(default)]
+    pub metrics_window_s: Option<[f64; 2]>,
 }
 
 fn max_jump() -> f64 {
@@ -402,8 +406,13 @@ pub struct JointMoveSpec {
     pub start_s: f64,
     /// Duration (s).
     pub duration_s: f64,
-    /// Displacement per joint (rad).
-    pub amplitude_rad: Vec<f64>,
+    /// Displacement per joint (rad); or give `to_rad`.
+    #[serde(default)]
+    pub amplitude_rad: Option<Vec<f64>>,
+    /// Absolute goal per joint (rad): the reference reaches it when the move ends (earlier
+    /// moves included).
+    #[serde(default)]
+    pub to_rad: Option<Vec<f64>>,
     /// Basis.
     #[serde(default)]
     pub basis: Basis,
@@ -452,9 +461,12 @@ pub struct OrientationSpec {
     /// R0 as roll-pitch-yaw (rad); the measured orientation at the start when absent.
     #[serde(default)]
     pub rpy_rad: Option<[f64; 3]>,
-    /// R0 as a rotation matrix (rows).
+    /// R0 as a rotation matrix (rows), orthonormalised when within 1e-3 of a rotation.
     #[serde(default)]
     pub matrix: Option<[[f64; 3]; 3]>,
+    /// R0 as a unit quaternion [w, x, y, z], normalised when its norm is within 1e-3 of 1.
+    #[serde(default)]
+    pub quaternion: Option<[f64; 4]>,
     /// A turn to this orientation (rpy, rad) during the phase.
     #[serde(default)]
     pub turn: Option<TurnSpec>,
@@ -468,8 +480,15 @@ fn absolute() -> DampingMode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TurnSpec {
-    /// Goal orientation, roll-pitch-yaw (rad).
-    pub to_rpy_rad: [f64; 3],
+    /// Goal orientation, roll-pitch-yaw (rad); or `to_matrix`, or `to_quaternion`.
+    #[serde(default)]
+    pub to_rpy_rad: Option<[f64; 3]>,
+    /// Goal orientation as a rotation matrix (rows).
+    #[serde(default)]
+    pub to_matrix: Option<[[f64; 3]; 3]>,
+    /// Goal orientation as a unit quaternion [w, x, y, z].
+    #[serde(default)]
+    pub to_quaternion: Option<[f64; 4]>,
     /// Start (s).
     pub start_s: f64,
     /// Duration (s).
@@ -540,10 +559,27 @@ pub enum TermSpec {
         /// Playback speed.
         #[serde(default = "one")]
         speed: f64,
-        /// Start (s).
+        /// Start (s): the phase time at which the file's first row plays (`times =
+        /// "from_first_row"`) or at which its time 0 plays (`times = "as_in_file"`).
         #[serde(default)]
         start_s: f64,
+        /// How the file's time column is read.
+        #[serde(default)]
+        times: SampledTimes,
     },
+}
+
+/// How a sampled term's time column is played.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampledTimes {
+    /// The first row plays at `start_s`, later rows after it by their time differences (a
+    /// recording whose clock started anywhere).
+    #[default]
+    FromFirstRow,
+    /// The file's own times: the row at time τ plays at `start_s + τ / speed` (rows before
+    /// the phase starts are already passed; before its first row the term holds it).
+    AsInFile,
 }
 
 /// A virtual-trajectory term learned by a DMP from a 2-D demonstration (`type = "dmp"`).

@@ -86,7 +86,8 @@ pub fn refuse_unstable(
         return Ok(());
     }
     let t = timing(spec, delay_periods);
-    let radius = spectral_radius_of(c, q, &t).map_err(|e| invalid(spec, format!("phases[{index}]"), e))?;
+    let radius =
+        spectral_radius_of(c, q, &t).map_err(|e| invalid(spec, format!("phases[{index}]"), e))?;
     if radius <= 1.0 + 1e-9 {
         return Ok(());
     }

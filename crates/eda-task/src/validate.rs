@@ -118,7 +118,11 @@ fn check_approach(spec: &TaskSpec) -> Result<(), TaskError> {
             Err(invalid(
                 spec,
                 format!("robot.{key}"),
-                format!("{} must be {} and at most {max}", num(x), if zero_ok { "zero or more" } else { "positive" }),
+                format!(
+                    "{} must be {} and at most {max}",
+                    num(x),
+                    if zero_ok { "zero or more" } else { "positive" }
+                ),
             ))
         }
     };
@@ -241,6 +245,15 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             check_term(spec, &key(&format!("position[{k}].trajectory[{j}]")), term)?;
         }
     }
+    if let Some([a, b]) = p.metrics_window_s {
+        if !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b <= p.duration_s) {
+            return Err(invalid(
+                spec,
+                key("metrics_window_s"),
+                format!("[{}, {}] must be a span [from, to] of phase time with 0 ≤ from < to ≤ duration_s ({} s)", num(a), num(b), p.duration_s),
+            ));
+        }
+    }
     let (kt, kr) = MAX_STIFFNESS;
     let (bt, br) = MAX_DAMPING;
     if let Some(b) = &p.joint_damping {
@@ -275,8 +288,8 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
         if let Some(r) = &o.rpy_rad {
             finite(spec, &format!("{okey}.rpy_rad"), r)?;
         }
-        if let Some(t) = &o.turn {
-            finite(spec, &format!("{okey}.turn.to_rpy_rad"), &t.to_rpy_rad)?;
+        if let Some(t) = o.turn.as_ref().and_then(|t| t.to_rpy_rad) {
+            finite(spec, &format!("{okey}.turn.to_rpy_rad"), &t)?;
         }
     }
     Ok(())

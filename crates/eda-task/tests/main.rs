@@ -407,3 +407,29 @@ rpy_rad = [0.0, 0.0, 0.5]
     wide.phases[0].max_start_angle_rad = 3.2;
     assert!(try_run(&wide).is_ok());
 }
+
+#[test]
+fn metrics_over_a_window_of_a_phase_sit_beside_the_whole_phase() {
+    let mut spec = two_phases();
+    // joint 1's move runs from 0.1 s to 0.6 s: the torque peaks inside it, not after
+    spec.phases[0].metrics_window_s = Some([0.7, 1.0]);
+    let run = run_on(&spec, Dampers::at(&Q0), &mut Recorder::default());
+    let m = &run.phases[0].metrics;
+    let (whole, late) = (m["torque_max_nm"], m["window_torque_max_nm"]);
+    eprintln!("torque max: phase {whole:.4}, window [0.7, 1.0] s {late:.4}");
+    assert!(late < 0.5 * whole, "{late} vs {whole}");
+    // the window's figure is the one of its rows: recompute from the log
+    let p = &run.phases[0];
+    let t0 = p.span_s.0;
+    let tau1 = run.log.find(eda::log::Quantity::JointTorque(0)).unwrap();
+    let max = (p.rows.0..p.rows.1)
+        .filter(|&k| (0.7 - 1e-9..=1.0 + 1e-9).contains(&(run.log.row(k)[0] - t0)))
+        .flat_map(|k| run.log.row(k)[tau1..tau1 + 7].to_vec())
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    assert_eq!(late, max);
+    assert!(!run.phases[1].metrics.contains_key("window_torque_max_nm"));
+    // a window outside the phase is refused by key
+    spec.phases[0].metrics_window_s = Some([0.5, 2.0]);
+    let err = eda_task::check(&spec).unwrap_err().to_string();
+    assert!(err.contains("phases[0].metrics_window_s"), "{err}");
+}

@@ -15,7 +15,11 @@ pub const MAX_DAMPING_RATIO: f64 = 10.0;
 
 /// The damping that gives every mode of (Λ, K) the ratio ζ (both symmetric, Λ positive
 /// definite, K positive semi-definite; a direction without stiffness gets no damping).
-pub fn damping_for_ratio(k: &DMatrix<f64>, inertia: &DMatrix<f64>, zeta: f64) -> Result<DMatrix<f64>> {
+pub fn damping_for_ratio(
+    k: &DMatrix<f64>,
+    inertia: &DMatrix<f64>,
+    zeta: f64,
+) -> Result<DMatrix<f64>> {
     if !(zeta.is_finite() && (0.0..=MAX_DAMPING_RATIO).contains(&zeta)) {
         return Err(Error::InvalidValue {
             what: "damping_ratio".into(),
@@ -60,7 +64,12 @@ pub const MAX_TASK_INERTIA_CONDITION: f64 = 1e8;
 /// and the frame's Jacobian J, i.e. the inertia the frame shows along those directions while its
 /// other motion is held (as the orientation element beside a position element holds it).
 /// Refused near a singularity (condition of J M⁻¹ Jᵀ above [`MAX_TASK_INERTIA_CONDITION`]).
-pub fn task_inertia(model: &Model, q: &[f64], frame: FrameId, motion: Motion) -> Result<Matrix3<f64>> {
+pub fn task_inertia(
+    model: &Model,
+    q: &[f64],
+    frame: FrameId,
+    motion: Motion,
+) -> Result<Matrix3<f64>> {
     let n = model.dof();
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, q);
@@ -142,8 +151,13 @@ mod tests {
     fn zeta_one_steps_without_overshoot_on_the_arms_task_inertia() {
         let model = Model::iiwa14();
         let q = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
-        let lambda = task_inertia(&model, &q, model.frame_id("flange").unwrap(), Motion::Linear)
-            .unwrap();
+        let lambda = task_inertia(
+            &model,
+            &q,
+            model.frame_id("flange").unwrap(),
+            Motion::Linear,
+        )
+        .unwrap();
         let m = DMatrix::from_fn(3, 3, |i, j| lambda[(i, j)]);
         let k = DMatrix::identity(3, 3) * 400.0;
         let overshoot = |zeta: f64| {
@@ -161,7 +175,15 @@ mod tests {
             }
             worst
         };
-        assert!(overshoot(1.0) < 1e-6, "ζ = 1 overshoots by {} m", overshoot(1.0));
-        assert!(overshoot(0.3) > 5e-3, "ζ = 0.3 should overshoot: {}", overshoot(0.3));
+        assert!(
+            overshoot(1.0) < 1e-6,
+            "ζ = 1 overshoots by {} m",
+            overshoot(1.0)
+        );
+        assert!(
+            overshoot(0.3) > 5e-3,
+            "ζ = 0.3 should overshoot: {}",
+            overshoot(0.3)
+        );
     }
 }

@@ -413,8 +413,13 @@ impl Controller {
                 Element::JointImpedance { k, b, .. } => {
                     (ElementKind::JointImpedance, k.clone(), b.clone())
                 }
-                Element::Position { frame, k, b, .. } | Element::Orientation { frame, k, b, .. } => {
-                    let row = if matches!(e, Element::Position { .. }) { 0 } else { 3 };
+                Element::Position { frame, k, b, .. }
+                | Element::Orientation { frame, k, b, .. } => {
+                    let row = if matches!(e, Element::Position { .. }) {
+                        0
+                    } else {
+                        3
+                    };
                     frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
                     let j = DMatrix::from_fn(3, n, |r, c| self.jacobian[(row + r, c)]);
                     let kk = DMatrix::from_fn(3, 3, |r, c| k[(r, c)]);

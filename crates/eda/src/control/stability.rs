@@ -193,13 +193,22 @@ pub fn spectral_radius(map: &DMatrix<f64>) -> f64 {
 
 /// The spectral radius of `controller`'s loop at q as set (one eigenvalue computation; ≤ 1
 /// stable), without the margins of [`analyse`].
-pub fn spectral_radius_of(controller: &mut Controller, q: &[f64], timing: &LoopTiming) -> Result<f64> {
+pub fn spectral_radius_of(
+    controller: &mut Controller,
+    q: &[f64],
+    timing: &LoopTiming,
+) -> Result<f64> {
     let model = controller.model().clone();
     let mut data = Data::new(&model);
     mass_matrix(&model, &mut data, q);
     let gains = controller.joint_space_gains(q);
     let (k, b) = total(&gains, &vec![1.0; gains.len()], model.dof());
-    Ok(spectral_radius(&loop_matrix(&data.mass_matrix, &k, &b, timing)?))
+    Ok(spectral_radius(&loop_matrix(
+        &data.mass_matrix,
+        &k,
+        &b,
+        timing,
+    )?))
 }
 
 /// The loop of `controller` at q, with the model's inertia there: its spectral radius and
@@ -375,7 +384,12 @@ mod tests {
             delay_periods: d,
             velocity_alpha: a,
         };
-        for bad in [t(0.0, 0, 1.0), t(f64::NAN, 0, 1.0), t(0.001, 99, 1.0), t(0.001, 0, 0.0)] {
+        for bad in [
+            t(0.0, 0, 1.0),
+            t(f64::NAN, 0, 1.0),
+            t(0.001, 99, 1.0),
+            t(0.001, 0, 0.0),
+        ] {
             assert!(loop_matrix(&one, &one, &one, &bad).is_err());
         }
         let zero = DMatrix::from_element(1, 1, 0.0);
