@@ -4,6 +4,7 @@
 mod alloc;
 mod common;
 mod fuzz;
+mod limits;
 mod paper_tasks;
 mod sim;
 mod stability;

@@ -295,6 +295,19 @@ pub(crate) fn build_controller(
         )
         .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
+    let limits = &spec.robot.joint_limits;
+    if let Some(zone) = limits.barrier_zone_rad {
+        let joints = model.joints();
+        let barrier = eda::control::JointLimitBarrier::new(
+            joints.iter().map(|j| j.lower).collect(),
+            joints.iter().map(|j| j.upper).collect(),
+            zone,
+            limits.barrier_stiffness_nm,
+            limits.barrier_damping_nms_per_rad,
+        )
+        .map_err(|e| invalid(spec, "robot.joint_limits.barrier_zone_rad".into(), e))?;
+        c.add_joint_limit_barrier(barrier);
+    }
     Ok(c)
 }
 

@@ -429,6 +429,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
             return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
         }
         let row0 = log.rows();
+        let excursions0 = robot.limit_excursions();
         if let Some(p) = &options.progress {
             p.ticks.reset();
             p.phase.store(i, Ordering::Relaxed);
@@ -460,11 +461,16 @@ pub fn run_phases<R: Robot, W: World<R>>(
         } else {
             (out.end_time_s, out.end_time_s)
         };
+        let mut metrics = BTreeMap::new();
+        if spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn {
+            let ticks = robot.limit_excursions() - excursions0;
+            metrics.insert("joint_limit_excursions".to_owned(), ticks as f64);
+        }
         phases.push(PhaseResult {
             name: phase.name.clone(),
             span_s,
             rows: (row0, log.rows()),
-            metrics: BTreeMap::new(),
+            metrics,
         });
         if let Some(f) = out.fault {
             fault = Some((f, out.end_time_s));
@@ -491,7 +497,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
             })?;
     }
     for (p, spec_p) in phases.iter_mut().zip(&spec.phases) {
-        p.metrics = phase_metrics(&log, p.rows.0, p.rows.1);
+        p.metrics.extend(phase_metrics(&log, p.rows.0, p.rows.1));
         if let Some(w) = spec_p.metrics_window_s {
             // rows whose phase time lies in the window (the phase's time runs scaled)
             let (from, to) = (w[0] * options.time_scale, w[1] * options.time_scale);
@@ -661,7 +667,11 @@ pub fn guarded<R: Robot>(
     model: &Model,
     robot: R,
 ) -> Result<Guarded<R>, TaskError> {
-    Guarded::new(robot, Limits::from_model(model)).map_err(|e| invalid(spec, "robot".into(), e))
+    let limits = Limits {
+        position_policy: spec.robot.joint_limits.policy,
+        ..Limits::from_model(model)
+    };
+    Guarded::new(robot, limits).map_err(|e| invalid(spec, "robot".into(), e))
 }
 
 /// `robot` driven through positions as the task's `actuation` says (one semi-implicit model

@@ -234,6 +234,9 @@ pub struct RobotSpec {
     /// Tool frames.
     #[serde(default)]
     pub tools: Vec<ToolSpec>,
+    /// The joint limits: what a joint past one does, and an optional barrier before them.
+    #[serde(default)]
+    pub joint_limits: JointLimitsSpec,
     /// When phase 0's virtual pose starts away from where the robot stands: move there first
     /// (`"move"`, a minimum-jerk approach with phase 0's gains) or refuse (`"refuse"`).
     #[serde(default)]
@@ -247,6 +250,46 @@ pub struct RobotSpec {
     /// How long the approach holds at phase 0's start before the phase begins (s).
     #[serde(default = "approach_hold")]
     pub approach_hold_s: f64,
+}
+
+/// `[robot.joint_limits]`: the policy at the model's position limits and a repulsive barrier
+/// inside them (`eda::control::JointLimitBarrier`), added to every phase when
+/// `barrier_zone_rad` is given.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitsSpec {
+    /// `"fault"` (a joint past its limit stops the run) or `"warn"` (the run goes on; the
+    /// ticks past a limit are counted in `joint_limit_excursions`).
+    #[serde(default)]
+    pub policy: eda::control::LimitPolicy,
+    /// The barrier's zone inside each limit (rad); no barrier when absent.
+    #[serde(default)]
+    pub barrier_zone_rad: Option<f64>,
+    /// The barrier's k (N·m): its torque is k (z/d − 1) at distance d from the limit.
+    #[serde(default = "barrier_k")]
+    pub barrier_stiffness_nm: f64,
+    /// The barrier's damping toward the limit (N·m·s/rad).
+    #[serde(default = "barrier_b")]
+    pub barrier_damping_nms_per_rad: f64,
+}
+
+impl Default for JointLimitsSpec {
+    fn default() -> Self {
+        Self {
+            policy: eda::control::LimitPolicy::Fault,
+            barrier_zone_rad: None,
+            barrier_stiffness_nm: barrier_k(),
+            barrier_damping_nms_per_rad: barrier_b(),
+        }
+    }
+}
+
+fn barrier_k() -> f64 {
+    10.0
+}
+
+fn barrier_b() -> f64 {
+    2.0
 }
 
 /// What to do when phase 0's virtual pose starts away from the robot.

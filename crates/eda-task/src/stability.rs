@@ -19,6 +19,8 @@ pub fn element_keys(index: usize, phase: &PhaseSpec) -> Vec<String> {
     keys.extend((0..phase.joint_impedance.len()).map(|k| key(format!("joint_impedance[{k}]"))));
     keys.extend((0..phase.position.len()).map(|k| key(format!("position[{k}]"))));
     keys.extend((0..phase.orientation.len()).map(|k| key(format!("orientation[{k}]"))));
+    // the joint-limit barrier, when the robot has one, comes last (no gain away from limits)
+    keys.push("robot.joint_limits".into());
     keys
 }
 

@@ -62,6 +62,7 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     }
     duration(spec, "robot.settle_s", spec.robot.settle_s)?;
     check_approach(spec)?;
+    check_joint_limits(spec)?;
     let mut ticks = spec.robot.settle_s / period;
     for (i, p) in spec.phases.iter().enumerate() {
         duration(spec, &format!("phases[{i}].duration_s"), p.duration_s)?;
@@ -129,6 +130,45 @@ fn check_approach(spec: &TaskSpec) -> Result<(), TaskError> {
     within("approach_speed_m_s", r.approach_speed_m_s, v, false)?;
     within("approach_speed_rad_s", r.approach_speed_rad_s, w, false)?;
     within("approach_hold_s", r.approach_hold_s, h, true)
+}
+
+/// The barrier's bounds: zone (0, 0.5] rad, k [0, 1000] N·m, damping [0, 100] N·m·s/rad.
+pub const BARRIER_BOUNDS: (f64, f64, f64) = (0.5, 1000.0, 100.0);
+
+fn check_joint_limits(spec: &TaskSpec) -> Result<(), TaskError> {
+    let j = &spec.robot.joint_limits;
+    let (zmax, kmax, bmax) = BARRIER_BOUNDS;
+    let bad = |key: &str, v: f64, what: &str| {
+        invalid(
+            spec,
+            format!("robot.joint_limits.{key}"),
+            format!("{} must be {what}", num(v)),
+        )
+    };
+    if let Some(z) = j.barrier_zone_rad {
+        if !(z > 0.0 && z <= zmax) {
+            return Err(bad(
+                "barrier_zone_rad",
+                z,
+                &format!("positive and at most {zmax} rad"),
+            ));
+        }
+    }
+    if !(j.barrier_stiffness_nm >= 0.0 && j.barrier_stiffness_nm <= kmax) {
+        return Err(bad(
+            "barrier_stiffness_nm",
+            j.barrier_stiffness_nm,
+            &format!("from 0 to {kmax} N·m"),
+        ));
+    }
+    if !(j.barrier_damping_nms_per_rad >= 0.0 && j.barrier_damping_nms_per_rad <= bmax) {
+        return Err(bad(
+            "barrier_damping_nms_per_rad",
+            j.barrier_damping_nms_per_rad,
+            &format!("from 0 to {bmax} N·m·s/rad"),
+        ));
+    }
+    Ok(())
 }
 
 /// The name names a folder inside the output folder: no separators, no `..`, no NUL.

@@ -269,7 +269,9 @@ impl LogLayout {
                     q.push(Quantity::OrientationError { element: nr });
                     nr += 1;
                 }
-                ElementKind::JointDamping | ElementKind::JointImpedance => {}
+                ElementKind::JointDamping
+                | ElementKind::JointImpedance
+                | ElementKind::JointLimitBarrier => {}
             }
         }
         q.extend_from_slice(robot.signal_quantities());

@@ -177,7 +177,9 @@ pub fn run(
                     }
                 }
                 ElementKind::Orientation => log.data.push(r.orientation_error_rad),
-                ElementKind::JointDamping | ElementKind::JointImpedance => {}
+                ElementKind::JointDamping
+                | ElementKind::JointImpedance
+                | ElementKind::JointLimitBarrier => {}
             }
         }
         log.data.extend_from_slice(robot.signals());

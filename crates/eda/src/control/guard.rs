@@ -17,6 +17,20 @@ pub struct Limits {
     pub upper: Vec<f64>,
     /// Velocity limits (rad/s); a measured (or differenced) |q̇| above them stops the run.
     pub velocity: Vec<f64>,
+    /// What a measured q outside the position limits does.
+    pub position_policy: LimitPolicy,
+}
+
+/// What a joint past its position limit does to a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitPolicy {
+    /// Stop the run (a fault, the log kept).
+    #[default]
+    Fault,
+    /// Go on, counting the ticks with a joint past its limit ([`Guarded::limit_excursions`]):
+    /// the robot's own safety still acts (a KUKA controller brakes at its limits).
+    Warn,
 }
 
 impl Limits {
@@ -30,6 +44,7 @@ impl Limits {
             lower: j.iter().map(|j| j.lower).collect(),
             upper: j.iter().map(|j| j.upper).collect(),
             velocity: j.iter().map(|j| j.velocity_limit).collect(),
+            position_policy: LimitPolicy::Fault,
         }
     }
 }
@@ -48,6 +63,7 @@ pub struct Guarded<R: Robot> {
     has_previous: bool,
     fault: Option<Fault>,
     saturations: u64,
+    excursions: u64,
 }
 
 impl<R: Robot> Guarded<R> {
@@ -87,6 +103,7 @@ impl<R: Robot> Guarded<R> {
             has_previous: false,
             fault: None,
             saturations: 0,
+            excursions: 0,
         })
     }
 
@@ -113,6 +130,11 @@ impl<R: Robot> Guarded<R> {
     /// How many joint commands were saturated or rate-limited.
     pub fn saturations(&self) -> u64 {
         self.saturations
+    }
+
+    /// Ticks read with a joint past its position limit (under [`LimitPolicy::Warn`]).
+    pub fn limit_excursions(&self) -> u64 {
+        self.excursions
     }
 
     /// The last torque actually sent (N·m).
@@ -142,13 +164,17 @@ impl<R: Robot> Robot for Guarded<R> {
         if let Err(f) = self.inner.read(state) {
             return self.raise(f);
         }
+        let mut outside = false;
         for i in 0..state.q.len() {
             let q = state.q[i];
             if !q.is_finite() || (state.has_velocity && !state.qd[i].is_finite()) {
                 return self.raise(Fault::NonFinite { joint: i });
             }
             if q < self.limits.lower[i] || q > self.limits.upper[i] {
-                return self.raise(Fault::JointLimit { joint: i, q });
+                match self.limits.position_policy {
+                    LimitPolicy::Fault => return self.raise(Fault::JointLimit { joint: i, q }),
+                    LimitPolicy::Warn => outside = true,
+                }
             }
             let dt = state.time_s - self.previous_time;
             let qd = if state.has_velocity {
@@ -161,6 +187,9 @@ impl<R: Robot> Robot for Guarded<R> {
             if qd.abs() > self.limits.velocity[i] {
                 return self.raise(Fault::VelocityLimit { joint: i, qd });
             }
+        }
+        if outside {
+            self.excursions += 1;
         }
         self.previous_q.copy_from_slice(&state.q);
         self.previous_time = state.time_s;

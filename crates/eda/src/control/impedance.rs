@@ -50,6 +50,8 @@ pub enum ElementKind {
     Position,
     /// J_rᵀ [K_r R Log(Rᵀ R0) − B_r ω] on a frame.
     Orientation,
+    /// The repulsive barrier at the joint limits ([`super::JointLimitBarrier`]).
+    JointLimitBarrier,
 }
 
 #[derive(Debug)]
@@ -57,6 +59,7 @@ enum Element {
     JointDamping {
         b: DMatrix<f64>,
     },
+    Barrier(super::JointLimitBarrier),
     JointImpedance {
         k: DMatrix<f64>,
         b: DMatrix<f64>,
@@ -212,6 +215,12 @@ impl Controller {
         Ok(self)
     }
 
+    /// The repulsive barrier at the joint limits (built on the model's limits).
+    pub fn add_joint_limit_barrier(&mut self, barrier: super::JointLimitBarrier) -> &mut Self {
+        self.push(Element::Barrier(barrier));
+        self
+    }
+
     /// Task-space position impedance on `frame`: J_pᵀ [K_p (p0 − p) + B_p (ṗ0 − ṗ)].
     pub fn add_position(
         &mut self,
@@ -264,6 +273,7 @@ impl Controller {
     pub fn element_kinds(&self) -> impl Iterator<Item = ElementKind> + '_ {
         self.elements.iter().map(|e| match e {
             Element::JointDamping { .. } => ElementKind::JointDamping,
+            Element::Barrier(_) => ElementKind::JointLimitBarrier,
             Element::JointImpedance { .. } => ElementKind::JointImpedance,
             Element::Position { .. } => ElementKind::Position,
             Element::Orientation { .. } => ElementKind::Orientation,
@@ -292,6 +302,7 @@ impl Controller {
                         self.tau[i] -= s;
                     }
                 }
+                Element::Barrier(barrier) => barrier.add_torque(q, qd, &mut self.tau),
                 Element::JointImpedance {
                     k,
                     b,
@@ -381,7 +392,7 @@ impl Controller {
     pub fn freeze_at(&mut self, t: f64) {
         for e in &mut self.elements {
             match e {
-                Element::JointDamping { .. } => {}
+                Element::JointDamping { .. } | Element::Barrier(_) => {}
                 Element::JointImpedance { reference, .. } => {
                     for r in reference.iter_mut() {
                         *r = VirtualTrajectory::starting_at(r.eval(t).position);
@@ -410,6 +421,12 @@ impl Controller {
                 Element::JointDamping { b } => {
                     (ElementKind::JointDamping, DMatrix::zeros(n, n), b.clone())
                 }
+                // zero away from the limits (its stiffness grows only inside the zone)
+                Element::Barrier(_) => (
+                    ElementKind::JointLimitBarrier,
+                    DMatrix::zeros(n, n),
+                    DMatrix::zeros(n, n),
+                ),
                 Element::JointImpedance { k, b, .. } => {
                     (ElementKind::JointImpedance, k.clone(), b.clone())
                 }
@@ -465,7 +482,7 @@ impl Controller {
                         dq = dq.max((r.eval(t).position[0] - q[i]).abs());
                     }
                 }
-                Element::JointDamping { .. } => {}
+                Element::JointDamping { .. } | Element::Barrier(_) => {}
             }
         }
         (dp, da, dq)
@@ -563,7 +580,7 @@ impl Controller {
                             )?);
                     }
                 }
-                Element::JointDamping { .. } => {}
+                Element::JointDamping { .. } | Element::Barrier(_) => {}
             }
         }
         Ok(())

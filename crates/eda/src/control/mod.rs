@@ -1,6 +1,7 @@
 //! The impedance controller (paper Sec. II-A.2/3, III-A): a sum of mechanical impedances, each
 //! mapped to joint torque through its Jacobian transpose; velocity estimation; safety guards.
 
+mod barrier;
 pub mod design;
 mod guard;
 mod impedance;
@@ -8,7 +9,8 @@ mod position;
 pub mod stability;
 mod velocity;
 
-pub use guard::{Guarded, Limits};
+pub use barrier::JointLimitBarrier;
+pub use guard::{Guarded, LimitPolicy, Limits};
 pub use impedance::{
     Controller, DampingMode, ElementKind, ElementReading, JointSpaceGains, OrientationReference,
 };
