@@ -5,6 +5,7 @@ mod alloc;
 mod common;
 mod fuzz;
 mod limits;
+mod nullspace;
 mod paper_tasks;
 mod sim;
 mod stability;

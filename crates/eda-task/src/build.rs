@@ -295,6 +295,31 @@ pub(crate) fn build_controller(
         )
         .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
+    if let Some(ns) = &phase.null_space {
+        let kk = key("null_space");
+        let frame = model
+            .frame_id(&ns.frame)
+            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+        let posture = match &ns.posture_q_rad {
+            Some(p) => {
+                crate::validate::within_limits(spec, model, &format!("{kk}.posture_q_rad"), p)?;
+                nalgebra::DVector::from_column_slice(p)
+            }
+            None => nalgebra::DVector::from_column_slice(q),
+        };
+        let err = |e: eda::Error| invalid(spec, kk.clone(), e);
+        c.add_null_space_posture(
+            frame,
+            ns.stiffness
+                .matrix(n, &format!("{kk}.stiffness"))
+                .map_err(err)?,
+            ns.damping
+                .matrix(n, &format!("{kk}.damping"))
+                .map_err(err)?,
+            posture,
+        )
+        .map_err(err)?;
+    }
     let limits = &spec.robot.joint_limits;
     if let Some(zone) = limits.barrier_zone_rad {
         let joints = model.joints();

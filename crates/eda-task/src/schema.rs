@@ -410,6 +410,9 @@ pub struct PhaseSpec {
     /// Orientation elements.
     #[serde(default)]
     pub orientation: Vec<OrientationSpec>,
+    /// A posture impedance in the null space of a frame's pose (a redundant arm's elbow).
+    #[serde(default)]
+    pub null_space: Option<NullSpaceSpec>,
     /// Also compute the phase's metrics over this window of phase time [from, to] (s), named
     /// `window_…`.
     #[serde(default)]
@@ -422,6 +425,21 @@ fn max_jump() -> f64 {
 
 fn max_turn() -> f64 {
     0.35
+}
+
+/// Nᵀ [K_n (q_n − q) − B_n q̇] with the dynamically consistent projector of `frame`'s pose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NullSpaceSpec {
+    /// The frame whose pose task the posture leaves alone (the task's tool or flange).
+    pub frame: String,
+    /// K_n (N·m/rad).
+    pub stiffness: Gain,
+    /// B_n (N·m·s/rad).
+    pub damping: Gain,
+    /// The posture q_n (rad); the configuration at the phase's start when absent.
+    #[serde(default)]
+    pub posture_q_rad: Option<Vec<f64>>,
 }
 
 /// K_q (q0 − q) + B_q (q̇0 − q̇), q0 starting at the measured q plus displacements.

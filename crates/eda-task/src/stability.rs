@@ -9,7 +9,8 @@ use crate::load::{invalid, TaskError};
 use crate::schema::{Actuation, PhaseSpec, TaskSpec};
 
 /// The task-file key of each element of phase `index`'s controller, in the order the builder
-/// adds them (joint damping, joint impedances, positions, orientations).
+/// adds them (joint damping, joint impedances, positions, orientations, the null-space
+/// posture, the joint-limit barrier).
 pub fn element_keys(index: usize, phase: &PhaseSpec) -> Vec<String> {
     let mut keys = Vec::new();
     let key = |s: String| format!("phases[{index}].{s}");
@@ -19,6 +20,9 @@ pub fn element_keys(index: usize, phase: &PhaseSpec) -> Vec<String> {
     keys.extend((0..phase.joint_impedance.len()).map(|k| key(format!("joint_impedance[{k}]"))));
     keys.extend((0..phase.position.len()).map(|k| key(format!("position[{k}]"))));
     keys.extend((0..phase.orientation.len()).map(|k| key(format!("orientation[{k}]"))));
+    if phase.null_space.is_some() {
+        keys.push(key("null_space".into()));
+    }
     // the joint-limit barrier, when the robot has one, comes last (no gain away from limits)
     keys.push("robot.joint_limits".into());
     keys

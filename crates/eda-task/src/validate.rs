@@ -310,6 +310,23 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
         )?;
         damping_bound(spec, &jkey, &j.damping, j.damping_ratio, br, "N·m·s/rad")?;
     }
+    if let Some(ns) = &p.null_space {
+        let nkey = key("null_space");
+        gain_bound(
+            spec,
+            &format!("{nkey}.stiffness"),
+            &ns.stiffness,
+            kr,
+            "N·m/rad",
+        )?;
+        gain_bound(
+            spec,
+            &format!("{nkey}.damping"),
+            &ns.damping,
+            br,
+            "N·m·s/rad",
+        )?;
+    }
     for (k, e) in p.position.iter().enumerate() {
         let pkey = key(&format!("position[{k}]"));
         gain_bound(spec, &format!("{pkey}.stiffness"), &e.stiffness, kt, "N/m")?;

@@ -271,7 +271,8 @@ impl LogLayout {
                 }
                 ElementKind::JointDamping
                 | ElementKind::JointImpedance
-                | ElementKind::JointLimitBarrier => {}
+                | ElementKind::JointLimitBarrier
+                | ElementKind::NullSpacePosture => {}
             }
         }
         q.extend_from_slice(robot.signal_quantities());

@@ -179,7 +179,8 @@ pub fn run(
                 ElementKind::Orientation => log.data.push(r.orientation_error_rad),
                 ElementKind::JointDamping
                 | ElementKind::JointImpedance
-                | ElementKind::JointLimitBarrier => {}
+                | ElementKind::JointLimitBarrier
+                | ElementKind::NullSpacePosture => {}
             }
         }
         log.data.extend_from_slice(robot.signals());

@@ -100,3 +100,56 @@ fn streaming_a_log_allocates_nothing_after_its_header() {
     assert_eq!(std::fs::read(&path).unwrap(), whole);
     let _ = std::fs::remove_file(&path);
 }
+
+#[test]
+fn a_controller_with_the_newer_elements_steps_without_allocating() {
+    use eda::control::{Controller, DampingMode, JointLimitBarrier, OrientationReference};
+    use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
+    let model = Model::iiwa14();
+    let flange = model.frame_id("flange").unwrap();
+    let joints = model.joints();
+    let barrier = JointLimitBarrier::new(
+        joints.iter().map(|j| j.lower).collect(),
+        joints.iter().map(|j| j.upper).collect(),
+        0.1,
+        10.0,
+        2.0,
+    )
+    .unwrap();
+    let mut c = Controller::new(model.clone());
+    c.add_joint_damping(DMatrix::identity(7, 7)).unwrap();
+    c.add_position(
+        flange,
+        Matrix3::identity() * 800.0,
+        Matrix3::identity() * 80.0,
+        DampingMode::VelocityError,
+        eda::primitives::VirtualTrajectory::starting_at(Vector3::new(0.5, 0.0, 0.5)),
+    )
+    .unwrap();
+    c.add_orientation(
+        flange,
+        Matrix3::identity() * 50.0,
+        Matrix3::identity() * 5.0,
+        DampingMode::Absolute,
+        OrientationReference::Constant(Rotation3::identity()),
+    )
+    .unwrap();
+    c.add_null_space_posture(
+        flange,
+        DMatrix::identity(7, 7) * 20.0,
+        DMatrix::identity(7, 7) * 10.0,
+        DVector::from_column_slice(&[0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0]),
+    )
+    .unwrap();
+    c.add_joint_limit_barrier(barrier);
+    // joint 4 inside the barrier's zone, so that every branch runs
+    let q = [0.1, 0.5, -0.3, -2.05, 0.4, 0.8, -0.2];
+    let qd = [0.3, -0.1, 0.2, -0.4, 0.1, 0.0, 0.2];
+    c.step(0.0, &q, &qd);
+    let n = allocations_in(|| {
+        for k in 0..10 {
+            std::hint::black_box(c.step(k as f64 * 1e-3, &q, &qd));
+        }
+    });
+    assert_eq!(n, 0, "{n} heap allocations per 10 steps");
+}

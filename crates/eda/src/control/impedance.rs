@@ -52,14 +52,17 @@ pub enum ElementKind {
     Orientation,
     /// The repulsive barrier at the joint limits ([`super::JointLimitBarrier`]).
     JointLimitBarrier,
+    /// Nᵀ [K_n (q_n − q) − B_n q̇] in a frame's null space ([`super::NullSpacePosture`]).
+    NullSpacePosture,
 }
 
 #[derive(Debug)]
-enum Element {
+pub(super) enum Element {
     JointDamping {
         b: DMatrix<f64>,
     },
     Barrier(super::JointLimitBarrier),
+    NullSpace(Box<super::NullSpacePosture>),
     JointImpedance {
         k: DMatrix<f64>,
         b: DMatrix<f64>,
@@ -100,17 +103,6 @@ pub struct ElementReading {
     pub wrench: Vector3<f64>,
 }
 
-/// One element's gains seen from the joints ([`Controller::joint_space_gains`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointSpaceGains {
-    /// The element's kind.
-    pub kind: ElementKind,
-    /// Its stiffness in joint space (N·m/rad), n×n.
-    pub stiffness: DMatrix<f64>,
-    /// Its damping in joint space (N·m·s/rad), n×n.
-    pub damping: DMatrix<f64>,
-}
-
 /// A Norton-equivalent impedance controller (paper Sec. III-A):
 ///
 /// τ = Σ_joint [−B_q q̇] + Σ_joint-impedance [K_q (q0 − q) + B_q (q̇0 − q̇)]
@@ -130,10 +122,10 @@ pub struct JointSpaceGains {
 /// [`Controller::step`] is infallible and allocates nothing; gains are validated when added.
 #[derive(Debug)]
 pub struct Controller {
-    model: Model,
-    data: Data,
-    elements: Vec<Element>,
-    jacobian: Jacobian,
+    pub(super) model: Model,
+    pub(super) data: Data,
+    pub(super) elements: Vec<Element>,
+    pub(super) jacobian: Jacobian,
     tau: Vec<f64>,
     readings: Vec<ElementReading>,
 }
@@ -221,6 +213,22 @@ impl Controller {
         self
     }
 
+    /// A posture impedance Nᵀ [K_n (q_n − q) − B_n q̇] in the null space of `frame`'s pose
+    /// (K_n, B_n n×n; q_n the posture, rad): it moves the arm's self-motion only.
+    pub fn add_null_space_posture(
+        &mut self,
+        frame: FrameId,
+        k: DMatrix<f64>,
+        b: DMatrix<f64>,
+        posture: nalgebra::DVector<f64>,
+    ) -> Result<&mut Self> {
+        self.check_square("null-space stiffness K_n", &k)?;
+        self.check_square("null-space damping B_n", &b)?;
+        let e = super::NullSpacePosture::new(&self.model, frame, k, b, posture)?;
+        self.push(Element::NullSpace(Box::new(e)));
+        Ok(self)
+    }
+
     /// Task-space position impedance on `frame`: J_pᵀ [K_p (p0 − p) + B_p (ṗ0 − ṗ)].
     pub fn add_position(
         &mut self,
@@ -274,6 +282,7 @@ impl Controller {
         self.elements.iter().map(|e| match e {
             Element::JointDamping { .. } => ElementKind::JointDamping,
             Element::Barrier(_) => ElementKind::JointLimitBarrier,
+            Element::NullSpace(_) => ElementKind::NullSpacePosture,
             Element::JointImpedance { .. } => ElementKind::JointImpedance,
             Element::Position { .. } => ElementKind::Position,
             Element::Orientation { .. } => ElementKind::Orientation,
@@ -303,6 +312,10 @@ impl Controller {
                     }
                 }
                 Element::Barrier(barrier) => barrier.add_torque(q, qd, &mut self.tau),
+                Element::NullSpace(ns) => {
+                    ns.add_torque(&self.model, &mut self.data, q, qd, &mut self.tau);
+                    // the CRBA ran kinematics again at q: the poses are the same
+                }
                 Element::JointImpedance {
                     k,
                     b,
@@ -392,7 +405,7 @@ impl Controller {
     pub fn freeze_at(&mut self, t: f64) {
         for e in &mut self.elements {
             match e {
-                Element::JointDamping { .. } | Element::Barrier(_) => {}
+                Element::JointDamping { .. } | Element::Barrier(_) | Element::NullSpace(_) => {}
                 Element::JointImpedance { reference, .. } => {
                     for r in reference.iter_mut() {
                         *r = VirtualTrajectory::starting_at(r.eval(t).position);
@@ -406,56 +419,6 @@ impl Controller {
                 }
             }
         }
-    }
-
-    /// Every element's stiffness and damping seen from the joints at q, in the order they were
-    /// added: Jᵀ K J and Jᵀ B J for task-space elements (the linearisation about a zero error;
-    /// the orientation error's geometric term is dropped), K_q and B_q for joint elements. The
-    /// stability check ([`super::stability`]) works on these.
-    pub fn joint_space_gains(&mut self, q: &[f64]) -> Vec<JointSpaceGains> {
-        let n = self.model.dof();
-        forward_kinematics(&self.model, &mut self.data, q);
-        let mut out = Vec::with_capacity(self.elements.len());
-        for e in &self.elements {
-            let (kind, k, b) = match e {
-                Element::JointDamping { b } => {
-                    (ElementKind::JointDamping, DMatrix::zeros(n, n), b.clone())
-                }
-                // zero away from the limits (its stiffness grows only inside the zone)
-                Element::Barrier(_) => (
-                    ElementKind::JointLimitBarrier,
-                    DMatrix::zeros(n, n),
-                    DMatrix::zeros(n, n),
-                ),
-                Element::JointImpedance { k, b, .. } => {
-                    (ElementKind::JointImpedance, k.clone(), b.clone())
-                }
-                Element::Position { frame, k, b, .. }
-                | Element::Orientation { frame, k, b, .. } => {
-                    let row = if matches!(e, Element::Position { .. }) {
-                        0
-                    } else {
-                        3
-                    };
-                    frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
-                    let j = DMatrix::from_fn(3, n, |r, c| self.jacobian[(row + r, c)]);
-                    let kk = DMatrix::from_fn(3, 3, |r, c| k[(r, c)]);
-                    let bb = DMatrix::from_fn(3, 3, |r, c| b[(r, c)]);
-                    let kind = if row == 0 {
-                        ElementKind::Position
-                    } else {
-                        ElementKind::Orientation
-                    };
-                    (kind, j.transpose() * kk * &j, j.transpose() * bb * &j)
-                }
-            };
-            out.push(JointSpaceGains {
-                kind,
-                stiffness: k,
-                damping: b,
-            });
-        }
-        out
     }
 
     /// The largest jump between the measured configuration q and the virtual trajectories at
@@ -482,7 +445,7 @@ impl Controller {
                         dq = dq.max((r.eval(t).position[0] - q[i]).abs());
                     }
                 }
-                Element::JointDamping { .. } | Element::Barrier(_) => {}
+                Element::JointDamping { .. } | Element::Barrier(_) | Element::NullSpace(_) => {}
             }
         }
         (dp, da, dq)
@@ -580,7 +543,7 @@ impl Controller {
                             )?);
                     }
                 }
-                Element::JointDamping { .. } | Element::Barrier(_) => {}
+                Element::JointDamping { .. } | Element::Barrier(_) | Element::NullSpace(_) => {}
             }
         }
         Ok(())

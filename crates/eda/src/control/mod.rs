@@ -3,17 +3,19 @@
 
 mod barrier;
 pub mod design;
+mod gains;
 mod guard;
 mod impedance;
+mod nullspace;
 mod position;
 pub mod stability;
 mod velocity;
 
 pub use barrier::JointLimitBarrier;
+pub use gains::JointSpaceGains;
 pub use guard::{Guarded, LimitPolicy, Limits};
-pub use impedance::{
-    Controller, DampingMode, ElementKind, ElementReading, JointSpaceGains, OrientationReference,
-};
+pub use impedance::{Controller, DampingMode, ElementKind, ElementReading, OrientationReference};
+pub use nullspace::NullSpacePosture;
 pub use position::{PositionActuated, PositionActuation};
 pub use velocity::VelocityEstimator;
 

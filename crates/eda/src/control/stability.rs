@@ -20,7 +20,8 @@
 
 use nalgebra::DMatrix;
 
-use super::impedance::{Controller, ElementKind, JointSpaceGains};
+use super::gains::JointSpaceGains;
+use super::impedance::{Controller, ElementKind};
 use crate::dynamics::mass_matrix;
 use crate::{Data, Error, Result};
 
