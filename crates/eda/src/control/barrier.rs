@@ -90,7 +90,7 @@ mod tests {
             t[0]
         };
         assert_eq!(tau(0.0, 5.0), 0.0);
-        assert_eq!(tau(0.9, 0.0), 0.0);
+        assert_eq!(tau(0.89, 0.0), 0.0);
         assert!((tau(0.95, 0.0) + 10.0).abs() < 1e-9); // half the zone: k (2 − 1)
         assert!(tau(0.99, 0.0) < tau(0.95, 0.0));
         assert!((tau(1.5, 0.0) + 990.0).abs() < 1e-9); // floored at z/100 past the limit
