@@ -99,11 +99,16 @@ pub fn refuse_unstable(
     }
     let s = phase_stability(spec, index, c, q, delay_periods)?;
     let (key, margin) = s.worst.unwrap_or_else(|| (format!("phases[{index}]"), 0.0));
+    let scale = if margin > 0.0 {
+        format!("this element is stable only up to {margin:.2}× its gains as set")
+    } else {
+        "this element is unstable at any scale of its gains: its damping is too low for its stiffness at this period (the velocity estimate lags by about half a period, which acts as negative damping of K·Δt/2)".into()
+    };
     Err(invalid(
         spec,
         key,
         format!(
-            "the sampled loop diverges at the control period {} s: the largest eigenvalue modulus of one tick is {radius:.3} (> 1); this element is stable only up to {margin:.2}× its gains as set (with the arm's inertia at the phase's start{}, the finite-difference velocity (α = {}) and {delay_periods} period(s) of delay); lower its gains, shorten control_period_s, or filter less",
+            "the sampled loop diverges at the control period {} s: the largest eigenvalue modulus of one tick is {radius:.3} (> 1); {scale} (with the arm's inertia at the phase's start{}, the finite-difference velocity (α = {}) and {delay_periods} period(s) of delay); lower its gains, shorten control_period_s, or filter less",
             spec.control_period_s,
             if spec.robot.armature { ", armature included" } else { ", armature off" },
             spec.velocity_filter_alpha,

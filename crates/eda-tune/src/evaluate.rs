@@ -1,0 +1,172 @@
+//! One candidate: the task with its varied keys set, parsed and validated as a file would be,
+//! run in simulation, its metrics read. A candidate that is refused, unstable or faults is
+//! recorded as such; it never stops a sweep.
+
+use std::collections::BTreeMap;
+
+use eda_task::{TaskOptions, TaskSpec};
+use toml::Value;
+
+use crate::space::{Constraint, MetricRef, Objective, Vary};
+
+/// How a candidate ended.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", tag = "status", content = "why")]
+pub enum Status {
+    /// It ran to its end.
+    Ok,
+    /// The task with these values is refused (a bound, a build error).
+    Invalid(String),
+    /// The stability check refused it (its sampled loop diverges).
+    Unstable(String),
+    /// It ran and faulted (a joint limit, a velocity limit, …).
+    Fault(String),
+}
+
+/// One evaluated candidate.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Evaluation {
+    /// Its index in the sweep (the same for every shard).
+    pub index: usize,
+    /// The value of each varied key.
+    pub values: Vec<f64>,
+    /// How it ended.
+    #[serde(flatten)]
+    pub status: Status,
+    /// Every metric of every phase (`PHASE.METRIC`), and `stability_margin` when asked for.
+    pub metrics: BTreeMap<String, f64>,
+    /// The objectives' values (NaN when not measured).
+    pub objectives: Vec<f64>,
+    /// It ran to its end and meets every constraint.
+    pub feasible: bool,
+}
+
+/// What every candidate shares: the task as a TOML value and what is asked of it.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The base task, as read.
+    pub base: TaskSpec,
+    /// The base task as a TOML value (the varied keys are set on copies of it).
+    pub value: Value,
+    /// The varied keys.
+    pub vary: Vec<Vary>,
+    /// The objectives.
+    pub objectives: Vec<Objective>,
+    /// The constraints.
+    pub constraints: Vec<Constraint>,
+    /// Multiply the phases' durations (1: as written).
+    pub time_scale: f64,
+}
+
+impl Problem {
+    /// A problem on `base`, whose every key path must apply (checked on the range's lower ends).
+    pub fn new(
+        base: TaskSpec,
+        vary: Vec<Vary>,
+        objectives: Vec<Objective>,
+        constraints: Vec<Constraint>,
+    ) -> Result<Self, String> {
+        let value = Value::try_from(&base).map_err(|e| format!("the task as TOML: {e}"))?;
+        let p = Self {
+            base,
+            value,
+            vary,
+            objectives,
+            constraints,
+            time_scale: 1.0,
+        };
+        let lows: Vec<f64> = p.vary.iter().map(|v| v.lo).collect();
+        p.spec(&lows)?;
+        Ok(p)
+    }
+
+    /// The task with the varied keys at `values`, parsed and statically validated.
+    pub fn spec(&self, values: &[f64]) -> Result<TaskSpec, String> {
+        let mut v = self.value.clone();
+        for (vary, x) in self.vary.iter().zip(values) {
+            vary.key.set(&mut v, *x).map_err(|e| e.to_string())?;
+        }
+        let text = toml::to_string(&v).map_err(|e| e.to_string())?;
+        let mut spec = TaskSpec::from_toml(&text, &self.base.origin).map_err(|e| e.to_string())?;
+        spec.base_dir = self.base.base_dir.clone();
+        eda_task::validate::validate(&spec).map_err(|e| e.to_string())?;
+        Ok(spec)
+    }
+
+    fn asks_for(&self, name: &str) -> bool {
+        let m = |r: &MetricRef| r.0 == name;
+        self.objectives.iter().any(|o| m(&o.metric)) || self.constraints.iter().any(|c| m(&c.metric))
+    }
+
+    /// Run candidate `index` at `values`.
+    pub fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
+        let mut metrics = BTreeMap::new();
+        let status = match self.spec(values) {
+            Err(e) => Status::Invalid(e),
+            Ok(spec) => self.run(&spec, &mut metrics),
+        };
+        let objectives = self
+            .objectives
+            .iter()
+            .map(|o| metrics.get(&o.metric.0).copied().unwrap_or(f64::NAN))
+            .collect::<Vec<_>>();
+        let feasible = status == Status::Ok
+            && objectives.iter().all(|x| x.is_finite())
+            && self
+                .constraints
+                .iter()
+                .all(|c| metrics.get(&c.metric.0).is_some_and(|x| c.passes(*x)));
+        Evaluation {
+            index,
+            values: values.to_vec(),
+            status,
+            metrics,
+            objectives,
+            feasible,
+        }
+    }
+
+    fn run(&self, spec: &TaskSpec, metrics: &mut BTreeMap<String, f64>) -> Status {
+        if self.asks_for("stability_margin") {
+            match stability_margin(spec) {
+                Ok(m) => {
+                    metrics.insert("stability_margin".into(), m);
+                }
+                Err(e) => return Status::Invalid(e),
+            }
+        }
+        match eda_sim::run_task(spec, &TaskOptions::scaled(self.time_scale)) {
+            Err(e) => {
+                let e = e.to_string();
+                if e.contains("sampled loop diverges") {
+                    Status::Unstable(e)
+                } else {
+                    Status::Invalid(e)
+                }
+            }
+            Ok(run) => {
+                for p in &run.phases {
+                    for (k, v) in &p.metrics {
+                        metrics.insert(format!("{}.{k}", p.name), *v);
+                    }
+                }
+                match run.fault {
+                    Some((f, t)) => Status::Fault(format!("{f} at t = {t:.3} s")),
+                    None => Status::Ok,
+                }
+            }
+        }
+    }
+}
+
+/// The smallest stability margin over the phases at the task's start (eda's simulator: no
+/// delay).
+fn stability_margin(spec: &TaskSpec) -> Result<f64, String> {
+    let model = eda_task::build::build_model(spec).map_err(|e| e.to_string())?;
+    let q = eda_task::validate::start_guess(spec, &model).map_err(|e| e.to_string())?;
+    let phases = eda_task::stability::report(spec, &model, &q, 0).map_err(|e| e.to_string())?;
+    Ok(phases
+        .iter()
+        .filter_map(|p| p.worst.as_ref().map(|w| w.1))
+        .fold(f64::INFINITY, f64::min))
+}
