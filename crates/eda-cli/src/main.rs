@@ -16,6 +16,7 @@ mod plot_cmd;
 mod reproduce_cmd;
 mod run_cmd;
 mod sim_robot_cmd;
+mod tune_cmd;
 
 /// Modular robot control with Elementary Dynamic Actions.
 #[derive(Parser)]
@@ -42,6 +43,9 @@ enum Command {
     Learn(learn_cmd::LearnArgs),
     /// Serve a task's simulated robot over FRI (the robot side), for a client elsewhere.
     SimRobot(sim_robot_cmd::SimRobotArgs),
+    /// Choose impedances: sweep task-file keys in simulation against objectives and
+    /// constraints.
+    Tune(tune_cmd::TuneArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -85,6 +89,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce_cmd::reproduce(&args),
         Command::Learn(args) => learn_cmd::run(&args),
         Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
+        Command::Tune(args) => tune_cmd::tune(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

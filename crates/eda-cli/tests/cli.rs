@@ -885,3 +885,98 @@ fn signals_stop_a_run_and_keep_its_log() {
     let read = eda::run::Log::from_csv_str(&log, "killed.csv").unwrap();
     assert_eq!(read.rows(), rows);
 }
+
+/// `eda tune` re-tunes the paper's drawing for "ink within 5 mm of the demonstration, contact
+/// force within 3–15 N" (the paper's K_p = 400 N/m draws 11.9 mm off): the best task file it
+/// writes meets both when run; the page shows the trade-off; bad arguments are refused.
+#[test]
+fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
+    let out = out_dir("tune");
+    let task = tasks_dir().join("task3_draw_erase.toml");
+    let tune = out.join("sweep");
+    let (code, stdout, err) = eda(&[
+        "tune",
+        task.to_str().unwrap(),
+        "--vary",
+        "phases[draw].position[0].stiffness=600..3000:log",
+        "--vary",
+        "phases[draw].position[0].trajectory[0].centre_m[2]=0.132..0.149",
+        "--objective",
+        "phases[draw].position[0].stiffness",
+        "--constraint",
+        "draw.ink_to_demo_mean_mm<=5",
+        "--constraint",
+        "draw.contact_force_mean_n=3..15",
+        "--method",
+        "random",
+        "--budget",
+        "24",
+        "--seed",
+        "3",
+        "--out",
+        tune.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("feasible"), "{stdout}");
+    let best = tune.join("best.toml");
+    let (code, _, err) = eda(&[
+        "run",
+        best.to_str().unwrap(),
+        "--report",
+        "none",
+        "--out",
+        out.join("best").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let metrics: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("best/task3-draw-erase/metrics.json")).unwrap(),
+    )
+    .unwrap();
+    let draw = &metrics["phases"][0]["metrics"];
+    let (ink, force) = (
+        draw["ink_to_demo_mean_mm"].as_f64().unwrap(),
+        draw["contact_force_mean_n"].as_f64().unwrap(),
+    );
+    eprintln!(
+        "re-tuned drawing: ink {ink:.2} mm from the demonstration, contact force {force:.2} N"
+    );
+    assert!(
+        ink <= 5.0 && (3.0..=15.0).contains(&force),
+        "{ink} mm, {force} N"
+    );
+    let page = std::fs::read_to_string(tune.join("tune.html")).unwrap();
+    assert!(page.matches("<svg").count() >= 4, "figures on the page");
+    for bad in [
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--vary",
+            "phases[nope].duration_s=1..2",
+            "--objective",
+            "draw.tracking_rms_m",
+        ],
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--vary",
+            "phases[0].duration_s=3..1",
+            "--objective",
+            "draw.tracking_rms_m",
+        ],
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--vary",
+            "phases[0].duration_s=5..6",
+        ],
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--lowest",
+            "phases[0].duration_s=5..6",
+        ],
+    ] {
+        let (code, _, err) = eda(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+}

@@ -33,7 +33,8 @@ pub struct Evaluation {
     /// How it ended.
     #[serde(flatten)]
     pub status: Status,
-    /// Every metric of every phase (`PHASE.METRIC`), and `stability_margin` when asked for.
+    /// Every metric of every phase (`PHASE.METRIC`), `stability_margin` when asked for, and
+    /// each varied key's value under its path.
     pub metrics: BTreeMap<String, f64>,
     /// The objectives' values (NaN when not measured).
     pub objectives: Vec<f64>,
@@ -95,12 +96,16 @@ impl Problem {
 
     fn asks_for(&self, name: &str) -> bool {
         let m = |r: &MetricRef| r.0 == name;
-        self.objectives.iter().any(|o| m(&o.metric)) || self.constraints.iter().any(|c| m(&c.metric))
+        self.objectives.iter().any(|o| m(&o.metric))
+            || self.constraints.iter().any(|c| m(&c.metric))
     }
 
     /// Run candidate `index` at `values`.
     pub fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
         let mut metrics = BTreeMap::new();
+        for (v, x) in self.vary.iter().zip(values) {
+            metrics.insert(v.key.to_string(), *x);
+        }
         let status = match self.spec(values) {
             Err(e) => Status::Invalid(e),
             Ok(spec) => self.run(&spec, &mut metrics),

@@ -151,7 +151,9 @@ impl KeyPath {
                 .ok_or_else(|| self.error(format!("no `{}` here", step.key)))?;
             for s in &step.selectors {
                 if number(v).is_some() {
-                    return Err(self.error("a scalar here: write it as a list in the task file to vary one entry"));
+                    return Err(self.error(
+                        "a scalar here: write it as a list in the task file to vary one entry",
+                    ));
                 }
                 let items = v
                     .as_array_mut()
@@ -159,7 +161,9 @@ impl KeyPath {
                 let n = items.len();
                 let i = match s {
                     Selector::Index(i) if *i < n => *i,
-                    Selector::Index(i) => return Err(self.error(format!("index {i} of a list of {n}"))),
+                    Selector::Index(i) => {
+                        return Err(self.error(format!("index {i} of a list of {n}")))
+                    }
                     Selector::Name(name) => items
                         .iter()
                         .position(|e| e.get("name").and_then(Value::as_str) == Some(name))

@@ -127,13 +127,19 @@ pub fn write(
     let json = |v: &dyn erased::Json| v.to_json();
     std::fs::write(out.join("setup.json"), json(setup))?;
     std::fs::write(out.join("evaluations.json"), json(&tuned.evaluations))?;
-    std::fs::write(out.join("evaluations.csv"), csv(setup, &tuned.evaluations, None))?;
-    std::fs::write(out.join("front.csv"), csv(setup, &tuned.evaluations, Some(&tuned.front)))?;
+    std::fs::write(
+        out.join("evaluations.csv"),
+        csv(setup, &tuned.evaluations, None),
+    )?;
+    std::fs::write(
+        out.join("front.csv"),
+        csv(setup, &tuned.evaluations, Some(&tuned.front)),
+    )?;
     if let (Some(p), Some(b)) = (problem, tuned.best) {
         let spec = p
             .spec(&tuned.evaluations[b].values)
             .map_err(std::io::Error::other)?;
-        std::fs::write(out.join("best.toml"), best_file(&spec)?)?;
+        std::fs::write(out.join("best.toml"), best_file(&spec, &p.constraints)?)?;
     }
     std::fs::write(out.join("tune.html"), page::page(setup, tuned))
 }
@@ -187,13 +193,30 @@ fn quote(s: &str) -> String {
 }
 
 /// A task file of `spec` whose file paths (the robot's URDF, demonstrations, sampled terms)
-/// are absolute.
-pub fn best_file(spec: &eda_task::TaskSpec) -> std::io::Result<String> {
+/// are absolute, and whose `[[checks]]` are the tuning's constraints on phase metrics (the
+/// original file's claims were for its own values).
+pub fn best_file(spec: &eda_task::TaskSpec, constraints: &[Constraint]) -> std::io::Result<String> {
     let mut spec = spec.clone();
+    spec.checks = constraints
+        .iter()
+        .filter_map(|c| {
+            let (phase, metric) = c.metric.0.split_once('.')?;
+            spec.phases
+                .iter()
+                .any(|p| p.name == phase)
+                .then(|| eda_task::schema::CheckSpec {
+                    claim: format!("eda tune's constraint on {}", c.metric.0),
+                    phase: phase.to_owned(),
+                    metric: metric.to_owned(),
+                    min: c.min,
+                    max: c.max,
+                })
+        })
+        .collect();
     let abs = |p: &mut String, spec_dir: &Path| {
-        let path = Path::new(p.as_str());
-        if !path.is_absolute() {
-            *p = spec_dir.join(path).display().to_string();
+        let path = spec_dir.join(p.as_str());
+        if let Ok(a) = std::path::absolute(&path) {
+            *p = a.display().to_string();
         }
     };
     let dir = spec.base_dir.clone();
@@ -224,8 +247,8 @@ pub fn read_shard(dir: &Path) -> Result<(TuneSetup, Vec<Evaluation>), String> {
         let p = dir.join(name);
         eda::io::read_text(&p, 1 << 30).map_err(|e| format!("{}: {e}", p.display()))
     };
-    let setup: TuneSetup =
-        serde_json::from_str(&read("setup.json")?).map_err(|e| format!("{}: setup.json: {e}", dir.display()))?;
+    let setup: TuneSetup = serde_json::from_str(&read("setup.json")?)
+        .map_err(|e| format!("{}: setup.json: {e}", dir.display()))?;
     let evals: Vec<Evaluation> = serde_json::from_str(&read("evaluations.json")?)
         .map_err(|e| format!("{}: evaluations.json: {e}", dir.display()))?;
     Ok((setup, evals))
@@ -245,7 +268,10 @@ pub fn merge(shards: Vec<(TuneSetup, Vec<Evaluation>)>) -> Result<(TuneSetup, Tu
     };
     for (s, e) in it {
         if !same(&first, &s) {
-            return Err(format!("shard {:?} is of another sweep than shard {:?}", s.shard, first.shard));
+            return Err(format!(
+                "shard {:?} is of another sweep than shard {:?}",
+                s.shard, first.shard
+            ));
         }
         if seen.contains(&s.shard) {
             return Err(format!("shard {:?} given twice", s.shard));

@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use crate::{Tuned, TuneSetup};
+use crate::{TuneSetup, Tuned};
 
 fn scatter(title: &str, x_label: &str, y_label: &str, points: &[(f64, f64, u8)]) -> String {
     let mut svg = String::new();
@@ -19,7 +19,9 @@ fn scatter(title: &str, x_label: &str, y_label: &str, points: &[(f64, f64, u8)])
             let (lo, hi) = finite
                 .iter()
                 .map(f)
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(x), b.max(x))
+                });
             if !(lo.is_finite() && hi.is_finite()) {
                 (0.0, 1.0)
             } else if hi > lo {
@@ -65,7 +67,9 @@ fn scatter(title: &str, x_label: &str, y_label: &str, points: &[(f64, f64, u8)])
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The page, as HTML with the figures inline.
@@ -81,31 +85,49 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
         }
     };
     let mut figures = Vec::new();
-    let names: Vec<String> = setup.objectives.iter().map(|o| o.metric.0.clone()).collect();
+    let names: Vec<String> = setup
+        .objectives
+        .iter()
+        .map(|o| o.metric.0.clone())
+        .collect();
     if names.len() >= 2 {
         let pts: Vec<_> = (0..evals.len())
             .map(|i| (evals[i].objectives[0], evals[i].objectives[1], kind(i)))
             .collect();
         figures.push(scatter("the trade-off", &names[0], &names[1], &pts));
     }
+    // a long key path by its last part in titles (the axes keep it whole)
+    let short = |s: &str| s.rsplit('.').next().unwrap_or(s).to_owned();
     for (k, v) in setup.vary.iter().enumerate() {
         for (j, name) in names.iter().enumerate() {
+            if name.as_str() == v.key.to_string().as_str() {
+                continue;
+            }
             let pts: Vec<_> = (0..evals.len())
                 .map(|i| (evals[i].values[k], evals[i].objectives[j], kind(i)))
                 .collect();
-            figures.push(scatter(&format!("{name} over {}", v.key), &v.key.to_string(), name, &pts));
+            let title = format!("{} over {}", short(name), short(&v.key.to_string()));
+            figures.push(scatter(&title, &v.key.to_string(), name, &pts));
         }
         for c in &setup.constraints {
             let pts: Vec<_> = (0..evals.len())
                 .map(|i| {
-                    let y = evals[i].metrics.get(&c.metric.0).copied().unwrap_or(f64::NAN);
+                    let y = evals[i]
+                        .metrics
+                        .get(&c.metric.0)
+                        .copied()
+                        .unwrap_or(f64::NAN);
                     (evals[i].values[k], y, kind(i))
                 })
                 .collect();
-            figures.push(scatter(&format!("{} over {}", c.metric.0, v.key), &v.key.to_string(), &c.metric.0, &pts));
+            let title = format!("{} over {}", short(&c.metric.0), short(&v.key.to_string()));
+            figures.push(scatter(&title, &v.key.to_string(), &c.metric.0, &pts));
         }
     }
-    let failed = evals.iter().filter(|e| e.status != crate::Status::Ok).count();
+    let failed = evals
+        .iter()
+        .filter(|e| e.status != crate::Status::Ok)
+        .count();
     let feasible = evals.iter().filter(|e| e.feasible).count();
     let mut rows = String::new();
     for &i in &tuned.front {
@@ -116,7 +138,11 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
             .chain(&e.objectives)
             .map(|x| format!("<td>{x:.6}</td>"))
             .collect();
-        rows.push_str(&format!("<tr><td>{}</td>{}</tr>\n", e.index, cells.join("")));
+        rows.push_str(&format!(
+            "<tr><td>{}</td>{}</tr>\n",
+            e.index,
+            cells.join("")
+        ));
     }
     let head: Vec<String> = setup
         .vary
@@ -129,7 +155,10 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
         .constraints
         .iter()
         .map(|c| {
-            let (a, b) = (c.min.map_or("−∞".into(), |x| x.to_string()), c.max.map_or("∞".into(), |x| x.to_string()));
+            let (a, b) = (
+                c.min.map_or("−∞".into(), |x| x.to_string()),
+                c.max.map_or("∞".into(), |x| x.to_string()),
+            );
             format!("<li>{} in [{a}, {b}]</li>", esc(&c.metric.0))
         })
         .collect();

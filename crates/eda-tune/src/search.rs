@@ -57,7 +57,9 @@ pub fn candidates(method: Method, keys: usize, budget: usize, seed: u64) -> Vec<
     let budget = budget.clamp(1, MAX_BUDGET);
     match method {
         Method::Grid => {
-            let m = ((budget as f64).powf(1.0 / keys.max(1) as f64) + 1e-9).floor().max(2.0) as usize;
+            let m = ((budget as f64).powf(1.0 / keys.max(1) as f64) + 1e-9)
+                .floor()
+                .max(2.0) as usize;
             let total = m.pow(keys as u32);
             (0..total)
                 .map(|mut k| {

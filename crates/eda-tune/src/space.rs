@@ -91,8 +91,9 @@ impl Vary {
     }
 }
 
-/// A metric of a run: `PHASE.METRIC` (a phase's, as in `metrics.json`), or
-/// `stability_margin` (the worst stability margin over the phases at the start).
+/// A metric of a run: `PHASE.METRIC` (a phase's, as in `metrics.json`), `stability_margin`
+/// (the worst stability margin over the phases at the start), or a varied key's path (its
+/// value: "the lowest stiffness" is the objective `phases[draw].position[0].stiffness`).
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct MetricRef(pub String);
 
@@ -134,9 +135,12 @@ fn metric(given: &str, m: &str) -> Result<MetricRef, SpaceError> {
     let m = m.trim();
     let ok = !m.is_empty()
         && m.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+            .all(|c| c.is_ascii_alphanumeric() || "_-.[]".contains(c));
     if !ok {
-        return Err(invalid(given, "a metric is PHASE.METRIC or stability_margin"));
+        return Err(invalid(
+            given,
+            "a metric is PHASE.METRIC, stability_margin or a varied key",
+        ));
     }
     Ok(MetricRef(m.into()))
 }

@@ -74,7 +74,10 @@ fn the_lowest_stiffness_meeting_a_tracking_bound_is_found_within_5_percent() {
     .unwrap();
     let (evals, best) = search::lowest(&problem, 24, &|| {});
     let found = evals[best.expect("a feasible stiffness")].values[0];
-    eprintln!("lowest stiffness: found {found:.1} N/m, closed form {exact:.1} N/m ({} runs)", evals.len());
+    eprintln!(
+        "lowest stiffness: found {found:.1} N/m, closed form {exact:.1} N/m ({} runs)",
+        evals.len()
+    );
     assert!((found / exact - 1.0).abs() < 0.05, "{found} vs {exact}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -106,7 +109,12 @@ fn sweeps_repeat_with_their_seed_and_shards_merged_equal_the_whole() {
     assert_eq!(whole, again, "deterministic with a seed");
     let mut parts = Vec::new();
     for i in 0..3 {
-        parts.extend(search::sweep(&problem, &points, Shard { index: i, count: 3 }, &|| {}));
+        parts.extend(search::sweep(
+            &problem,
+            &points,
+            Shard { index: i, count: 3 },
+            &|| {},
+        ));
     }
     let merged = Tuned::from_evaluations(parts, &problem.objectives);
     let direct = Tuned::from_evaluations(whole, &problem.objectives);
@@ -120,7 +128,13 @@ fn sweeps_repeat_with_their_seed_and_shards_merged_equal_the_whole() {
         let evals = search::sweep(&problem, &points, shard, &|| {});
         let s = eda_tune::setup(&problem, "random seed 42, budget 12".into(), shard);
         let out = dir.join(format!("shard{i}"));
-        eda_tune::write(&out, &s, &Tuned::from_evaluations(evals, &problem.objectives), None).unwrap();
+        eda_tune::write(
+            &out,
+            &s,
+            &Tuned::from_evaluations(evals, &problem.objectives),
+            None,
+        )
+        .unwrap();
         shards.push(eda_tune::read_shard(&out).unwrap());
     }
     let (merged_setup, from_files) = eda_tune::merge(shards).unwrap();
@@ -144,10 +158,19 @@ fn refused_and_faulting_candidates_are_recorded_not_fatal() {
         vec![],
     )
     .unwrap();
-    let evals = search::sweep(&problem, &search::candidates(Method::Grid, 1, 4, 0), Shard::ALL, &|| {});
+    let evals = search::sweep(
+        &problem,
+        &search::candidates(Method::Grid, 1, 4, 0),
+        Shard::ALL,
+        &|| {},
+    );
     assert_eq!(evals.len(), 4);
     assert_eq!(evals[0].status, eda_tune::Status::Ok);
-    assert!(matches!(evals[3].status, eda_tune::Status::Unstable(_)), "{:?}", evals[3].status);
+    assert!(
+        matches!(evals[3].status, eda_tune::Status::Unstable(_)),
+        "{:?}",
+        evals[3].status
+    );
     assert!(!evals[3].feasible);
     std::fs::remove_dir_all(&dir).ok();
 }
