@@ -1,0 +1,150 @@
+"""Type stubs of eda's Python package (units: rad, m, kg, N, N·m, s)."""
+
+from os import PathLike
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+Array = npt.NDArray[np.float64]
+Path = Union[str, PathLike]
+
+__version__: str
+
+class EdaError(ValueError): ...
+
+class Model:
+    @staticmethod
+    def iiwa14(armature: bool = True) -> "Model": ...
+    @staticmethod
+    def from_urdf(
+        path: Path,
+        tip: Optional[str] = None,
+        armature: bool = True,
+        tools: Optional[Sequence[Tuple[str, str, Sequence[float], Sequence[float]]]] = None,
+    ) -> "Model": ...
+    name: str
+    dof: int
+    joint_names: list[str]
+    lower: Array
+    upper: Array
+    velocity_limits: Array
+    effort_limits: Array
+    frame_names: list[str]
+    def frame_pose(self, q: ArrayLike, frame: Optional[str] = None) -> Array:
+        """4×4 homogeneous pose of `frame` (default: the tip) in the world."""
+    def frame_jacobian(self, q: ArrayLike, frame: Optional[str] = None) -> Array:
+        """6×n world-aligned Jacobian [linear; angular]."""
+    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+        """τ = M q̈ + c + g (N·m)."""
+    def crba(self, q: ArrayLike) -> Array:
+        """M(q), n×n, armature included."""
+    def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
+        """q̈ for torque τ, gravity acting."""
+    def gravity(self, q: ArrayLike) -> Array:
+        """g(q) (N·m)."""
+    def frame_pose_batch(self, q: ArrayLike, frame: Optional[str] = None) -> Array: ...
+    def frame_jacobian_batch(self, q: ArrayLike, frame: Optional[str] = None) -> Array: ...
+    def rnea_batch(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array: ...
+    def aba_batch(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array: ...
+    def gravity_batch(self, q: ArrayLike) -> Array: ...
+    def crba_batch(self, q: ArrayLike) -> Array: ...
+
+def submovement(
+    t: ArrayLike,
+    start: Sequence[float],
+    goal: Sequence[float],
+    t0: float,
+    duration: float,
+    basis: str = "minimum_jerk",
+) -> Tuple[Array, Array]:
+    """Positions and velocities (len(t) × 3) of a submovement from `start` to `goal` (m)."""
+
+def oscillation(
+    t: ArrayLike,
+    radius: float,
+    omega: float,
+    plane: str = "xy",
+    phase: float = 0.0,
+    start: float = 0.0,
+    stop: Optional[float] = None,
+    ramp: float = 0.0,
+    radius2: Optional[float] = None,
+) -> Tuple[Array, Array]:
+    """Positions and velocities (len(t) × 3) of a circle or ellipse."""
+
+class Dmp:
+    @staticmethod
+    def learn(
+        t: ArrayLike,
+        x: ArrayLike,
+        n_basis: int = 100,
+        alpha_z: float = 1000.0,
+        beta_z: float = 250.0,
+        alpha_s: float = 1.0,
+        ridge: float = 0.0,
+        regression: str = "least_squares",
+        smooth_window_s: Optional[float] = None,
+        central: bool = False,
+        names: Optional[Sequence[str]] = None,
+    ) -> "Dmp": ...
+    def rollout(
+        self,
+        dt: Optional[float] = None,
+        duration: Optional[float] = None,
+        start: Optional[Sequence[float]] = None,
+        goal: Optional[Sequence[float]] = None,
+        tau: Optional[float] = None,
+    ) -> Tuple[Array, Array, Array, Array]:
+        """(t, x, ẋ, ẍ)."""
+    def to_json(self) -> str: ...
+    def save(self, path: Path) -> None: ...
+    @staticmethod
+    def load(path: Path) -> "Dmp": ...
+    tau: float
+    dim: int
+    names: list[str]
+    warnings: list[str]
+
+class RhythmicDmp:
+    @staticmethod
+    def learn(
+        t: ArrayLike,
+        x: ArrayLike,
+        n_basis: int = 50,
+        alpha_z: float = 1000.0,
+        beta_z: float = 250.0,
+        ridge: float = 1e-9,
+    ) -> "RhythmicDmp": ...
+    def rollout(self, dt: float, duration: float) -> Tuple[Array, Array, Array, Array]: ...
+    period: float
+
+class Controller:
+    def __init__(self, model: Model) -> None: ...
+    def add_joint_damping(self, b: ArrayLike) -> None: ...
+    def add_position(
+        self, frame: str, k: ArrayLike, b: ArrayLike, p0: Sequence[float], damping_mode: str = "velocity_error"
+    ) -> None: ...
+    def add_orientation(
+        self, frame: str, k: ArrayLike, b: ArrayLike, r0: ArrayLike, damping_mode: str = "absolute"
+    ) -> None: ...
+    def add_null_space_posture(self, frame: str, k: ArrayLike, b: ArrayLike, posture: ArrayLike) -> None: ...
+    def step(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        """The torque (N·m)."""
+
+class Task:
+    @staticmethod
+    def load(path: Path) -> "Task": ...
+    @staticmethod
+    def from_toml(text: str, origin: str = "task.toml", base_dir: Path = ".") -> "Task": ...
+    name: str
+    phases: list[str]
+    def check(self) -> None: ...
+    def run(self, time_scale: float = 1.0) -> "Run": ...
+
+class Run:
+    log: dict[str, Array]
+    metrics: dict[str, dict[str, float]]
+    fault: Optional[str]
+    start_q: Array

@@ -1,0 +1,136 @@
+//! `eda.Controller`: a sum of impedances mapped to joint torque with Jacobian transposes.
+
+use eda::control::{DampingMode, OrientationReference};
+use eda::primitives::VirtualTrajectory;
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
+use pyo3::prelude::*;
+
+use crate::model::Model;
+use crate::{array1, err, matrix, vector};
+
+fn mode(name: &str) -> PyResult<DampingMode> {
+    match name {
+        "velocity_error" => Ok(DampingMode::VelocityError),
+        "absolute" => Ok(DampingMode::Absolute),
+        other => Err(err(format!("damping_mode '{other}' is not velocity_error or absolute"))),
+    }
+}
+
+fn square(a: &PyArrayLike2<'_, f64, AllowTypeChange>, n: usize, what: &str) -> PyResult<DMatrix<f64>> {
+    let (_, v) = matrix(a, Some(n), n, what)?;
+    Ok(DMatrix::from_row_slice(n, n, &v))
+}
+
+fn matrix3(a: &PyArrayLike2<'_, f64, AllowTypeChange>, what: &str) -> PyResult<Matrix3<f64>> {
+    let (_, v) = matrix(a, Some(3), 3, what)?;
+    Ok(Matrix3::from_row_slice(&v))
+}
+
+/// The paper's Norton-equivalent controller: τ = Σ joint damping + Σ Jᵀ (task-space position
+/// impedance) + Σ Jᵀ (SO(3) orientation impedance) + a null-space posture. Gains are checked
+/// (symmetric, positive semi-definite) when added; `step` is the control law (gravity is not
+/// in τ: the robot compensates it).
+#[pyclass(module = "eda")]
+pub struct Controller {
+    c: eda::control::Controller,
+}
+
+#[pymethods]
+impl Controller {
+    /// A controller with no elements for `model`.
+    #[new]
+    fn new(model: &Model) -> Self {
+        Self {
+            c: eda::control::Controller::new(model.model.clone()),
+        }
+    }
+
+    /// Joint damping −B q̇ (B n×n, N·m·s/rad).
+    fn add_joint_damping(&mut self, b: PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<()> {
+        let n = self.c.model().dof();
+        self.c.add_joint_damping(square(&b, n, "B")?).map_err(err)?;
+        Ok(())
+    }
+
+    /// Jᵀ [K (p0 − p) + B (ṗ0 − ṗ)] on `frame`, p0 held at `p0` (m, world); K (N/m), B (N·s/m)
+    /// 3×3; `damping_mode` "velocity_error" (the paper's) or "absolute" (−B ṗ).
+    #[pyo3(signature = (frame, k, b, p0, damping_mode = "velocity_error"))]
+    fn add_position(
+        &mut self,
+        frame: &str,
+        k: PyArrayLike2<'_, f64, AllowTypeChange>,
+        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        p0: [f64; 3],
+        damping_mode: &str,
+    ) -> PyResult<()> {
+        let f = self.c.model().frame_id(frame).map_err(err)?;
+        let x0 = VirtualTrajectory::starting_at(Vector3::from(p0));
+        self.c
+            .add_position(f, matrix3(&k, "K")?, matrix3(&b, "B")?, mode(damping_mode)?, x0)
+            .map_err(err)?;
+        Ok(())
+    }
+
+    /// J_rᵀ [K R Log(Rᵀ R0) − B ω] on `frame`, R0 (3×3, a rotation) held; K (N·m/rad),
+    /// B (N·m·s/rad) 3×3.
+    #[pyo3(signature = (frame, k, b, r0, damping_mode = "absolute"))]
+    fn add_orientation(
+        &mut self,
+        frame: &str,
+        k: PyArrayLike2<'_, f64, AllowTypeChange>,
+        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        r0: PyArrayLike2<'_, f64, AllowTypeChange>,
+        damping_mode: &str,
+    ) -> PyResult<()> {
+        let f = self.c.model().frame_id(frame).map_err(err)?;
+        let r = matrix3(&r0, "R0")?;
+        if (r.transpose() * r - Matrix3::identity()).amax() > 1e-6 || r.determinant() < 0.0 {
+            return Err(err("R0 is not a rotation (orthonormal, determinant +1)"));
+        }
+        let r0 = Rotation3::from_matrix_unchecked(r);
+        self.c
+            .add_orientation(
+                f,
+                matrix3(&k, "K")?,
+                matrix3(&b, "B")?,
+                mode(damping_mode)?,
+                OrientationReference::Constant(r0),
+            )
+            .map_err(err)?;
+        Ok(())
+    }
+
+    /// A posture impedance Nᵀ [K (q_n − q) − B q̇] in the null space of `frame`'s pose.
+    fn add_null_space_posture(
+        &mut self,
+        frame: &str,
+        k: PyArrayLike2<'_, f64, AllowTypeChange>,
+        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        posture: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        let n = self.c.model().dof();
+        let f = self.c.model().frame_id(frame).map_err(err)?;
+        let q = vector(&posture, n, "posture")?;
+        self.c
+            .add_null_space_posture(f, square(&k, n, "K")?, square(&b, n, "B")?, q.into())
+            .map_err(err)?;
+        Ok(())
+    }
+
+    /// The torque (N·m) at time t (s) for measured q (rad) and q̇ (rad/s).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.c.model().dof();
+        if !t.is_finite() {
+            return Err(err("t is not finite"));
+        }
+        let (q, qd) = (vector(&q, n, "q")?, vector(&qd, n, "qd")?);
+        Ok(array1(py, self.c.step(t, &q, &qd).to_vec()))
+    }
+}

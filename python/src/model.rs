@@ -1,0 +1,379 @@
+//! `eda.Model`: a rigid-body model with its kinematics and dynamics, one state or a batch.
+
+use eda::dynamics::{forward_dynamics, gravity_torques, inverse_dynamics, mass_matrix};
+use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+use eda::model::UrdfOptions;
+use eda::{Data, FrameId, Jacobian, Pose};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2};
+use pyo3::prelude::*;
+
+use crate::{array1, array2, array3, err, matrix, vector};
+
+/// A robot model: joints (the chain from the root), limits, inertias with the rotors'
+/// armature, named frames. Units: rad, m, kg, N·m, s.
+#[pyclass(module = "eda")]
+pub struct Model {
+    pub(crate) model: eda::Model,
+    data: Data,
+}
+
+impl Model {
+    pub(crate) fn new(model: eda::Model) -> Self {
+        let data = Data::new(&model);
+        Self { model, data }
+    }
+
+    fn frame(&self, frame: Option<&str>) -> PyResult<FrameId> {
+        match frame {
+            None => Ok(self.model.tip()),
+            Some(f) => self.model.frame_id(f).map_err(err),
+        }
+    }
+
+    fn q(&self, q: &PyArrayLike1<'_, f64, AllowTypeChange>, what: &str) -> PyResult<Vec<f64>> {
+        vector(q, self.model.dof(), what)
+    }
+}
+
+fn homogeneous(p: &Pose) -> [f64; 16] {
+    let r = p.rotation.matrix();
+    let t = p.translation;
+    [
+        r[(0, 0)], r[(0, 1)], r[(0, 2)], t.x, r[(1, 0)], r[(1, 1)], r[(1, 2)], t.y, r[(2, 0)],
+        r[(2, 1)], r[(2, 2)], t.z, 0.0, 0.0, 0.0, 1.0,
+    ]
+}
+
+fn jacobian_rows(j: &Jacobian) -> Vec<f64> {
+    let n = j.ncols();
+    (0..6).flat_map(|r| (0..n).map(move |c| j[(r, c)])).collect()
+}
+
+/// What a batch computes per configuration.
+#[derive(Clone, Copy)]
+enum Batch {
+    Pose(FrameId),
+    Jacobian(FrameId),
+    Rnea,
+    Aba,
+    Gravity,
+    Crba,
+}
+
+#[pymethods]
+impl Model {
+    /// The built-in KUKA LBR iiwa14 (Drake's published model), its rotor inertia included
+    /// unless `armature` is False; tip frame `flange`.
+    #[staticmethod]
+    #[pyo3(signature = (armature = true))]
+    fn iiwa14(armature: bool) -> PyResult<Self> {
+        let options = UrdfOptions {
+            armature,
+            ..Default::default()
+        };
+        eda::Model::from_urdf_str(eda::model::IIWA14_URDF, "iiwa14", &options)
+            .map(Self::new)
+            .map_err(err)
+    }
+
+    /// A model from a URDF file: `tip` keeps the chain from the root to that link (others
+    /// locked); `tools` adds frames as (name, parent, xyz in m, rpy in rad).
+    #[staticmethod]
+    #[pyo3(signature = (path, tip = None, armature = true, tools = None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        tip: Option<String>,
+        armature: bool,
+        tools: Option<Vec<(String, String, [f64; 3], [f64; 3])>>,
+    ) -> PyResult<Self> {
+        let options = UrdfOptions {
+            tip,
+            armature,
+            ..Default::default()
+        };
+        let mut model = py
+            .allow_threads(|| eda::Model::from_urdf_file(&path, &options))
+            .map_err(err)?;
+        for (name, parent, xyz, rpy) in tools.unwrap_or_default() {
+            model
+                .add_frame(&name, &parent, Pose::from_xyz_rpy(xyz, rpy))
+                .map_err(err)?;
+        }
+        Ok(Self::new(model))
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name.clone()
+    }
+
+    /// Number of joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// Joint names, root to tip.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Lower position limits (rad or m).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.model.joints().iter().map(|j| j.lower).collect())
+    }
+
+    /// Upper position limits (rad or m).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.model.joints().iter().map(|j| j.upper).collect())
+    }
+
+    /// Velocity limits (rad/s or m/s).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.model.joints().iter().map(|j| j.velocity_limit).collect())
+    }
+
+    /// Effort limits (N·m or N).
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.model.joints().iter().map(|j| j.effort_limit).collect())
+    }
+
+    /// Names of every frame (links and tools).
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frames().iter().map(|f| f.name.clone()).collect()
+    }
+
+    /// The pose of `frame` (default: the tip) at q as a 4×4 homogeneous matrix (world).
+    #[pyo3(signature = (q, frame = None))]
+    fn frame_pose<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        frame: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
+        forward_kinematics(&self.model, &mut self.data, &q);
+        Ok(array2(py, 4, 4, homogeneous(&frame_pose(&self.model, &self.data, f)).to_vec()))
+    }
+
+    /// The world-aligned 6×n Jacobian `[linear; angular]` of `frame` (default: the tip) at q.
+    #[pyo3(signature = (q, frame = None))]
+    fn frame_jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        frame: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
+        let n = self.model.dof();
+        let mut j = Jacobian::zeros(n);
+        forward_kinematics(&self.model, &mut self.data, &q);
+        frame_jacobian(&self.model, &self.data, f, &mut j);
+        Ok(array2(py, 6, n, jacobian_rows(&j)))
+    }
+
+    /// Inverse dynamics τ = M(q) q̈ + c(q, q̇) + g(q) (RNEA), N·m.
+    fn rnea<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike1<'py, f64, AllowTypeChange>,
+        qdd: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd, qdd) = (self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&qdd, "qdd")?);
+        inverse_dynamics(&self.model, &mut self.data, &q, &qd, &qdd);
+        Ok(array1(py, self.data.tau.as_slice().to_vec()))
+    }
+
+    /// The joint-space inertia M(q) (CRBA, armature included), n×n.
+    fn crba<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.q(&q, "q")?;
+        let n = self.model.dof();
+        mass_matrix(&self.model, &mut self.data, &q);
+        let m = &self.data.mass_matrix;
+        Ok(array2(py, n, n, (0..n * n).map(|k| m[(k / n, k % n)]).collect()))
+    }
+
+    /// Forward dynamics q̈ (ABA) for torque τ at (q, q̇), gravity acting.
+    fn aba<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike1<'py, f64, AllowTypeChange>,
+        tau: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd, tau) = (self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&tau, "tau")?);
+        forward_dynamics(&self.model, &mut self.data, &q, &qd, &tau);
+        Ok(array1(py, self.data.ddq.as_slice().to_vec()))
+    }
+
+    /// The gravity torques g(q), N·m.
+    fn gravity<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let q = self.q(&q, "q")?;
+        gravity_torques(&self.model, &mut self.data, &q);
+        Ok(array1(py, self.data.gravity.as_slice().to_vec()))
+    }
+
+    /// `frame_pose` for every row of Q (N×n): N×4×4. The GIL is released while it runs.
+    #[pyo3(signature = (q, frame = None))]
+    fn frame_pose_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+        frame: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let f = self.frame(frame)?;
+        let (rows, out) = self.batch(py, Batch::Pose(f), &[&q])?;
+        Ok(array3(py, (rows, 4, 4), out))
+    }
+
+    /// `frame_jacobian` for every row of Q: N×6×n.
+    #[pyo3(signature = (q, frame = None))]
+    fn frame_jacobian_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+        frame: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let f = self.frame(frame)?;
+        let (rows, out) = self.batch(py, Batch::Jacobian(f), &[&q])?;
+        Ok(array3(py, (rows, 6, self.model.dof()), out))
+    }
+
+    /// `rnea` for every row of Q, Q̇, Q̈ (each N×n): N×n.
+    fn rnea_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike2<'py, f64, AllowTypeChange>,
+        qdd: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (rows, out) = self.batch(py, Batch::Rnea, &[&q, &qd, &qdd])?;
+        Ok(array2(py, rows, self.model.dof(), out))
+    }
+
+    /// `aba` for every row of Q, Q̇, T (each N×n): N×n.
+    fn aba_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike2<'py, f64, AllowTypeChange>,
+        tau: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (rows, out) = self.batch(py, Batch::Aba, &[&q, &qd, &tau])?;
+        Ok(array2(py, rows, self.model.dof(), out))
+    }
+
+    /// `gravity` for every row of Q: N×n.
+    fn gravity_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (rows, out) = self.batch(py, Batch::Gravity, &[&q])?;
+        Ok(array2(py, rows, self.model.dof(), out))
+    }
+
+    /// `crba` for every row of Q: N×n×n.
+    fn crba_batch<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let n = self.model.dof();
+        let (rows, out) = self.batch(py, Batch::Crba, &[&q])?;
+        Ok(array3(py, (rows, n, n), out))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Model('{}', {} joints)", self.model.name, self.model.dof())
+    }
+}
+
+/// The most rows a batch takes (one call's inputs are copied once).
+const MAX_BATCH_ROWS: usize = 10_000_000;
+
+impl Model {
+    fn batch(
+        &self,
+        py: Python<'_>,
+        what: Batch,
+        inputs: &[&PyArrayLike2<'_, f64, AllowTypeChange>],
+    ) -> PyResult<(usize, Vec<f64>)> {
+        let n = self.model.dof();
+        let mut rows = None;
+        let mut columns = Vec::new();
+        for (k, a) in inputs.iter().enumerate() {
+            let (r, v) = matrix(a, rows, n, ["q", "qd", "third"][k.min(2)])?;
+            if r > MAX_BATCH_ROWS {
+                return Err(err(format!("{r} rows: at most {MAX_BATCH_ROWS} per call")));
+            }
+            rows = Some(r);
+            columns.push(v);
+        }
+        let rows = rows.unwrap_or(0);
+        let model = &self.model;
+        let out = py.allow_threads(|| {
+            let mut data = Data::new(model);
+            let mut jac = Jacobian::zeros(n);
+            let per = match what {
+                Batch::Pose(_) => 16,
+                Batch::Jacobian(_) => 6 * n,
+                Batch::Crba => n * n,
+                _ => n,
+            };
+            let mut out = Vec::with_capacity(rows * per);
+            for r in 0..rows {
+                let row = |k: usize| &columns[k][r * n..(r + 1) * n];
+                match what {
+                    Batch::Pose(f) => {
+                        forward_kinematics(model, &mut data, row(0));
+                        out.extend_from_slice(&homogeneous(&frame_pose(model, &data, f)));
+                    }
+                    Batch::Jacobian(f) => {
+                        forward_kinematics(model, &mut data, row(0));
+                        frame_jacobian(model, &data, f, &mut jac);
+                        for r in 0..6 {
+                            out.extend((0..n).map(|c| jac[(r, c)]));
+                        }
+                    }
+                    Batch::Rnea => {
+                        inverse_dynamics(model, &mut data, row(0), row(1), row(2));
+                        out.extend_from_slice(data.tau.as_slice());
+                    }
+                    Batch::Aba => {
+                        forward_dynamics(model, &mut data, row(0), row(1), row(2));
+                        out.extend_from_slice(data.ddq.as_slice());
+                    }
+                    Batch::Gravity => {
+                        gravity_torques(model, &mut data, row(0));
+                        out.extend_from_slice(data.gravity.as_slice());
+                    }
+                    Batch::Crba => {
+                        mass_matrix(model, &mut data, row(0));
+                        let m = &data.mass_matrix;
+                        out.extend((0..n * n).map(|k| m[(k / n, k % n)]));
+                    }
+                }
+            }
+            out
+        });
+        Ok((rows, out))
+    }
+}

@@ -1,0 +1,113 @@
+//! `eda.Task` and `eda.Run`: a task file loaded, checked and run in eda's simulator through the
+//! same task layer as `eda run`; the log as numpy columns, the metrics as dicts.
+
+use std::collections::BTreeMap;
+
+use eda_task::{TaskOptions, TaskSpec};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+use crate::{array1, err};
+
+/// A task file (TOML), read and parsed; errors name the file, the line and the key.
+#[pyclass(module = "eda")]
+pub struct Task {
+    spec: TaskSpec,
+}
+
+#[pymethods]
+impl Task {
+    /// Read a task file.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        TaskSpec::from_file(&path).map(|spec| Self { spec }).map_err(err)
+    }
+
+    /// Parse a task from its text; relative paths resolve against `base_dir`.
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "task.toml", base_dir = None))]
+    fn from_toml(text: &str, origin: &str, base_dir: Option<std::path::PathBuf>) -> PyResult<Self> {
+        let mut spec = TaskSpec::from_toml(text, origin).map_err(err)?;
+        spec.base_dir = base_dir.unwrap_or_else(|| ".".into());
+        Ok(Self { spec })
+    }
+
+    /// The task's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.spec.name.clone()
+    }
+
+    /// The phases' names.
+    #[getter]
+    fn phases(&self) -> Vec<String> {
+        self.spec.phases.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// Check everything `eda check` checks (it settles in simulation); raises on a refusal.
+    fn check(&self, py: Python<'_>) -> PyResult<()> {
+        let spec = &self.spec;
+        py.allow_threads(|| eda_sim::check_task(spec)).map_err(err)?;
+        Ok(())
+    }
+
+    /// Run in eda's simulator with every phase's duration × `time_scale`. Releases the GIL.
+    #[pyo3(signature = (time_scale = 1.0))]
+    fn run(&self, py: Python<'_>, time_scale: f64) -> PyResult<Run> {
+        if !(time_scale > 0.0 && time_scale <= 1.0) {
+            return Err(err(format!("time_scale {time_scale} must be in (0, 1]")));
+        }
+        let spec = &self.spec;
+        let run = py
+            .allow_threads(|| eda_sim::run_task(spec, &TaskOptions::scaled(time_scale)))
+            .map_err(err)?;
+        Ok(Run { run })
+    }
+}
+
+/// The outcome of a run.
+#[pyclass(module = "eda")]
+pub struct Run {
+    run: eda_task::TaskRun,
+}
+
+#[pymethods]
+impl Run {
+    /// The log's columns by name (`t_s`, `q1_rad`, `p_x_m`, `fz_n`, …), one entry per tick.
+    #[getter]
+    fn log<'py>(&self, py: Python<'py>) -> BTreeMap<String, Bound<'py, PyArray1<f64>>> {
+        let log = &self.run.log;
+        let w = log.layout.names().len();
+        log.layout
+            .names()
+            .iter()
+            .enumerate()
+            .map(|(c, name)| {
+                let col: Vec<f64> = (0..log.rows()).map(|r| log.data[r * w + c]).collect();
+                (name.clone(), array1(py, col))
+            })
+            .collect()
+    }
+
+    /// Each phase's metrics (`tracking_rms_m`, `contact_force_mean_n`, …), by phase name.
+    #[getter]
+    fn metrics(&self) -> BTreeMap<String, BTreeMap<String, f64>> {
+        self.run
+            .phases
+            .iter()
+            .map(|p| (p.name.clone(), p.metrics.clone()))
+            .collect()
+    }
+
+    /// Why the run stopped early, or None.
+    #[getter]
+    fn fault(&self) -> Option<String> {
+        self.run.fault.map(|(f, t)| format!("{f} at t = {t:.3} s"))
+    }
+
+    /// The joint configuration the run started from (rad).
+    #[getter]
+    fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.run.start_q.clone())
+    }
+}

@@ -1,0 +1,218 @@
+"""eda from Python: the same numbers as the Rust library and the CLI, errors raised (never a
+crash), the GIL released during long calls, and Pinocchio's Python bindings when installed."""
+
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import eda
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+Q = np.array([0.1, 0.5, -0.3, -1.2, 0.4, 0.8, -0.2])
+QD = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+QDD = np.array([0.0, 0.1, 0.0, 0.1, 0.0, 0.1, 0.0])
+TAU = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0])
+
+
+def eda_cli():
+    """The `eda` binary built from this repository (EDA_BIN, or target/release, target/debug)."""
+    for candidate in [os.environ.get("EDA_BIN"), REPO / "target/release/eda", REPO / "target/debug/eda"]:
+        if candidate and pathlib.Path(candidate).exists():
+            return str(candidate)
+    target = os.environ.get("CARGO_TARGET_DIR")
+    if target and (pathlib.Path(target) / "release/eda").exists():
+        return str(pathlib.Path(target) / "release/eda")
+    pytest.skip("NOTICE: no eda binary (cargo build --release -p eda-cli, or EDA_BIN): the CLI comparisons are skipped")
+
+
+def test_dynamics_equal_the_rust_library_through_the_cli(tmp_path):
+    states = tmp_path / "states.json"
+    states.write_text(json.dumps([{"q": Q.tolist(), "qd": QD.tolist(), "qdd": QDD.tolist(), "tau": TAU.tolist()}]))
+    out = subprocess.run([eda_cli(), "model", "--states", str(states), "--json"], capture_output=True, text=True, check=True)
+    ref = json.loads(out.stdout)["states"][0]
+    m = eda.Model.iiwa14()
+    assert m.dof == 7 and m.joint_names[0] == "iiwa_joint_1"
+    np.testing.assert_allclose(m.crba(Q), np.array(ref["mass_matrix"]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.gravity(Q), ref["gravity"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.rnea(Q, QD, QDD), ref["rnea"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.aba(Q, QD, TAU), ref["aba"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.frame_jacobian(Q, "flange"), np.array(ref["frames"][0]["jacobian"]), rtol=0, atol=1e-12)
+
+
+def test_the_algorithms_agree_with_each_other():
+    m = eda.Model.iiwa14()
+    # RNEA with the ABA acceleration gives the torque back; M from CRBA matches RNEA's columns
+    qdd = m.aba(Q, QD, TAU)
+    np.testing.assert_allclose(m.rnea(Q, QD, qdd), TAU, atol=1e-9)
+    M = m.crba(Q)
+    bias = m.rnea(Q, QD, np.zeros(7))
+    for j in range(7):
+        e = np.zeros(7)
+        e[j] = 1.0
+        np.testing.assert_allclose(m.rnea(Q, QD, e) - bias, M[:, j], atol=1e-9)
+    # the Jacobian against finite differences of the pose
+    J = m.frame_jacobian(Q)
+    h = 1e-7
+    for j in range(7):
+        dq = np.zeros(7)
+        dq[j] = h
+        dp = (m.frame_pose(Q + dq)[:3, 3] - m.frame_pose(Q - dq)[:3, 3]) / (2 * h)
+        np.testing.assert_allclose(dp, J[:3, j], atol=1e-7)
+
+
+def test_batches_equal_single_calls():
+    m = eda.Model.iiwa14()
+    rng = np.random.default_rng(3)
+    Qs = rng.uniform(m.lower, m.upper, size=(50, 7))
+    QDs = rng.normal(size=(50, 7))
+    np.testing.assert_array_equal(m.rnea_batch(Qs, QDs, QDs)[7], m.rnea(Qs[7], QDs[7], QDs[7]))
+    np.testing.assert_array_equal(m.aba_batch(Qs, QDs, QDs)[9], m.aba(Qs[9], QDs[9], QDs[9]))
+    np.testing.assert_array_equal(m.gravity_batch(Qs)[3], m.gravity(Qs[3]))
+    np.testing.assert_array_equal(m.crba_batch(Qs)[4], m.crba(Qs[4]))
+    np.testing.assert_array_equal(m.frame_pose_batch(Qs)[5], m.frame_pose(Qs[5]))
+    np.testing.assert_array_equal(m.frame_jacobian_batch(Qs, "iiwa_link_4")[6], m.frame_jacobian(Qs[6], "iiwa_link_4"))
+    assert m.rnea_batch(Qs, QDs, QDs).shape == (50, 7) and m.crba_batch(Qs).shape == (50, 7, 7)
+
+
+def test_bad_inputs_raise_and_never_crash():
+    m = eda.Model.iiwa14()
+    with pytest.raises(eda.EdaError, match="6 entries, expected 7"):
+        m.gravity(np.zeros(6))
+    with pytest.raises(eda.EdaError, match="NaN"):
+        m.gravity([0, 0, float("nan"), 0, 0, 0, 0])
+    with pytest.raises(eda.EdaError, match="no_such_frame"):
+        m.frame_pose(Q, "no_such_frame")
+    with pytest.raises(eda.EdaError, match="shape"):
+        m.rnea_batch(np.zeros((3, 7)), np.zeros((4, 7)), np.zeros((3, 7)))
+    with pytest.raises(eda.EdaError):
+        eda.Model.from_urdf("/no/such.urdf")
+    with pytest.raises(eda.EdaError, match="duration"):
+        eda.submovement(np.linspace(0, 1, 5), [0, 0, 0], [1, 0, 0], 0.0, -1.0)
+    with pytest.raises(eda.EdaError, match="basis"):
+        eda.submovement([0.0], [0, 0, 0], [1, 0, 0], 0.0, 1.0, basis="cubic")
+    c = eda.Controller(m)
+    with pytest.raises(eda.EdaError, match="symmetric"):
+        c.add_joint_damping(np.triu(np.ones((7, 7))))
+    with pytest.raises(eda.EdaError, match="rotation"):
+        c.add_orientation("flange", np.eye(3), np.eye(3), np.ones((3, 3)))
+    with pytest.raises(eda.EdaError):
+        eda.Dmp.learn(np.arange(3.0), np.zeros((3, 2)))
+    bad = (REPO / "crates/eda-cli/tests/corpus/tasks/stiffness-1e12.toml")
+    with pytest.raises(eda.EdaError, match="stiffness") as e:
+        eda.Task.load(bad).check()
+    assert "stiffness-1e12.toml" in str(e.value)
+    with pytest.raises(eda.EdaError, match="duraton_s"):
+        eda.Task.from_toml('name = "x"\n[robot]\n[[phases]]\nname = "p"\nduraton_s = 1.0\n')
+
+
+def test_primitives_sum_into_the_papers_task_1_trajectory():
+    t = np.linspace(0, 6, 601)
+    p1, p2, p3 = np.array([0.6735, 0.1396, 0.2048]), np.array([0.6735, 0.3396, 0.4048]), np.array([0.6735, 0.4396, 0.3048])
+    x1, v1 = eda.submovement(t, p1, p2, 0.5, 2.0)
+    x2, v2 = eda.submovement(t, [0, 0, 0], p3 - p2, 1.5, 2.0)
+    x0 = x1 + x2
+    np.testing.assert_allclose(x0[-1], p3, atol=1e-12)
+    np.testing.assert_allclose(x0[0], p1, atol=1e-12)
+    # the velocity is the derivative of the position
+    np.testing.assert_allclose(np.gradient(x0[:, 1], t), (v1 + v2)[:, 1], atol=2e-3)
+    xc, _ = eda.oscillation(t, 0.03, 3 * np.pi, plane="yz")
+    np.testing.assert_allclose(np.hypot(xc[:, 1], xc[:, 2]), 0.03, atol=1e-12)
+
+
+def lasa(name="GShape_1"):
+    data = np.loadtxt(REPO / "data/lasa" / f"{name}.csv", delimiter=",", skiprows=1)
+    return data[:, 0], data[:, 1:3]
+
+
+def test_a_dmp_learned_in_python_equals_one_learned_by_eda_learn(tmp_path):
+    t, x = lasa()
+    py = eda.Dmp.learn(t, x, n_basis=50)
+    out = tmp_path / "model.json"
+    subprocess.run([eda_cli(), "learn", str(REPO / "data/lasa/GShape_1.csv"), "-o", str(out), "--basis", "50"], check=True, capture_output=True)
+    cli = eda.Dmp.load(out)
+    assert json.loads(py.to_json()) == json.loads(cli.to_json())
+    # save and load round trip, and the rollout reproduces the demonstration
+    py.save(tmp_path / "again.json")
+    again = eda.Dmp.load(tmp_path / "again.json")
+    tr, xr, _, _ = again.rollout(dt=(t[-1] - t[0]) / (len(t) - 1))
+    assert xr.shape[1] == 2 and abs(tr[-1] - again.tau) < 1e-9
+    extent = np.ptp(x, axis=0).max()
+    np.testing.assert_allclose(xr[-1], x[-1], atol=1e-3 * extent)
+
+
+def test_a_rhythmic_dmp_repeats_its_period():
+    # one period, its closing sample left out (the period is the span plus one step)
+    t = np.linspace(0, 1, 200, endpoint=False)
+    x = np.stack([np.sin(2 * np.pi * t), np.cos(2 * np.pi * t)], axis=1)
+    r = eda.RhythmicDmp.learn(t, x)
+    assert r.period == pytest.approx(1.0)
+    _, xr, _, _ = r.rollout(0.005, 3.0)
+    np.testing.assert_allclose(xr[200], xr[400], atol=1e-9)
+    np.testing.assert_allclose(xr[200:400], x, atol=2e-2)
+
+
+def test_a_controller_from_python_gives_the_papers_torque():
+    m = eda.Model.iiwa14()
+    c = eda.Controller(m)
+    c.add_joint_damping(np.eye(7))
+    pose = m.frame_pose(Q, "flange")
+    c.add_position("flange", 800 * np.eye(3), 80 * np.eye(3), pose[:3, 3] + [0.01, 0, 0])
+    c.add_orientation("flange", 50 * np.eye(3), 5 * np.eye(3), pose[:3, :3])
+    tau = c.step(0.0, Q, QD)
+    J = m.frame_jacobian(Q, "flange")
+    v = J[:3] @ QD
+    w = J[3:] @ QD
+    f = 800 * np.array([0.01, 0, 0]) + 80 * (0 - v)
+    expected = -QD + J[:3].T @ f + J[3:].T @ (-5 * w)
+    np.testing.assert_allclose(tau, expected, atol=1e-9)
+
+
+def test_a_task_run_from_python_gives_the_clis_metrics(tmp_path):
+    task = REPO / "tasks/task1_submovements.toml"
+    run = eda.Task.load(task).run(time_scale=0.5)
+    assert run.fault is None
+    assert set(run.log) >= {"t_s", "q1_rad", "p_x_m", "p0_x_m"}
+    assert len(run.log["t_s"]) == 3000
+    subprocess.run([eda_cli(), "run", str(task), "--time-scale", "0.5", "--report", "none", "--out", str(tmp_path)], check=True, capture_output=True)
+    cli = json.loads((tmp_path / "task1-submovements/metrics.json").read_text())
+    for k, v in cli["phases"][0]["metrics"].items():
+        assert run.metrics["move"][k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
+
+
+def test_the_gil_is_released_during_a_task_run():
+    task = eda.Task.load(REPO / "tasks/task3_draw_erase.toml")
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    start = time.perf_counter()
+    task.run(time_scale=0.3)
+    elapsed = time.perf_counter() - start
+    done.set()
+    thread.join()
+    during = [s for s in ticks if start <= s <= start + elapsed]
+    # a held GIL keeps the counter out for the whole call (no bytecode runs to hand it over)
+    assert elapsed > 0.02 and len(during) >= max(5, 0.2 * elapsed / 0.0011), (elapsed, len(during))
+
+
+def test_against_pinocchio_when_installed():
+    pin = pytest.importorskip("pinocchio", reason="NOTICE: Pinocchio's Python bindings (pip install pin) are not installed")
+    model = pin.buildModelFromUrdf(str(REPO / "models/iiwa14.urdf"))
+    data = model.createData()
+    m = eda.Model.iiwa14(armature=False)
+    np.testing.assert_allclose(pin.rnea(model, data, Q, QD, QDD), m.rnea(Q, QD, QDD), atol=1e-9)
+    np.testing.assert_allclose(pin.computeGeneralizedGravity(model, data, Q), m.gravity(Q), atol=1e-9)
+    np.testing.assert_allclose(pin.aba(model, data, Q, QD, TAU), m.aba(Q, QD, TAU), atol=1e-8)
