@@ -1,7 +1,7 @@
 //! `eda.Controller`: a sum of impedances mapped to joint torque with Jacobian transposes.
 
 use eda::control::{DampingMode, OrientationReference};
-use eda::primitives::VirtualTrajectory;
+use eda::primitives::{SampledTrajectory, VirtualTrajectory};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
@@ -13,11 +13,17 @@ fn mode(name: &str) -> PyResult<DampingMode> {
     match name {
         "velocity_error" => Ok(DampingMode::VelocityError),
         "absolute" => Ok(DampingMode::Absolute),
-        other => Err(err(format!("damping_mode '{other}' is not velocity_error or absolute"))),
+        other => Err(err(format!(
+            "damping_mode '{other}' is not velocity_error or absolute"
+        ))),
     }
 }
 
-fn square(a: &PyArrayLike2<'_, f64, AllowTypeChange>, n: usize, what: &str) -> PyResult<DMatrix<f64>> {
+fn square(
+    a: &PyArrayLike2<'_, f64, AllowTypeChange>,
+    n: usize,
+    what: &str,
+) -> PyResult<DMatrix<f64>> {
     let (_, v) = matrix(a, Some(n), n, what)?;
     Ok(DMatrix::from_row_slice(n, n, &v))
 }
@@ -53,21 +59,50 @@ impl Controller {
         Ok(())
     }
 
-    /// Jᵀ [K (p0 − p) + B (ṗ0 − ṗ)] on `frame`, p0 held at `p0` (m, world); K (N/m), B (N·s/m)
-    /// 3×3; `damping_mode` "velocity_error" (the paper's) or "absolute" (−B ṗ).
-    #[pyo3(signature = (frame, k, b, p0, damping_mode = "velocity_error"))]
+    /// Jᵀ [K (p0 − p) + B (ṗ0 − ṗ)] on `frame`; K (N/m), B (N·s/m) 3×3; the virtual
+    /// trajectory p0(t) is held at `p0` (m, world), or follows the samples `times` (s,
+    /// increasing) × `positions` (len(times) × 3, m) through a C² cubic spline (velocities
+    /// from it; held at its ends outside them) — a sum of primitives computed in numpy, say;
+    /// `damping_mode` "velocity_error" (the paper's) or "absolute" (−B ṗ).
+    #[pyo3(signature = (frame, k, b, p0 = None, damping_mode = "velocity_error", times = None, positions = None))]
     fn add_position(
         &mut self,
         frame: &str,
         k: PyArrayLike2<'_, f64, AllowTypeChange>,
         b: PyArrayLike2<'_, f64, AllowTypeChange>,
-        p0: [f64; 3],
+        p0: Option<[f64; 3]>,
         damping_mode: &str,
+        times: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
+        positions: Option<PyArrayLike2<'_, f64, AllowTypeChange>>,
     ) -> PyResult<()> {
         let f = self.c.model().frame_id(frame).map_err(err)?;
-        let x0 = VirtualTrajectory::starting_at(Vector3::from(p0));
+        let x0 = match (p0, times, positions) {
+            (Some(p), None, None) => VirtualTrajectory::starting_at(Vector3::from(p)),
+            (None, Some(t), Some(x)) => {
+                let t: Vec<f64> = t.as_array().iter().copied().collect();
+                let (rows, v) = matrix(&x, Some(t.len()), 3, "positions")?;
+                let pos = (0..rows)
+                    .map(|r| Vector3::new(v[3 * r], v[3 * r + 1], v[3 * r + 2]))
+                    .collect();
+                let spline = SampledTrajectory::from_positions(t, pos).map_err(err)?;
+                let mut x0 = VirtualTrajectory::new();
+                x0.add(spline);
+                x0
+            }
+            _ => {
+                return Err(err(
+                    "give p0 (a constant), or times and positions (samples)",
+                ))
+            }
+        };
         self.c
-            .add_position(f, matrix3(&k, "K")?, matrix3(&b, "B")?, mode(damping_mode)?, x0)
+            .add_position(
+                f,
+                matrix3(&k, "K")?,
+                matrix3(&b, "B")?,
+                mode(damping_mode)?,
+                x0,
+            )
             .map_err(err)?;
         Ok(())
     }

@@ -17,11 +17,21 @@ fn demonstration(
     let times: Vec<f64> = t.as_array().iter().copied().collect();
     let d = x.as_array().dim().1;
     let (rows, flat) = matrix(x, Some(times.len()), d, "x")?;
-    let names = names.unwrap_or_else(|| (0..d).map(|k| ["x", "y", "z"].get(k).map_or(format!("x{k}"), |s| s.to_string())).collect());
+    let names = names.unwrap_or_else(|| {
+        (0..d)
+            .map(|k| {
+                ["x", "y", "z"]
+                    .get(k)
+                    .map_or(format!("x{k}"), |s| s.to_string())
+            })
+            .collect()
+    });
     if names.len() != d {
         return Err(err(format!("{} names for {d} coordinates", names.len())));
     }
-    let positions = (0..rows).map(|r| flat[r * d..(r + 1) * d].to_vec()).collect();
+    let positions = (0..rows)
+        .map(|r| flat[r * d..(r + 1) * d].to_vec())
+        .collect();
     Demonstration::from_samples(names, times, positions).map_err(err)
 }
 
@@ -74,7 +84,11 @@ impl Dmp {
         let regression = match regression {
             "least_squares" => Regression::LeastSquares,
             "locally_weighted" => Regression::LocallyWeighted,
-            other => return Err(err(format!("regression '{other}' is not least_squares or locally_weighted"))),
+            other => {
+                return Err(err(format!(
+                    "regression '{other}' is not least_squares or locally_weighted"
+                )))
+            }
         };
         let config = DmpConfig {
             n_basis,
@@ -87,7 +101,11 @@ impl Dmp {
         };
         let pre = Preprocess {
             smooth_window_s,
-            differences: if central { Differences::Central } else { Differences::Forward },
+            differences: if central {
+                Differences::Central
+            } else {
+                Differences::Forward
+            },
             ..Default::default()
         };
         let dmp = py
@@ -169,7 +187,11 @@ impl Dmp {
     }
 
     fn __repr__(&self) -> String {
-        format!("Dmp({} coordinates, tau = {} s)", self.dmp.dim(), self.dmp.tau_s)
+        format!(
+            "Dmp({} coordinates, tau = {} s)",
+            self.dmp.dim(),
+            self.dmp.tau_s
+        )
     }
 }
 
@@ -212,9 +234,16 @@ impl RhythmicDmp {
     }
 
     /// Roll out every `dt` s for `duration` s: (t, x, ẋ, ẍ).
-    fn rollout<'py>(&self, py: Python<'py>, dt: f64, duration: f64) -> PyResult<RolloutArrays<'py>> {
+    fn rollout<'py>(
+        &self,
+        py: Python<'py>,
+        dt: f64,
+        duration: f64,
+    ) -> PyResult<RolloutArrays<'py>> {
         let dmp = &self.dmp;
-        let r = py.allow_threads(|| dmp.rollout(dt, duration)).map_err(err)?;
+        let r = py
+            .allow_threads(|| dmp.rollout(dt, duration))
+            .map_err(err)?;
         Ok(arrays(py, r))
     }
 

@@ -5,8 +5,13 @@
 //! own message (task files: file, line and key). Long calls (a task run, a batch, a learn)
 //! release the GIL.
 
+// Python functions take their options as keyword arguments, as the workspace's lints allow
+#![allow(clippy::too_many_arguments)]
+
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2,
+};
 use pyo3::prelude::*;
 
 mod control;
@@ -28,7 +33,11 @@ pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// A vector argument with exactly `n` finite entries.
-pub(crate) fn vector(a: &PyArrayLike1<'_, f64, AllowTypeChange>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+pub(crate) fn vector(
+    a: &PyArrayLike1<'_, f64, AllowTypeChange>,
+    n: usize,
+    what: &str,
+) -> PyResult<Vec<f64>> {
     let v = a.as_array();
     if v.len() != n {
         return Err(err(format!("{what} has {} entries, expected {n}", v.len())));
@@ -61,11 +70,22 @@ pub(crate) fn matrix(
     Ok((r, v))
 }
 
+/// Positions and velocities over time, each (len(t), 3).
+pub(crate) type Samples<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A tool frame: (name, parent, xyz in m, rpy in rad).
+pub(crate) type ToolFrame = (String, String, [f64; 3], [f64; 3]);
+
 pub(crate) fn array1(py: Python<'_>, v: Vec<f64>) -> Bound<'_, PyArray1<f64>> {
     Array1::from_vec(v).into_pyarray(py)
 }
 
-pub(crate) fn array2(py: Python<'_>, rows: usize, cols: usize, v: Vec<f64>) -> Bound<'_, PyArray2<f64>> {
+pub(crate) fn array2(
+    py: Python<'_>,
+    rows: usize,
+    cols: usize,
+    v: Vec<f64>,
+) -> Bound<'_, PyArray2<f64>> {
     Array2::from_shape_vec((rows, cols), v)
         .expect("rows × cols values")
         .into_pyarray(py)

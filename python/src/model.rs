@@ -7,7 +7,7 @@ use eda::{Data, FrameId, Jacobian, Pose};
 use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 
-use crate::{array1, array2, array3, err, matrix, vector};
+use crate::{array1, array2, array3, err, matrix, vector, ToolFrame};
 
 /// A robot model: joints (the chain from the root), limits, inertias with the rotors'
 /// armature, named frames. Units: rad, m, kg, N·m, s.
@@ -39,14 +39,30 @@ fn homogeneous(p: &Pose) -> [f64; 16] {
     let r = p.rotation.matrix();
     let t = p.translation;
     [
-        r[(0, 0)], r[(0, 1)], r[(0, 2)], t.x, r[(1, 0)], r[(1, 1)], r[(1, 2)], t.y, r[(2, 0)],
-        r[(2, 1)], r[(2, 2)], t.z, 0.0, 0.0, 0.0, 1.0,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        t.x,
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        t.y,
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        t.z,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     ]
 }
 
 fn jacobian_rows(j: &Jacobian) -> Vec<f64> {
     let n = j.ncols();
-    (0..6).flat_map(|r| (0..n).map(move |c| j[(r, c)])).collect()
+    (0..6)
+        .flat_map(|r| (0..n).map(move |c| j[(r, c)]))
+        .collect()
 }
 
 /// What a batch computes per configuration.
@@ -85,7 +101,7 @@ impl Model {
         path: std::path::PathBuf,
         tip: Option<String>,
         armature: bool,
-        tools: Option<Vec<(String, String, [f64; 3], [f64; 3])>>,
+        tools: Option<Vec<ToolFrame>>,
     ) -> PyResult<Self> {
         let options = UrdfOptions {
             tip,
@@ -136,13 +152,23 @@ impl Model {
     /// Velocity limits (rad/s or m/s).
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.model.joints().iter().map(|j| j.velocity_limit).collect())
+        array1(
+            py,
+            self.model
+                .joints()
+                .iter()
+                .map(|j| j.velocity_limit)
+                .collect(),
+        )
     }
 
     /// Effort limits (N·m or N).
     #[getter]
     fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.model.joints().iter().map(|j| j.effort_limit).collect())
+        array1(
+            py,
+            self.model.joints().iter().map(|j| j.effort_limit).collect(),
+        )
     }
 
     /// Names of every frame (links and tools).
@@ -161,7 +187,12 @@ impl Model {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
         forward_kinematics(&self.model, &mut self.data, &q);
-        Ok(array2(py, 4, 4, homogeneous(&frame_pose(&self.model, &self.data, f)).to_vec()))
+        Ok(array2(
+            py,
+            4,
+            4,
+            homogeneous(&frame_pose(&self.model, &self.data, f)).to_vec(),
+        ))
     }
 
     /// The world-aligned 6×n Jacobian `[linear; angular]` of `frame` (default: the tip) at q.
@@ -203,7 +234,12 @@ impl Model {
         let n = self.model.dof();
         mass_matrix(&self.model, &mut self.data, &q);
         let m = &self.data.mass_matrix;
-        Ok(array2(py, n, n, (0..n * n).map(|k| m[(k / n, k % n)]).collect()))
+        Ok(array2(
+            py,
+            n,
+            n,
+            (0..n * n).map(|k| m[(k / n, k % n)]).collect(),
+        ))
     }
 
     /// Forward dynamics q̈ (ABA) for torque τ at (q, q̇), gravity acting.

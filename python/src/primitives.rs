@@ -3,10 +3,10 @@
 
 use eda::primitives::{Basis, Oscillation, Plane, Primitive, Submovement};
 use nalgebra::Vector3;
-use numpy::{AllowTypeChange, PyArray2, PyArrayLike1};
+use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::prelude::*;
 
-use crate::{array2, err};
+use crate::{array2, err, Samples};
 
 fn basis(name: &str) -> PyResult<Basis> {
     match name {
@@ -27,12 +27,11 @@ fn times(t: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<Vec<f64>> {
     Ok(t)
 }
 
-fn sample<'py>(
-    py: Python<'py>,
-    p: &dyn Primitive<3>,
-    t: &[f64],
-) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
-    let (mut x, mut v) = (Vec::with_capacity(3 * t.len()), Vec::with_capacity(3 * t.len()));
+fn sample<'py>(py: Python<'py>, p: &dyn Primitive<3>, t: &[f64]) -> Samples<'py> {
+    let (mut x, mut v) = (
+        Vec::with_capacity(3 * t.len()),
+        Vec::with_capacity(3 * t.len()),
+    );
     for &ti in t {
         let s = p.eval(ti);
         x.extend_from_slice(s.position.as_slice());
@@ -55,7 +54,7 @@ pub fn submovement<'py>(
     t0: f64,
     duration: f64,
     basis: &str,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Samples<'py>> {
     let s = Submovement::from_to(
         Vector3::from(start),
         Vector3::from(goal),
@@ -83,7 +82,7 @@ pub fn oscillation<'py>(
     stop: Option<f64>,
     ramp: f64,
     radius2: Option<f64>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Samples<'py>> {
     let (i, j) = match plane {
         "xy" => (0, 1),
         "yz" => (1, 2),

@@ -20,7 +20,9 @@ impl Task {
     /// Read a task file.
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
-        TaskSpec::from_file(&path).map(|spec| Self { spec }).map_err(err)
+        TaskSpec::from_file(&path)
+            .map(|spec| Self { spec })
+            .map_err(err)
     }
 
     /// Parse a task from its text; relative paths resolve against `base_dir`.
@@ -47,7 +49,8 @@ impl Task {
     /// Check everything `eda check` checks (it settles in simulation); raises on a refusal.
     fn check(&self, py: Python<'_>) -> PyResult<()> {
         let spec = &self.spec;
-        py.allow_threads(|| eda_sim::check_task(spec)).map_err(err)?;
+        py.allow_threads(|| eda_sim::check_task(spec))
+            .map_err(err)?;
         Ok(())
     }
 

@@ -216,3 +216,19 @@ def test_against_pinocchio_when_installed():
     np.testing.assert_allclose(pin.rnea(model, data, Q, QD, QDD), m.rnea(Q, QD, QDD), atol=1e-9)
     np.testing.assert_allclose(pin.computeGeneralizedGravity(model, data, Q), m.gravity(Q), atol=1e-9)
     np.testing.assert_allclose(pin.aba(model, data, Q, QD, TAU), m.aba(Q, QD, TAU), atol=1e-8)
+
+
+def test_a_controller_follows_a_trajectory_summed_in_numpy():
+    m = eda.Model.iiwa14()
+    pose = m.frame_pose(Q, "flange")
+    t = np.linspace(0, 2, 201)
+    x1, _ = eda.submovement(t, pose[:3, 3], pose[:3, 3] + [0.0, 0.1, 0.0], 0.0, 2.0)
+    xc, _ = eda.oscillation(t, 0.02, 2 * np.pi, plane="yz")
+    c = eda.Controller(m)
+    c.add_position("flange", 800 * np.eye(3), np.zeros((3, 3)), times=t, positions=x1 + xc)
+    # at rest at q, the spring pulls toward p0(1 s): K (p0 − p) mapped by Jᵀ
+    tau = c.step(1.0, Q, np.zeros(7))
+    J = m.frame_jacobian(Q, "flange")
+    np.testing.assert_allclose(tau, J[:3].T @ (800 * ((x1 + xc)[100] - pose[:3, 3])), atol=1e-6)
+    with pytest.raises(eda.EdaError, match="p0"):
+        c.add_position("flange", np.eye(3), np.eye(3))

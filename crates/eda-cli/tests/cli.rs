@@ -946,6 +946,39 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     );
     let page = std::fs::read_to_string(tune.join("tune.html")).unwrap();
     assert!(page.matches("<svg").count() >= 4, "figures on the page");
+    // in a real browser: the page parses and its figures are there, with their dots
+    if let Some(chromium) = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists())
+    {
+        let dom = Command::new(chromium)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--dump-dom",
+            ])
+            .arg(format!(
+                "--user-data-dir={}",
+                out.join("chromium-profile").display()
+            ))
+            .arg(format!("file://{}", tune.join("tune.html").display()))
+            .output()
+            .unwrap();
+        let dom = String::from_utf8_lossy(&dom.stdout);
+        assert!(
+            dom.matches("<svg").count() >= 4,
+            "{}",
+            &dom[..dom.len().min(300)]
+        );
+        assert!(dom.matches("<circle").count() >= 24, "the candidates' dots");
+    } else {
+        eprintln!("NOTICE: chromium is not installed; the browser check of tune.html is skipped");
+    }
     for bad in [
         vec![
             "tune",

@@ -28,8 +28,10 @@ th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}
 
 /// A metric's label and unit from its name's suffix (`tracking_rms_m` → "tracking rms", "m").
 pub fn metric_label(name: &str) -> (String, &'static str) {
-    const UNITS: [(&str, &str); 8] = [
+    const UNITS: [(&str, &str); 10] = [
         ("_within_2mm", "fraction"),
+        ("_nm_s", "N·m/s"),
+        ("_j", "J"),
         ("_fraction", "fraction"),
         ("_mm", "mm"),
         ("_nm", "N·m"),

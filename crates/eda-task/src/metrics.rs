@@ -63,6 +63,25 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
                 .flat_map(|k| log.row(k)[t0..t0 + n].iter().copied())
                 .fold(0.0, |acc: f64, x| acc.max(x.abs())),
         );
+        // the largest change of any joint's torque per second between two ticks
+        let rate = (a + 1..b)
+            .flat_map(|k| {
+                let dt = log.row(k)[0] - log.row(k - 1)[0];
+                (0..n).map(move |i| (log.row(k)[t0 + i] - log.row(k - 1)[t0 + i]).abs() / dt)
+            })
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        m.insert("torque_rate_max_nm_s".into(), rate);
+        // the controller's work on the arm, Σ τ·q̇ Δt (J; negative: the impedance absorbed)
+        if let Some(v0) = log.find(Quantity::JointVelocity(0)) {
+            let work: f64 = (a + 1..b)
+                .map(|k| {
+                    let (r, dt) = (log.row(k), log.row(k)[0] - log.row(k - 1)[0]);
+                    (0..n).map(|i| r[t0 + i] * r[v0 + i]).sum::<f64>() * dt
+                })
+                .sum();
+            m.insert("work_j".into(), work);
+        }
     }
     m
 }

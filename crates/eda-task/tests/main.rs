@@ -427,6 +427,26 @@ fn metrics_over_a_window_of_a_phase_sit_beside_the_whole_phase() {
         .flat_map(|k| run.log.row(k)[tau1..tau1 + 7].to_vec())
         .fold(0.0f64, |a, x| a.max(x.abs()));
     assert_eq!(late, max);
+    // the torque rate and the controller's work, recomputed from the log
+    let (t, n) = (run.log.values(eda::log::Quantity::Time), 7);
+    let qd1 = run.log.find(eda::log::Quantity::JointVelocity(0)).unwrap();
+    let (mut rate, mut work) = (0.0f64, 0.0);
+    for k in p.rows.0 + 1..p.rows.1 {
+        let (r, r0, dt) = (run.log.row(k), run.log.row(k - 1), t[k] - t[k - 1]);
+        for i in 0..n {
+            rate = rate.max((r[tau1 + i] - r0[tau1 + i]).abs() / dt);
+            work += r[tau1 + i] * r[qd1 + i] * dt;
+        }
+    }
+    assert!(
+        (m["torque_rate_max_nm_s"] - rate).abs() <= 1e-9 * rate,
+        "{rate}"
+    );
+    assert!(
+        (m["work_j"] - work).abs() <= 1e-9 * work.abs().max(1e-9),
+        "{work}"
+    );
+    assert!(rate > 0.0 && work != 0.0);
     assert!(!run.phases[1].metrics.contains_key("window_torque_max_nm"));
     // a window outside the phase is refused by key
     spec.phases[0].metrics_window_s = Some([0.5, 2.0]);

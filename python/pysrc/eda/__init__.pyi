@@ -124,8 +124,16 @@ class Controller:
     def __init__(self, model: Model) -> None: ...
     def add_joint_damping(self, b: ArrayLike) -> None: ...
     def add_position(
-        self, frame: str, k: ArrayLike, b: ArrayLike, p0: Sequence[float], damping_mode: str = "velocity_error"
-    ) -> None: ...
+        self,
+        frame: str,
+        k: ArrayLike,
+        b: ArrayLike,
+        p0: Optional[Sequence[float]] = None,
+        damping_mode: str = "velocity_error",
+        times: Optional[ArrayLike] = None,
+        positions: Optional[ArrayLike] = None,
+    ) -> None:
+        """A position impedance held at p0, or following sampled positions (a C² spline)."""
     def add_orientation(
         self, frame: str, k: ArrayLike, b: ArrayLike, r0: ArrayLike, damping_mode: str = "absolute"
     ) -> None: ...
