@@ -946,39 +946,7 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     );
     let page = std::fs::read_to_string(tune.join("tune.html")).unwrap();
     assert!(page.matches("<svg").count() >= 4, "figures on the page");
-    // in a real browser: the page parses and its figures are there, with their dots
-    if let Some(chromium) = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .find(|p| std::path::Path::new(p).exists())
-    {
-        let dom = Command::new(chromium)
-            .args([
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--dump-dom",
-            ])
-            .arg(format!(
-                "--user-data-dir={}",
-                out.join("chromium-profile").display()
-            ))
-            .arg(format!("file://{}", tune.join("tune.html").display()))
-            .output()
-            .unwrap();
-        let dom = String::from_utf8_lossy(&dom.stdout);
-        assert!(
-            dom.matches("<svg").count() >= 4,
-            "{}",
-            &dom[..dom.len().min(300)]
-        );
-        assert!(dom.matches("<circle").count() >= 24, "the candidates' dots");
-    } else {
-        eprintln!("NOTICE: chromium is not installed; the browser check of tune.html is skipped");
-    }
+    tune_page_in_a_browser(&out, &tune.join("tune.html"));
     for bad in [
         vec![
             "tune",
@@ -1012,4 +980,40 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
         let (code, _, err) = eda(&bad);
         assert_eq!(code, 2, "{bad:?}: {err}");
     }
+}
+
+/// tune.html in headless Chromium: it parses, and its figures are there with their dots.
+fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
+    let Some(chromium) = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists())
+    else {
+        eprintln!("NOTICE: chromium is not installed; the browser check of tune.html is skipped");
+        return;
+    };
+    let dom = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--dump-dom",
+        ])
+        .arg(format!(
+            "--user-data-dir={}",
+            out.join("chromium-profile").display()
+        ))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.matches("<svg").count() >= 4,
+        "{}",
+        &dom[..dom.len().min(300)]
+    );
+    assert!(dom.matches("<circle").count() >= 24, "the candidates' dots");
 }

@@ -162,37 +162,50 @@ pub(crate) fn build_trajectory(
                 start_s,
                 times,
             } => {
-                let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
-                if demo.dim() != 3 {
-                    return Err(invalid(
-                        spec,
-                        key,
-                        format!(
-                            "{} has {} position columns; expected 3 (x, y, z in m)",
-                            file,
-                            demo.dim()
-                        ),
-                    ));
-                }
-                let pos = demo
-                    .positions
-                    .iter()
-                    .map(|p| Vector3::new(p[0], p[1], p[2]))
-                    .collect();
-                // played maps phase time start to the first row; the file's clock shifts it
-                let start = match times {
-                    SampledTimes::FromFirstRow => *start_s,
-                    SampledTimes::AsInFile => start_s + demo.times[0] / speed,
-                };
-                let t = SampledTrajectory::from_positions(demo.times.clone(), pos)
-                    .map_err(err)?
-                    .played(start, *speed)
-                    .map_err(err)?;
-                x0.add(t);
+                x0.add(sampled(spec, &key, file, *speed, *start_s, *times)?);
             }
         }
     }
     Ok(x0)
+}
+
+/// A `sampled` term: the CSV's (t, x, y, z) as a C² spline, played from `start_s` at `speed`,
+/// from its first row or on its own clock.
+fn sampled(
+    spec: &TaskSpec,
+    key: &str,
+    file: &str,
+    speed: f64,
+    start_s: f64,
+    times: SampledTimes,
+) -> Result<SampledTrajectory<3>, TaskError> {
+    let err = |e: eda::Error| invalid(spec, key.to_owned(), e);
+    let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
+    if demo.dim() != 3 {
+        return Err(invalid(
+            spec,
+            key.to_owned(),
+            format!(
+                "{} has {} position columns; expected 3 (x, y, z in m)",
+                file,
+                demo.dim()
+            ),
+        ));
+    }
+    let pos = demo
+        .positions
+        .iter()
+        .map(|p| Vector3::new(p[0], p[1], p[2]))
+        .collect();
+    // played maps phase time start to the first row; the file's clock shifts it
+    let start = match times {
+        SampledTimes::FromFirstRow => start_s,
+        SampledTimes::AsInFile => start_s + demo.times[0] / speed,
+    };
+    SampledTrajectory::from_positions(demo.times.clone(), pos)
+        .map_err(err)?
+        .played(start, speed)
+        .map_err(err)
 }
 
 /// The controller of phase `index` of `spec` for the robot at `q` (an orientation "hold" and

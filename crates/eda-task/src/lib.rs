@@ -48,6 +48,8 @@ pub mod record;
 pub mod runner;
 pub mod scene;
 pub mod schema;
+mod schema_robot;
+mod session;
 pub mod stability;
 pub mod validate;
 

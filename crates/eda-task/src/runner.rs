@@ -21,7 +21,9 @@ use crate::build::{build_controller, build_trajectory};
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
 use crate::metrics::phase_metrics;
-use crate::schema::{Actuation, Approach, PhaseSpec, TaskSpec, TermSpec};
+use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
+use crate::session::{approach, run_hold};
+pub use crate::session::{plan_approach, ApproachPlan, HoldResult, MAX_APPROACH_S};
 use crate::validate::start_guess;
 
 /// How to run a task.
@@ -175,46 +177,6 @@ pub struct PhasesRun {
     pub hold: Option<HoldResult>,
 }
 
-/// The move from where the robot stands to phase 0's first virtual pose (`robot.approach`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ApproachPlan {
-    /// How far the first virtual position is from the measured one (m).
-    pub position_m: f64,
-    /// How far the first orientation reference is (rad).
-    pub angle_rad: f64,
-    /// How far the first joint reference is (rad, the largest joint).
-    pub joint_rad: f64,
-    /// The minimum-jerk move's duration (s).
-    pub duration_s: f64,
-    /// The hold at the start before phase 0 (s).
-    pub hold_s: f64,
-}
-
-/// The longest approach (s): a robot farther than this from its task's start is refused.
-pub const MAX_APPROACH_S: f64 = 120.0;
-
-/// Peak over mean speed of a minimum-jerk move (15/8).
-const MINIMUM_JERK_PEAK: f64 = 1.875;
-
-impl std::fmt::Display for ApproachPlan {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "approach: phase 0 starts {:.3} m, {:.3} rad (orientation), {:.3} rad (joints) away from the measured pose; a minimum-jerk move there over {:.2} s, then {:.2} s of hold",
-            self.position_m, self.angle_rad, self.joint_rad, self.duration_s, self.hold_s
-        )
-    }
-}
-
-/// How the hold after the last phase ended.
-#[derive(Clone, Debug, PartialEq)]
-pub struct HoldResult {
-    /// How long it held (s).
-    pub duration_s: f64,
-    /// Why it ended: the robot ended the session, `hold_s` elapsed, a stop, or a fault.
-    pub ended: String,
-}
-
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
 /// phase's controller and check that its virtual trajectory starts near the robot (the
 /// phase's `max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`) or bridge the jump
@@ -265,112 +227,6 @@ pub fn start_phase(
     }
     crate::stability::refuse_unstable(spec, i, &mut c, q, options.loop_delay_periods)?;
     Ok(c)
-}
-
-/// The approach phase 0 needs from q (`robot.approach = "move"`, no `bridge_s` on phase 0,
-/// a start beyond phase 0's bounds), or `None`; an approach longer than [`MAX_APPROACH_S`] is
-/// refused. `c` is phase 0's controller built at q.
-pub fn plan_approach(
-    spec: &TaskSpec,
-    c: &mut Controller,
-    q: &[f64],
-) -> Result<Option<ApproachPlan>, TaskError> {
-    let p = &spec.phases[0];
-    if spec.robot.approach == Approach::Refuse || p.bridge_s.is_some() {
-        return Ok(None);
-    }
-    let (dp, da, dq) = c.mismatch(0.0, q);
-    if dp <= p.max_start_jump_m && da <= p.max_start_angle_rad && dq <= p.max_start_joint_rad {
-        return Ok(None);
-    }
-    let r = &spec.robot;
-    let duration_s = (MINIMUM_JERK_PEAK
-        * (dp / r.approach_speed_m_s).max(da.max(dq) / r.approach_speed_rad_s))
-    .max(0.5);
-    let plan = ApproachPlan {
-        position_m: dp,
-        angle_rad: da,
-        joint_rad: dq,
-        duration_s,
-        hold_s: r.approach_hold_s,
-    };
-    if duration_s > MAX_APPROACH_S {
-        return Err(invalid(
-            spec,
-            "robot.approach".into(),
-            format!("{plan}: longer than {MAX_APPROACH_S} s; bring the robot nearer phase 0's start, raise approach_speed_m_s / approach_speed_rad_s, or set approach = \"refuse\""),
-        ));
-    }
-    Ok(Some(plan))
-}
-
-/// How an approach ended: the fault that stopped it (with its time), and the last measured q.
-type ApproachEnd = (Option<(Fault, f64)>, Option<Vec<f64>>);
-
-/// Run the approach on `robot` with phase 0's controller `c` (built at q): every reference
-/// held at its start, bridged from q over the plan's duration, then held. Unlogged; returns
-/// the fault that ended it, if any, with its time, and the last measured q.
-fn run_approach<R: Robot>(
-    spec: &TaskSpec,
-    model: &Model,
-    robot: &mut Guarded<R>,
-    mut c: Controller,
-    plan: &ApproachPlan,
-    q: &[f64],
-    options: &TaskOptions,
-) -> Result<ApproachEnd, TaskError> {
-    let key = || "robot.approach".to_owned();
-    c.freeze_at(0.0);
-    let lift = Vector3::new(0.0, 0.0, spec.phases[0].bridge_lift_m);
-    c.bridge_from(0.0, q, plan.duration_s, lift)
-        .map_err(|e| invalid(spec, key(), e))?;
-    let mut scratch = Log::for_run(&c, robot);
-    let opts = RunOptions {
-        stop: options.stop.as_deref(),
-        ..RunOptions::new(plan.duration_s + plan.hold_s, 0, spec.velocity_filter_alpha)
-    };
-    let out = run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, key(), e))?;
-    if out.fault == Some(Fault::Interrupted) {
-        damp(spec, model, robot, options.stop_ramp_s)?;
-    }
-    let end = last_state(&scratch, model.dof()).map(|(q, _)| q);
-    Ok((out.fault.map(|f| (f, out.end_time_s)), end))
-}
-
-/// After the last phase: its controller `c`, every reference held where it ended, for up to
-/// `options.hold_s`, the q̇ estimate continued from `previous`. Unlogged.
-fn run_hold<R: Robot>(
-    spec: &TaskSpec,
-    model: &Model,
-    robot: &mut Guarded<R>,
-    mut c: Controller,
-    previous: Option<(Vec<f64>, Vec<f64>)>,
-    options: &TaskOptions,
-) -> Result<HoldResult, TaskError> {
-    let last = spec.phases.len() - 1;
-    c.freeze_at(spec.phases[last].duration_s * options.time_scale);
-    let mut scratch = Log::for_run(&c, robot);
-    let opts = RunOptions {
-        stop: options.stop.as_deref(),
-        continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
-        ..RunOptions::new(options.hold_s, last, spec.velocity_filter_alpha)
-    };
-    let out =
-        run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "hold".into(), e))?;
-    let held = scratch.rows() as f64 * robot.period_s();
-    let ended = match out.fault {
-        None => format!("hold_s ({} s) elapsed", options.hold_s),
-        Some(Fault::Stopped) => "the robot ended the session".into(),
-        Some(Fault::Interrupted) => {
-            damp(spec, model, robot, options.stop_ramp_s)?;
-            "stopped from outside".into()
-        }
-        Some(f) => format!("fault: {f}"),
-    };
-    Ok(HoldResult {
-        duration_s: held,
-        ended,
-    })
 }
 
 /// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
@@ -455,12 +311,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
         // run, so that nothing heavy runs between two phases' ticks on a real robot
         world.end_phase(robot.inner(), i);
         paths_after_phase.push(paths.len());
-        let t = |k: usize| log.row(k)[0];
-        let span_s = if log.rows() > row0 {
-            (t(row0), t(log.rows() - 1) + robot.period_s())
-        } else {
-            (out.end_time_s, out.end_time_s)
-        };
+        let span_s = span(&log, row0, robot.period_s(), out.end_time_s);
         let mut metrics = BTreeMap::new();
         if spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn {
             let ticks = robot.limit_excursions() - excursions0;
@@ -486,34 +337,9 @@ pub fn run_phases<R: Robot, W: World<R>>(
         _ => None,
     };
     if let Some(s) = &stream {
-        s.borrow_mut()
-            .finish(&log)
-            .map_err(|source| TaskError::Io {
-                path: options
-                    .log_path
-                    .as_ref()
-                    .map_or(String::new(), |p| p.display().to_string()),
-                source,
-            })?;
+        finish_stream(s, &log, options)?;
     }
-    for (p, spec_p) in phases.iter_mut().zip(&spec.phases) {
-        p.metrics.extend(phase_metrics(&log, p.rows.0, p.rows.1));
-        if let Some(w) = spec_p.metrics_window_s {
-            // rows whose phase time lies in the window (the phase's time runs scaled)
-            let (from, to) = (w[0] * options.time_scale, w[1] * options.time_scale);
-            let t0 = p.span_s.0;
-            let inside = |k: &usize| {
-                let t = log.row(*k)[0] - t0;
-                t >= from - 1e-9 && t <= to + 1e-9
-            };
-            let rows: Vec<usize> = (p.rows.0..p.rows.1).filter(inside).collect();
-            if let (Some(&a), Some(&b)) = (rows.first(), rows.last()) {
-                for (k, v) in phase_metrics(&log, a, b + 1) {
-                    p.metrics.insert(format!("window_{k}"), v);
-                }
-            }
-        }
-    }
+    add_metrics(spec, options, &log, &mut phases);
     let mut run = PhasesRun {
         log,
         phases,
@@ -528,40 +354,58 @@ pub fn run_phases<R: Robot, W: World<R>>(
     Ok(run)
 }
 
-/// The approach before phase 0, when it needs one: planned from where the robot stands
-/// (`start_q`, updated to where the approach ends), announced, run. Returns the plan and the
-/// fault that ended it, if any.
-#[allow(clippy::type_complexity)]
-fn approach<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
-    model: &Model,
-    robot: &mut Guarded<R>,
-    start_q: &mut Vec<f64>,
+/// The robot time a phase's rows span (from its first tick to a period after its last).
+fn span(log: &Log, row0: usize, period_s: f64, end_s: f64) -> (f64, f64) {
+    if log.rows() > row0 {
+        (log.row(row0)[0], log.row(log.rows() - 1)[0] + period_s)
+    } else {
+        (end_s, end_s)
+    }
+}
+
+/// Write the streamed log's last rows.
+fn finish_stream(
+    stream: &RefCell<LogStream>,
+    log: &Log,
     options: &TaskOptions,
-    world: &mut W,
-    cache: &mut TaskCache,
-) -> Result<(Option<ApproachPlan>, Option<(Fault, f64)>), TaskError> {
-    if let Some(q) = world.configuration(robot.inner()) {
-        *start_q = q;
+) -> Result<(), TaskError> {
+    stream
+        .borrow_mut()
+        .finish(log)
+        .map_err(|source| TaskError::Io {
+            path: options
+                .log_path
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string()),
+            source,
+        })
+}
+
+/// Each phase's metrics from the log (beside what the loop recorded, such as the joint-limit
+/// excursions), and over its `metrics_window_s` as `window_…`.
+fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [PhaseResult]) {
+    for (p, spec_p) in phases.iter_mut().zip(&spec.phases) {
+        p.metrics.extend(phase_metrics(log, p.rows.0, p.rows.1));
+        if let Some(w) = spec_p.metrics_window_s {
+            // rows whose phase time lies in the window (the phase's time runs scaled)
+            let (from, to) = (w[0] * options.time_scale, w[1] * options.time_scale);
+            let t0 = p.span_s.0;
+            let inside = |k: &usize| {
+                let t = log.row(*k)[0] - t0;
+                t >= from - 1e-9 && t <= to + 1e-9
+            };
+            let rows: Vec<usize> = (p.rows.0..p.rows.1).filter(inside).collect();
+            if let (Some(&a), Some(&b)) = (rows.first(), rows.last()) {
+                for (k, v) in phase_metrics(log, a, b + 1) {
+                    p.metrics.insert(format!("window_{k}"), v);
+                }
+            }
+        }
     }
-    let mut c = crate::build::phase_controller(spec, model, 0, start_q, cache)?;
-    let Some(plan) = plan_approach(spec, &mut c, start_q)? else {
-        return Ok((None, None));
-    };
-    if let Some(n) = &options.notices {
-        (n.0)(&plan.to_string());
-    }
-    crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
-    world.begin_phase(robot.inner_mut(), 0, &spec.phases[0]);
-    let (fault, end) = run_approach(spec, model, robot, c, &plan, start_q, options)?;
-    if let Some(q) = world.configuration(robot.inner()).or(end) {
-        *start_q = q;
-    }
-    Ok((Some(plan), fault))
 }
 
 /// The measured q and the q̇ estimate of the log's last row, when it has one.
-fn last_state(log: &Log, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+pub(crate) fn last_state(log: &Log, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     let row = log.row(log.rows().checked_sub(1)?);
     let q0 = log.find(Quantity::JointPosition(0))?;
     let qd0 = log.find(Quantity::JointVelocity(0))?;
@@ -587,7 +431,7 @@ fn open_stream(
 
 /// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being
 /// answered, and slows), not logged.
-fn damp<R: Robot>(
+pub(crate) fn damp<R: Robot>(
     spec: &TaskSpec,
     model: &Model,
     robot: &mut Guarded<R>,

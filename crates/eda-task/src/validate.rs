@@ -294,6 +294,12 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
             ));
         }
     }
+    check_gains(spec, i, p)
+}
+
+/// Every gain of phase `i` within its documented maximum, every damping given once.
+fn check_gains(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError> {
+    let key = |s: &str| format!("phases[{i}].{s}");
     let (kt, kr) = MAX_STIFFNESS;
     let (bt, br) = MAX_DAMPING;
     if let Some(b) = &p.joint_damping {
