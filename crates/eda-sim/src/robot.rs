@@ -79,6 +79,9 @@ pub struct SimRobot {
     /// both are left out, which is the same dynamics for less work.
     gravity_cancels: bool,
     config: SimConfig,
+    /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
+    viscous: Vec<f64>,
+    coulomb: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     time_s: f64,
@@ -106,7 +109,45 @@ impl SimRobot {
         config.validate()?;
         let n = model.dof();
         let mut plant = model.clone();
-        let gravity_cancels = config.gravity_compensation;
+        let per_joint = |key: &str, v: &Option<Vec<f64>>, all: f64| -> eda::Result<Vec<f64>> {
+            match v {
+                Some(v) if v.len() != n => Err(eda::Error::DimensionMismatch {
+                    what: format!("sim {key}"),
+                    got: v.len(),
+                    expected: n,
+                }),
+                Some(v) => Ok(v.clone()),
+                None => Ok(vec![all; n]),
+            }
+        };
+        let viscous = per_joint(
+            "joint_viscous_friction",
+            &config.joint_viscous_friction,
+            config.viscous_friction,
+        )?;
+        let coulomb = per_joint(
+            "joint_coulomb_friction",
+            &config.joint_coulomb_friction,
+            config.coulomb_friction,
+        )?;
+        let scale = per_joint("armature_scale", &config.armature_scale, 1.0)?;
+        let armature: Vec<f64> = plant
+            .joints()
+            .iter()
+            .zip(&scale)
+            .map(|(j, s)| j.armature * s)
+            .collect();
+        plant.set_armature(&armature)?;
+        if let Some(p) = config.payload {
+            let point = eda::model::RigidInertia::from_com(
+                p.mass_kg,
+                Vector3::from(p.com_m),
+                nalgebra::Matrix3::zeros(),
+            );
+            plant.add_payload(plant.tip(), point)?;
+        }
+        // an unmodelled payload's weight is not compensated: then gravity acts on the plant
+        let gravity_cancels = config.gravity_compensation && config.payload.is_none();
         if gravity_cancels {
             plant.gravity = Vector3::zeros();
         }
@@ -132,6 +173,8 @@ impl SimRobot {
             signals: [0.0; 4],
             rng: config.seed,
             q_cmd_prev: None,
+            viscous,
+            coulomb,
             config,
         })
     }
@@ -299,8 +342,8 @@ impl SimRobot {
         for i in 0..n {
             let qd = self.qd[i];
             let mut t = self.tau_command[i] + self.tau_contact[i]
-                - self.config.viscous_friction * qd
-                - self.config.coulomb_friction * qd / (qd * qd + eps * eps).sqrt();
+                - self.viscous[i] * qd
+                - self.coulomb[i] * qd / (qd * qd + eps * eps).sqrt();
             if self.config.gravity_compensation && !self.gravity_cancels {
                 t += self.compensation_data.gravity[i];
             }

@@ -7,5 +7,6 @@ mod fuzz;
 mod limits;
 mod nullspace;
 mod paper_tasks;
+mod plant;
 mod sim;
 mod stability;

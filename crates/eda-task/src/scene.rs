@@ -259,6 +259,27 @@ pub struct SimSpec {
     /// is at the command a period later; no contact); or a drive-side servo on the simulated
     /// dynamics (contact, friction and canvas included).
     pub position_servo: Option<PositionServo>,
+    /// The simulated arm's rotor inertia as a factor of the model's, per joint (the
+    /// controller's model keeps the model's): an arm whose apparent inertia differs.
+    pub armature_scale: Option<Vec<f64>>,
+    /// Viscous friction per joint (N·m·s/rad), instead of `viscous_friction` for every joint.
+    pub joint_viscous_friction: Option<Vec<f64>>,
+    /// Coulomb friction per joint (N·m), instead of `coulomb_friction` for every joint.
+    pub joint_coulomb_friction: Option<Vec<f64>>,
+    /// An unmodelled payload on the tip's body: the simulated arm carries it, the robot's
+    /// gravity compensation does not know it.
+    pub payload: Option<Payload>,
+}
+
+/// A point mass fixed to the tip frame's body.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    /// Its mass (kg), 0 to 50.
+    pub mass_kg: f64,
+    /// Where it sits in the tip frame (m).
+    #[serde(default)]
+    pub com_m: [f64; 3],
 }
 
 /// A drive-side joint position servo, as a position-controlled robot runs it: each command is
@@ -292,6 +313,41 @@ impl SimSpec {
             false,
         )?;
         check_value("sim", "q_noise_rad", self.q_noise_rad, true)?;
+        let per_joint = [
+            ("armature_scale", &self.armature_scale, 10.0, false),
+            (
+                "joint_viscous_friction",
+                &self.joint_viscous_friction,
+                1e3,
+                true,
+            ),
+            (
+                "joint_coulomb_friction",
+                &self.joint_coulomb_friction,
+                1e3,
+                true,
+            ),
+        ];
+        for (key, values, max, zero) in per_joint {
+            for v in values.iter().flatten() {
+                check_value("sim", key, *v, zero)?;
+                if *v > max {
+                    return Err(eda::Error::InvalidValue {
+                        what: "sim".into(),
+                        message: format!("{key} entry {v} is more than {max}"),
+                    });
+                }
+            }
+        }
+        if let Some(p) = &self.payload {
+            check_value("sim", "payload.mass_kg", p.mass_kg, true)?;
+            if p.mass_kg > 50.0 || p.com_m.iter().any(|x| !(x.is_finite() && x.abs() <= 2.0)) {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: "payload: mass_kg at most 50, com_m within 2 m of the tip".into(),
+                });
+            }
+        }
         if let Some(servo) = self.position_servo {
             check_value(
                 "position_servo",
@@ -322,6 +378,10 @@ impl Default for SimSpec {
             seed: 1,
             torque_limits: true,
             position_servo: None,
+            armature_scale: None,
+            joint_viscous_friction: None,
+            joint_coulomb_friction: None,
+            payload: None,
         }
     }
 }
