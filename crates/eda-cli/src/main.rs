@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod calibrate_cmd;
 mod check_cmd;
 mod fri_cmd;
 mod learn_cmd;
@@ -46,6 +47,8 @@ enum Command {
     /// Choose impedances: sweep task-file keys in simulation against objectives and
     /// constraints.
     Tune(tune_cmd::TuneArgs),
+    /// Fit the simulated arm (rotor inertia, joint friction, payload) to logs of a real one.
+    Calibrate(calibrate_cmd::CalibrateArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -90,6 +93,7 @@ fn main() -> ExitCode {
         Command::Learn(args) => learn_cmd::run(&args),
         Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
         Command::Tune(args) => tune_cmd::tune(&args),
+        Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

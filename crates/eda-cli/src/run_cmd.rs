@@ -57,6 +57,10 @@ pub struct RunArgs {
     /// stopped; then stop answering, as KUKA's client examples end.
     #[arg(long, default_value_t = 0.0, value_parser = parse_hold, allow_negative_numbers = true)]
     hold_s: f64,
+    /// Apply a calibration file (`eda calibrate -o CAL.toml`) to the simulated arm of every
+    /// task (as `robot.calibration` in a task file does); the run record names it.
+    #[arg(long)]
+    calibration: Option<PathBuf>,
 }
 
 fn parse_hold(s: &str) -> Result<f64, String> {
@@ -99,10 +103,39 @@ pub fn run_files(
     level: ReportLevel,
     hold_s: f64,
 ) -> Result<Vec<Written>, Failure> {
-    let specs: Vec<_> = files
+    run_files_with(files, out, time_scale, actuation, level, hold_s, None)
+}
+
+/// Apply the calibration file (when given) to every task's simulated arm.
+fn calibrate_all(
+    specs: &mut [eda_task::TaskSpec],
+    calibration: Option<&Path>,
+) -> Result<(), Failure> {
+    if let Some(c) = calibration {
+        let c = std::path::absolute(c).unwrap_or_else(|_| c.to_path_buf());
+        for s in specs {
+            s.apply_calibration(&c.display().to_string())
+                .map_err(task_error)?;
+        }
+    }
+    Ok(())
+}
+
+/// [`run_files`] with a calibration file applied to every task's simulated arm.
+pub fn run_files_with(
+    files: &[PathBuf],
+    out: &Path,
+    time_scale: f64,
+    actuation: Option<Actuation>,
+    level: ReportLevel,
+    hold_s: f64,
+    calibration: Option<&Path>,
+) -> Result<Vec<Written>, Failure> {
+    let mut specs: Vec<_> = files
         .iter()
         .map(|f| load(f, actuation))
         .collect::<Result<_, _>>()?;
+    calibrate_all(&mut specs, calibration)?;
     refuse_shared_names(files, &specs)?;
     let bar = RunProgress::new();
     let mut results = Vec::new();
@@ -164,13 +197,14 @@ pub fn run_files(
 /// `eda run`.
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.robot == RobotTarget::Sim {
-        return run_files(
+        return run_files_with(
             &a.tasks,
             &a.out,
             a.time_scale,
             a.actuation,
             a.report,
             a.hold_s,
+            a.calibration.as_deref(),
         )
         .map(|_| ());
     }
@@ -178,11 +212,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         busy_poll: a.busy_poll,
         realtime_priority: a.realtime_priority,
     };
-    let specs: Vec<_> = a
+    let mut specs: Vec<_> = a
         .tasks
         .iter()
         .map(|f| load(f, a.actuation))
         .collect::<Result<_, _>>()?;
+    // over fri-sim the simulated robot side is the calibrated arm
+    calibrate_all(&mut specs, a.calibration.as_deref())?;
     refuse_shared_names(&a.tasks, &specs)?;
     for spec in specs {
         let start = Instant::now();

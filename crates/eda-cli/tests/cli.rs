@@ -1017,3 +1017,120 @@ fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
     );
     assert!(dom.matches("<circle").count() >= 24, "the candidates' dots");
 }
+
+/// `eda calibrate` fits the simulated arm to a log of a "real" one (here: the simulator with
+/// lighter rotors and a 2 kg payload), and `eda run --calibration` then reproduces that log.
+#[test]
+fn calibrate_fits_a_log_and_run_applies_the_fit() {
+    let out = out_dir("calibrate");
+    let nominal = r#"
+name = "excite"
+control_period_s = 0.003
+[robot]
+initial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]
+[[phases]]
+name = "move"
+duration_s = 3.0
+[[phases.joint_impedance]]
+stiffness = 80.0
+damping = 6.0
+moves = [
+  { start_s = 0.2, duration_s = 1.2, amplitude_rad = [0.3, 0.2, -0.3, 0.3, 0.2, -0.2, 0.3] },
+  { start_s = 1.6, duration_s = 1.2, amplitude_rad = [-0.3, -0.2, 0.3, -0.3, -0.2, 0.2, -0.3] },
+]
+"#;
+    let truth = nominal.replace(
+        "[[phases]]",
+        "[environment.sim]\narmature_scale = [0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8]\npayload = { mass_kg = 2.0 }\n[[phases]]",
+    );
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("nominal.toml"), nominal).unwrap();
+    std::fs::write(out.join("truth.toml"), truth).unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let real = out.join("real");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("truth.toml")),
+        "--report",
+        "none",
+        "--out",
+        &s(&real),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let cal = out.join("cal.toml");
+    let log = real.join("excite/log.csv");
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&log),
+        "--params",
+        "armature,payload",
+        "-o",
+        &s(&cal),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("payload.mass_kg"), "{stdout}");
+    let text = std::fs::read_to_string(&cal).unwrap();
+    assert!(
+        text.contains("[environment.sim]") && text.contains("payload"),
+        "{text}"
+    );
+    let fitted = out.join("fitted");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("nominal.toml")),
+        "--calibration",
+        &s(&cal),
+        "--report",
+        "none",
+        "--out",
+        &s(&fitted),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let read = |p: &std::path::Path| {
+        eda::log::Log::from_csv_str(&std::fs::read_to_string(p).unwrap(), "log").unwrap()
+    };
+    let (a, b) = (read(&log), read(&fitted.join("excite/log.csv")));
+    let q = |l: &eda::log::Log| l.values(eda::log::Quantity::JointPosition(1));
+    let gap = q(&a)
+        .iter()
+        .zip(q(&b))
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f64, f64::max);
+    assert!(
+        gap < 1e-6,
+        "the calibrated run differs from the log by {gap} rad"
+    );
+    let record = std::fs::read_to_string(fitted.join("excite/record.json")).unwrap();
+    assert!(
+        record.contains("cal.toml"),
+        "the record names the calibration"
+    );
+    // mismatched arguments and unknown groups are refused
+    let (code, _, _) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "-o",
+        &s(&cal),
+        "--log",
+        &s(&log),
+        "--log",
+        &s(&log),
+    ]);
+    assert_eq!(code, 2);
+    let (code, _, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&log),
+        "--params",
+        "mass",
+        "-o",
+        &s(&cal),
+    ]);
+    assert_eq!(code, 2, "{err}");
+}

@@ -79,7 +79,63 @@ impl TaskSpec {
         })?;
         let mut spec = Self::from_toml(&text, &path.display().to_string())?;
         spec.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        if let Some(c) = spec.robot.calibration.clone() {
+            spec.apply_calibration(&c)?;
+        }
         Ok(spec)
+    }
+
+    /// Apply a calibration file (`eda calibrate`'s output; relative to the task's folder): its
+    /// `[environment.sim]` rotor-inertia scales, per-joint frictions and payload replace the
+    /// task's, and `robot.calibration` names it (the run record says which). Only those keys
+    /// are read; any other key in the file is refused.
+    pub fn apply_calibration(&mut self, path: &str) -> Result<(), TaskError> {
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct File {
+            environment: Environment,
+        }
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Environment {
+            sim: Sim,
+        }
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Sim {
+            armature_scale: Option<Vec<f64>>,
+            joint_viscous_friction: Option<Vec<f64>>,
+            joint_coulomb_friction: Option<Vec<f64>>,
+            payload: Option<crate::scene::Payload>,
+        }
+        let full = self.resolve(path);
+        let shown = full.display().to_string();
+        let text = eda::io::read_text(&full, MAX_TASK_BYTES)
+            .map_err(|e| invalid(self, "robot.calibration".into(), e))?;
+        let file: File = toml::from_str(&text).map_err(|e| {
+            let line = e.span().map_or(1, |s| line_col(&text, s.start).0);
+            TaskError::Parse {
+                path: shown.clone(),
+                line,
+                column: 1,
+                message: e.message().to_owned(),
+            }
+        })?;
+        let (sim, cal) = (&mut self.environment.sim, file.environment.sim);
+        if cal.armature_scale.is_some() {
+            sim.armature_scale = cal.armature_scale;
+        }
+        if cal.joint_viscous_friction.is_some() {
+            sim.joint_viscous_friction = cal.joint_viscous_friction;
+        }
+        if cal.joint_coulomb_friction.is_some() {
+            sim.joint_coulomb_friction = cal.joint_coulomb_friction;
+        }
+        if cal.payload.is_some() {
+            sim.payload = cal.payload;
+        }
+        self.robot.calibration = Some(shown);
+        Ok(())
     }
 
     /// Parse TOML text; `origin` names it in errors.

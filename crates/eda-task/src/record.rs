@@ -170,6 +170,9 @@ pub struct RunRecord {
     /// How the hold after the last phase went, when there was one.
     #[serde(default)]
     pub hold: Option<String>,
+    /// The calibration file applied to the simulated arm, when one was.
+    #[serde(default)]
+    pub calibration: Option<String>,
 }
 
 /// A check of a [`RunRecord`]: the claim, its bounds, what was measured and the verdict.
@@ -281,6 +284,7 @@ impl TaskRun {
                 .hold
                 .as_ref()
                 .map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
+            calibration: spec.robot.calibration.clone(),
         }
     }
 }

@@ -33,6 +33,10 @@ pub struct RobotSpec {
     /// The joint limits: what a joint past one does, and an optional barrier before them.
     #[serde(default)]
     pub joint_limits: JointLimitsSpec,
+    /// A calibration file written by `eda calibrate` (relative to the task file): its
+    /// `[environment.sim]` values replace the task's for the simulated arm.
+    #[serde(default)]
+    pub calibration: Option<String>,
     /// When phase 0's virtual pose starts away from where the robot stands: move there first
     /// (`"move"`, a minimum-jerk approach with phase 0's gains) or refuse (`"refuse"`).
     #[serde(default)]

@@ -1,0 +1,126 @@
+//! Synthetic ground truth: logs of a simulated arm whose rotors are lighter (×0.6), whose
+//! joints 1–4 have 2 N·m·s/rad of viscous friction and which carries an unmodelled 1.2 kg,
+//! recorded every 15 ms of a 3 ms loop with measurement noise; fitted from the model's values.
+
+use eda_calibrate::{fit, Measurement, Param};
+use eda_task::{TaskOptions, TaskSpec};
+
+/// A joint-space task that moves joints 1–4 (and 5–7 a little) out and back.
+fn task(period_s: f64) -> TaskSpec {
+    let text = format!(
+        r#"
+name = "excite"
+control_period_s = {period_s}
+[robot]
+initial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]
+[[phases]]
+name = "move"
+duration_s = 4.0
+[[phases.joint_impedance]]
+stiffness = 80.0
+damping = 6.0
+moves = [
+  {{ start_s = 0.2, duration_s = 1.2, amplitude_rad = [0.5, 0.3, -0.5, 0.5, 0.4, -0.4, 0.5] }},
+  {{ start_s = 1.6, duration_s = 1.2, amplitude_rad = [-0.5, -0.3, 0.5, -0.5, -0.4, 0.4, -0.5] }},
+  {{ start_s = 3.0, duration_s = 0.9, amplitude_rad = [0.3, -0.2, 0.3, 0.3, 0.2, 0.2, -0.3] }},
+]
+"#
+    );
+    TaskSpec::from_toml(&text, "excite.toml").unwrap()
+}
+
+#[test]
+fn the_excited_parameters_are_recovered_within_10_percent() {
+    let n = 7;
+    let mut truth = task(0.003);
+    let sim = &mut truth.environment.sim;
+    sim.armature_scale = Some(vec![0.6; n]);
+    sim.joint_viscous_friction = Some(vec![2.0, 2.0, 2.0, 2.0, 0.0, 0.0, 0.0]);
+    sim.payload = Some(eda_task::scene::Payload {
+        mass_kg: 1.2,
+        com_m: [0.0; 3],
+    });
+    sim.q_noise_rad = 1e-5;
+    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    // the log every 15 ms (every fifth row)
+    let mut log = run.log.clone();
+    let w = log.layout.names().len();
+    log.data = log.data.chunks(w).step_by(5).flatten().copied().collect();
+    let m = Measurement::from_log(task(0.003), &log).unwrap();
+    let mut params: Vec<Param> = Param::group("armature", n).unwrap();
+    params.extend(Param::group("viscous", n).unwrap());
+    params.extend(Param::group("payload", n).unwrap());
+    let start = std::time::Instant::now();
+    let f = fit(&[m], &params, 20).unwrap();
+    eprintln!(
+        "fit in {:.2} s, {} iterations; RMS {:.2e} → {:.2e} rad",
+        start.elapsed().as_secs_f64(),
+        f.iterations,
+        f.rms_before[0],
+        f.rms_after[0]
+    );
+    let want = |p: &Param| match p {
+        Param::Armature(_) => 0.6,
+        Param::Viscous(i) if *i < 4 => 2.0,
+        Param::Viscous(_) => 0.0,
+        Param::PayloadMass => 1.2,
+        Param::Coulomb(_) => 0.0,
+    };
+    for (k, p) in params.iter().enumerate() {
+        eprintln!(
+            "{:28} {:8.4} ± {:.1e} (truth {}){}",
+            p.name(),
+            f.values[k],
+            f.std[k],
+            want(p),
+            if f.excited[k] { "" } else { "  not excited" }
+        );
+    }
+    let mut checked = 0;
+    for (k, p) in params.iter().enumerate() {
+        let truth = want(p);
+        if f.excited[k] && truth != 0.0 {
+            assert!(
+                (f.values[k] / truth - 1.0).abs() < 0.10,
+                "{}: {} vs {truth}",
+                p.name(),
+                f.values[k]
+            );
+            checked += 1;
+        }
+    }
+    // the large joints' rotors, their friction and the payload are among the excited ones
+    for p in [
+        Param::Armature(0),
+        Param::Armature(1),
+        Param::Armature(3),
+        Param::Viscous(0),
+        Param::Viscous(1),
+        Param::PayloadMass,
+    ] {
+        let k = params.iter().position(|q| *q == p).unwrap();
+        assert!(f.excited[k], "{} not excited", p.name());
+    }
+    assert!(checked >= 6, "{checked}");
+    assert!(f.rms_after[0] < 0.1 * f.rms_before[0]);
+    // a held-out run (other moves): the fitted simulator predicts it to the noise, the model's
+    // values do not
+    let mut other = task(0.003);
+    other.phases[0].joint_impedance[0].moves.truncate(1);
+    other.phases[0].joint_impedance[0].moves[0].amplitude_rad =
+        Some(vec![-0.4, 0.2, 0.4, -0.3, 0.3, 0.3, -0.4]);
+    let mut other_truth = other.clone();
+    other_truth.environment.sim = truth.environment.sim.clone();
+    let held_out = eda_sim::run_task(&other_truth, &TaskOptions::default()).unwrap();
+    let v = Measurement::from_log(other, &held_out.log).unwrap();
+    let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    let (before, after) = (
+        rms(v.residuals(&[], &[])),
+        rms(v.residuals(&params, &f.values)),
+    );
+    eprintln!(
+        "held out: RMS joint error with the model's values {before:.2e}, fitted {after:.2e} rad"
+    );
+    assert!(after < 3e-5 && after < 0.01 * before, "{after} vs {before}");
+}
