@@ -56,6 +56,10 @@ pub struct TuneArgs {
     /// Join the output folders of a sharded sweep (every shard once) into --out.
     #[arg(long, num_args = 1.., conflicts_with_all = ["task", "vary", "lowest", "shard"])]
     merge: Vec<PathBuf>,
+    /// Tune on the fitted arm: a calibration file from `eda calibrate` applied to the task's
+    /// simulated arm (written into best.toml's robot.calibration).
+    #[arg(long, conflicts_with = "merge")]
+    calibration: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "out/tune")]
     out: PathBuf,
@@ -93,7 +97,12 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             "give a task file (or --merge DIR…)"
         )));
     };
-    let spec = load(task, None)?;
+    let mut spec = load(task, None)?;
+    if let Some(c) = &a.calibration {
+        let c = std::path::absolute(c).unwrap_or_else(|_| c.clone());
+        spec.apply_calibration(&c.display().to_string())
+            .map_err(task_error)?;
+    }
     eda_task::check(&spec).map_err(task_error)?;
     let (vary, objectives) = match &a.lowest {
         Some(v) => (vec![v.clone()], vec![]),

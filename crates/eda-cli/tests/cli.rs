@@ -947,6 +947,26 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     let page = std::fs::read_to_string(tune.join("tune.html")).unwrap();
     assert!(page.matches("<svg").count() >= 4, "figures on the page");
     tune_page_in_a_browser(&out, &tune.join("tune.html"));
+    // the one-line question: the lowest drawing stiffness whose ink stays within 8 mm
+    let lowest = out.join("lowest");
+    let (code, stdout, err) = eda(&[
+        "tune",
+        task.to_str().unwrap(),
+        "--lowest",
+        "phases[draw].position[0].stiffness=300..2000:log",
+        "--constraint",
+        "draw.ink_to_demo_mean_mm<=8",
+        "--budget",
+        "10",
+        "--out",
+        lowest.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("best phases[draw].position[0].stiffness"),
+        "{stdout}"
+    );
+    assert!(lowest.join("best.toml").exists());
     for bad in [
         vec![
             "tune",

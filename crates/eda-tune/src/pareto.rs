@@ -22,6 +22,10 @@ pub fn front(evals: &[Evaluation], objectives: &[Objective]) -> Vec<usize> {
     let dominates = |a: &[f64], b: &[f64]| {
         a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
     };
+    if objectives.is_empty() {
+        // nothing to rank by: every feasible candidate, in index order
+        return feasible.into_iter().map(|(i, _)| i).collect();
+    }
     let mut out: Vec<(usize, &Vec<f64>)> = feasible
         .iter()
         .filter(|(_, c)| !feasible.iter().any(|(_, d)| dominates(d, c)))
