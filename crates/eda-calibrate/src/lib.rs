@@ -126,6 +126,52 @@ impl Measurement {
         Ok(Self { spec, times, q, n })
     }
 
+    /// From a CSV of another controller's log: a header `t, q1, …, qn` (more columns are
+    /// ignored; `t` in s from the task's start, q in rad), one row per sample, any spacing.
+    pub fn from_external_csv(spec: TaskSpec, text: &str, origin: &str) -> Result<Self, String> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or(format!("{origin}: empty"))?;
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        if names.first() != Some(&"t") {
+            return Err(format!(
+                "{origin}:1: the first column must be `t` (s), then q1 … qn (rad)"
+            ));
+        }
+        let n = names
+            .iter()
+            .skip(1)
+            .enumerate()
+            .take_while(|(i, c)| **c == format!("q{}", i + 1))
+            .count();
+        if n == 0 {
+            return Err(format!("{origin}:1: no q1 column after t"));
+        }
+        let (mut times, mut q) = (Vec::new(), Vec::new());
+        for (k, line) in lines {
+            let values: Vec<f64> = line
+                .split(',')
+                .take(n + 1)
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| format!("{origin}:{}: {e}", k + 1))?;
+            if values.len() != n + 1 || values.iter().any(|v| !v.is_finite()) {
+                return Err(format!("{origin}:{}: needs {} finite values", k + 1, n + 1));
+            }
+            if times.last().is_some_and(|t: &f64| values[0] <= *t) {
+                return Err(format!("{origin}:{}: time does not increase", k + 1));
+            }
+            times.push(values[0]);
+            q.extend_from_slice(&values[1..]);
+        }
+        if times.len() < 2 {
+            return Err(format!("{origin}: needs at least two samples"));
+        }
+        Ok(Self { spec, times, q, n })
+    }
+
     /// Simulated minus measured q at the logged times for plant parameters `values`; after a
     /// fault, 1 rad per entry.
     pub fn residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {

@@ -14,9 +14,13 @@ pub struct CalibrateArgs {
     /// A task file the arm ran (once per --log, in the same order).
     #[arg(long = "task", required = true)]
     tasks: Vec<PathBuf>,
-    /// eda's log of that run (any decimation; the fit compares at its times).
+    /// The log of that run: eda's own log CSV, or another controller's CSV with the header
+    /// `t,q1,…,qn` (t in s from the task's start, q in rad; any spacing).
     #[arg(long = "log", required = true)]
     logs: Vec<PathBuf>,
+    /// A held-out run, `TASK.toml=LOG.csv`, not fitted: its error is reported before and after.
+    #[arg(long = "validate", value_parser = parse_pair)]
+    validate: Vec<(PathBuf, PathBuf)>,
     /// What to fit: `armature`, `viscous`, `coulomb` (per joint), `payload` (its mass),
     /// comma-separated.
     #[arg(
@@ -42,19 +46,17 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             a.logs.len()
         )));
     }
-    let mut ms = Vec::new();
-    for (t, l) in a.tasks.iter().zip(&a.logs) {
-        let spec = load(t, None)?;
-        eda_task::check(&spec).map_err(task_error)?;
-        let text = eda::io::read_text(l, eda::io::MAX_INPUT_BYTES)
-            .map_err(|e| Failure::Input(anyhow!("{}: {e}", l.display())))?;
-        let log = eda::log::Log::from_csv_str(&text, &l.display().to_string())
-            .map_err(|e| Failure::Input(anyhow!(e)))?;
-        ms.push(
-            Measurement::from_log(spec, &log)
-                .map_err(|e| Failure::Input(anyhow!("{}: {e}", l.display())))?,
-        );
-    }
+    let ms = a
+        .tasks
+        .iter()
+        .zip(&a.logs)
+        .map(|(t, l)| measurement(t, l))
+        .collect::<Result<Vec<_>, _>>()?;
+    let held_out = a
+        .validate
+        .iter()
+        .map(|(t, l)| measurement(t, l))
+        .collect::<Result<Vec<_>, _>>()?;
     let n = ms[0].n;
     if let Some(m) = ms.iter().find(|m| m.n != n) {
         return Err(Failure::Input(anyhow!(
@@ -90,6 +92,15 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             }
         );
     }
+    for ((_, l), m) in a.validate.iter().zip(&held_out) {
+        let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+        println!(
+            "{} (held out): RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
+            l.display(),
+            rms(m.residuals(&[], &[])),
+            rms(m.residuals(&f.params, &f.values))
+        );
+    }
     std::fs::write(&a.output, to_toml(&f, &ms[0].spec.environment.sim, n))
         .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", a.output.display())))?;
     println!(
@@ -98,4 +109,35 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         a.output.display()
     );
     Ok(())
+}
+
+fn parse_pair(s: &str) -> Result<(PathBuf, PathBuf), String> {
+    let (t, l) = s.split_once('=').ok_or("give TASK.toml=LOG.csv")?;
+    Ok((PathBuf::from(t), PathBuf::from(l)))
+}
+
+/// A task file and its log (eda's own, or `t,q1,…,qn`).
+fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurement, Failure> {
+    let spec = load(task, None)?;
+    let dof = eda_task::check(&spec).map_err(task_error)?.dof();
+    let shown = log.display().to_string();
+    let text = eda::io::read_text(log, eda::io::MAX_INPUT_BYTES)
+        .map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?;
+    let m = if text.starts_with("t_s,") {
+        let log =
+            eda::log::Log::from_csv_str(&text, &shown).map_err(|e| Failure::Input(anyhow!(e)))?;
+        Measurement::from_log(spec, &log).map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?
+    } else {
+        // its messages name the file and line
+        Measurement::from_external_csv(spec, &text, &shown)
+            .map_err(|e| Failure::Input(anyhow!(e)))?
+    };
+    if m.n != dof {
+        return Err(Failure::Input(anyhow!(
+            "{shown}: {} joint columns, but {} has {dof} joints",
+            m.n,
+            task.display()
+        )));
+    }
+    Ok(m)
 }

@@ -1128,6 +1128,7 @@ moves = [
         record.contains("cal.toml"),
         "the record names the calibration"
     );
+    calibrate_from_another_controllers_log(&out, &a, &log, &cal);
     // mismatched arguments and unknown groups are refused
     let (code, _, _) = eda(&[
         "calibrate",
@@ -1153,4 +1154,67 @@ moves = [
         &s(&cal),
     ]);
     assert_eq!(code, 2, "{err}");
+}
+
+/// `eda calibrate` on another controller's log (`t,q1,…,q7` every 15 ms, from `a`, eda's log
+/// `log` of the "real" arm): the payload comes back, a held-out run is reported, and bad
+/// external logs are refused with their file and line.
+fn calibrate_from_another_controllers_log(
+    out: &std::path::Path,
+    a: &eda::log::Log,
+    log: &std::path::Path,
+    cal: &std::path::Path,
+) {
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    // another controller's log (t, q1…q7 every 15 ms) fits too, with a held-out run checked
+    let mut external = String::from("t,q1,q2,q3,q4,q5,q6,q7\n");
+    let t = a.values(eda::log::Quantity::Time);
+    let qs: Vec<Vec<f64>> = (0..7)
+        .map(|i| a.values(eda::log::Quantity::JointPosition(i)))
+        .collect();
+    for k in (0..t.len()).step_by(5) {
+        let row: Vec<String> = std::iter::once(t[k])
+            .chain(qs.iter().map(|q| q[k]))
+            .map(|x| x.to_string())
+            .collect();
+        external.push_str(&(row.join(",") + "\n"));
+    }
+    std::fs::write(out.join("external.csv"), external).unwrap();
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&out.join("external.csv")),
+        "--params",
+        "armature,payload",
+        "--validate",
+        &format!("{}={}", s(&out.join("nominal.toml")), s(log)),
+        "-o",
+        &s(&out.join("cal2.toml")),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("(held out)"), "{stdout}");
+    let mass = stdout
+        .lines()
+        .find(|l| l.contains("payload.mass_kg"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap();
+    assert!((mass - 2.0).abs() < 0.02, "{stdout}");
+    std::fs::write(out.join("bad.csv"), "t,q1\n0,0\n0,1\n").unwrap();
+    let (code, _, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&out.join("bad.csv")),
+        "-o",
+        &s(cal),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.csv:3") && err.contains("time does not increase"),
+        "{err}"
+    );
 }
