@@ -28,6 +28,8 @@ pub enum Param {
     Coulomb(usize),
     /// The payload's mass (kg), at the tip frame's origin unless the task's sim gives its place.
     PayloadMass,
+    /// The torque loop's first-order lag (s).
+    TorqueLag,
 }
 
 impl Param {
@@ -38,6 +40,16 @@ impl Param {
             Param::Viscous(i) => format!("joint_viscous_friction[{i}]"),
             Param::Coulomb(i) => format!("joint_coulomb_friction[{i}]"),
             Param::PayloadMass => "payload.mass_kg".into(),
+            Param::TorqueLag => "torque_lag_s".into(),
+        }
+    }
+
+    /// A size below which the parameter counts as near zero (for steps and the excitation
+    /// test).
+    pub fn typical(&self) -> f64 {
+        match self {
+            Param::TorqueLag => 1e-3,
+            _ => 0.1,
         }
     }
 
@@ -47,6 +59,7 @@ impl Param {
             Param::Armature(_) => (0.05, 10.0),
             Param::Viscous(_) | Param::Coulomb(_) => (0.0, 100.0),
             Param::PayloadMass => (0.0, 50.0),
+            Param::TorqueLag => (0.0, 0.1),
         }
     }
 
@@ -58,6 +71,7 @@ impl Param {
             Param::Viscous(i) => at(&sim.joint_viscous_friction, i, sim.viscous_friction),
             Param::Coulomb(i) => at(&sim.joint_coulomb_friction, i, sim.coulomb_friction),
             Param::PayloadMass => sim.payload.map_or(0.0, |p| p.mass_kg),
+            Param::TorqueLag => sim.torque_lag_s,
         }
     }
 
@@ -74,19 +88,22 @@ impl Param {
                 let com_m = sim.payload.map_or([0.0; 3], |p| p.com_m);
                 sim.payload = Some(Payload { mass_kg: x, com_m });
             }
+            Param::TorqueLag => sim.torque_lag_s = x,
         }
     }
 
-    /// The parameters of a group: `armature`, `viscous`, `coulomb` (one per joint), `payload`.
+    /// The parameters of a group: `armature`, `viscous`, `coulomb` (one per joint), `payload`,
+    /// `lag`.
     pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {
         Ok(match name {
             "armature" => (0..n).map(Param::Armature).collect(),
             "viscous" => (0..n).map(Param::Viscous).collect(),
             "coulomb" => (0..n).map(Param::Coulomb).collect(),
             "payload" => vec![Param::PayloadMass],
+            "lag" => vec![Param::TorqueLag],
             other => {
                 return Err(format!(
-                    "'{other}' is not one of armature, viscous, coulomb, payload"
+                    "'{other}' is not one of armature, viscous, coulomb, payload, lag"
                 ))
             }
         })
@@ -247,9 +264,15 @@ fn rms_per_log(ms: &[Measurement], params: &[Param], x: &[f64]) -> Vec<f64> {
 /// Fit `params` of the simulated arm to `ms` from their values in the first task's sim.
 pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Result<Fit, String> {
     let first = ms.first().ok_or("no log to fit")?;
+    // a lag starts at one control period: far below a substep the exact lag is no lag, and the
+    // cost is flat there
+    let period = first.spec.control_period_s;
     let mut x: Vec<f64> = params
         .iter()
-        .map(|p| p.get(&first.spec.environment.sim))
+        .map(|p| match p {
+            Param::TorqueLag => p.get(&first.spec.environment.sim).max(period),
+            _ => p.get(&first.spec.environment.sim),
+        })
         .collect();
     let clamp = |x: &mut [f64]| {
         for (v, p) in x.iter_mut().zip(params) {
@@ -314,7 +337,8 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
     let excited = x
         .iter()
         .zip(&std)
-        .map(|(v, s)| *s <= 0.05 * v.abs().max(0.1))
+        .zip(params)
+        .map(|((v, s), p)| *s <= 0.05 * v.abs().max(p.typical()))
         .collect();
     Ok(Fit {
         params: params.to_vec(),
@@ -333,7 +357,7 @@ fn jacobian(ms: &[Measurement], params: &[Param], x: &[f64], r: &[f64]) -> DMatr
         .into_par_iter()
         .map(|i| {
             let (lo, hi) = params[i].bounds();
-            let mut h = 1e-4 * x[i].abs().max(0.1);
+            let mut h = 1e-4 * x[i].abs().max(params[i].typical());
             if x[i] + h > hi {
                 h = -h;
             }
@@ -392,6 +416,9 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
     }
     if let Some(v) = list(&sim.joint_coulomb_friction) {
         s.push_str(&format!("joint_coulomb_friction = {v}\n"));
+    }
+    if sim.torque_lag_s > 0.0 {
+        s.push_str(&format!("torque_lag_s = {}\n", sim.torque_lag_s));
     }
     if let Some(p) = sim.payload {
         s.push_str(&format!(

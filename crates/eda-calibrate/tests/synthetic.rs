@@ -65,7 +65,7 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         Param::Viscous(i) if *i < 4 => 2.0,
         Param::Viscous(_) => 0.0,
         Param::PayloadMass => 1.2,
-        Param::Coulomb(_) => 0.0,
+        Param::Coulomb(_) | Param::TorqueLag => 0.0,
     };
     for (k, p) in params.iter().enumerate() {
         eprintln!(
@@ -123,4 +123,21 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         "held out: RMS joint error with the model's values {before:.2e}, fitted {after:.2e} rad"
     );
     assert!(after < 3e-5 && after < 0.01 * before, "{after} vs {before}");
+}
+
+#[test]
+fn a_torque_loop_lag_is_recovered_within_10_percent() {
+    let mut truth = task(0.003);
+    truth.environment.sim.torque_lag_s = 0.008;
+    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let params = Param::group("lag", 7).unwrap();
+    let f = fit(&[m], &params, 30).unwrap();
+    eprintln!(
+        "torque lag {:.5} ± {:.1e} s (truth 0.008); RMS {:.2e} → {:.2e} rad",
+        f.values[0], f.std[0], f.rms_before[0], f.rms_after[0]
+    );
+    assert!(f.excited[0]);
+    assert!((f.values[0] / 0.008 - 1.0).abs() < 0.10, "{}", f.values[0]);
 }

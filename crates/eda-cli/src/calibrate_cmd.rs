@@ -21,8 +21,8 @@ pub struct CalibrateArgs {
     /// A held-out run, `TASK.toml=LOG.csv`, not fitted: its error is reported before and after.
     #[arg(long = "validate", value_parser = parse_pair)]
     validate: Vec<(PathBuf, PathBuf)>,
-    /// What to fit: `armature`, `viscous`, `coulomb` (per joint), `payload` (its mass),
-    /// comma-separated.
+    /// What to fit: `armature`, `viscous`, `coulomb` (per joint), `payload` (its mass), `lag`
+    /// (the torque loop's time constant), comma-separated.
     #[arg(
         long,
         value_delimiter = ',',

@@ -82,6 +82,8 @@ pub struct SimRobot {
     /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
     viscous: Vec<f64>,
     coulomb: Vec<f64>,
+    /// The torque the drives apply, lagging the command (`torque_lag_s`).
+    tau_applied: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     time_s: f64,
@@ -175,6 +177,7 @@ impl SimRobot {
             q_cmd_prev: None,
             viscous,
             coulomb,
+            tau_applied: vec![0.0; n],
             config,
         })
     }
@@ -339,9 +342,19 @@ impl SimRobot {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
         }
         let eps = self.config.coulomb_velocity_rad_s;
+        // the drives' first-order lag, exact over the substep (none: the command at once)
+        let lag = self.config.torque_lag_s;
+        if lag > 0.0 {
+            let follow = 1.0 - (-h / lag).exp();
+            for i in 0..n {
+                self.tau_applied[i] += follow * (self.tau_command[i] - self.tau_applied[i]);
+            }
+        } else {
+            self.tau_applied.copy_from_slice(&self.tau_command);
+        }
         for i in 0..n {
             let qd = self.qd[i];
-            let mut t = self.tau_command[i] + self.tau_contact[i]
+            let mut t = self.tau_applied[i] + self.tau_contact[i]
                 - self.viscous[i] * qd
                 - self.coulomb[i] * qd / (qd * qd + eps * eps).sqrt();
             if self.config.gravity_compensation && !self.gravity_cancels {

@@ -107,6 +107,7 @@ impl TaskSpec {
             joint_viscous_friction: Option<Vec<f64>>,
             joint_coulomb_friction: Option<Vec<f64>>,
             payload: Option<crate::scene::Payload>,
+            torque_lag_s: Option<f64>,
         }
         let full = self.resolve(path);
         let shown = full.display().to_string();
@@ -133,6 +134,9 @@ impl TaskSpec {
         }
         if cal.payload.is_some() {
             sim.payload = cal.payload;
+        }
+        if let Some(lag) = cal.torque_lag_s {
+            sim.torque_lag_s = lag;
         }
         self.robot.calibration = Some(shown);
         Ok(())

@@ -269,6 +269,9 @@ pub struct SimSpec {
     /// An unmodelled payload on the tip's body: the simulated arm carries it, the robot's
     /// gravity compensation does not know it.
     pub payload: Option<Payload>,
+    /// The drives' torque loop as a first-order lag of this time constant (s, 0 to 0.1; 0:
+    /// the commanded torque acts at once): τ_applied follows τ_cmd by dτ/dt = (τ_cmd − τ)/T.
+    pub torque_lag_s: f64,
 }
 
 /// A point mass fixed to the tip frame's body.
@@ -339,6 +342,13 @@ impl SimSpec {
                 }
             }
         }
+        check_value("sim", "torque_lag_s", self.torque_lag_s, true)?;
+        if self.torque_lag_s > 0.1 {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: format!("torque_lag_s = {} s is more than 0.1 s", self.torque_lag_s),
+            });
+        }
         if let Some(p) = &self.payload {
             check_value("sim", "payload.mass_kg", p.mass_kg, true)?;
             if p.mass_kg > 50.0 || p.com_m.iter().any(|x| !(x.is_finite() && x.abs() <= 2.0)) {
@@ -382,6 +392,7 @@ impl Default for SimSpec {
             joint_viscous_friction: None,
             joint_coulomb_friction: None,
             payload: None,
+            torque_lag_s: 0.0,
         }
     }
 }
