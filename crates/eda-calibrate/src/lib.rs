@@ -189,6 +189,32 @@ impl Measurement {
         Ok(Self { spec, times, q, n })
     }
 
+    /// The tool (the model's tip frame) position error of the simulated run against the
+    /// measured one at the logged times, RMS and max (m), for plant parameters `values`.
+    pub fn tool_error(&self, params: &[Param], values: &[f64]) -> Result<(f64, f64), String> {
+        let model = eda_task::build::build_model(&self.spec).map_err(|e| e.to_string())?;
+        let tip = model.tip();
+        let mut data = eda::Data::new(&model);
+        let mut at = |q: &[f64]| {
+            eda::kinematics::forward_kinematics(&model, &mut data, q);
+            eda::kinematics::frame_pose(&model, &data, tip).translation
+        };
+        let r = self.residuals(params, values);
+        let (mut sum, mut max) = (0.0f64, 0.0f64);
+        for k in 0..self.times.len() {
+            let measured = &self.q[k * self.n..(k + 1) * self.n];
+            let simulated: Vec<f64> = measured
+                .iter()
+                .zip(&r[k * self.n..(k + 1) * self.n])
+                .map(|(q, d)| q + d)
+                .collect();
+            let e = (at(&simulated) - at(measured)).norm();
+            sum += e * e;
+            max = max.max(e);
+        }
+        Ok(((sum / self.times.len() as f64).sqrt(), max))
+    }
+
     /// Simulated minus measured q at the logged times for plant parameters `values`; after a
     /// fault, 1 rad per entry.
     pub fn residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {

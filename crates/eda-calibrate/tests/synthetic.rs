@@ -123,6 +123,10 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         "held out: RMS joint error with the model's values {before:.2e}, fitted {after:.2e} rad"
     );
     assert!(after < 3e-5 && after < 0.01 * before, "{after} vs {before}");
+    let (tool_before, _) = v.tool_error(&[], &[]).unwrap();
+    let (tool_after, tool_max) = v.tool_error(&params, &f.values).unwrap();
+    eprintln!("held out: tool RMS error {tool_before:.2e} m with the model's values, {tool_after:.2e} m fitted (max {tool_max:.2e})");
+    assert!(tool_after < 1e-4 && tool_after < 0.01 * tool_before);
 }
 
 #[test]

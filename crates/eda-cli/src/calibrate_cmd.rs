@@ -101,6 +101,26 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             rms(m.residuals(&f.params, &f.values))
         );
     }
+    for (m, l) in ms
+        .iter()
+        .zip(&a.logs)
+        .chain(held_out.iter().zip(a.validate.iter().map(|(_, l)| l)))
+    {
+        let before = m
+            .tool_error(&[], &[])
+            .map_err(|e| Failure::Run(anyhow!(e)))?;
+        let after = m
+            .tool_error(&f.params, &f.values)
+            .map_err(|e| Failure::Run(anyhow!(e)))?;
+        println!(
+            "{}: tool position error RMS {:.2} mm (max {:.2}) with the model's values, {:.2} mm (max {:.2}) fitted",
+            l.display(),
+            before.0 * 1e3,
+            before.1 * 1e3,
+            after.0 * 1e3,
+            after.1 * 1e3
+        );
+    }
     std::fs::write(&a.output, to_toml(&f, &ms[0].spec.environment.sim, n))
         .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", a.output.display())))?;
     println!(

@@ -1194,7 +1194,10 @@ fn calibrate_from_another_controllers_log(
         &s(&out.join("cal2.toml")),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(stdout.contains("(held out)"), "{stdout}");
+    assert!(
+        stdout.contains("(held out)") && stdout.contains("tool position error"),
+        "{stdout}"
+    );
     let mass = stdout
         .lines()
         .find(|l| l.contains("payload.mass_kg"))
