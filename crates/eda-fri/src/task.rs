@@ -92,6 +92,12 @@ impl<'a> FriTask<'a> {
     ) -> Result<Self, FriTaskError> {
         let model = build_model(spec)?;
         let cache = TaskCache::prepare(spec)?;
+        // every phase's loop checked now, with a period of delay, before any session: during
+        // one a check would delay the robot's next reply by about a millisecond
+        if eda_task::stability::applies(spec) {
+            let q = eda_task::validate::start_guess(spec, &model)?;
+            eda_task::stability::refuse_any_unstable(spec, &model, &q, 1)?;
+        }
         let client = FriRobot::bind(FriConfig {
             bind: addr,
             joints: model.dof(),
@@ -175,6 +181,7 @@ fn run_on<R: Robot, W: World<R>>(
     // a real robot applies a torque a period after the state it answers (at least)
     let options = TaskOptions {
         loop_delay_periods: options.loop_delay_periods.max(1),
+        stability_at_phase_start: false, // checked in `FriTask::bind`
         ..options.clone()
     };
     let run = run_phases(spec, model, &mut robot, start_q, &options, world, cache)?;

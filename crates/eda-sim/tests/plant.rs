@@ -64,8 +64,7 @@ fn an_unmodelled_payload_makes_the_held_arm_sag_by_its_weight_over_the_stiffness
     eprintln!("sag {sag:.5} m, m g / K_p = {expected:.5} m");
     // the orientation spring and the joint damping take a little of the load
     assert!(sag > 0.7 * expected && sag < 1.05 * expected, "{sag}");
-    // a plant heavier in its rotors moves the same held arm no differently at rest, but a
-    // wrong length is refused
+    // a per-joint list of the wrong length is refused by key
     let spec = TaskSpec::from_toml(
         "name = \"x\"\n[robot]\ninitial_q_rad = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0]\n[environment.sim]\narmature_scale = [1.0]\n[[phases]]\nname = \"p\"\nduration_s = 0.1\njoint_damping = 1.0\n",
         "x.toml",

@@ -48,6 +48,11 @@ pub struct TaskOptions {
     /// Whole control periods between a measurement and its torque taking effect, for the
     /// stability check (0: eda's simulator; a run over FRI uses at least 1).
     pub loop_delay_periods: usize,
+    /// Check each phase's stability when it starts, at the configuration it starts from
+    /// (about a millisecond). A robot with a live session turns it off after checking every
+    /// phase before the session ([`crate::stability::refuse_any_unstable`]), so that nothing
+    /// heavy runs between two of its ticks.
+    pub stability_at_phase_start: bool,
     /// After the last phase, keep commanding its final impedance (every reference held where it
     /// ended) for up to this long (s), until the robot ends the session or the run is stopped
     /// (0: end with the last phase).
@@ -82,6 +87,7 @@ impl TaskOptions {
             log_path: None,
             stream_every_s: 0.1,
             loop_delay_periods: 0,
+            stability_at_phase_start: true,
             hold_s: 0.0,
             notices: None,
         }
@@ -225,7 +231,9 @@ pub fn start_phase(
             }
         }
     }
-    crate::stability::refuse_unstable(spec, i, &mut c, q, options.loop_delay_periods)?;
+    if options.stability_at_phase_start {
+        crate::stability::refuse_unstable(spec, i, &mut c, q, options.loop_delay_periods)?;
+    }
     Ok(c)
 }
 

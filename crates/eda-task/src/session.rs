@@ -181,7 +181,9 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
     if let Some(n) = &options.notices {
         (n.0)(&plan.to_string());
     }
-    crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
+    if options.stability_at_phase_start {
+        crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
+    }
     world.begin_phase(robot.inner_mut(), 0, &spec.phases[0]);
     let (fault, end) = run_approach(spec, model, robot, c, &plan, start_q, options)?;
     if let Some(q) = world.configuration(robot.inner()).or(end) {

@@ -4,6 +4,7 @@
 
 use eda::control::stability::{analyse, spectral_radius_of, LoopTiming, Stability};
 use eda::control::Controller;
+use eda::Model;
 
 use crate::load::{invalid, TaskError};
 use crate::schema::{Actuation, PhaseSpec, TaskSpec};
@@ -94,7 +95,7 @@ pub fn refuse_unstable(
     let t = timing(spec, delay_periods);
     let radius =
         spectral_radius_of(c, q, &t).map_err(|e| invalid(spec, format!("phases[{index}]"), e))?;
-    if radius <= 1.0 + 1e-9 {
+    if radius <= eda::control::stability::UNIT_CIRCLE {
         return Ok(());
     }
     let s = phase_stability(spec, index, c, q, delay_periods)?;
@@ -152,4 +153,20 @@ pub fn describe(phases: &[PhaseStability]) -> String {
         }
         Some((key, m)) => format!("worst margin {m:.1}× ({key})"),
     }
+}
+
+/// [`refuse_unstable`] for every phase, each built at q (the start configuration): for a
+/// robot whose session must not wait between two ticks while a phase's loop is checked.
+pub fn refuse_any_unstable(
+    spec: &TaskSpec,
+    model: &Model,
+    q: &[f64],
+    delay_periods: usize,
+) -> Result<(), TaskError> {
+    let mut cache = crate::TaskCache::default();
+    for i in 0..spec.phases.len() {
+        let mut c = crate::build::phase_controller(spec, model, i, q, &mut cache)?;
+        refuse_unstable(spec, i, &mut c, q, delay_periods)?;
+    }
+    Ok(())
 }

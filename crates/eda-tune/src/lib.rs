@@ -124,7 +124,6 @@ pub fn write(
     problem: Option<&Problem>,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(out)?;
-    let json = |v: &dyn erased::Json| v.to_json();
     std::fs::write(out.join("setup.json"), json(setup))?;
     std::fs::write(out.join("evaluations.json"), json(&tuned.evaluations))?;
     std::fs::write(
@@ -144,15 +143,8 @@ pub fn write(
     std::fs::write(out.join("tune.html"), page::page(setup, tuned))
 }
 
-mod erased {
-    pub trait Json {
-        fn to_json(&self) -> String;
-    }
-    impl<T: serde::Serialize> Json for T {
-        fn to_json(&self) -> String {
-            serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
-        }
-    }
+fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string_pretty(v).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
 fn csv(setup: &TuneSetup, evals: &[Evaluation], only: Option<&[usize]>) -> String {

@@ -79,7 +79,7 @@ impl Stability {
 
 /// Modulus above which an eigenvalue counts as outside the unit circle (free directions of
 /// the arm, with no stiffness or damping, are eigenvalues at 1).
-const UNIT_CIRCLE: f64 = 1.0 + 1e-9;
+pub const UNIT_CIRCLE: f64 = 1.0 + 1e-9;
 
 /// The sampled loop's one-tick map for inertia `m`, joint-space stiffness `k` and damping
 /// `b` (all n×n), as a matrix on the state [q, q̇, qₖ₋₁, q̂̇ₖ₋₁, uₖ₋₁ … uₖ₋d].
@@ -317,9 +317,8 @@ mod tests {
 
     #[test]
     fn a_pure_damper_with_finite_differences_is_stable_below_its_known_limit() {
-        // m v' = −b (x_k − x_{k−1})/Δt with the torque held over a period: the characteristic
-        // polynomial of the velocity loop is z² − z + (bΔt/m)(z − 1)·… — simulate instead of
-        // trusting algebra: the map's radius crosses 1 where a direct iteration starts to grow
+        // m v' = −b (x_k − x_{k−1})/Δt with the torque held over a period, iterated directly:
+        // the map's radius crosses 1 where the iteration starts to grow
         let timing = LoopTiming {
             period_s: 0.003,
             delay_periods: 0,
