@@ -88,11 +88,15 @@ impl Canvas {
             self.last_pen = None;
             return;
         }
-        let from = self.last_pen.unwrap_or(p);
+        // the segment's first point was stamped as the previous segment's last
+        let (from, first) = match self.last_pen {
+            Some(from) => (from, 1),
+            None => (p, 0),
+        };
         let steps = ((p - from).norm() / (0.5 * self.config.resolution_m))
             .ceil()
             .max(1.0) as usize;
-        for s in 0..=steps {
+        for s in first..=steps {
             let c = from + (p - from) * (s as f64 / steps as f64);
             self.stamp(&c);
         }
@@ -150,15 +154,22 @@ impl Canvas {
             let hi = (to_cell(x_hi) + 1.0).min(i1 as f64);
             (x_lo <= x_hi && lo <= hi).then_some((lo as usize, hi as usize))
         };
+        // by rows of blocks that hold ink under the pad's box, then row by row: the pad's
+        // range on the row once, then the blocks in it that hold ink
+        let (b0, b1) = (i0 / BLOCK, i1 / BLOCK);
         for bj in j0 / BLOCK..=j1 / BLOCK {
-            for bi in i0 / BLOCK..=i1 / BLOCK {
-                if self.blocks[bj * self.bx + bi] == 0 {
+            let row = bj * self.bx;
+            if self.blocks[row + b0..=row + b1].iter().all(|b| *b == 0) {
+                continue;
+            }
+            for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
+                let Some((lo, hi)) = row_range(j) else {
                     continue;
-                }
-                for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
-                    let Some((lo, hi)) = row_range(j) else {
+                };
+                for bi in lo / BLOCK..=hi / BLOCK {
+                    if self.blocks[row + bi] == 0 {
                         continue;
-                    };
+                    }
                     for i in (bi * BLOCK).max(lo)..=((bi + 1) * BLOCK - 1).min(hi) {
                         let k = j * self.nx + i;
                         if self.cells[k] == 0 {
@@ -167,7 +178,7 @@ impl Canvas {
                         let d = self.centre(i, j) - c;
                         if d.dot(&ax).abs() <= 0.5 * length_m && d.dot(&ay).abs() <= 0.5 * width_m {
                             self.cells[k] = 0;
-                            self.blocks[bj * self.bx + bi] -= 1;
+                            self.blocks[row + bi] -= 1;
                         }
                     }
                 }
@@ -175,9 +186,9 @@ impl Canvas {
         }
     }
 
-    /// Number of cells with ink now.
+    /// Number of cells with ink now (the blocks keep the counts).
     pub fn ink_cells(&self) -> usize {
-        self.cells.iter().filter(|c| **c != 0).count()
+        self.blocks.iter().map(|b| *b as usize).sum()
     }
 
     /// Number of cells that ever held ink.
@@ -185,14 +196,21 @@ impl Canvas {
         self.ever_inked
     }
 
-    /// The centres (world x, y in m) of the cells with ink.
+    /// The centres (world x, y in m) of the cells with ink, row by row (by y, then x); blank
+    /// blocks are skipped.
     pub fn ink_points(&self) -> Vec<[f64; 2]> {
-        let mut v = Vec::new();
+        let mut v = Vec::with_capacity(self.ink_cells());
         for j in 0..self.ny {
-            for i in 0..self.nx {
-                if self.cells[j * self.nx + i] != 0 {
-                    let c = self.centre(i, j);
-                    v.push([c.x, c.y]);
+            let row = (j / BLOCK) * self.bx;
+            for bi in 0..self.bx {
+                if self.blocks[row + bi] == 0 {
+                    continue;
+                }
+                for i in bi * BLOCK..((bi + 1) * BLOCK).min(self.nx) {
+                    if self.cells[j * self.nx + i] != 0 {
+                        let c = self.centre(i, j);
+                        v.push([c.x, c.y]);
+                    }
                 }
             }
         }
@@ -202,5 +220,78 @@ impl Canvas {
     /// Cell counts (nx, ny) and the raw cells (row-major by y), for pictures.
     pub fn raster(&self) -> (usize, usize, &[u8]) {
         (self.nx, self.ny, &self.cells)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cells a pad covers, every cell tested (what `erase` must do, block by block).
+    fn erase_every_cell(c: &mut Canvas, centre: Vector2<f64>, angle: f64, l: f64, w: f64) {
+        let (ax, ay) = (
+            Vector2::new(angle.cos(), angle.sin()),
+            Vector2::new(-angle.sin(), angle.cos()),
+        );
+        for j in 0..c.ny {
+            for i in 0..c.nx {
+                let d = c.centre(i, j) - centre;
+                if d.dot(&ax).abs() <= 0.5 * l && d.dot(&ay).abs() <= 0.5 * w {
+                    c.cells[j * c.nx + i] = 0;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn block_skipping_erases_and_counts_as_every_cell_would() {
+        let config = CanvasConfig {
+            origin_m: [0.0, 0.0],
+            size_m: [0.1, 0.08],
+            ..Default::default()
+        };
+        let mut fast = Canvas::new(config).unwrap();
+        // a curve of ink across many blocks
+        for k in 0..=400 {
+            let s = k as f64 / 400.0;
+            let p = Vector3::new(0.01 + 0.08 * s, 0.04 + 0.03 * (9.0 * s).sin(), 0.0);
+            fast.pen(&p, 5.0);
+        }
+        let mut slow = fast.clone();
+        let inked = fast.ink_cells();
+        assert!(inked > 1000, "{inked} cells inked");
+        // a pad sweeping at a turning angle, some passes below the threshold
+        for k in 0..120 {
+            let s = k as f64 / 120.0;
+            let x = 0.015 + 0.07 * s;
+            let centre = Vector2::new(x, 0.04 + 0.03 * (9.0 * (x - 0.01) / 0.08).sin());
+            let angle = 0.3 + 2.0 * s;
+            let force = if k % 7 == 3 { 0.1 } else { 4.0 };
+            let axis = Vector3::new(angle.cos(), angle.sin(), 0.0);
+            fast.erase(
+                &Vector3::new(centre.x, centre.y, 0.0),
+                &axis,
+                0.02,
+                0.008,
+                force,
+            );
+            if force >= slow.config.threshold_n {
+                erase_every_cell(&mut slow, centre, angle, 0.02, 0.008);
+            }
+            assert_eq!(fast.cells, slow.cells, "pass {k}");
+        }
+        let left = slow.cells.iter().filter(|c| **c != 0).count();
+        assert!(left > 0 && left < inked / 2, "{left} of {inked} cells left");
+        assert_eq!(fast.ink_cells(), left);
+        let mut every = Vec::new();
+        for j in 0..slow.ny {
+            for i in 0..slow.nx {
+                if slow.cells[j * slow.nx + i] != 0 {
+                    let c = slow.centre(i, j);
+                    every.push([c.x, c.y]);
+                }
+            }
+        }
+        assert_eq!(fast.ink_points(), every);
     }
 }

@@ -101,6 +101,9 @@ pub struct SimRobot {
     rng: u64,
     /// The previous position command (the servo interpolates from it), once one was given.
     q_cmd_prev: Option<Vec<f64>>,
+    /// The q at which `plant_data`'s poses were last computed (NaN: none): the canvas computes
+    /// them at the end of a period, and the next substep, at the same q, reuses them.
+    kinematics_q: Vec<f64>,
 }
 
 impl SimRobot {
@@ -178,6 +181,7 @@ impl SimRobot {
             viscous,
             coulomb,
             tau_applied: vec![0.0; n],
+            kinematics_q: vec![f64::NAN; n],
             config,
         })
     }
@@ -209,6 +213,7 @@ impl SimRobot {
         payload: RigidInertia,
     ) -> eda::Result<()> {
         self.plant.add_payload(frame, payload)?;
+        self.kinematics_q.fill(f64::NAN);
         if self.gravity_cancels {
             self.gravity_cancels = false;
             self.plant.gravity = self.compensation.gravity;
@@ -333,10 +338,18 @@ impl SimRobot {
         self.contact_moment = m;
     }
 
+    /// The plant's poses at the current q, computed unless they already are.
+    fn kinematics(&mut self) {
+        if self.kinematics_q != self.q {
+            forward_kinematics(&self.plant, &mut self.plant_data, &self.q);
+            self.kinematics_q.copy_from_slice(&self.q);
+        }
+    }
+
     /// Advance one physics substep of length h with the held command.
     fn substep(&mut self, h: f64) {
         let n = self.q.len();
-        forward_kinematics(&self.plant, &mut self.plant_data, &self.q);
+        self.kinematics();
         self.contact();
         if self.config.gravity_compensation && !self.gravity_cancels {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
@@ -376,11 +389,14 @@ impl SimRobot {
     }
 
     fn update_canvas(&mut self) {
-        let (Some(canvas), Some(frame)) = (self.canvas.as_mut(), self.tool_frame) else {
+        let (true, Some(frame)) = (self.canvas.is_some(), self.tool_frame) else {
             return;
         };
-        forward_kinematics(&self.plant, &mut self.plant_data, &self.q);
+        self.kinematics();
         let x = frame_pose(&self.plant, &self.plant_data, frame);
+        let Some(canvas) = self.canvas.as_mut() else {
+            return;
+        };
         let fz = self.contact_force.z;
         match self.tool {
             Tool::Pen => canvas.pen(&x.translation, fz),
