@@ -8,14 +8,117 @@ pub struct Canvas {
     nx: usize,
     ny: usize,
     cells: Vec<u8>,
-    /// Inked cells per block of BLOCK×BLOCK cells, so that erasing skips blank blocks.
+    /// Inked cells per block of BLOCK_X × BLOCK_Y cells, so that erasing skips blank blocks.
     blocks: Vec<u32>,
     bx: usize,
     last_pen: Option<Vector2<f64>>,
+    /// The pad of the previous erase, when it pressed hard enough (its cells are blank).
+    last_pad: Option<Pad>,
     ever_inked: usize,
 }
 
-const BLOCK: usize = 16;
+/// Block size in cells along x and y (16 × 4 measured no faster on task 3's erasing).
+const BLOCK_X: usize = 16;
+const BLOCK_Y: usize = 16;
+
+/// An eraser's pad on the table: centre, its two axes and half sizes (m), and each axis's
+/// slab in the form a row's span needs (`slabs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pad {
+    c: Vector2<f64>,
+    ax: Vector2<f64>,
+    ay: Vector2<f64>,
+    half: [f64; 2],
+    /// Per axis a: on the line y (from the centre) the slab |d·a| ≤ half is
+    /// x ∈ −y·k ± h with k = a_y/a_x, h = half/|a_x|; or, when a_x is ~0, every x or none.
+    slabs: [Slab; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Slab {
+    Across { k: f64, h: f64 },
+    Along { a_y: f64, half: f64 },
+}
+
+impl Pad {
+    fn new(centre: &Vector3<f64>, axis_x: &Vector3<f64>, length_m: f64, width_m: f64) -> Self {
+        let ax = Vector2::new(axis_x.x, axis_x.y);
+        let ax = if ax.norm() > 1e-9 {
+            ax.normalize()
+        } else {
+            Vector2::x()
+        };
+        Self::with(
+            Vector2::new(centre.x, centre.y),
+            ax,
+            [0.5 * length_m, 0.5 * width_m],
+        )
+    }
+
+    fn with(c: Vector2<f64>, ax: Vector2<f64>, half: [f64; 2]) -> Self {
+        let ay = Vector2::new(-ax.y, ax.x);
+        let slab = |a: Vector2<f64>, half: f64| {
+            if a.x.abs() > 1e-12 {
+                Slab::Across {
+                    k: a.y / a.x,
+                    h: half / a.x.abs(),
+                }
+            } else {
+                Slab::Along { a_y: a.y, half }
+            }
+        };
+        Self {
+            c,
+            ax,
+            ay,
+            half,
+            slabs: [slab(ax, half[0]), slab(ay, half[1])],
+        }
+    }
+
+    /// The same pad, `by` smaller on every side.
+    fn shrunk(self, by: f64) -> Self {
+        Self::with(self.c, self.ax, [self.half[0] - by, self.half[1] - by])
+    }
+
+    fn contains(&self, p: &Vector2<f64>) -> bool {
+        let d = p - self.c;
+        d.dot(&self.ax).abs() <= self.half[0] && d.dot(&self.ay).abs() <= self.half[1]
+    }
+
+    /// The world x-interval of the pad on the line of world ordinate y (both slabs), if it
+    /// meets the line. Within rounding: callers widen it or shrink the pad.
+    fn span(&self, y: f64) -> Option<(f64, f64)> {
+        let y = y - self.c.y;
+        let (mut x_lo, mut x_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for slab in &self.slabs {
+            match *slab {
+                Slab::Across { k, h } => {
+                    let m = -y * k;
+                    x_lo = x_lo.max(m - h);
+                    x_hi = x_hi.min(m + h);
+                }
+                Slab::Along { a_y, half } => {
+                    if (y * a_y).abs() > half {
+                        return None;
+                    }
+                }
+            }
+        }
+        (x_lo <= x_hi).then_some((self.c.x + x_lo, self.c.x + x_hi))
+    }
+}
+
+/// ⌊x⌋ by truncation, corrected below zero: `f64::floor` for |x| < 2⁶³ (cell indices), without
+/// the libm call it is on baseline x86-64.
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
 
 impl Canvas {
     /// A blank canvas (the configuration is validated first).
@@ -23,8 +126,8 @@ impl Canvas {
         config.validate()?;
         let nx = (config.size_m[0] / config.resolution_m).ceil().max(1.0) as usize;
         let ny = (config.size_m[1] / config.resolution_m).ceil().max(1.0) as usize;
-        let bx = nx.div_ceil(BLOCK);
-        let by = ny.div_ceil(BLOCK);
+        let bx = nx.div_ceil(BLOCK_X);
+        let by = ny.div_ceil(BLOCK_Y);
         Ok(Self {
             config,
             nx,
@@ -33,6 +136,7 @@ impl Canvas {
             blocks: vec![0; bx * by],
             bx,
             last_pen: None,
+            last_pad: None,
             ever_inked: 0,
         })
     }
@@ -45,8 +149,8 @@ impl Canvas {
     fn cell(&self, p: &Vector2<f64>) -> (isize, isize) {
         let r = self.config.resolution_m;
         (
-            ((p.x - self.config.origin_m[0]) / r).floor() as isize,
-            ((p.y - self.config.origin_m[1]) / r).floor() as isize,
+            floor((p.x - self.config.origin_m[0]) / r) as isize,
+            floor((p.y - self.config.origin_m[1]) / r) as isize,
         )
     }
 
@@ -73,7 +177,7 @@ impl Canvas {
                     if *cell == 0 {
                         *cell = 1;
                         self.ever_inked += 1;
-                        self.blocks[(ju / BLOCK) * self.bx + iu / BLOCK] += 1;
+                        self.blocks[(ju / BLOCK_Y) * self.bx + iu / BLOCK_X] += 1;
                     }
                 }
             }
@@ -84,6 +188,7 @@ impl Canvas {
     /// its previous inking position.
     pub fn pen(&mut self, tip: &Vector3<f64>, force_n: f64) {
         let p = Vector2::new(tip.x, tip.y);
+        self.last_pad = None;
         if force_n < self.config.threshold_n {
             self.last_pen = None;
             return;
@@ -105,6 +210,9 @@ impl Canvas {
 
     /// The eraser pad (centre `centre`, its length axis `axis_x` in the table plane, size
     /// length × width) pressing with total normal force `force_n`: removes the ink under it.
+    ///
+    /// Only cells that were not under the pad at the previous call need a look: those were
+    /// erased then, and no ink comes between two calls (a pen clears the memory).
     pub fn erase(
         &mut self,
         centre: &Vector3<f64>,
@@ -114,73 +222,77 @@ impl Canvas {
         force_n: f64,
     ) {
         if force_n < self.config.threshold_n {
+            self.last_pad = None;
             return;
         }
-        let c = Vector2::new(centre.x, centre.y);
-        let ax = Vector2::new(axis_x.x, axis_x.y);
-        let ax = if ax.norm() > 1e-9 {
-            ax.normalize()
-        } else {
-            Vector2::x()
-        };
-        let ay = Vector2::new(-ax.y, ax.x);
-        let reach = 0.5 * (length_m.hypot(width_m));
-        let lo = self.cell(&(c - Vector2::new(reach, reach)));
-        let hi = self.cell(&(c + Vector2::new(reach, reach)));
+        let pad = Pad::new(centre, axis_x, length_m, width_m);
+        // the previous pad a nanometre smaller: its cells were erased whatever the rounding
+        let before = self.last_pad.replace(pad).map(|p| p.shrunk(1e-9));
+        let reach = pad.half[0].hypot(pad.half[1]);
+        let lo = self.cell(&(pad.c - Vector2::new(reach, reach)));
+        let hi = self.cell(&(pad.c + Vector2::new(reach, reach)));
         let (i0, i1) = (lo.0.max(0) as usize, hi.0.min(self.nx as isize - 1));
         let (j0, j1) = (lo.1.max(0) as usize, hi.1.min(self.ny as isize - 1));
         if i1 < 0 || j1 < 0 {
             return;
         }
         let (i1, j1) = (i1 as usize, j1 as usize);
-        let r = self.config.resolution_m;
-        // the pad's cell range on row j: its x-interval on the row's centre line (both slabs),
-        // widened by a cell; the exact test below decides each cell
-        let row_range = |j: usize| -> Option<(usize, usize)> {
-            let y = self.config.origin_m[1] + (j as f64 + 0.5) * r - c.y;
-            let (mut x_lo, mut x_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            for (axis, half) in [(ax, 0.5 * length_m), (ay, 0.5 * width_m)] {
-                if axis.x.abs() > 1e-12 {
-                    let a = (-half - y * axis.y) / axis.x;
-                    let b = (half - y * axis.y) / axis.x;
-                    x_lo = x_lo.max(a.min(b));
-                    x_hi = x_hi.min(a.max(b));
-                } else if (y * axis.y).abs() > half {
-                    return None;
-                }
-            }
-            let to_cell = |x: f64| ((c.x + x - self.config.origin_m[0]) / r).floor();
-            let lo = (to_cell(x_lo) - 1.0).max(i0 as f64);
-            let hi = (to_cell(x_hi) + 1.0).min(i1 as f64);
-            (x_lo <= x_hi && lo <= hi).then_some((lo as usize, hi as usize))
-        };
+        let (ox, r) = (self.config.origin_m[0], self.config.resolution_m);
         // by rows of blocks that hold ink under the pad's box, then row by row: the pad's
-        // range on the row once, then the blocks in it that hold ink
-        let (b0, b1) = (i0 / BLOCK, i1 / BLOCK);
-        for bj in j0 / BLOCK..=j1 / BLOCK {
+        // cells on the row (its span on the row's centre line widened by a cell; the exact
+        // test decides each cell) less those under the previous pad
+        let (b0, b1) = (i0 / BLOCK_X, i1 / BLOCK_X);
+        for bj in j0 / BLOCK_Y..=j1 / BLOCK_Y {
             let row = bj * self.bx;
             if self.blocks[row + b0..=row + b1].iter().all(|b| *b == 0) {
                 continue;
             }
-            for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
-                let Some((lo, hi)) = row_range(j) else {
+            for j in (bj * BLOCK_Y).max(j0)..=((bj + 1) * BLOCK_Y - 1).min(j1) {
+                let y = self.config.origin_m[1] + (j as f64 + 0.5) * r;
+                let Some((x_lo, x_hi)) = pad.span(y) else {
                     continue;
                 };
-                for bi in lo / BLOCK..=hi / BLOCK {
-                    if self.blocks[row + bi] == 0 {
-                        continue;
-                    }
-                    for i in (bi * BLOCK).max(lo)..=((bi + 1) * BLOCK - 1).min(hi) {
-                        let k = j * self.nx + i;
-                        if self.cells[k] == 0 {
-                            continue;
+                let lo = (floor((x_lo - ox) / r) - 1.0).max(i0 as f64);
+                let hi = (floor((x_hi - ox) / r) + 1.0).min(i1 as f64);
+                if lo > hi {
+                    continue;
+                }
+                let (lo, hi) = (lo as usize, hi as usize);
+                // the cells whose centres lie in the previous pad's span
+                let done = before.and_then(|p| p.span(y)).map(|(a, b)| {
+                    let first = (-floor(0.5 - (a - ox) / r)).max(0.0) as usize;
+                    let last = floor((b - ox) / r - 0.5);
+                    (first, last)
+                });
+                match done {
+                    Some((first, last)) if last >= first as f64 => {
+                        let last = last as usize;
+                        if first > lo {
+                            self.erase_cells(&pad, j, lo, hi.min(first - 1));
                         }
-                        let d = self.centre(i, j) - c;
-                        if d.dot(&ax).abs() <= 0.5 * length_m && d.dot(&ay).abs() <= 0.5 * width_m {
-                            self.cells[k] = 0;
-                            self.blocks[row + bi] -= 1;
+                        if last < hi {
+                            self.erase_cells(&pad, j, lo.max(last + 1), hi);
                         }
                     }
+                    _ => self.erase_cells(&pad, j, lo, hi),
+                }
+            }
+        }
+    }
+
+    /// Erase the cells of row j from i = lo to hi (inclusive) under `pad`, skipping blank
+    /// blocks.
+    fn erase_cells(&mut self, pad: &Pad, j: usize, lo: usize, hi: usize) {
+        let row = (j / BLOCK_Y) * self.bx;
+        for bi in lo / BLOCK_X..=hi / BLOCK_X {
+            if self.blocks[row + bi] == 0 {
+                continue;
+            }
+            for i in (bi * BLOCK_X).max(lo)..=((bi + 1) * BLOCK_X - 1).min(hi) {
+                let k = j * self.nx + i;
+                if self.cells[k] != 0 && pad.contains(&self.centre(i, j)) {
+                    self.cells[k] = 0;
+                    self.blocks[row + bi] -= 1;
                 }
             }
         }
@@ -201,12 +313,12 @@ impl Canvas {
     pub fn ink_points(&self) -> Vec<[f64; 2]> {
         let mut v = Vec::with_capacity(self.ink_cells());
         for j in 0..self.ny {
-            let row = (j / BLOCK) * self.bx;
+            let row = (j / BLOCK_Y) * self.bx;
             for bi in 0..self.bx {
                 if self.blocks[row + bi] == 0 {
                     continue;
                 }
-                for i in bi * BLOCK..((bi + 1) * BLOCK).min(self.nx) {
+                for i in bi * BLOCK_X..((bi + 1) * BLOCK_X).min(self.nx) {
                     if self.cells[j * self.nx + i] != 0 {
                         let c = self.centre(i, j);
                         v.push([c.x, c.y]);
@@ -244,6 +356,28 @@ mod tests {
     }
 
     #[test]
+    fn floor_by_truncation_is_floor() {
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.999_999,
+            -2.000_001,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+            4.5e18,
+            -4.5e18,
+            f64::EPSILON,
+            -f64::EPSILON,
+        ] {
+            assert_eq!(floor(x), x.floor(), "{x}");
+        }
+    }
+
+    #[test]
     fn block_skipping_erases_and_counts_as_every_cell_would() {
         let config = CanvasConfig {
             origin_m: [0.0, 0.0],
@@ -260,13 +394,15 @@ mod tests {
         let mut slow = fast.clone();
         let inked = fast.ink_cells();
         assert!(inked > 1000, "{inked} cells inked");
-        // a pad sweeping at a turning angle, some passes below the threshold
-        for k in 0..120 {
-            let s = k as f64 / 120.0;
+        // a pad sweeping along it at a turning angle
+        // small steps (the pads overlap: only the new cells are looked at) and some passes
+        // below the threshold (the memory cleared)
+        for k in 0..600 {
+            let s = k as f64 / 600.0;
             let x = 0.015 + 0.07 * s;
             let centre = Vector2::new(x, 0.04 + 0.03 * (9.0 * (x - 0.01) / 0.08).sin());
             let angle = 0.3 + 2.0 * s;
-            let force = if k % 7 == 3 { 0.1 } else { 4.0 };
+            let force = if k % 37 == 3 { 0.1 } else { 4.0 };
             let axis = Vector3::new(angle.cos(), angle.sin(), 0.0);
             fast.erase(
                 &Vector3::new(centre.x, centre.y, 0.0),

@@ -127,22 +127,49 @@ pub fn ink_vs_path(ink: &[[f64; 2]], path: &[[f64; 2]], radius_m: f64) -> (f64, 
     ink_vs_paths(ink, &[path], radius_m)
 }
 
-/// Nearest-segment queries on a polyline: every segment is listed in the grid cells its
-/// bounding box touches, so a segment within d of a point has a cell within d of it.
+/// Nearest-segment queries on a polyline. Its segments are grouped in chunks of
+/// [`CHUNK`] consecutive segments, each bounded by a capsule (its chord, widened by its
+/// vertices' largest distance from the chord: a smooth path's chunk hugs its chord), and every
+/// chunk is listed in the grid cells its vertices' bounding box touches, so a chunk within d of
+/// a point has a cell within d of it. A query looks at the cells near the point, the capsules
+/// in them that could beat the best distance so far, and their segments.
 struct PathIndex<'a> {
     path: &'a [[f64; 2]],
+    chunks: Vec<Chunk>,
     origin: [f64; 2],
     cell: f64,
     nx: usize,
     ny: usize,
     cells: Vec<Vec<u32>>,
+    /// The query that last looked at each chunk (a chunk sits in several cells).
+    seen: Vec<u32>,
+    query: u32,
     /// The segment nearest to the previous query: queries come in neighbouring order (canvas
     /// rows), so its distance is a tight first bound.
     last: usize,
 }
 
+/// Segments per chunk.
+const CHUNK: usize = 16;
+
+/// Segments `first..end` of a path and their capsule: chord from `a` to `b`, `radius`.
+struct Chunk {
+    first: usize,
+    end: usize,
+    a: Vector2<f64>,
+    b: Vector2<f64>,
+    radius: f64,
+}
+
+/// The distance from p to the segment a–b.
+fn to_segment(a: &Vector2<f64>, b: &Vector2<f64>, p: &Vector2<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-30)).clamp(0.0, 1.0);
+    (a + ab * t - p).norm()
+}
+
 impl<'a> PathIndex<'a> {
-    /// The cell size: 2 mm, coarser for paths longer than 2 m across (at most ~10⁶ cells).
+    /// The cell size: 4 mm, coarser for paths longer than 4 m across (at most ~10⁶ cells).
     fn new(path: &'a [[f64; 2]]) -> Self {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for q in path {
@@ -152,25 +179,53 @@ impl<'a> PathIndex<'a> {
             }
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        let cell = (extent / 1000.0).max(0.002);
+        let cell = (extent / 1000.0).max(0.004);
         let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
         let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
+        let segments = path.len() - 1;
+        let chunks: Vec<Chunk> = (0..segments)
+            .step_by(CHUNK)
+            .map(|first| {
+                let end = (first + CHUNK).min(segments);
+                let (a, b) = (Vector2::from(path[first]), Vector2::from(path[end]));
+                let radius = path[first..=end]
+                    .iter()
+                    .map(|v| to_segment(&a, &b, &Vector2::from(*v)))
+                    .fold(0.0, f64::max);
+                Chunk {
+                    first,
+                    end,
+                    a,
+                    b,
+                    radius,
+                }
+            })
+            .collect();
         let mut index = Self {
             path,
+            seen: vec![u32::MAX; chunks.len()],
+            chunks,
             origin: lo,
             cell,
             nx,
             ny,
             cells: vec![Vec::new(); nx * ny],
+            query: 0,
             last: 0,
         };
-        for s in 0..path.len() - 1 {
-            let (a, b) = (path[s], path[s + 1]);
-            let (i0, j0) = index.cell_of(a[0].min(b[0]), a[1].min(b[1]));
-            let (i1, j1) = index.cell_of(a[0].max(b[0]), a[1].max(b[1]));
+        for (k, c) in index.chunks.iter().enumerate() {
+            let (mut a, mut b) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for v in &path[c.first..=c.end] {
+                for d in 0..2 {
+                    a[d] = a[d].min(v[d]);
+                    b[d] = b[d].max(v[d]);
+                }
+            }
+            let (i0, j0) = index.cell_of(a[0], a[1]);
+            let (i1, j1) = index.cell_of(b[0], b[1]);
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    index.cells[j * nx + i].push(s as u32);
+                    index.cells[j * nx + i].push(k as u32);
                 }
             }
         }
@@ -184,20 +239,27 @@ impl<'a> PathIndex<'a> {
         (f(x, self.origin[0], self.nx), f(y, self.origin[1], self.ny))
     }
 
-    fn segment(&self, s: usize, p: &[f64; 2]) -> f64 {
-        let (a, b) = (Vector2::from(self.path[s]), Vector2::from(self.path[s + 1]));
-        let p = Vector2::from(*p);
-        let ab = b - a;
-        let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-30)).clamp(0.0, 1.0);
-        (a + ab * t - p).norm()
+    fn segment(&self, s: usize, p: &Vector2<f64>) -> f64 {
+        to_segment(
+            &Vector2::from(self.path[s]),
+            &Vector2::from(self.path[s + 1]),
+            p,
+        )
     }
 
     /// min(`bound`, the distance from p to the polyline). Rings of cells around p's cell are
     /// searched outwards; a cell of ring r is at least (r − 1) cells away (more when p lies
     /// outside the grid), so the search stops once that exceeds the best distance. Cells farther
-    /// than the best distance so far are skipped.
+    /// than the best distance so far are skipped, and so are chunks whose capsule is (a
+    /// picometre of rounding aside).
     fn distance(&mut self, p: &[f64; 2], bound: f64) -> f64 {
-        let mut best = bound.min(self.segment(self.last, p));
+        let pv = Vector2::from(*p);
+        let mut best = bound.min(self.segment(self.last, &pv));
+        self.query = self.query.wrapping_add(1);
+        if self.query == u32::MAX {
+            self.seen.fill(u32::MAX);
+            self.query = 0;
+        }
         let (ci, cj) = self.cell_of(p[0], p[1]);
         let (ci, cj) = (ci as isize, cj as isize);
         let (nx, ny) = (self.nx as isize, self.ny as isize);
@@ -219,16 +281,33 @@ impl<'a> PathIndex<'a> {
                         let x0 = self.origin[0] + i as f64 * self.cell;
                         let dx = (x0 - p[0]).max(p[0] - (x0 + self.cell)).max(0.0);
                         if dx * dx + dy * dy < best * best {
-                            for &s in &self.cells[(j * nx + i) as usize] {
-                                let d = self.segment(s as usize, p);
-                                if d < best {
-                                    best = d;
-                                    self.last = s as usize;
-                                }
-                            }
+                            best = self.search_cell((j * nx + i) as usize, &pv, best);
                         }
                     }
                     i += step;
+                }
+            }
+        }
+        best
+    }
+
+    /// min(`best`, the distance from p to the chunks of `cell` not yet looked at).
+    fn search_cell(&mut self, cell: usize, p: &Vector2<f64>, mut best: f64) -> f64 {
+        for n in 0..self.cells[cell].len() {
+            let k = self.cells[cell][n] as usize;
+            if self.seen[k] == self.query {
+                continue;
+            }
+            self.seen[k] = self.query;
+            let c = &self.chunks[k];
+            if to_segment(&c.a, &c.b, p) - c.radius > best + 1e-12 {
+                continue;
+            }
+            for s in c.first..c.end {
+                let d = self.segment(s, p);
+                if d < best {
+                    best = d;
+                    self.last = s;
                 }
             }
         }

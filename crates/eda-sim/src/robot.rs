@@ -314,6 +314,14 @@ impl SimRobot {
             return;
         }
         let x = frame_pose(&self.plant, &self.plant_data, frame);
+        // above the table no point feels a force: the Jacobian is not needed
+        if self
+            .tool_points
+            .iter()
+            .all(|pt| (x.translation + x.rotation * pt).z >= table.height_m)
+        {
+            return;
+        }
         frame_jacobian(&self.plant, &self.plant_data, frame, &mut self.jacobian);
         let twist = frame_velocity(&self.jacobian, &self.qd);
         let (v, w) = (twist.linear, twist.angular);

@@ -300,6 +300,9 @@ impl Controller {
         let n = self.model.dof();
         forward_kinematics(&self.model, &mut self.data, q);
         self.tau.fill(0.0);
+        // the frame whose Jacobian `self.jacobian` holds at this q (a position and an
+        // orientation element on one frame share it)
+        let mut held: Option<FrameId> = None;
         for (e, reading) in self.elements.iter_mut().zip(&mut self.readings) {
             match e {
                 Element::JointDamping { b } => {
@@ -344,7 +347,10 @@ impl Controller {
                     reference,
                 } => {
                     let x = frame_pose(&self.model, &self.data, *frame);
-                    frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
+                    if held != Some(*frame) {
+                        frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
+                        held = Some(*frame);
+                    }
                     let v = frame_velocity(&self.jacobian, qd).linear;
                     let r = reference.eval(t);
                     let dv = match mode {
@@ -372,7 +378,10 @@ impl Controller {
                     reference,
                 } => {
                     let x = frame_pose(&self.model, &self.data, *frame);
-                    frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
+                    if held != Some(*frame) {
+                        frame_jacobian(&self.model, &self.data, *frame, &mut self.jacobian);
+                        held = Some(*frame);
+                    }
                     let w = frame_velocity(&self.jacobian, qd).angular;
                     let (r0, w0) = reference.eval(t);
                     // R Log(Rᵀ R0): the rotation error as a world-frame rotation vector
