@@ -15,6 +15,9 @@ pub enum MethodArg {
     Grid,
     /// `budget` seeded random points.
     Random,
+    /// CMA-ES (one objective; constraints rank infeasible candidates last), generation by
+    /// generation in parallel, about `budget` evaluations.
+    Cmaes,
 }
 
 /// Arguments of `eda tune`.
@@ -46,7 +49,7 @@ pub struct TuneArgs {
     /// How many candidates (at most 1e6).
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     budget: u64,
-    /// The random method's seed.
+    /// The random and CMA-ES methods' seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Evaluate only shard I of N (0 ≤ I < N: candidates whose index is I modulo N), for a job
@@ -140,13 +143,31 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             t.front = best.into_iter().collect();
             (format!("lowest, budget {budget}"), t)
         }
+        (None, MethodArg::Cmaes) => {
+            if a.shard.is_some() {
+                return Err(Failure::Input(anyhow!(
+                    "--method cmaes is sequential (each generation follows the last): shard a grid or random sweep"
+                )));
+            }
+            let run = eda_tune::evolve::cmaes(&problem, budget, a.seed, &done)
+                .map_err(|e| Failure::Input(anyhow!(e)))?;
+            let name = format!(
+                "cmaes seed {}, budget {budget}: {} generations, stopped by {}",
+                a.seed, run.generations, run.stopped
+            );
+            (
+                name,
+                Tuned::from_evaluations(run.evaluations, &problem.objectives),
+            )
+        }
         (None, m) => {
-            let (method, name) = match m {
-                MethodArg::Grid => (Method::Grid, format!("grid, budget {budget}")),
-                MethodArg::Random => (
+            let (method, name) = if matches!(m, MethodArg::Grid) {
+                (Method::Grid, format!("grid, budget {budget}"))
+            } else {
+                (
                     Method::Random,
                     format!("random seed {}, budget {budget}", a.seed),
-                ),
+                )
             };
             let points = search::candidates(method, problem.vary.len(), budget, a.seed);
             bar.set_length(points.len().div_ceil(shard.count) as u64);

@@ -967,6 +967,43 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
         "{stdout}"
     );
     assert!(lowest.join("best.toml").exists());
+    // CMA-ES: two generations of six on the drawing stiffness and the plane's height
+    let evolved = out.join("cmaes");
+    let cmaes = |extra: &[&str]| {
+        let mut args = vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--vary",
+            "phases[draw].position[0].stiffness=600..3000:log",
+            "--vary",
+            "phases[draw].position[0].trajectory[0].centre_m[2]=0.132..0.149",
+            "--objective",
+            "draw.ink_to_demo_mean_mm",
+            "--constraint",
+            "draw.contact_force_mean_n=3..15",
+            "--method",
+            "cmaes",
+            "--out",
+            evolved.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        eda(&args)
+    };
+    let (code, stdout, err) = cmaes(&["--budget", "12"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("12 candidates (cmaes seed 1, budget 12: 2 generations"),
+        "{stdout}"
+    );
+    assert!(evolved.join("best.toml").exists());
+    for bad in [
+        vec!["--budget", "12", "--shard", "0/2"],
+        vec!["--budget", "11"],
+        vec!["--budget", "12", "--objective", "draw.tracking_rms_m"],
+    ] {
+        let (code, _, err) = cmaes(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
     for bad in [
         vec![
             "tune",

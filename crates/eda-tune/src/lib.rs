@@ -13,6 +13,7 @@
 //! - [`pareto`]: the front; [`page`]: the HTML page.
 
 pub mod evaluate;
+pub mod evolve;
 pub mod keypath;
 pub mod page;
 pub mod pareto;

@@ -204,6 +204,20 @@ impl Constraint {
     pub fn passes(&self, x: f64) -> bool {
         self.min.is_none_or(|a| x >= a) && self.max.is_none_or(|b| x <= b)
     }
+
+    /// How far x misses, relative to the bound it misses (|x − bound| / max(|bound|, 1e-9));
+    /// 0 when it passes, infinite for NaN.
+    pub fn violation(&self, x: f64) -> f64 {
+        if x.is_nan() {
+            return f64::INFINITY;
+        }
+        let miss = |bound: f64| (x - bound).abs() / bound.abs().max(1e-9);
+        match (self.min, self.max) {
+            (Some(a), _) if x < a => miss(a),
+            (_, Some(b)) if x > b => miss(b),
+            _ => 0.0,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -223,6 +237,9 @@ mod tests {
         assert!(o.maximise && o.cost(2.0) == -2.0);
         let c = Constraint::parse("draw.contact_force_mean_n=3..15").unwrap();
         assert!(c.passes(3.0) && c.passes(15.0) && !c.passes(2.9) && !c.passes(f64::NAN));
+        assert_eq!(c.violation(10.0), 0.0);
+        assert!((c.violation(1.5) - 0.5).abs() < 1e-12 && (c.violation(30.0) - 1.0).abs() < 1e-12);
+        assert_eq!(c.violation(f64::NAN), f64::INFINITY);
         let c = Constraint::parse("draw.ink_to_demo_mean_mm<=5").unwrap();
         assert!(c.passes(4.0) && !c.passes(6.0));
         for bad in ["x", "m<=y", "m=5..3", "m<=nan", "a b<=1"] {

@@ -174,3 +174,65 @@ fn refused_and_faulting_candidates_are_recorded_not_fatal() {
     assert!(!evals[3].feasible);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Two keys, the optimum on the range's edge: the lowest stiffness meeting the tracking bound
+/// over stiffness and damping is at the highest damping, k* = m ω² + √((A m ω²/X)² − (b_max ω)²).
+/// CMA-ES finds it from every seed tried with 300 evaluations (measured: 421.9–422.7 N/m for
+/// seeds 1–7 against 425.8, the simulation's 1 % below the formula as in the 1-D case; with
+/// 150 evaluations two seeds of seven stopped 3 % and 10 % high), and a seed repeats every
+/// evaluation.
+#[test]
+fn cmaes_finds_the_lowest_stiffness_over_two_keys_and_repeats_with_its_seed() {
+    let dir = tmp("cmaes");
+    let mut spec = slider_task(&dir);
+    spec.phases[0].duration_s = 5.0;
+    spec.phases[0].metrics_window_s = Some([3.0, 5.0]);
+    let (a, m, w, b, x) = (0.05, 2.0, 2.0 * std::f64::consts::PI, 30.0, 0.01);
+    let mw2 = m * w * w;
+    let exact = mw2 + ((a * mw2 / x).powi(2) - (b * w).powi(2)).sqrt();
+    let key = "phases[track].position[0].stiffness[0]";
+    let problem = Problem::new(
+        spec,
+        vec![
+            Vary::parse(&format!("{key}=100..3000:log")).unwrap(),
+            Vary::parse("phases[track].position[0].damping[0]=5..30").unwrap(),
+        ],
+        vec![Objective::parse(key).unwrap()],
+        vec![Constraint::parse("track.window_tracking_max_m<=0.01").unwrap()],
+    )
+    .unwrap();
+    for seed in 1..=3 {
+        let run = eda_tune::evolve::cmaes(&problem, 300, seed, &|| {}).unwrap();
+        let tuned = Tuned::from_evaluations(run.evaluations.clone(), &problem.objectives);
+        let best = &tuned.evaluations[tuned.best.expect("a feasible candidate")];
+        eprintln!(
+            "CMA-ES seed {seed}: k = {:.1} N/m at b = {:.2} (closed form {exact:.1} at {b}), {} evaluations, {} generations, {}",
+            best.values[0],
+            best.values[1],
+            run.evaluations.len(),
+            run.generations,
+            run.stopped
+        );
+        assert!(
+            (best.values[0] / exact - 1.0).abs() < 0.02,
+            "{} vs {exact}",
+            best.values[0]
+        );
+        assert!(best.values[1] > 0.98 * b, "{}", best.values[1]);
+        assert!(run.evaluations.len() <= 300 + 6);
+        if seed == 1 {
+            let again = eda_tune::evolve::cmaes(&problem, 300, seed, &|| {}).unwrap();
+            assert_eq!(
+                again.evaluations, run.evaluations,
+                "deterministic with a seed"
+            );
+        }
+    }
+    // one objective only; a budget below two generations is refused
+    let mut two = problem.clone();
+    two.objectives
+        .push(Objective::parse("track.torque_max_nm").unwrap());
+    assert!(eda_tune::evolve::cmaes(&two, 150, 3, &|| {}).is_err());
+    assert!(eda_tune::evolve::cmaes(&problem, 11, 3, &|| {}).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}
