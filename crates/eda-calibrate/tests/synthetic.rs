@@ -65,7 +65,7 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         Param::Viscous(i) if *i < 4 => 2.0,
         Param::Viscous(_) => 0.0,
         Param::PayloadMass => 1.2,
-        Param::Coulomb(_) | Param::TorqueLag => 0.0,
+        _ => 0.0,
     };
     for (k, p) in params.iter().enumerate() {
         eprintln!(

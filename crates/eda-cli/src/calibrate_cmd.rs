@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::anyhow;
+use eda_calibrate::report::LogPage;
 use eda_calibrate::{fit, to_toml, Measurement, Param};
 
 use crate::output::{load, task_error};
@@ -15,14 +16,17 @@ pub struct CalibrateArgs {
     #[arg(long = "task", required = true)]
     tasks: Vec<PathBuf>,
     /// The log of that run: eda's own log CSV, or another controller's CSV with the header
-    /// `t,q1,…,qn` (t in s from the task's start, q in rad; any spacing).
+    /// `t,q1,…,qn` (t in s from the task's start, q in rad; any spacing), optionally followed
+    /// by `tau1,…,taun` (commanded torques, N·m, without gravity) and `x0_x,x0_y,x0_z` (the
+    /// first position element's virtual position, m: checked against the task's).
     #[arg(long = "log", required = true)]
     logs: Vec<PathBuf>,
     /// A held-out run, `TASK.toml=LOG.csv`, not fitted: its error is reported before and after.
     #[arg(long = "validate", value_parser = parse_pair)]
     validate: Vec<(PathBuf, PathBuf)>,
-    /// What to fit: `armature`, `viscous`, `coulomb` (per joint), `payload` (its mass), `lag`
-    /// (the torque loop's time constant), comma-separated.
+    /// What to fit, comma-separated: `armature`, `viscous`, `coulomb`, `stribeck` (per
+    /// joint), `payload` (its mass), `payload_com` (its centre of mass), `lag` (the torque
+    /// loop's time constant), `delay` (the torque command's pure delay).
     #[arg(
         long,
         value_delimiter = ',',
@@ -35,6 +39,10 @@ pub struct CalibrateArgs {
     /// Write the fitted `[environment.sim]` values here (TOML, uncertainties as comments).
     #[arg(short, long)]
     output: PathBuf,
+    /// The HTML report (per log: the tool's path and the errors over time, measured,
+    /// simulated and fitted); default: the output's name with `.html`.
+    #[arg(long)]
+    report: Option<PathBuf>,
 }
 
 /// `eda calibrate`.
@@ -92,8 +100,8 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             }
         );
     }
+    let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
     for ((_, l), m) in a.validate.iter().zip(&held_out) {
-        let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
         println!(
             "{} (held out): RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
             l.display(),
@@ -101,26 +109,36 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             rms(m.residuals(&f.params, &f.values))
         );
     }
-    for (m, l) in ms
-        .iter()
-        .zip(&a.logs)
-        .chain(held_out.iter().zip(a.validate.iter().map(|(_, l)| l)))
-    {
-        let before = m
-            .tool_error(&[], &[])
-            .map_err(|e| Failure::Run(anyhow!(e)))?;
-        let after = m
-            .tool_error(&f.params, &f.values)
-            .map_err(|e| Failure::Run(anyhow!(e)))?;
-        println!(
-            "{}: tool position error RMS {:.2} mm (max {:.2}) with the model's values, {:.2} mm (max {:.2}) fitted",
-            l.display(),
-            before.0 * 1e3,
-            before.1 * 1e3,
-            after.0 * 1e3,
-            after.1 * 1e3
-        );
+    let named = ms.iter().zip(&a.logs).map(|(m, l)| (m, l, false)).chain(
+        held_out
+            .iter()
+            .zip(a.validate.iter().map(|(_, l)| l))
+            .map(|(m, l)| (m, l, true)),
+    );
+    let mut replays = Vec::new();
+    for (m, l, held) in named {
+        let run = |p: &[Param], x: &[f64]| m.replay(p, x).map_err(|e| Failure::Run(anyhow!(e)));
+        let (before, after) = (run(&[], &[])?, run(&f.params, &f.values)?);
+        println!("{}", tool_line(&l.display().to_string(), &before, &after));
+        replays.push((l.display().to_string(), held, before, after));
     }
+    let pages: Vec<LogPage> = replays
+        .iter()
+        .map(|(name, held, before, after)| LogPage {
+            name: name.clone(),
+            held_out: *held,
+            before,
+            after,
+        })
+        .collect();
+    let report = a
+        .report
+        .clone()
+        .unwrap_or_else(|| a.output.with_extension("html"));
+    let title = ms[0].spec.name.clone();
+    std::fs::write(&report, eda_calibrate::report::page(&title, &f, &pages))
+        .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", report.display())))?;
+    println!("report: {}", report.display());
     std::fs::write(&a.output, to_toml(&f, &ms[0].spec.environment.sim, n))
         .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", a.output.display())))?;
     println!(
@@ -129,6 +147,39 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         a.output.display()
     );
     Ok(())
+}
+
+/// A log's tool error line: RMS and max before and after, as a share of the arm's measured
+/// tracking error where the task has a virtual tool position, and the torque difference where
+/// the log has torques.
+fn tool_line(name: &str, before: &eda_calibrate::Replay, after: &eda_calibrate::Replay) -> String {
+    let mut s = format!(
+        "{name}: tool position error RMS {:.2} mm (max {:.2}) with the model's values, {:.2} mm (max {:.2}) fitted",
+        before.error_rms() * 1e3,
+        before.error_max() * 1e3,
+        after.error_rms() * 1e3,
+        after.error_max() * 1e3
+    );
+    let tracking = eda_calibrate::report::tracked(before, after).tracking_rms();
+    if tracking.is_finite() {
+        s.push_str(&format!(
+            "; the arm's measured tracking error RMS {:.2} mm: {:.1} % → {:.1} %",
+            tracking * 1e3,
+            100.0 * before.error_rms() / tracking,
+            100.0 * after.error_rms() / tracking
+        ));
+    }
+    if let (Some(b), Some(a)) = (before.torque_rms_nm, after.torque_rms_nm) {
+        s.push_str(&format!(
+            "; commanded torque vs the log RMS {b:.3} → {a:.3} N·m"
+        ));
+    }
+    for (which, r) in [("model's values", before), ("fitted", after)] {
+        if let Some(f) = &r.fault {
+            s.push_str(&format!(" (simulated, {which}: {f})"));
+        }
+    }
+    s
 }
 
 fn parse_pair(s: &str) -> Result<(PathBuf, PathBuf), String> {
@@ -159,5 +210,7 @@ fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurem
             task.display()
         )));
     }
+    m.check_virtual()
+        .map_err(|e| Failure::Input(anyhow!("{shown}: {e} ({})", task.display())))?;
     Ok(m)
 }

@@ -8,6 +8,8 @@ use eda_task::scene::{CanvasConfig, SimSpec, Table, Tool};
 use nalgebra::Vector3;
 
 use crate::canvas::Canvas;
+
+mod drives;
 use crate::contact::table_force;
 
 /// How the simulated robot behaves: the control period, the table, and the task file's
@@ -82,8 +84,17 @@ pub struct SimRobot {
     /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
     viscous: Vec<f64>,
     coulomb: Vec<f64>,
+    /// Stribeck friction per joint (N·m), when the task gives it.
+    stribeck: Option<Vec<f64>>,
     /// The torque the drives apply, lagging the command (`torque_lag_s`).
     tau_applied: Vec<f64>,
+    /// The commands of the last periods, a ring of `delay_slots` × n (`torque_delay_s`), and
+    /// how many commands have been given.
+    delay_ring: Vec<f64>,
+    delay_slots: usize,
+    commands: u64,
+    /// The delayed command over the current substep.
+    tau_delayed: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     time_s: f64,
@@ -135,7 +146,22 @@ impl SimRobot {
             &config.joint_coulomb_friction,
             config.coulomb_friction,
         )?;
+        let stribeck = match &config.joint_stribeck_friction {
+            Some(_) => Some(per_joint(
+                "joint_stribeck_friction",
+                &config.joint_stribeck_friction,
+                0.0,
+            )?),
+            None => None,
+        };
         let scale = per_joint("armature_scale", &config.armature_scale, 1.0)?;
+        // the commands a delay reaches back to: whole periods, one more for the substep's
+        // span and one for the period being filled
+        let delay_slots = if config.torque_delay_s > 0.0 {
+            (config.torque_delay_s / config.period_s).ceil() as usize + 2
+        } else {
+            0
+        };
         let armature: Vec<f64> = plant
             .joints()
             .iter()
@@ -181,6 +207,11 @@ impl SimRobot {
             viscous,
             coulomb,
             tau_applied: vec![0.0; n],
+            stribeck,
+            delay_ring: vec![0.0; delay_slots * n],
+            delay_slots,
+            commands: 0,
+            tau_delayed: vec![0.0; n],
             kinematics_q: vec![f64::NAN; n],
             config,
         })
@@ -253,6 +284,12 @@ impl SimRobot {
         }
         self.config.period_s = period_s;
         self.config.spec.substeps = substeps as usize;
+        if self.delay_slots > 0 {
+            // the delay in the new periods (the commands given so far are forgotten)
+            self.delay_slots = (self.config.torque_delay_s / period_s).ceil() as usize + 2;
+            self.delay_ring = vec![0.0; self.delay_slots * self.q.len()];
+            self.commands = 0;
+        }
         Ok(())
     }
 
@@ -363,21 +400,32 @@ impl SimRobot {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
         }
         let eps = self.config.coulomb_velocity_rad_s;
-        // the drives' first-order lag, exact over the substep (none: the command at once)
+        // the drives' delay, then their first-order lag, exact over the substep (neither: the
+        // command at once)
+        let command = if self.delay_slots > 0 {
+            &self.tau_delayed
+        } else {
+            &self.tau_command
+        };
         let lag = self.config.torque_lag_s;
         if lag > 0.0 {
             let follow = 1.0 - (-h / lag).exp();
             for i in 0..n {
-                self.tau_applied[i] += follow * (self.tau_command[i] - self.tau_applied[i]);
+                self.tau_applied[i] += follow * (command[i] - self.tau_applied[i]);
             }
         } else {
-            self.tau_applied.copy_from_slice(&self.tau_command);
+            self.tau_applied.copy_from_slice(command);
         }
         for i in 0..n {
             let qd = self.qd[i];
+            let sign = qd / (qd * qd + eps * eps).sqrt();
             let mut t = self.tau_applied[i] + self.tau_contact[i]
                 - self.viscous[i] * qd
-                - self.coulomb[i] * qd / (qd * qd + eps * eps).sqrt();
+                - self.coulomb[i] * sign;
+            if let Some(st) = &self.stribeck {
+                let v = qd / self.config.stribeck_velocity_rad_s;
+                t -= st[i] * (-v * v).exp() * sign;
+            }
             if self.config.gravity_compensation && !self.gravity_cancels {
                 t += self.compensation_data.gravity[i];
             }
@@ -419,44 +467,6 @@ impl SimRobot {
     }
 }
 
-impl eda::robot::PositionRobot for SimRobot {
-    /// Position mode, an ideal position-controlled robot: one control period later the arm is
-    /// at `q_cmd` (rad), moving at the slope (q_cmd − q)/Δt. Contact, friction and the canvas
-    /// are not simulated in this mode.
-    fn command_position(&mut self, q_cmd: &[f64]) -> Result<(), Fault> {
-        if let Some(i) = q_cmd.iter().position(|x| !x.is_finite()) {
-            return Err(Fault::NonFinite { joint: i });
-        }
-        let dt = self.config.period_s;
-        let Some(servo) = self.config.position_servo else {
-            for i in 0..self.q.len() {
-                self.qd[i] = (q_cmd[i] - self.q[i]) / dt;
-                self.q[i] = q_cmd[i];
-            }
-            self.time_s += dt;
-            return Ok(());
-        };
-        // the drives interpolate from the previous command to this one over the period
-        let mut from = self.q_cmd_prev.take().unwrap_or_else(|| self.q.clone());
-        let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
-        let steps = self.config.substeps;
-        let h = dt / steps as f64;
-        for step in 1..=steps {
-            let s = step as f64 / steps as f64;
-            for i in 0..self.q.len() {
-                let q_ref = from[i] + s * (q_cmd[i] - from[i]);
-                let qd_ref = (q_cmd[i] - from[i]) / dt;
-                let t = k * (q_ref - self.q[i]) + d * (qd_ref - self.qd[i]);
-                self.tau_command[i] = self.limit(i, t);
-            }
-            self.substep(h);
-        }
-        from.copy_from_slice(q_cmd);
-        self.q_cmd_prev = Some(from);
-        self.finish_period()
-    }
-}
-
 impl Robot for SimRobot {
     fn dof(&self) -> usize {
         self.q.len()
@@ -487,10 +497,20 @@ impl Robot for SimRobot {
         for (i, t) in tau.iter().enumerate() {
             self.tau_command[i] = self.limit(i, *t);
         }
-        let h = self.config.period_s / self.config.substeps as f64;
-        for _ in 0..self.config.substeps {
+        let n = self.q.len();
+        if self.delay_slots > 0 {
+            let slot = (self.commands % self.delay_slots as u64) as usize;
+            self.delay_ring[slot * n..(slot + 1) * n].copy_from_slice(&self.tau_command);
+        }
+        let steps = self.config.substeps;
+        let h = self.config.period_s / steps as f64;
+        for s in 0..steps {
+            if self.delay_slots > 0 {
+                self.delayed_command(s, steps);
+            }
             self.substep(h);
         }
+        self.commands += 1;
         self.finish_period()
     }
     fn signal_quantities(&self) -> &[Quantity] {

@@ -1,5 +1,5 @@
 //! The simulated arm's own parameters, beside the controller's model: per-joint rotor inertia
-//! and friction, and an unmodelled payload.
+//! and friction (Stribeck too), an unmodelled payload, the torque loop's delay.
 
 use eda::log::{Axis, Quantity, Spatial};
 use eda_task::{TaskOptions, TaskSpec};
@@ -77,4 +77,75 @@ fn an_unmodelled_payload_makes_the_held_arm_sag_by_its_weight_over_the_stiffness
         e.contains("environment.sim") && e.contains("armature_scale"),
         "{e}"
     );
+}
+
+fn robot(spec: eda_task::scene::SimSpec) -> eda_sim::SimRobot {
+    let config = eda_sim::SimConfig {
+        period_s: 0.001,
+        table: None,
+        spec,
+    };
+    let q0 = [0.1, 0.7, -0.2, -1.5, 0.3, 0.94, 0.0];
+    eda_sim::SimRobot::new(eda::Model::iiwa14(), &q0, config).unwrap()
+}
+
+fn command(k: usize) -> [f64; 7] {
+    let t = k as f64 * 0.001;
+    std::array::from_fn(|i| 3.0 * (7.0 * t + i as f64).sin())
+}
+
+/// A delay of exactly one period is the commands shifted by one period (bit for bit, over two
+/// substeps a period); half a period moves the arm between no delay and a whole period.
+#[test]
+fn a_torque_delay_of_one_period_shifts_the_commands_by_one_period() {
+    use eda::robot::Robot;
+    let spec = |delay: f64| eda_task::scene::SimSpec {
+        substeps: 2,
+        torque_delay_s: delay,
+        ..Default::default()
+    };
+    let (mut delayed, mut shifted) = (robot(spec(0.001)), robot(spec(0.0)));
+    let (mut half, mut none) = (robot(spec(0.0005)), robot(spec(0.0)));
+    for k in 0..400 {
+        delayed.command(&command(k)).unwrap();
+        shifted
+            .command(&if k == 0 { [0.0; 7] } else { command(k - 1) })
+            .unwrap();
+        half.command(&command(k)).unwrap();
+        none.command(&command(k)).unwrap();
+    }
+    assert_eq!(delayed.q(), shifted.q());
+    assert_eq!(delayed.qd(), shifted.qd());
+    // half a period: between the two, on every joint
+    for i in 0..7 {
+        let (a, b, c) = (none.q()[i], half.q()[i], delayed.q()[i]);
+        assert!(
+            (a.min(c) < b && b < a.max(c)) || a == c,
+            "joint {i}: {a} {b} {c}"
+        );
+    }
+}
+
+/// Stribeck friction holds a joint that Coulomb friction alone lets go: 4 N·m against 0.5 N·m
+/// of Coulomb friction turns joint 1 by 0.078 rad in 0.5 s; with 5 N·m more at rest it creeps
+/// 0.006 rad (the regularised sign lets it creep).
+#[test]
+fn stribeck_friction_holds_a_joint_at_rest() {
+    use eda::robot::Robot;
+    let spec = |stribeck: Option<Vec<f64>>| eda_task::scene::SimSpec {
+        coulomb_friction: 0.5,
+        joint_stribeck_friction: stribeck,
+        ..Default::default()
+    };
+    let mut free = robot(spec(None));
+    let mut held = robot(spec(Some(vec![5.0; 7])));
+    let push = [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for _ in 0..500 {
+        free.command(&push).unwrap();
+        held.command(&push).unwrap();
+    }
+    let (moved_free, moved_held) = (free.q()[0] - 0.1, held.q()[0] - 0.1);
+    eprintln!("joint 1 after 0.5 s at 4 N·m: {moved_free:.4} rad (Coulomb), {moved_held:.5} rad (Stribeck)");
+    assert!(moved_free > 0.05, "{moved_free}");
+    assert!(moved_held.abs() < 0.01, "{moved_held}");
 }

@@ -108,6 +108,9 @@ impl TaskSpec {
             joint_coulomb_friction: Option<Vec<f64>>,
             payload: Option<crate::scene::Payload>,
             torque_lag_s: Option<f64>,
+            torque_delay_s: Option<f64>,
+            joint_stribeck_friction: Option<Vec<f64>>,
+            stribeck_velocity_rad_s: Option<f64>,
         }
         let full = self.resolve(path);
         let shown = full.display().to_string();
@@ -137,6 +140,15 @@ impl TaskSpec {
         }
         if let Some(lag) = cal.torque_lag_s {
             sim.torque_lag_s = lag;
+        }
+        if let Some(delay) = cal.torque_delay_s {
+            sim.torque_delay_s = delay;
+        }
+        if cal.joint_stribeck_friction.is_some() {
+            sim.joint_stribeck_friction = cal.joint_stribeck_friction;
+        }
+        if let Some(v) = cal.stribeck_velocity_rad_s {
+            sim.stribeck_velocity_rad_s = v;
         }
         self.robot.calibration = Some(shown);
         Ok(())

@@ -272,6 +272,15 @@ pub struct SimSpec {
     /// The drives' torque loop as a first-order lag of this time constant (s, 0 to 0.1; 0:
     /// the commanded torque acts at once): τ_applied follows τ_cmd by dτ/dt = (τ_cmd − τ)/T.
     pub torque_lag_s: f64,
+    /// A pure delay of the commanded torque (s, 0 to 0.1; torque actuation): the drives apply
+    /// the command of `torque_delay_s` ago (before the lag, if both), each substep the mean
+    /// of the delayed command over it, so the delay need not be a whole number of substeps.
+    pub torque_delay_s: f64,
+    /// Stribeck friction per joint (N·m): static friction's excess over the Coulomb level at
+    /// rest, fading with speed as exp(−(q̇/v_s)²) (v_s = `stribeck_velocity_rad_s`).
+    pub joint_stribeck_friction: Option<Vec<f64>>,
+    /// The Stribeck velocity v_s (rad/s).
+    pub stribeck_velocity_rad_s: f64,
 }
 
 /// A point mass fixed to the tip frame's body.
@@ -330,6 +339,12 @@ impl SimSpec {
                 1e3,
                 true,
             ),
+            (
+                "joint_stribeck_friction",
+                &self.joint_stribeck_friction,
+                1e3,
+                true,
+            ),
         ];
         for (key, values, max, zero) in per_joint {
             for v in values.iter().flatten() {
@@ -342,12 +357,23 @@ impl SimSpec {
                 }
             }
         }
-        check_value("sim", "torque_lag_s", self.torque_lag_s, true)?;
-        if self.torque_lag_s > 0.1 {
-            return Err(eda::Error::InvalidValue {
-                what: "sim".into(),
-                message: format!("torque_lag_s = {} s is more than 0.1 s", self.torque_lag_s),
-            });
+        check_value(
+            "sim",
+            "stribeck_velocity_rad_s",
+            self.stribeck_velocity_rad_s,
+            false,
+        )?;
+        for (key, v) in [
+            ("torque_lag_s", self.torque_lag_s),
+            ("torque_delay_s", self.torque_delay_s),
+        ] {
+            check_value("sim", key, v, true)?;
+            if v > 0.1 {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: format!("{key} = {v} s is more than 0.1 s"),
+                });
+            }
         }
         if let Some(p) = &self.payload {
             check_value("sim", "payload.mass_kg", p.mass_kg, true)?;
@@ -393,6 +419,9 @@ impl Default for SimSpec {
             joint_coulomb_friction: None,
             payload: None,
             torque_lag_s: 0.0,
+            torque_delay_s: 0.0,
+            joint_stribeck_friction: None,
+            stribeck_velocity_rad_s: 0.05,
         }
     }
 }

@@ -1,0 +1,135 @@
+//! The plant parameters a fit can vary, by their `[environment.sim]` keys.
+
+use eda_task::scene::{Payload, SimSpec};
+
+/// One fitted parameter of the simulated arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Param {
+    /// Joint i's rotor inertia as a factor of the model's.
+    Armature(usize),
+    /// Joint i's viscous friction (N·m·s/rad).
+    Viscous(usize),
+    /// Joint i's Coulomb friction (N·m).
+    Coulomb(usize),
+    /// Joint i's Stribeck friction: static friction's excess over Coulomb at rest (N·m).
+    Stribeck(usize),
+    /// The payload's mass (kg), at the tip frame's origin unless the task's sim gives its place.
+    PayloadMass,
+    /// The payload's centre of mass along axis 0, 1, 2 of the tip frame (m).
+    PayloadCom(usize),
+    /// The torque loop's first-order lag (s).
+    TorqueLag,
+    /// The torque command's pure delay (s).
+    TorqueDelay,
+}
+
+impl Param {
+    /// Its name (`armature_scale[2]`, `joint_viscous_friction[0]`, `payload.mass_kg`).
+    pub fn name(&self) -> String {
+        match self {
+            Param::Armature(i) => format!("armature_scale[{i}]"),
+            Param::Viscous(i) => format!("joint_viscous_friction[{i}]"),
+            Param::Coulomb(i) => format!("joint_coulomb_friction[{i}]"),
+            Param::Stribeck(i) => format!("joint_stribeck_friction[{i}]"),
+            Param::PayloadMass => "payload.mass_kg".into(),
+            Param::PayloadCom(a) => format!("payload.com_m[{a}]"),
+            Param::TorqueLag => "torque_lag_s".into(),
+            Param::TorqueDelay => "torque_delay_s".into(),
+        }
+    }
+
+    /// A size below which the parameter counts as near zero (for steps and the excitation
+    /// test).
+    pub fn typical(&self) -> f64 {
+        match self {
+            Param::TorqueLag | Param::TorqueDelay => 1e-3,
+            Param::PayloadCom(_) => 0.01,
+            _ => 0.1,
+        }
+    }
+
+    /// The range searched.
+    pub fn bounds(&self) -> (f64, f64) {
+        match self {
+            Param::Armature(_) => (0.05, 10.0),
+            Param::Viscous(_) | Param::Coulomb(_) | Param::Stribeck(_) => (0.0, 100.0),
+            Param::PayloadMass => (0.0, 50.0),
+            Param::PayloadCom(_) => (-0.5, 0.5),
+            Param::TorqueLag | Param::TorqueDelay => (0.0, 0.1),
+        }
+    }
+
+    /// Its value in `sim` for an arm of n joints.
+    pub fn get(&self, sim: &SimSpec) -> f64 {
+        let at = |v: &Option<Vec<f64>>, i: usize, all: f64| v.as_ref().map_or(all, |v| v[i]);
+        match *self {
+            Param::Armature(i) => at(&sim.armature_scale, i, 1.0),
+            Param::Viscous(i) => at(&sim.joint_viscous_friction, i, sim.viscous_friction),
+            Param::Coulomb(i) => at(&sim.joint_coulomb_friction, i, sim.coulomb_friction),
+            Param::Stribeck(i) => at(&sim.joint_stribeck_friction, i, 0.0),
+            Param::PayloadMass => sim.payload.map_or(0.0, |p| p.mass_kg),
+            Param::PayloadCom(a) => sim.payload.map_or(0.0, |p| p.com_m[a]),
+            Param::TorqueLag => sim.torque_lag_s,
+            Param::TorqueDelay => sim.torque_delay_s,
+        }
+    }
+
+    /// Set it in `sim` for an arm of n joints.
+    pub fn set(&self, sim: &mut SimSpec, n: usize, x: f64) {
+        let put = |v: &mut Option<Vec<f64>>, i: usize, all: f64| {
+            v.get_or_insert_with(|| vec![all; n])[i] = x;
+        };
+        let payload = sim.payload.unwrap_or(Payload {
+            mass_kg: 0.0,
+            com_m: [0.0; 3],
+        });
+        match *self {
+            Param::Armature(i) => put(&mut sim.armature_scale, i, 1.0),
+            Param::Viscous(i) => put(&mut sim.joint_viscous_friction, i, sim.viscous_friction),
+            Param::Coulomb(i) => put(&mut sim.joint_coulomb_friction, i, sim.coulomb_friction),
+            Param::Stribeck(i) => put(&mut sim.joint_stribeck_friction, i, 0.0),
+            Param::PayloadMass => {
+                sim.payload = Some(Payload {
+                    mass_kg: x,
+                    ..payload
+                })
+            }
+            Param::PayloadCom(a) => {
+                let mut com_m = payload.com_m;
+                com_m[a] = x;
+                sim.payload = Some(Payload { com_m, ..payload });
+            }
+            Param::TorqueLag => sim.torque_lag_s = x,
+            Param::TorqueDelay => sim.torque_delay_s = x,
+        }
+    }
+
+    /// The value a fit starts from: the task's own, but a lag or a delay at least one control
+    /// period (far below a substep the cost is flat: a lag that short is no lag).
+    pub fn start(&self, sim: &SimSpec, period_s: f64) -> f64 {
+        match self {
+            Param::TorqueLag | Param::TorqueDelay => self.get(sim).max(period_s),
+            _ => self.get(sim),
+        }
+    }
+
+    /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
+    /// joint), `payload` (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`.
+    pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {
+        Ok(match name {
+            "armature" => (0..n).map(Param::Armature).collect(),
+            "viscous" => (0..n).map(Param::Viscous).collect(),
+            "coulomb" => (0..n).map(Param::Coulomb).collect(),
+            "stribeck" => (0..n).map(Param::Stribeck).collect(),
+            "payload" => vec![Param::PayloadMass],
+            "payload_com" => (0..3).map(Param::PayloadCom).collect(),
+            "lag" => vec![Param::TorqueLag],
+            "delay" => vec![Param::TorqueDelay],
+            other => {
+                return Err(format!(
+                    "'{other}' is not one of armature, viscous, coulomb, stribeck, payload, payload_com, lag, delay"
+                ))
+            }
+        })
+    }
+}

@@ -1,0 +1,375 @@
+//! `eda calibrate` end to end: fits, the report, logs of other controllers, refusals.
+
+use super::{eda, out_dir};
+
+/// `eda calibrate` fits the simulated arm to a log of a "real" one (here: the simulator with
+/// lighter rotors and a 2 kg payload), and `eda run --calibration` then reproduces that log.
+#[test]
+fn calibrate_fits_a_log_and_run_applies_the_fit() {
+    let out = out_dir("calibrate");
+    let nominal = r#"
+name = "excite"
+control_period_s = 0.003
+[robot]
+initial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]
+[[phases]]
+name = "move"
+duration_s = 3.0
+[[phases.joint_impedance]]
+stiffness = 80.0
+damping = 6.0
+moves = [
+  { start_s = 0.2, duration_s = 1.2, amplitude_rad = [0.3, 0.2, -0.3, 0.3, 0.2, -0.2, 0.3] },
+  { start_s = 1.6, duration_s = 1.2, amplitude_rad = [-0.3, -0.2, 0.3, -0.3, -0.2, 0.2, -0.3] },
+]
+"#;
+    let truth = nominal.replace(
+        "[[phases]]",
+        "[environment.sim]\narmature_scale = [0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8]\npayload = { mass_kg = 2.0 }\n[[phases]]",
+    );
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("nominal.toml"), nominal).unwrap();
+    std::fs::write(out.join("truth.toml"), truth).unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let real = out.join("real");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("truth.toml")),
+        "--report",
+        "none",
+        "--out",
+        &s(&real),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let cal = out.join("cal.toml");
+    let log = real.join("excite/log.csv");
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&log),
+        "--params",
+        "armature,payload",
+        "-o",
+        &s(&cal),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("payload.mass_kg"), "{stdout}");
+    let text = std::fs::read_to_string(&cal).unwrap();
+    assert!(
+        text.contains("[environment.sim]") && text.contains("payload"),
+        "{text}"
+    );
+    let fitted = out.join("fitted");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("nominal.toml")),
+        "--calibration",
+        &s(&cal),
+        "--report",
+        "none",
+        "--out",
+        &s(&fitted),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let read = |p: &std::path::Path| {
+        eda::log::Log::from_csv_str(&std::fs::read_to_string(p).unwrap(), "log").unwrap()
+    };
+    let (a, b) = (read(&log), read(&fitted.join("excite/log.csv")));
+    let q = |l: &eda::log::Log| l.values(eda::log::Quantity::JointPosition(1));
+    let gap = q(&a)
+        .iter()
+        .zip(q(&b))
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f64, f64::max);
+    assert!(
+        gap < 1e-6,
+        "the calibrated run differs from the log by {gap} rad"
+    );
+    let record = std::fs::read_to_string(fitted.join("excite/record.json")).unwrap();
+    assert!(
+        record.contains("cal.toml"),
+        "the record names the calibration"
+    );
+    calibrate_from_another_controllers_log(&out, &a, &log, &cal);
+    // mismatched arguments and unknown groups are refused
+    let (code, _, _) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "-o",
+        &s(&cal),
+        "--log",
+        &s(&log),
+        "--log",
+        &s(&log),
+    ]);
+    assert_eq!(code, 2);
+    let (code, _, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&log),
+        "--params",
+        "mass",
+        "-o",
+        &s(&cal),
+    ]);
+    assert_eq!(code, 2, "{err}");
+}
+
+/// `eda calibrate` on another controller's log (`t,q1,…,q7` every 15 ms, from `a`, eda's log
+/// `log` of the "real" arm): the payload comes back, a held-out run is reported, and bad
+/// external logs are refused with their file and line.
+fn calibrate_from_another_controllers_log(
+    out: &std::path::Path,
+    a: &eda::log::Log,
+    log: &std::path::Path,
+    cal: &std::path::Path,
+) {
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    // another controller's log (t, q1…q7 every 15 ms) fits too, with a held-out run checked
+    let mut external = String::from("t,q1,q2,q3,q4,q5,q6,q7\n");
+    let t = a.values(eda::log::Quantity::Time);
+    let qs: Vec<Vec<f64>> = (0..7)
+        .map(|i| a.values(eda::log::Quantity::JointPosition(i)))
+        .collect();
+    for k in (0..t.len()).step_by(5) {
+        let row: Vec<String> = std::iter::once(t[k])
+            .chain(qs.iter().map(|q| q[k]))
+            .map(|x| x.to_string())
+            .collect();
+        external.push_str(&(row.join(",") + "\n"));
+    }
+    std::fs::write(out.join("external.csv"), external).unwrap();
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&out.join("external.csv")),
+        "--params",
+        "armature,payload",
+        "--validate",
+        &format!("{}={}", s(&out.join("nominal.toml")), s(log)),
+        "-o",
+        &s(&out.join("cal2.toml")),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("(held out)") && stdout.contains("tool position error"),
+        "{stdout}"
+    );
+    let mass = stdout
+        .lines()
+        .find(|l| l.contains("payload.mass_kg"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap();
+    assert!((mass - 2.0).abs() < 0.02, "{stdout}");
+    std::fs::write(out.join("bad.csv"), "t,q1\n0,0\n0,1\n").unwrap();
+    let (code, _, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&out.join("bad.csv")),
+        "-o",
+        &s(cal),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.csv:3") && err.contains("time does not increase"),
+        "{err}"
+    );
+}
+
+/// A circle in free space under a Cartesian impedance, 3 ms loop, about where the flange
+/// stands at home (no approach: an approach's length depends on where the arm settled, so a
+/// log with one would not share the task's clock).
+const CIRCLE: &str = r#"
+name = "circle"
+control_period_s = 0.003
+[robot]
+home_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 1.14, 0.0]
+settle_s = 0.5
+[environment.sim]
+viscous_friction = 0.5
+[[phases]]
+name = "circle"
+duration_s = 5.0
+joint_damping = 1.0
+null_space = { frame = "flange", stiffness = 20.0, damping = 10.0 }
+[[phases.position]]
+frame = "flange"
+stiffness = 600.0
+damping = 60.0
+trajectory = [
+  { type = "constant", position_m = [0.601, 0.0, 0.414] },
+  { type = "oscillation", radius_m = 0.08, omega_rad_s = 1.0, plane = "xy", ramp_s = 0.5 },
+]
+[[phases.orientation]]
+frame = "flange"
+stiffness = 50.0
+damping = 5.0
+matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
+"#;
+
+/// The page in headless Chromium: its DOM, or `None` (with a notice) without Chromium.
+fn dom(out: &std::path::Path, page: &std::path::Path) -> Option<String> {
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists());
+    let Some(chromium) = chromium else {
+        eprintln!("NOTICE: chromium is not installed; the browser check of the report is skipped");
+        return None;
+    };
+    let out = std::process::Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+        ])
+        .args([
+            "--disable-background-networking",
+            "--disable-component-update",
+        ])
+        .args(["--disable-sync", "--dump-dom"])
+        .arg(format!(
+            "--user-data-dir={}",
+            out.join("chromium-profile").display()
+        ))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    Some(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// Another controller's log of a Cartesian task (t, q, commanded torques and the virtual
+/// position every 15 ms of a 3 ms loop) from an arm with lighter rotors, more friction and a
+/// 4.5 ms torque delay: the fit brings the tool prediction from a share of the arm's own
+/// tracking error down to nothing, says so per log and in the HTML report (a path and an
+/// error figure per log); a log whose virtual position is not the task's is refused.
+#[test]
+fn calibrate_reports_the_tool_error_against_the_tracking_error() {
+    let out = out_dir("calibrate-report");
+    std::fs::create_dir_all(&out).unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    std::fs::write(out.join("circle.toml"), CIRCLE).unwrap();
+    let truth = CIRCLE.replace(
+        "viscous_friction = 0.5",
+        "viscous_friction = 1.5\narmature_scale = [0.7, 0.7, 0.7, 0.7, 0.7, 0.7, 0.7]\ntorque_delay_s = 0.0045",
+    );
+    std::fs::write(out.join("truth.toml"), truth).unwrap();
+    let real = out.join("real");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("truth.toml")),
+        "--report",
+        "none",
+        "--out",
+        &s(&real),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let log = eda::log::Log::from_csv_str(
+        &std::fs::read_to_string(real.join("circle/log.csv")).unwrap(),
+        "log",
+    )
+    .unwrap();
+    use eda::log::{Axis, Quantity, Spatial};
+    let col = |q| log.values(q);
+    let mut columns = vec![col(Quantity::Time)];
+    columns.extend((0..7).map(|i| col(Quantity::JointPosition(i))));
+    columns.extend((0..7).map(|i| col(Quantity::JointTorque(i))));
+    columns.extend(Axis::ALL.iter().map(|&axis| {
+        col(Quantity::Spatial {
+            signal: Spatial::VirtualPosition,
+            element: 0,
+            axis,
+        })
+    }));
+    let write = |name: &str, shift_x0: f64| {
+        let mut text = String::from("t,q1,q2,q3,q4,q5,q6,q7");
+        text += ",tau1,tau2,tau3,tau4,tau5,tau6,tau7,x0_x,x0_y,x0_z\n";
+        for k in (0..columns[0].len()).step_by(5) {
+            let row: Vec<String> = columns
+                .iter()
+                .enumerate()
+                .map(|(c, v)| (v[k] + if c == 15 { shift_x0 } else { 0.0 }).to_string())
+                .collect();
+            text += &(row.join(",") + "\n");
+        }
+        std::fs::write(out.join(name), text).unwrap();
+        out.join(name)
+    };
+    let external = write("external.csv", 0.0);
+    let cal = out.join("cal.toml");
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("circle.toml")),
+        "--log",
+        &s(&external),
+        "--params",
+        "armature,viscous,delay",
+        "-o",
+        &s(&cal),
+    ]);
+    eprintln!("{stdout}");
+    assert_eq!(code, 0, "{err}");
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("tracking error RMS"))
+        .expect("the ratio to the tracking error");
+    // "…: 30.1 % → 0.0 %": the share before and after
+    let shares: Vec<f64> = line
+        .split(['%', ':', '→'])
+        .filter_map(|w| w.trim().parse::<f64>().ok())
+        .collect();
+    assert!(shares.len() >= 2, "{line}");
+    let (before, after) = (shares[shares.len() - 2], shares[shares.len() - 1]);
+    assert!(before > 10.0 && after < 1.0, "{line}");
+    assert!(line.contains("commanded torque vs the log"), "{line}");
+    let delay = stdout
+        .lines()
+        .find(|l| l.contains("torque_delay_s"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap();
+    assert!((delay / 0.0045 - 1.0).abs() < 0.1, "{stdout}");
+    let page = std::fs::read_to_string(out.join("cal.html")).unwrap();
+    assert!(
+        page.matches("<svg").count() >= 2,
+        "a path and an error figure"
+    );
+    if let Some(dom) = dom(&out, &out.join("cal.html")) {
+        assert!(
+            dom.matches("<svg").count() >= 2,
+            "{}",
+            &dom[..dom.len().min(300)]
+        );
+        assert!(
+            dom.contains("tracking error") && dom.contains("error, fitted"),
+            "the legends"
+        );
+    }
+    // a log whose virtual trajectory is 5 mm off the task's is not a run of it
+    let shifted = write("shifted.csv", 0.005);
+    let (code, _, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("circle.toml")),
+        "--log",
+        &s(&shifted),
+        "-o",
+        &s(&cal),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("shifted.csv") && err.contains("virtual position"),
+        "{err}"
+    );
+}

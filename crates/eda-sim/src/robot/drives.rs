@@ -1,0 +1,76 @@
+//! What the drives do with commands: a position servo's interpolation, a torque command's
+//! pure delay.
+
+use eda::robot::Fault;
+
+use super::SimRobot;
+
+impl eda::robot::PositionRobot for SimRobot {
+    /// Position mode, an ideal position-controlled robot: one control period later the arm is
+    /// at `q_cmd` (rad), moving at the slope (q_cmd − q)/Δt. Contact, friction and the canvas
+    /// are not simulated in this mode.
+    fn command_position(&mut self, q_cmd: &[f64]) -> Result<(), Fault> {
+        if let Some(i) = q_cmd.iter().position(|x| !x.is_finite()) {
+            return Err(Fault::NonFinite { joint: i });
+        }
+        let dt = self.config.period_s;
+        let Some(servo) = self.config.position_servo else {
+            for i in 0..self.q.len() {
+                self.qd[i] = (q_cmd[i] - self.q[i]) / dt;
+                self.q[i] = q_cmd[i];
+            }
+            self.time_s += dt;
+            return Ok(());
+        };
+        // the drives interpolate from the previous command to this one over the period
+        let mut from = self.q_cmd_prev.take().unwrap_or_else(|| self.q.clone());
+        let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
+        let steps = self.config.substeps;
+        let h = dt / steps as f64;
+        for step in 1..=steps {
+            let s = step as f64 / steps as f64;
+            for i in 0..self.q.len() {
+                let q_ref = from[i] + s * (q_cmd[i] - from[i]);
+                let qd_ref = (q_cmd[i] - from[i]) / dt;
+                let t = k * (q_ref - self.q[i]) + d * (qd_ref - self.qd[i]);
+                self.tau_command[i] = self.limit(i, t);
+            }
+            // the servo runs in the drives: no command delay
+            self.tau_delayed.copy_from_slice(&self.tau_command);
+            self.substep(h);
+        }
+        from.copy_from_slice(q_cmd);
+        self.q_cmd_prev = Some(from);
+        self.finish_period()
+    }
+}
+
+impl SimRobot {
+    /// The mean over substep `s` of `steps` of the command given `torque_delay_s` earlier
+    /// into `tau_delayed`: in periods from this period's start, the substep spans
+    /// [s/steps − D/P, (s + 1)/steps − D/P], over at most two commands (zero before the
+    /// first).
+    pub(super) fn delayed_command(&mut self, s: usize, steps: usize) {
+        let n = self.q.len();
+        let lag = self.config.torque_delay_s / self.config.period_s;
+        let from = self.commands as f64 + s as f64 / steps as f64 - lag;
+        let width = 1.0 / steps as f64;
+        let j = from.floor();
+        // the share of the substep under command j; the rest is under j + 1
+        let first = ((j + 1.0 - from) / width).min(1.0);
+        let command = |k: f64, i: usize| -> f64 {
+            if k < 0.0 || k > self.commands as f64 {
+                return 0.0;
+            }
+            let slot = (k as u64 % self.delay_slots as u64) as usize;
+            self.delay_ring[slot * n + i]
+        };
+        for i in 0..n {
+            let mut t = first * command(j, i);
+            if first < 1.0 {
+                t += (1.0 - first) * command(j + 1.0, i);
+            }
+            self.tau_delayed[i] = t;
+        }
+    }
+}
