@@ -145,3 +145,80 @@ fn a_torque_loop_lag_is_recovered_within_10_percent() {
     assert!(f.excited[0]);
     assert!((f.values[0] / 0.008 - 1.0).abs() < 0.10, "{}", f.values[0]);
 }
+
+/// The payload's centre of mass: 1.5 kg 12 cm beyond the flange (and a little off its axis)
+/// comes back with its mass from the excitation task, which turns the wrist (1e-5 rad of
+/// measurement noise).
+#[test]
+fn a_payloads_mass_and_centre_of_mass_are_recovered() {
+    let n = 7;
+    let mut truth = task(0.003);
+    truth.environment.sim.payload = Some(eda_task::scene::Payload {
+        mass_kg: 1.5,
+        com_m: [0.03, -0.02, 0.12],
+    });
+    truth.environment.sim.q_noise_rad = 1e-5;
+    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let mut params = Param::group("payload", n).unwrap();
+    params.extend(Param::group("payload_com", n).unwrap());
+    let f = fit(&[m], &params, 30).unwrap();
+    let want = [1.5, 0.03, -0.02, 0.12];
+    for (k, p) in params.iter().enumerate() {
+        eprintln!(
+            "{:18} {:9.5} ± {:.1e} (truth {})",
+            p.name(),
+            f.values[k],
+            f.std[k],
+            want[k]
+        );
+    }
+    // measured: within 1e-5 kg and 1e-5 m (standard uncertainties 1.4e-6 to 4.5e-6)
+    assert!((f.values[0] - 1.5).abs() < 3e-5, "{}", f.values[0]);
+    for k in 1..4 {
+        assert!((f.values[k] - want[k]).abs() < 3e-5, "{}", f.values[k]);
+        assert!(f.excited[k]);
+    }
+}
+
+/// Stribeck friction on the four large joints, fitted with the Coulomb level: both come back
+/// from the excitation task (its moves start and stop, so the joints pass through rest; 1e-5
+/// rad of measurement noise).
+#[test]
+fn stribeck_and_coulomb_friction_are_recovered() {
+    let n = 7;
+    let mut truth = task(0.003);
+    truth.environment.sim.joint_coulomb_friction = Some(vec![0.8, 0.8, 0.8, 0.8, 0.3, 0.3, 0.3]);
+    truth.environment.sim.joint_stribeck_friction = Some(vec![1.5, 1.5, 1.5, 1.5, 0.0, 0.0, 0.0]);
+    truth.environment.sim.q_noise_rad = 1e-5;
+    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let mut params = Param::group("coulomb", n).unwrap();
+    params.extend(Param::group("stribeck", n).unwrap());
+    let f = fit(&[m], &params, 30).unwrap();
+    for (k, p) in params.iter().enumerate() {
+        eprintln!(
+            "{:28} {:9.5} ± {:.1e}{}",
+            p.name(),
+            f.values[k],
+            f.std[k],
+            if f.excited[k] { "" } else { "  not excited" }
+        );
+    }
+    // measured: Coulomb within 3e-5 N·m (uncertainties ~2e-5), Stribeck within 9.2e-4 N·m
+    // (uncertainties ~1.8e-4)
+    for i in 0..4 {
+        assert!(
+            (f.values[i] - 0.8).abs() < 1e-4,
+            "coulomb {i}: {}",
+            f.values[i]
+        );
+        assert!(
+            (f.values[n + i] - 1.5).abs() < 1.5e-3,
+            "stribeck {i}: {}",
+            f.values[n + i]
+        );
+    }
+}
