@@ -125,8 +125,13 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
     assert!(after < 3e-5 && after < 0.01 * before, "{after} vs {before}");
     let (tool_before, _) = v.tool_error(&[], &[]).unwrap();
     let (tool_after, tool_max) = v.tool_error(&params, &f.values).unwrap();
-    eprintln!("held out: tool RMS error {tool_before:.2e} m with the model's values, {tool_after:.2e} m fitted (max {tool_max:.2e})");
+    // the measure (within 5 %): the fitted arm's held-out tool error against the true
+    // arm's (the noise's share); measured 9.80e-6 against 9.78e-6 m
+    let truth_values: Vec<f64> = params.iter().map(want).collect();
+    let (tool_truth, _) = v.tool_error(&params, &truth_values).unwrap();
+    eprintln!("held out: tool RMS error {tool_before:.2e} m with the model's values, {tool_after:.2e} m fitted (max {tool_max:.2e}), {tool_truth:.2e} m with the true values");
     assert!(tool_after < 1e-4 && tool_after < 0.01 * tool_before);
+    assert!((tool_after / tool_truth - 1.0).abs() < 0.01, "{tool_after} vs {tool_truth}");
 }
 
 #[test]
