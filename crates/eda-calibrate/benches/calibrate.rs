@@ -49,7 +49,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("calibrate");
     g.sample_size(10);
     g.bench_function("one evaluation of a 10 s log at 3 ms", |b| {
-        b.iter(|| std::hint::black_box(one.residuals(&params, &x)))
+        b.iter(|| std::hint::black_box(one.fit_residuals(&params, &x)))
     });
     let logs: Vec<Measurement> = (0..15).map(measured).collect();
     g.bench_function("fit of 15 such logs", |b| {

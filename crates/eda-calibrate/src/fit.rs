@@ -28,7 +28,7 @@ pub struct Fit {
 
 fn all_residuals(ms: &[Measurement], params: &[Param], x: &[f64]) -> Vec<f64> {
     ms.par_iter()
-        .flat_map_iter(|m| m.residuals(params, x))
+        .flat_map_iter(|m| m.fit_residuals(params, x))
         .collect()
 }
 

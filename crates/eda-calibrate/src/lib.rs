@@ -6,9 +6,9 @@
 //! and centre of mass, the torque loop's lag and delay: `[environment.sim]`'s
 //! `armature_scale`, `joint_viscous_friction`, `joint_coulomb_friction`,
 //! `joint_stribeck_friction`, `payload`, `torque_lag_s`, `torque_delay_s`) and minimises the
-//! difference between simulated and measured joint positions at the logged times, over all
-//! logs at once, within bounds, by Levenberg–Marquardt on forward-difference Jacobians whose
-//! columns run in parallel ([`fit()`]). A candidate that faults (a joint limit, say) is
+//! difference between simulated and measured joint positions (and the tool positions from them)
+//! at the logged times, over all logs at once, within bounds, by Levenberg–Marquardt on
+//! forward-difference Jacobians whose columns run in parallel ([`fit()`]). A candidate that faults (a joint limit, say) is
 //! penalised (its residuals after the fault count 1 rad each), never an abort. Uncertainties
 //! come from the Jacobian at the optimum; a parameter whose uncertainty exceeds 5 % of its
 //! value (or of its typical size near zero) is reported as not excited by the logs.

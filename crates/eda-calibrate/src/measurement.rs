@@ -189,24 +189,59 @@ impl Measurement {
     /// Simulated minus measured q at the logged times for plant parameters `values`; after a
     /// fault, 1 rad per entry.
     pub fn residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {
-        let Some(run) = self.simulate(params, values) else {
-            return vec![1.0; self.q.len()];
+        self.compare(params, values, false)
+    }
+
+    /// What a fit minimises: per logged time the joint residuals of [`Self::residuals`] and
+    /// the tool's simulated minus measured position (m, each phase's first position element's
+    /// frame, the tip in a phase without one; 1 m weighs as 1 rad); after a fault, 1 per entry.
+    pub fn fit_residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {
+        self.compare(params, values, true)
+    }
+
+    fn compare(&self, params: &[Param], values: &[f64], with_tool: bool) -> Vec<f64> {
+        let per = self.n + if with_tool { 3 } else { 0 };
+        let model = eda_task::build::build_model(&self.spec).ok();
+        let (Some(run), Some(model)) = (self.simulate(params, values), model) else {
+            return vec![1.0; per * self.times.len()];
         };
+        let frames = self.frames(&model);
+        let mut tool = Tool::new(&model);
         let q0 = run.log.find(Quantity::JointPosition(0)).unwrap_or(2);
-        let mut r = Vec::with_capacity(self.q.len());
+        let phase = run.log.find(Quantity::Phase);
+        let mut q = vec![0.0; self.n];
+        let mut r = Vec::with_capacity(per * self.times.len());
         for (k, s) in self.samples(&run).into_iter().enumerate() {
             let measured = self.measured(k);
             let Some((a, b, w)) = s else {
-                r.extend(std::iter::repeat_n(1.0, self.n));
+                r.extend(std::iter::repeat_n(1.0, per));
                 continue;
             };
             let (ra, rb) = (run.log.row(a), run.log.row(b));
             for i in 0..self.n {
-                let sim = ra[q0 + i] + w * (rb[q0 + i] - ra[q0 + i]);
-                r.push(sim - measured[i]);
+                q[i] = ra[q0 + i] + w * (rb[q0 + i] - ra[q0 + i]);
+                r.push(q[i] - measured[i]);
+            }
+            if with_tool {
+                let frame = frames[phase.map_or(0, |c| ra[c] as usize).min(frames.len() - 1)];
+                let (sim, real) = (tool.at(&q, frame), tool.at(measured, frame));
+                r.extend((0..3).map(|d| sim[d] - real[d]));
             }
         }
         r
+    }
+
+    /// Each phase's tool frame: its first position element's (`None`: the model's tip).
+    fn frames(&self, model: &Model) -> Vec<Option<eda::FrameId>> {
+        self.spec
+            .phases
+            .iter()
+            .map(|p| {
+                p.position
+                    .first()
+                    .and_then(|e| model.frame_id(&e.frame).ok())
+            })
+            .collect()
     }
 
     /// The replay with plant parameters `values`: the tool's measured, simulated and virtual

@@ -131,7 +131,10 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
     let (tool_truth, _) = v.tool_error(&params, &truth_values).unwrap();
     eprintln!("held out: tool RMS error {tool_before:.2e} m with the model's values, {tool_after:.2e} m fitted (max {tool_max:.2e}), {tool_truth:.2e} m with the true values");
     assert!(tool_after < 1e-4 && tool_after < 0.01 * tool_before);
-    assert!((tool_after / tool_truth - 1.0).abs() < 0.01, "{tool_after} vs {tool_truth}");
+    assert!(
+        (tool_after / tool_truth - 1.0).abs() < 0.01,
+        "{tool_after} vs {tool_truth}"
+    );
 }
 
 #[test]
