@@ -97,24 +97,33 @@ pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), Task
 
 /// Run a task in simulation, torque- or position-actuated as the task says.
 pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
+    run_task_cached(spec, options, &mut TaskCache::default())
+}
+
+/// [`run_task`] with DMP terms from `cache` (learned into it when missing): many runs of
+/// variants of one task (a tuning sweep) learn each DMP once. The same run as without it.
+pub fn run_task_cached(
+    spec: &TaskSpec,
+    options: &TaskOptions,
+    cache: &mut TaskCache,
+) -> Result<TaskRun, TaskError> {
     validate(spec)?;
     let model = build_model(spec)?;
-    let mut cache = TaskCache::default();
-    let start_q = start_configuration(spec, &model, &mut cache)?;
+    let start_q = start_configuration(spec, &model, cache)?;
     let sim = make_sim(spec, &model, &start_q)?;
     let mut world = SimWorld::new(spec, &model);
     let run = match spec.actuation {
         Actuation::Torque => {
             let mut robot = guarded(spec, &model, sim)?;
             run_phases(
-                spec, &model, &mut robot, &start_q, options, &mut world, &mut cache,
+                spec, &model, &mut robot, &start_q, options, &mut world, cache,
             )?
         }
         Actuation::Position | Actuation::PositionAdmittance => {
             let robot = position_actuated(spec, &model, sim)?;
             let mut robot = guarded(spec, &model, robot)?;
             run_phases(
-                spec, &model, &mut robot, &start_q, options, &mut world, &mut cache,
+                spec, &model, &mut robot, &start_q, options, &mut world, cache,
             )?
         }
     };

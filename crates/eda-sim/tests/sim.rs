@@ -647,6 +647,12 @@ fn a_task_cache_learns_each_dmp_once() {
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3, "three letters");
     word.control_period_s *= 2.0;
     assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3);
+    // a run from a prepared cache (a tuning sweep's) is the run without one, bit for bit
+    let opts = eda_task::TaskOptions::default();
+    let cached = eda_sim::task::run_task_cached(&spec, &opts, &mut cache.clone()).unwrap();
+    let plain = eda_sim::run_task(&spec, &opts).unwrap();
+    assert_eq!(cached.log.data, plain.log.data);
+    assert_eq!(cached.phases[0].metrics, plain.phases[0].metrics);
 }
 
 /// Two phases of joint damping alone on an arm that is moving at their boundary: the torque

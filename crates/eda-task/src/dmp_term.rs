@@ -28,7 +28,7 @@ pub(crate) struct DmpTerm {
 /// loaded, shaped, smoothed, learned and rolled out), shared by the phases and the settle that
 /// use the same term. Prepare it before a real robot starts commanding, so that building a
 /// phase's controller between two ticks takes microseconds, not milliseconds.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct TaskCache {
     dmps: HashMap<DmpKey, DmpTerm>,
 }

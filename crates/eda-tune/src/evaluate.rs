@@ -57,6 +57,9 @@ pub struct Problem {
     pub constraints: Vec<Constraint>,
     /// Multiply the phases' durations (1: as written).
     pub time_scale: f64,
+    /// The base task's DMP terms, learned once: a candidate whose terms are the base's reuses
+    /// them (one that changes a term's shape learns it anew).
+    pub cache: eda_task::TaskCache,
 }
 
 impl Problem {
@@ -68,6 +71,7 @@ impl Problem {
         constraints: Vec<Constraint>,
     ) -> Result<Self, String> {
         let value = Value::try_from(&base).map_err(|e| format!("the task as TOML: {e}"))?;
+        let cache = eda_task::TaskCache::prepare(&base).map_err(|e| e.to_string())?;
         let p = Self {
             base,
             value,
@@ -75,6 +79,7 @@ impl Problem {
             objectives,
             constraints,
             time_scale: 1.0,
+            cache,
         };
         let lows: Vec<f64> = p.vary.iter().map(|v| v.lo).collect();
         p.spec(&lows)?;
@@ -140,7 +145,8 @@ impl Problem {
                 Err(e) => return Status::Invalid(e),
             }
         }
-        match eda_sim::run_task(spec, &TaskOptions::scaled(self.time_scale)) {
+        let options = TaskOptions::scaled(self.time_scale);
+        match eda_sim::task::run_task_cached(spec, &options, &mut self.cache.clone()) {
             Err(e) => {
                 let e = e.to_string();
                 if e.contains("sampled loop diverges") {
