@@ -169,7 +169,9 @@ fn to_segment(a: &Vector2<f64>, b: &Vector2<f64>, p: &Vector2<f64>) -> f64 {
 }
 
 impl<'a> PathIndex<'a> {
-    /// The cell size: 4 mm, coarser for paths longer than 4 m across (at most ~10⁶ cells).
+    /// The cell size: 16 mm (the capsules do the fine work; 4 to 32 mm measured on task 3's ink,
+    /// 12 mm and more equally fast), coarser for paths longer than 16 m across (at most ~10⁶
+    /// cells).
     fn new(path: &'a [[f64; 2]]) -> Self {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for q in path {
@@ -179,7 +181,7 @@ impl<'a> PathIndex<'a> {
             }
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        let cell = (extent / 1000.0).max(0.004);
+        let cell = (extent / 1000.0).max(0.016);
         let nx = ((hi[0] - lo[0]) / cell) as usize + 1;
         let ny = ((hi[1] - lo[1]) / cell) as usize + 1;
         let segments = path.len() - 1;
