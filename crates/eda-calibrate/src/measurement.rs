@@ -14,7 +14,8 @@ use crate::Param;
 pub struct Measurement {
     /// The task the arm ran.
     pub spec: TaskSpec,
-    /// Logged times (s, the run's robot time).
+    /// Logged times (s from phase 0's first tick: an eda log's from its first row, another
+    /// controller's `t` from the task's start).
     pub times: Vec<f64>,
     /// Logged q (rad), row-major: n per time.
     pub q: Vec<f64>,
@@ -48,7 +49,9 @@ impl Measurement {
             return Err("the log needs two rows of joint positions".into());
         }
         let rows = 0..log.rows();
-        let times = rows.clone().map(|k| log.row(k)[t]).collect();
+        // from the first row, phase 0's first tick (after any approach, which is not logged)
+        let t0 = log.row(0)[t];
+        let times = rows.clone().map(|k| log.row(k)[t] - t0).collect();
         let q = rows
             .clone()
             .flat_map(|k| log.row(k)[q0..q0 + n].to_vec())
@@ -163,10 +166,13 @@ impl Measurement {
         eda_sim::run_task(&spec, &TaskOptions::default()).ok()
     }
 
-    /// Each logged time within `run`'s log.
+    /// Each logged time within `run`'s log, both from phase 0's first tick (the simulated run's
+    /// approach, whose length depends on where the arm settled, is not counted).
     fn samples(&self, run: &TaskRun) -> Vec<Sample> {
-        let ts = run.log.values(Quantity::Time);
-        let end = run.fault.as_ref().map_or(f64::INFINITY, |(_, t)| *t);
+        let mut ts = run.log.values(Quantity::Time);
+        let t0 = ts.first().copied().unwrap_or(0.0);
+        ts.iter_mut().for_each(|t| *t -= t0);
+        let end = run.fault.as_ref().map_or(f64::INFINITY, |(_, t)| *t - t0);
         self.times
             .iter()
             .map(|&t| {

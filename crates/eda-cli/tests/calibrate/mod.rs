@@ -373,3 +373,61 @@ fn calibrate_reports_the_tool_error_against_the_tracking_error() {
         "{err}"
     );
 }
+
+/// A log that starts after an approach (the task's circle 14 cm above where the arm stands):
+/// the approach is not logged and its length depends on where each arm got to in its settle
+/// (here the "real" arm's lighter rotors and more friction: its approach is shorter), so the
+/// fit counts time from phase 0's first tick; the rotors and the friction come back, and the
+/// log's virtual positions match the task's on that clock.
+#[test]
+fn calibrate_counts_time_from_the_first_phase_after_an_approach() {
+    let out = out_dir("calibrate-approach");
+    std::fs::create_dir_all(&out).unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let away = CIRCLE.replace("[0.601, 0.0, 0.414]", "[0.62, 0.0, 0.55]");
+    std::fs::write(out.join("circle.toml"), &away).unwrap();
+    let truth = away.replace(
+        "viscous_friction = 0.5",
+        "viscous_friction = 1.5\narmature_scale = [0.7, 0.7, 0.7, 0.7, 0.7, 0.7, 0.7]",
+    );
+    std::fs::write(out.join("truth.toml"), truth).unwrap();
+    let real = out.join("real");
+    let (code, stdout, err) = eda(&[
+        "run",
+        &s(&out.join("truth.toml")),
+        "--report",
+        "none",
+        "--out",
+        &s(&real),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("approach"), "{stdout}");
+    let (code, stdout, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("circle.toml")),
+        "--log",
+        &s(&real.join("circle/log.csv")),
+        "--params",
+        "armature,viscous",
+        "-o",
+        &s(&out.join("cal.toml")),
+    ]);
+    eprintln!("{stdout}");
+    assert_eq!(code, 0, "{err}");
+    let value = |name: &str| {
+        stdout
+            .lines()
+            .find(|l| l.contains(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap()
+    };
+    for i in 0..4 {
+        let (a, b) = (
+            value(&format!("armature_scale[{i}]")),
+            value(&format!("joint_viscous_friction[{i}]")),
+        );
+        assert!((a - 0.7).abs() < 0.01 && (b - 1.5).abs() < 0.02, "{stdout}");
+    }
+}
