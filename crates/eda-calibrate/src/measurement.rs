@@ -255,16 +255,7 @@ impl Measurement {
     /// model's tip in a phase without one, which has no virtual tool position).
     pub fn replay(&self, params: &[Param], values: &[f64]) -> Result<Replay, String> {
         let model = eda_task::build::build_model(&self.spec).map_err(|e| e.to_string())?;
-        let frames: Vec<Option<eda::FrameId>> = self
-            .spec
-            .phases
-            .iter()
-            .map(|p| {
-                p.position
-                    .first()
-                    .and_then(|e| model.frame_id(&e.frame).ok())
-            })
-            .collect();
+        let frames = self.frames(&model);
         let mut tool = Tool::new(&model);
         let nan = [f64::NAN; 3];
         let measured_at = |tool: &mut Tool, k: usize, f| tool.at(self.measured(k), f);

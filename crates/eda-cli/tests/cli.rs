@@ -1041,14 +1041,18 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     }
 }
 
-/// tune.html in headless Chromium: it parses, and its figures are there with their dots.
-fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
+/// A page's DOM in headless Chromium (`out` holds its profile), or `None` with a notice when
+/// Chromium is not installed.
+fn dom_in_a_browser(out: &std::path::Path, page: &std::path::Path) -> Option<String> {
     let Some(chromium) = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
         .into_iter()
         .find(|p| std::path::Path::new(p).exists())
     else {
-        eprintln!("NOTICE: chromium is not installed; the browser check of tune.html is skipped");
-        return;
+        eprintln!(
+            "NOTICE: chromium is not installed; the browser check of {} is skipped",
+            page.display()
+        );
+        return None;
     };
     let dom = Command::new(chromium)
         .args([
@@ -1068,7 +1072,14 @@ fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
         .arg(format!("file://{}", page.display()))
         .output()
         .unwrap();
-    let dom = String::from_utf8_lossy(&dom.stdout);
+    Some(String::from_utf8_lossy(&dom.stdout).into_owned())
+}
+
+/// tune.html in headless Chromium: it parses, and its figures are there with their dots.
+fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
+    let Some(dom) = dom_in_a_browser(out, page) else {
+        return;
+    };
     assert!(
         dom.matches("<svg").count() >= 4,
         "{}",

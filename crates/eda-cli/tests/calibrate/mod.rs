@@ -1,6 +1,29 @@
 //! `eda calibrate` end to end: fits, the report, logs of other controllers, refusals.
 
-use super::{eda, out_dir};
+use super::{dom_in_a_browser, eda, out_dir};
+
+/// Run a task file through `eda run` (no report) into `dir`.
+fn run(task: &std::path::Path, dir: &std::path::Path) {
+    let (code, _, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--report",
+        "none",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
+
+/// The fitted value of `name` in `eda calibrate`'s output.
+fn fitted(stdout: &str, name: &str) -> f64 {
+    stdout
+        .lines()
+        .find(|l| l.contains(name))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no {name} in {stdout}"))
+}
 
 /// `eda calibrate` fits the simulated arm to a log of a "real" one (here: the simulator with
 /// lighter rotors and a 2 kg payload), and `eda run --calibration` then reproduces that log.
@@ -32,15 +55,7 @@ moves = [
     std::fs::write(out.join("truth.toml"), truth).unwrap();
     let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
     let real = out.join("real");
-    let (code, _, err) = eda(&[
-        "run",
-        &s(&out.join("truth.toml")),
-        "--report",
-        "none",
-        "--out",
-        &s(&real),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    run(&out.join("truth.toml"), &real);
     let cal = out.join("cal.toml");
     let log = real.join("excite/log.csv");
     let (code, stdout, err) = eda(&[
@@ -162,12 +177,7 @@ fn calibrate_from_another_controllers_log(
         stdout.contains("(held out)") && stdout.contains("tool position error"),
         "{stdout}"
     );
-    let mass = stdout
-        .lines()
-        .find(|l| l.contains("payload.mass_kg"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap();
+    let mass = fitted(&stdout, "payload.mass_kg");
     assert!((mass - 2.0).abs() < 0.02, "{stdout}");
     std::fs::write(out.join("bad.csv"), "t,q1\n0,0\n0,1\n").unwrap();
     let (code, _, err) = eda(&[
@@ -217,37 +227,6 @@ damping = 5.0
 matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
 "#;
 
-/// The page in headless Chromium: its DOM, or `None` (with a notice) without Chromium.
-fn dom(out: &std::path::Path, page: &std::path::Path) -> Option<String> {
-    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .find(|p| std::path::Path::new(p).exists());
-    let Some(chromium) = chromium else {
-        eprintln!("NOTICE: chromium is not installed; the browser check of the report is skipped");
-        return None;
-    };
-    let out = std::process::Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-        ])
-        .args([
-            "--disable-background-networking",
-            "--disable-component-update",
-        ])
-        .args(["--disable-sync", "--dump-dom"])
-        .arg(format!(
-            "--user-data-dir={}",
-            out.join("chromium-profile").display()
-        ))
-        .arg(format!("file://{}", page.display()))
-        .output()
-        .unwrap();
-    Some(String::from_utf8_lossy(&out.stdout).into_owned())
-}
-
 /// Another controller's log of a Cartesian task (t, q, commanded torques and the virtual
 /// position every 15 ms of a 3 ms loop) from an arm with lighter rotors, more friction and a
 /// 4.5 ms torque delay: the fit brings the tool prediction from a share of the arm's own
@@ -265,15 +244,7 @@ fn calibrate_reports_the_tool_error_against_the_tracking_error() {
     );
     std::fs::write(out.join("truth.toml"), truth).unwrap();
     let real = out.join("real");
-    let (code, _, err) = eda(&[
-        "run",
-        &s(&out.join("truth.toml")),
-        "--report",
-        "none",
-        "--out",
-        &s(&real),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    run(&out.join("truth.toml"), &real);
     let log = eda::log::Log::from_csv_str(
         &std::fs::read_to_string(real.join("circle/log.csv")).unwrap(),
         "log",
@@ -333,19 +304,14 @@ fn calibrate_reports_the_tool_error_against_the_tracking_error() {
     let (before, after) = (shares[shares.len() - 2], shares[shares.len() - 1]);
     assert!(before > 10.0 && after < 1.0, "{line}");
     assert!(line.contains("commanded torque vs the log"), "{line}");
-    let delay = stdout
-        .lines()
-        .find(|l| l.contains("torque_delay_s"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap();
+    let delay = fitted(&stdout, "torque_delay_s");
     assert!((delay / 0.0045 - 1.0).abs() < 0.1, "{stdout}");
     let page = std::fs::read_to_string(out.join("cal.html")).unwrap();
     assert!(
         page.matches("<svg").count() >= 2,
         "a path and an error figure"
     );
-    if let Some(dom) = dom(&out, &out.join("cal.html")) {
+    if let Some(dom) = dom_in_a_browser(&out, &out.join("cal.html")) {
         assert!(
             dom.matches("<svg").count() >= 2,
             "{}",
@@ -415,14 +381,7 @@ fn calibrate_counts_time_from_the_first_phase_after_an_approach() {
     ]);
     eprintln!("{stdout}");
     assert_eq!(code, 0, "{err}");
-    let value = |name: &str| {
-        stdout
-            .lines()
-            .find(|l| l.contains(name))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse::<f64>().ok())
-            .unwrap()
-    };
+    let value = |name: &str| fitted(&stdout, name);
     for i in 0..4 {
         let (a, b) = (
             value(&format!("armature_scale[{i}]")),
