@@ -155,6 +155,11 @@ impl SimRobot {
             None => None,
         };
         let scale = per_joint("armature_scale", &config.armature_scale, 1.0)?;
+        let own: Vec<f64> = plant.joints().iter().map(|j| j.armature).collect();
+        let base = match &config.joint_armature {
+            Some(_) => per_joint("joint_armature", &config.joint_armature, 0.0)?,
+            None => own,
+        };
         // the commands a delay reaches back to: whole periods, one more for the substep's
         // span and one for the period being filled
         let delay_slots = if config.torque_delay_s > 0.0 {
@@ -162,12 +167,7 @@ impl SimRobot {
         } else {
             0
         };
-        let armature: Vec<f64> = plant
-            .joints()
-            .iter()
-            .zip(&scale)
-            .map(|(j, s)| j.armature * s)
-            .collect();
+        let armature: Vec<f64> = base.iter().zip(&scale).map(|(a, s)| a * s).collect();
         plant.set_armature(&armature)?;
         if let Some(p) = config.payload {
             let point = eda::model::RigidInertia::from_com(

@@ -149,3 +149,32 @@ fn stribeck_friction_holds_a_joint_at_rest() {
     assert!(moved_free > 0.05, "{moved_free}");
     assert!(moved_held.abs() < 0.01, "{moved_held}");
 }
+
+/// Rotor inertias given in kg·m² (`joint_armature`) instead of the model's: the model's own
+/// values change nothing, and 0.6 × them is `armature_scale = 0.6`, bit for bit (on the held
+/// arm sagging under a payload, where the rotors matter).
+#[test]
+fn absolute_rotor_inertias_equal_their_scales() {
+    let own: Vec<f64> = eda::Model::iiwa14()
+        .joints()
+        .iter()
+        .map(|j| j.armature)
+        .collect();
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let sag = |extra: &str| {
+        hold(&format!("payload = {{ mass_kg = 1.2 }}\n{extra}"))
+            .log
+            .data
+    };
+    let plain = sag("");
+    assert!(plain == sag(&format!("joint_armature = [{}]", list(&own))));
+    let lighter: Vec<f64> = own.iter().map(|a| a * 0.6).collect();
+    let scaled = sag("armature_scale = [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]");
+    assert!(scaled == sag(&format!("joint_armature = [{}]", list(&lighter))));
+    assert!(scaled != plain, "the rotors matter here");
+}

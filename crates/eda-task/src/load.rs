@@ -104,6 +104,7 @@ impl TaskSpec {
         #[serde(deny_unknown_fields)]
         struct Sim {
             armature_scale: Option<Vec<f64>>,
+            joint_armature: Option<Vec<f64>>,
             joint_viscous_friction: Option<Vec<f64>>,
             joint_coulomb_friction: Option<Vec<f64>>,
             payload: Option<crate::scene::Payload>,
@@ -128,6 +129,9 @@ impl TaskSpec {
         let (sim, cal) = (&mut self.environment.sim, file.environment.sim);
         if cal.armature_scale.is_some() {
             sim.armature_scale = cal.armature_scale;
+        }
+        if cal.joint_armature.is_some() {
+            sim.joint_armature = cal.joint_armature;
         }
         if cal.joint_viscous_friction.is_some() {
             sim.joint_viscous_friction = cal.joint_viscous_friction;

@@ -262,6 +262,9 @@ pub struct SimSpec {
     /// The simulated arm's rotor inertia as a factor of the model's, per joint (the
     /// controller's model keeps the model's): an arm whose apparent inertia differs.
     pub armature_scale: Option<Vec<f64>>,
+    /// The simulated arm's rotor inertia per joint (kg·m², reflected to the joint), instead of
+    /// the model's; `armature_scale` then scales these.
+    pub joint_armature: Option<Vec<f64>>,
     /// Viscous friction per joint (N·m·s/rad), instead of `viscous_friction` for every joint.
     pub joint_viscous_friction: Option<Vec<f64>>,
     /// Coulomb friction per joint (N·m), instead of `coulomb_friction` for every joint.
@@ -327,6 +330,7 @@ impl SimSpec {
         check_value("sim", "q_noise_rad", self.q_noise_rad, true)?;
         let per_joint = [
             ("armature_scale", &self.armature_scale, 10.0, false),
+            ("joint_armature", &self.joint_armature, 100.0, true),
             (
                 "joint_viscous_friction",
                 &self.joint_viscous_friction,
@@ -415,6 +419,7 @@ impl Default for SimSpec {
             torque_limits: true,
             position_servo: None,
             armature_scale: None,
+            joint_armature: None,
             joint_viscous_friction: None,
             joint_coulomb_friction: None,
             payload: None,
