@@ -33,7 +33,7 @@ pub struct TuneArgs {
     vary: Vec<Vary>,
     /// The lowest value of one key meeting every constraint (instead of --vary and
     /// --objective): `KEY=LO..HI[:log]`; feasibility must rise with the value.
-    #[arg(long, value_parser = parse_vary, conflicts_with_all = ["vary", "objective", "shard"])]
+    #[arg(long, value_parser = parse_vary, conflicts_with_all = ["vary", "objective", "shard", "method", "seed"])]
     lowest: Option<Vary>,
     /// An objective, minimised: `PHASE.METRIC` (as in metrics.json), `max:PHASE.METRIC`, or
     /// `stability_margin`; several give a Pareto front.
@@ -43,21 +43,21 @@ pub struct TuneArgs {
     /// `PHASE.METRIC=LO..HI`.
     #[arg(long = "constraint", value_parser = parse_constraint)]
     constraint: Vec<Constraint>,
-    /// How candidates are chosen.
-    #[arg(long, value_enum, default_value_t = MethodArg::Grid)]
-    method: MethodArg,
+    /// How candidates are chosen (not with --lowest, which bisects).
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
     /// How many candidates (at most 1e6).
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     budget: u64,
-    /// The random and CMA-ES methods' seed.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    /// The random and CMA-ES methods' seed (1 when not given; a grid and --lowest have none).
+    #[arg(long)]
+    seed: Option<u64>,
     /// Evaluate only shard I of N (0 ≤ I < N: candidates whose index is I modulo N), for a job
     /// array; join the shards' folders with --merge.
     #[arg(long, value_parser = Shard::parse)]
     shard: Option<Shard>,
     /// Join the output folders of a sharded sweep (every shard once) into --out.
-    #[arg(long, num_args = 1.., conflicts_with_all = ["task", "vary", "lowest", "shard"])]
+    #[arg(long, num_args = 1.., conflicts_with_all = ["task", "vary", "lowest", "shard", "objective", "constraint", "method", "budget", "seed"])]
     merge: Vec<PathBuf>,
     /// Tune on the fitted arm: a calibration file from `eda calibrate` applied to the task's
     /// simulated arm (written into best.toml's robot.calibration).
@@ -135,7 +135,14 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let done = || bar.inc(1);
-    let (method, tuned) = match (&a.lowest, a.method) {
+    let method = a.method.unwrap_or(MethodArg::Grid);
+    if matches!(method, MethodArg::Grid) && a.seed.is_some() {
+        return Err(Failure::Input(anyhow!(
+            "--seed is for --method random or cmaes: a grid has no randomness"
+        )));
+    }
+    let seed = a.seed.unwrap_or(1);
+    let (method, tuned) = match (&a.lowest, method) {
         (Some(_), _) => {
             let (evals, best) = search::lowest(&problem, budget, &done);
             let mut t = Tuned::from_evaluations(evals, &[]);
@@ -149,11 +156,11 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
                     "--method cmaes is sequential (each generation follows the last): shard a grid or random sweep"
                 )));
             }
-            let run = eda_tune::evolve::cmaes(&problem, budget, a.seed, &done)
+            let run = eda_tune::evolve::cmaes(&problem, budget, seed, &done)
                 .map_err(|e| Failure::Input(anyhow!(e)))?;
             let name = format!(
-                "cmaes seed {}, budget {budget}: {} generations, stopped by {}",
-                a.seed, run.generations, run.stopped
+                "cmaes seed {seed}, budget {budget}: {} generations, stopped by {}",
+                run.generations, run.stopped
             );
             (
                 name,
@@ -166,10 +173,10 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             } else {
                 (
                     Method::Random,
-                    format!("random seed {}, budget {budget}", a.seed),
+                    format!("random seed {seed}, budget {budget}"),
                 )
             };
-            let points = search::candidates(method, problem.vary.len(), budget, a.seed);
+            let points = search::candidates(method, problem.vary.len(), budget, seed);
             bar.set_length(points.len().div_ceil(shard.count) as u64);
             let evals = search::sweep(&problem, &points, shard, &done);
             (name, Tuned::from_evaluations(evals, &problem.objectives))

@@ -1035,6 +1035,29 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
             "--lowest",
             "phases[0].duration_s=5..6",
         ],
+        // flags that would be ignored are refused: a seed for a grid, a method or a seed for
+        // the bisection, a budget for a merge
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--vary",
+            "phases[0].duration_s=5..6",
+            "--objective",
+            "draw.tracking_rms_m",
+            "--seed",
+            "3",
+        ],
+        vec![
+            "tune",
+            task.to_str().unwrap(),
+            "--lowest",
+            "phases[0].duration_s=5..6",
+            "--constraint",
+            "draw.tracking_rms_m<=1",
+            "--method",
+            "random",
+        ],
+        vec!["tune", "--merge", "/nonexistent", "--budget", "5"],
     ] {
         let (code, _, err) = eda(&bad);
         assert_eq!(code, 2, "{bad:?}: {err}");
