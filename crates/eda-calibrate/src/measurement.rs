@@ -3,7 +3,7 @@
 
 use eda::log::{Axis, Log, Quantity, Spatial};
 use eda::Model;
-use eda_task::{TaskOptions, TaskRun, TaskSpec};
+use eda_task::{TaskCache, TaskOptions, TaskRun, TaskSpec};
 use nalgebra::Vector3;
 
 use crate::Param;
@@ -25,6 +25,8 @@ pub struct Measurement {
     pub tau: Option<Vec<f64>>,
     /// Logged virtual position of the first position element (m), per time.
     pub x0: Option<Vec<[f64; 3]>>,
+    /// The task's DMP terms, learned once for every replay (a changed `spec` learns anew).
+    cache: TaskCache,
 }
 
 /// How far (m) a log's virtual position may stray from the task's before the log is refused
@@ -69,6 +71,7 @@ impl Measurement {
             .collect()
         });
         Ok(Self {
+            cache: TaskCache::prepare(&spec).map_err(|e| e.to_string())?,
             spec,
             times,
             q,
@@ -144,6 +147,7 @@ impl Measurement {
             return Err(format!("{origin}: needs at least two samples"));
         }
         Ok(Self {
+            cache: TaskCache::prepare(&spec).map_err(|e| format!("{origin}: {e}"))?,
             spec,
             times,
             q,
@@ -163,7 +167,7 @@ impl Measurement {
         for (p, x) in params.iter().zip(values) {
             p.set(&mut spec.environment.sim, self.n, *x);
         }
-        eda_sim::run_task(&spec, &TaskOptions::default()).ok()
+        eda_sim::task::run_task_cached(&spec, &TaskOptions::default(), &mut self.cache.clone()).ok()
     }
 
     /// Each logged time within `run`'s log, both from phase 0's first tick (the simulated run's
