@@ -294,10 +294,11 @@ impl SimRobot {
     }
 
     /// The joint torques the drives apply now (N·m): the last command (clamped to the effort
-    /// limits when the drives clamp) plus the built-in gravity compensation at the current q —
-    /// what ideal joint torque sensors at the drives measure.
+    /// limits when the drives clamp; after the torque loop's delay and lag, when it has them)
+    /// plus the built-in gravity compensation at the current q — what ideal joint torque
+    /// sensors at the drives measure.
     pub fn drive_torque(&mut self, out: &mut [f64]) {
-        out.copy_from_slice(&self.tau_command);
+        out.copy_from_slice(&self.tau_applied);
         if self.config.gravity_compensation {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
             for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
@@ -487,7 +488,7 @@ impl Robot for SimRobot {
             };
             state.q[i] = self.q[i] + noise;
             state.qd[i] = 0.0;
-            state.tau_measured[i] = self.tau_command[i];
+            state.tau_measured[i] = self.tau_applied[i];
             state.tau_external[i] = self.tau_contact[i];
         }
         Ok(())

@@ -178,3 +178,34 @@ fn absolute_rotor_inertias_equal_their_scales() {
     assert!(scaled == sag(&format!("joint_armature = [{}]", list(&lighter))));
     assert!(scaled != plain, "the rotors matter here");
 }
+
+/// The drives' torque sensors read what the drives apply: a step command through an 8 ms lag
+/// reads 1 − e^(−1/8) of it after one 1 ms period, and one period late through a 1 ms delay.
+#[test]
+fn measured_torque_is_the_applied_one() {
+    use eda::robot::{Robot, RobotState};
+    let spec = |lag: f64, delay: f64| eda_task::scene::SimSpec {
+        torque_lag_s: lag,
+        torque_delay_s: delay,
+        gravity_compensation: false,
+        ..Default::default()
+    };
+    let step = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut state = RobotState::new(7);
+    let mut lagged = robot(spec(0.008, 0.0));
+    lagged.command(&step).unwrap();
+    lagged.read(&mut state).unwrap();
+    let want = 10.0 * (1.0 - (-1.0f64 / 8.0).exp());
+    assert!(
+        (state.tau_measured[0] - want).abs() < 1e-12,
+        "{}",
+        state.tau_measured[0]
+    );
+    let mut delayed = robot(spec(0.0, 0.001));
+    delayed.command(&step).unwrap();
+    delayed.read(&mut state).unwrap();
+    assert_eq!(state.tau_measured[0], 0.0);
+    delayed.command(&step).unwrap();
+    delayed.read(&mut state).unwrap();
+    assert_eq!(state.tau_measured[0], 10.0);
+}
