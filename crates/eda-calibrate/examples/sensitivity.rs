@@ -68,11 +68,7 @@ fn circle(omega: f64, k: f64) -> TaskSpec {
 
 fn factors() -> Vec<Factor> {
     let all = |g: &str| Param::group(g, N).expect("a group");
-    let f = |name: &str, params: Vec<Param>, nominal: f64| Factor {
-        name: name.into(),
-        params,
-        nominal,
-    };
+    let f = Factor::uniform;
     vec![
         f("rotor inertia (×1)", all("armature"), 1.0),
         f("viscous friction (0.5 N·m·s/rad)", all("viscous"), 0.5),

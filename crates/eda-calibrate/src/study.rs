@@ -7,15 +7,27 @@ use rayon::prelude::*;
 
 use crate::Param;
 
-/// A group of parameters studied together at one nominal value (every joint's entry the same).
+/// A group of parameters studied together: each at its nominal value, then all scaled by
+/// 1 ± step.
 #[derive(Clone, Debug)]
 pub struct Factor {
     /// Its name in the table.
     pub name: String,
     /// The parameters it sets.
     pub params: Vec<Param>,
-    /// Their nominal value.
-    pub nominal: f64,
+    /// Their nominal values, one per parameter.
+    pub nominal: Vec<f64>,
+}
+
+impl Factor {
+    /// Every parameter of the group at one nominal value.
+    pub fn uniform(name: &str, params: Vec<Param>, nominal: f64) -> Self {
+        Self {
+            name: name.into(),
+            nominal: vec![nominal; params.len()],
+            params,
+        }
+    }
 }
 
 /// What a factor's ±step does to the prediction.
@@ -72,7 +84,7 @@ fn shift(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     (s / k as f64).sqrt()
 }
 
-/// Each factor of `factors` at (1 ± `step`) × its nominal value, the others nominal, on
+/// Each factor of `factors` at (1 ± `step`) × its nominal values, the others nominal, on
 /// `spec`'s task for an arm of n joints; the runs go in parallel. A run that faults is an error
 /// (the study's tasks should not).
 pub fn sensitivity(
@@ -83,7 +95,7 @@ pub fn sensitivity(
 ) -> Result<Vec<Effect>, String> {
     let nominal: Vec<(Param, f64)> = factors
         .iter()
-        .flat_map(|f| f.params.iter().map(|p| (*p, f.nominal)))
+        .flat_map(|f| f.params.iter().copied().zip(f.nominal.iter().copied()))
         .collect();
     let base = run(spec, n, &nominal)?;
     let (e0, p0) = (tracking(&base), path(&base));
@@ -96,7 +108,7 @@ pub fn sensitivity(
                 let mut set = nominal.clone();
                 for (p, x) in &mut set {
                     if f.params.contains(p) {
-                        *x = f.nominal * (1.0 + s);
+                        *x *= 1.0 + s;
                     }
                 }
                 let r = run(spec, n, &set)?;

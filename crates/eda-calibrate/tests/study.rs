@@ -34,16 +34,8 @@ matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
 "#;
     let spec = TaskSpec::from_toml(text, "circle.toml").unwrap();
     let factors = vec![
-        Factor {
-            name: "rotors".into(),
-            params: Param::group("armature", 7).unwrap(),
-            nominal: 1.0,
-        },
-        Factor {
-            name: "lag".into(),
-            params: vec![Param::TorqueLag],
-            nominal: 0.002,
-        },
+        Factor::uniform("rotors", Param::group("armature", 7).unwrap(), 1.0),
+        Factor::uniform("lag", vec![Param::TorqueLag], 0.002),
     ];
     let e = sensitivity(&spec, 7, &factors, 0.25).unwrap();
     eprintln!("{e:#?}");

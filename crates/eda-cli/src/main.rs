@@ -16,6 +16,7 @@ mod output;
 mod plot_cmd;
 mod reproduce_cmd;
 mod run_cmd;
+mod sensitivity_cmd;
 mod sim_robot_cmd;
 mod tune_cmd;
 
@@ -49,6 +50,9 @@ enum Command {
     Tune(tune_cmd::TuneArgs),
     /// Fit the simulated arm (rotor inertia, joint friction, payload) to logs of a real one.
     Calibrate(calibrate_cmd::CalibrateArgs),
+    /// Which of the simulated arm's parameters move a task's predicted tracking error: each
+    /// group ± a step about its nominal value.
+    Sensitivity(sensitivity_cmd::SensitivityArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -94,6 +98,7 @@ fn main() -> ExitCode {
         Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
         Command::Tune(args) => tune_cmd::tune(&args),
         Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
+        Command::Sensitivity(args) => sensitivity_cmd::sensitivity(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

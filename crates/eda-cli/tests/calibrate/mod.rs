@@ -390,3 +390,59 @@ fn calibrate_counts_time_from_the_first_phase_after_an_approach() {
         assert!((a - 0.7).abs() < 0.01 && (b - 1.5).abs() < 0.02, "{stdout}");
     }
 }
+
+/// `eda sensitivity` on a free-space circle: the rotors move the predicted tracking error, a
+/// 2 ms lag does not; a group at 0 in the task is skipped unless given a value; bad arguments
+/// are refused.
+#[test]
+fn sensitivity_says_which_parameters_matter_for_a_task() {
+    let out = out_dir("sensitivity");
+    std::fs::create_dir_all(&out).unwrap();
+    let task = out.join("circle.toml");
+    std::fs::write(&task, CIRCLE).unwrap();
+    let t = task.to_str().unwrap();
+    let (code, stdout, err) = eda(&[
+        "sensitivity",
+        t,
+        "--params",
+        "armature,coulomb,lag",
+        "--set",
+        "lag=0.002",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    eprintln!("{stdout}");
+    assert!(
+        stdout.contains("coulomb: 0 in this task, not studied"),
+        "{stdout}"
+    );
+    // the first two numbers of a group's line: the change at −25 % and +25 % (%)
+    let change = |group: &str| -> Vec<f64> {
+        stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(group))
+            .unwrap_or_else(|| panic!("no {group} in {stdout}"))
+            .split_whitespace()
+            .filter_map(|w| w.parse::<f64>().ok())
+            .collect()
+    };
+    let (rotors, lag) = (change("armature (1)"), change("lag (0.002)"));
+    // measured: −15.4 % / +15.0 % for the rotors, ±0.1 % for the lag
+    assert!(rotors[0] < -10.0 && rotors[1] > 10.0, "{stdout}");
+    assert!(lag[0].abs() < 0.3 && lag[1].abs() < 0.3, "{stdout}");
+    for bad in [
+        vec!["sensitivity", t, "--set", "mass=1"],
+        vec!["sensitivity", t, "--step", "0"],
+        vec![
+            "sensitivity",
+            t,
+            "--params",
+            "armature",
+            "--set",
+            "armature=9.5",
+        ],
+        vec!["sensitivity", t, "--params", "rotors"],
+    ] {
+        let (code, _, err) = eda(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+}
