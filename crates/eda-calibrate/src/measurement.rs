@@ -233,7 +233,7 @@ impl Measurement {
                 r.push(q[i] - measured[i]);
             }
             if with_tool {
-                let frame = frames[phase.map_or(0, |c| ra[c] as usize).min(frames.len() - 1)];
+                let frame = frame_at(&frames, phase, ra);
                 let (sim, real) = (tool.at(&q, frame), tool.at(measured, frame));
                 r.extend((0..3).map(|d| sim[d] - real[d]));
             }
@@ -264,10 +264,14 @@ impl Measurement {
         let nan = [f64::NAN; 3];
         let measured_at = |tool: &mut Tool, k: usize, f| tool.at(self.measured(k), f);
         let Some(run) = self.simulate(params, values) else {
-            let measured = (0..self.times.len())
-                .map(|k| measured_at(&mut tool, k, frames.first().copied().flatten()))
+            let k = self.times.len();
+            let mut out = Replay::empty(self, Some("the simulator refused the task".into()));
+            out.measured = (0..k)
+                .map(|k| measured_at(&mut tool, k, frames[0]))
                 .collect();
-            return Ok(Replay::refused(self, measured));
+            out.simulated = vec![nan; k];
+            out.virtual_ = vec![nan; k];
+            return Ok(out);
         };
         let (q0, phase) = (
             run.log.find(Quantity::JointPosition(0)).unwrap_or(2),
@@ -275,11 +279,11 @@ impl Measurement {
         );
         let x0_cols = virtual_columns(&run.log);
         let tau_col = run.log.find(Quantity::JointTorque(0));
-        let mut out = Replay::refused(self, Vec::new());
-        out.fault = run
+        let fault = run
             .fault
             .as_ref()
             .map(|(f, t)| format!("{f} at t = {t:.3} s"));
+        let mut out = Replay::empty(self, fault);
         let (mut tau_sq, mut tau_count) = (0.0, 0usize);
         for (k, s) in self.samples(&run).into_iter().enumerate() {
             let Some((a, b, w)) = s else {
@@ -290,8 +294,7 @@ impl Measurement {
             };
             let (ra, rb) = (run.log.row(a), run.log.row(b));
             let lerp = |c: usize| ra[c] + w * (rb[c] - ra[c]);
-            let p = phase.map_or(0, |c| ra[c] as usize).min(frames.len() - 1);
-            let frame = frames[p];
+            let frame = frame_at(&frames, phase, ra);
             let q: Vec<f64> = (0..self.n).map(|i| lerp(q0 + i)).collect();
             out.measured.push(measured_at(&mut tool, k, frame));
             out.simulated.push(tool.at(&q, frame));
@@ -343,6 +346,16 @@ impl Measurement {
         let r = self.replay(params, values)?;
         Ok((r.error_rms(), r.error_max()))
     }
+}
+
+/// The tool frame of a simulated log row: its phase's (column `phase`), the first phase's when
+/// the log has no phase column.
+fn frame_at(
+    frames: &[Option<eda::FrameId>],
+    phase: Option<usize>,
+    row: &[f64],
+) -> Option<eda::FrameId> {
+    frames[phase.map_or(0, |c| row[c] as usize).min(frames.len() - 1)]
 }
 
 /// The log's columns of the first position element's virtual position.
@@ -404,14 +417,14 @@ pub struct Replay {
 }
 
 impl Replay {
-    fn refused(m: &Measurement, measured: Vec<[f64; 3]>) -> Self {
-        let k = measured.len();
+    /// No samples yet, at `m`'s logged times.
+    fn empty(m: &Measurement, fault: Option<String>) -> Self {
         Self {
             times: m.times.clone(),
-            measured,
-            simulated: vec![[f64::NAN; 3]; k],
-            virtual_: vec![[f64::NAN; 3]; k],
-            fault: (k > 0).then(|| "the simulator refused the task".to_owned()),
+            measured: Vec::new(),
+            simulated: Vec::new(),
+            virtual_: Vec::new(),
+            fault,
             torque_rms_nm: None,
         }
     }

@@ -8,7 +8,7 @@ pub struct Canvas {
     nx: usize,
     ny: usize,
     cells: Vec<u8>,
-    /// Inked cells per block of BLOCK_X × BLOCK_Y cells, so that erasing skips blank blocks.
+    /// Inked cells per block of BLOCK×BLOCK cells, so that erasing skips blank blocks.
     blocks: Vec<u32>,
     bx: usize,
     last_pen: Option<Vector2<f64>>,
@@ -17,9 +17,8 @@ pub struct Canvas {
     ever_inked: usize,
 }
 
-/// Block size in cells along x and y (16 × 4 measured no faster on task 3's erasing).
-const BLOCK_X: usize = 16;
-const BLOCK_Y: usize = 16;
+/// Block side in cells (16 × 4 blocks measured no faster on task 3's erasing).
+const BLOCK: usize = 16;
 
 /// An eraser's pad on the table: centre, its two axes and half sizes (m), and each axis's
 /// slab in the form a row's span needs (`slabs`).
@@ -126,8 +125,8 @@ impl Canvas {
         config.validate()?;
         let nx = (config.size_m[0] / config.resolution_m).ceil().max(1.0) as usize;
         let ny = (config.size_m[1] / config.resolution_m).ceil().max(1.0) as usize;
-        let bx = nx.div_ceil(BLOCK_X);
-        let by = ny.div_ceil(BLOCK_Y);
+        let bx = nx.div_ceil(BLOCK);
+        let by = ny.div_ceil(BLOCK);
         Ok(Self {
             config,
             nx,
@@ -177,7 +176,7 @@ impl Canvas {
                     if *cell == 0 {
                         *cell = 1;
                         self.ever_inked += 1;
-                        self.blocks[(ju / BLOCK_Y) * self.bx + iu / BLOCK_X] += 1;
+                        self.blocks[(ju / BLOCK) * self.bx + iu / BLOCK] += 1;
                     }
                 }
             }
@@ -241,13 +240,13 @@ impl Canvas {
         // by rows of blocks that hold ink under the pad's box, then row by row: the pad's
         // cells on the row (its span on the row's centre line widened by a cell; the exact
         // test decides each cell) less those under the previous pad
-        let (b0, b1) = (i0 / BLOCK_X, i1 / BLOCK_X);
-        for bj in j0 / BLOCK_Y..=j1 / BLOCK_Y {
+        let (b0, b1) = (i0 / BLOCK, i1 / BLOCK);
+        for bj in j0 / BLOCK..=j1 / BLOCK {
             let row = bj * self.bx;
             if self.blocks[row + b0..=row + b1].iter().all(|b| *b == 0) {
                 continue;
             }
-            for j in (bj * BLOCK_Y).max(j0)..=((bj + 1) * BLOCK_Y - 1).min(j1) {
+            for j in (bj * BLOCK).max(j0)..=((bj + 1) * BLOCK - 1).min(j1) {
                 let y = self.config.origin_m[1] + (j as f64 + 0.5) * r;
                 let Some((x_lo, x_hi)) = pad.span(y) else {
                     continue;
@@ -283,12 +282,12 @@ impl Canvas {
     /// Erase the cells of row j from i = lo to hi (inclusive) under `pad`, skipping blank
     /// blocks.
     fn erase_cells(&mut self, pad: &Pad, j: usize, lo: usize, hi: usize) {
-        let row = (j / BLOCK_Y) * self.bx;
-        for bi in lo / BLOCK_X..=hi / BLOCK_X {
+        let row = (j / BLOCK) * self.bx;
+        for bi in lo / BLOCK..=hi / BLOCK {
             if self.blocks[row + bi] == 0 {
                 continue;
             }
-            for i in (bi * BLOCK_X).max(lo)..=((bi + 1) * BLOCK_X - 1).min(hi) {
+            for i in (bi * BLOCK).max(lo)..=((bi + 1) * BLOCK - 1).min(hi) {
                 let k = j * self.nx + i;
                 if self.cells[k] != 0 && pad.contains(&self.centre(i, j)) {
                     self.cells[k] = 0;
@@ -313,12 +312,12 @@ impl Canvas {
     pub fn ink_points(&self) -> Vec<[f64; 2]> {
         let mut v = Vec::with_capacity(self.ink_cells());
         for j in 0..self.ny {
-            let row = (j / BLOCK_Y) * self.bx;
+            let row = (j / BLOCK) * self.bx;
             for bi in 0..self.bx {
                 if self.blocks[row + bi] == 0 {
                     continue;
                 }
-                for i in bi * BLOCK_X..((bi + 1) * BLOCK_X).min(self.nx) {
+                for i in bi * BLOCK..((bi + 1) * BLOCK).min(self.nx) {
                     if self.cells[j * self.nx + i] != 0 {
                         let c = self.centre(i, j);
                         v.push([c.x, c.y]);
