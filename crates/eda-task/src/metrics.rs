@@ -25,23 +25,61 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
     if b <= a {
         return m;
     }
-    if let (Some(px), Some(p0x)) = (
-        spatial(log, Spatial::Position),
-        spatial(log, Spatial::VirtualPosition),
-    ) {
-        let err = |k: usize| {
-            let r = log.row(k);
-            Vector3::new(
-                r[px] - r[p0x],
-                r[px + 1] - r[p0x + 1],
-                r[px + 2] - r[p0x + 2],
-            )
-            .norm()
-        };
-        let rms = ((a..b).map(|k| err(k).powi(2)).sum::<f64>() / (b - a) as f64).sqrt();
-        m.insert("tracking_rms_m".into(), rms);
-        m.insert("tracking_max_m".into(), (a..b).map(err).fold(0.0, f64::max));
-        m.insert("tracking_final_m".into(), err(b - 1));
+    let track = spatial(log, Spatial::Position).zip(spatial(log, Spatial::VirtualPosition));
+    let err = |r: &[f64], (px, p0x): (usize, usize)| {
+        Vector3::new(
+            r[px] - r[p0x],
+            r[px + 1] - r[p0x + 1],
+            r[px + 2] - r[p0x + 2],
+        )
+        .norm()
+    };
+    let turn = log.find(Quantity::OrientationError { element: 0 });
+    let t0 = log.find(Quantity::JointTorque(0));
+    let v0 = log.find(Quantity::JointVelocity(0));
+    let n = log.layout.joints();
+    // one pass over the rows (a phase's log is larger than a core's cache), each sum in row
+    // order from −0 (as `Iterator::sum`)
+    let (mut sq, mut e_max, mut o_max, mut t_max, mut rate, mut work) =
+        (-0.0, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, -0.0);
+    let mut prev: Option<&[f64]> = None;
+    for k in a..b {
+        let r = log.row(k);
+        if let Some(cols) = track {
+            let e = err(r, cols);
+            sq += e.powi(2);
+            e_max = e_max.max(e);
+        }
+        if let Some(c) = turn {
+            o_max = o_max.max(r[c]);
+        }
+        if let Some(t0) = t0 {
+            for x in &r[t0..t0 + n] {
+                t_max = t_max.max(x.abs());
+            }
+            if let Some(p) = prev {
+                // the largest change of any joint's torque per second between two ticks
+                let dt = r[0] - p[0];
+                for i in 0..n {
+                    let d = (r[t0 + i] - p[t0 + i]).abs() / dt;
+                    if d.is_finite() {
+                        rate = rate.max(d);
+                    }
+                }
+                // the controller's work on the arm, Σ τ·q̇ Δt (J; negative: the impedance
+                // absorbed)
+                if let Some(v0) = v0 {
+                    work += (0..n).map(|i| r[t0 + i] * r[v0 + i]).sum::<f64>() * dt;
+                }
+            }
+        }
+        prev = Some(r);
+    }
+    if let Some(cols) = track {
+        let (px, p0x) = cols;
+        m.insert("tracking_rms_m".into(), (sq / (b - a) as f64).sqrt());
+        m.insert("tracking_max_m".into(), e_max);
+        m.insert("tracking_final_m".into(), err(log.row(b - 1), cols));
         let last = log.row(b - 1);
         for ax in Axis::ALL {
             let (i, name) = (ax.index(), ax.name());
@@ -49,37 +87,13 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
             m.insert(format!("p0_final_{name}_m"), last[p0x + i]);
         }
     }
-    if let Some(r) = log.find(Quantity::OrientationError { element: 0 }) {
-        m.insert(
-            "orientation_error_max_rad".into(),
-            (a..b).map(|k| log.row(k)[r]).fold(0.0, f64::max),
-        );
+    if turn.is_some() {
+        m.insert("orientation_error_max_rad".into(), o_max);
     }
-    if let Some(t0) = log.find(Quantity::JointTorque(0)) {
-        let n = log.layout.joints();
-        m.insert(
-            "torque_max_nm".into(),
-            (a..b)
-                .flat_map(|k| log.row(k)[t0..t0 + n].iter().copied())
-                .fold(0.0, |acc: f64, x| acc.max(x.abs())),
-        );
-        // the largest change of any joint's torque per second between two ticks
-        let rate = (a + 1..b)
-            .flat_map(|k| {
-                let dt = log.row(k)[0] - log.row(k - 1)[0];
-                (0..n).map(move |i| (log.row(k)[t0 + i] - log.row(k - 1)[t0 + i]).abs() / dt)
-            })
-            .filter(|r| r.is_finite())
-            .fold(0.0, f64::max);
+    if t0.is_some() {
+        m.insert("torque_max_nm".into(), t_max);
         m.insert("torque_rate_max_nm_s".into(), rate);
-        // the controller's work on the arm, Σ τ·q̇ Δt (J; negative: the impedance absorbed)
-        if let Some(v0) = log.find(Quantity::JointVelocity(0)) {
-            let work: f64 = (a + 1..b)
-                .map(|k| {
-                    let (r, dt) = (log.row(k), log.row(k)[0] - log.row(k - 1)[0]);
-                    (0..n).map(|i| r[t0 + i] * r[v0 + i]).sum::<f64>() * dt
-                })
-                .sum();
+        if v0.is_some() {
             m.insert("work_j".into(), work);
         }
     }

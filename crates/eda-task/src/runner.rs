@@ -289,6 +289,12 @@ pub fn run_phases<R: Robot, W: World<R>>(
         world.begin_phase(robot.inner_mut(), i, phase);
         if log.layout.is_empty() {
             log = Log::for_run(&c, robot);
+            // room for every phase's rows at once (a run reserving its own would copy the
+            // earlier phases'); durations are bounded by validation
+            let ticks: f64 = spec.phases.iter().map(|p| {
+                (p.duration_s * options.time_scale / robot.period_s()).round()
+            }).sum();
+            log.data.reserve(ticks as usize * log.width());
         } else if Log::for_run(&c, robot).layout != log.layout {
             return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
         }
