@@ -49,14 +49,19 @@ pub fn start_configuration(
     if spec.robot.initial_q_rad.is_some() {
         return Ok(q);
     }
+    if let Some(q) = cache.settled(spec) {
+        return Ok(q.to_vec());
+    }
     let mut sim = make_sim(spec, model, &q)?;
-    settle(
+    let q = settle(
         spec,
         model,
         &mut sim,
         &mut SimWorld::new(spec, model),
         cache,
-    )
+    )?;
+    cache.keep_settled(spec, &q);
+    Ok(q)
 }
 
 /// The model with its tools and the start configuration of a task (checked and settled in

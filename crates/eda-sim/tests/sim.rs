@@ -655,6 +655,44 @@ fn a_task_cache_learns_each_dmp_once() {
     assert_eq!(cached.phases[0].metrics, plain.phases[0].metrics);
 }
 
+/// A cache keeps a settle's end for tasks whose settle inputs are the same: a variant of task 3
+/// that changes only the erasing phase starts where its own settle would (the run bit for bit
+/// the same), and a variant that changes the drawing phase, the home posture or the world
+/// settles anew.
+#[test]
+fn a_settle_is_shared_only_by_tasks_with_its_inputs() {
+    use eda_task::TaskCache;
+    let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    let mut cache = TaskCache::prepare(&spec).unwrap();
+    let model = eda_task::build::build_model(&spec).unwrap();
+    let q = eda_sim::task::start_configuration(&spec, &model, &mut cache).unwrap();
+    assert_eq!(cache.settled(&spec), Some(&q[..]));
+    let mut erase = spec.clone();
+    erase.phases[1].position[0].stiffness = eda_task::schema::Gain::Scalar(1200.0);
+    erase.phases[1].duration_s = 0.5;
+    erase.checks.clear();
+    assert_eq!(cache.settled(&erase), Some(&q[..]), "only phase 1 differs");
+    let opts = eda_task::TaskOptions::scaled(0.05);
+    let shared = eda_sim::task::run_task_cached(&erase, &opts, &mut cache.clone()).unwrap();
+    let fresh = eda_sim::run_task(&erase, &opts).unwrap();
+    assert_eq!(shared.log.data, fresh.log.data);
+    let mut draw = spec.clone();
+    draw.phases[0].position[0].stiffness = eda_task::schema::Gain::Scalar(401.0);
+    let mut home = spec.clone();
+    home.robot.home_q_rad.as_mut().unwrap()[0] += 1e-9;
+    let mut world = spec.clone();
+    world.environment.sim.viscous_friction = 0.6;
+    let mut period = spec.clone();
+    period.control_period_s = 0.002;
+    for other in [&draw, &home, &world, &period] {
+        assert_eq!(cache.settled(other), None);
+    }
+    // the first phase's own settle, not the shared one
+    let q_draw = eda_sim::task::start_configuration(&draw, &model, &mut cache).unwrap();
+    assert_ne!(q_draw, q);
+    assert_eq!(cache.settled(&spec), Some(&q[..]), "both kept");
+}
+
 /// Two phases of joint damping alone on an arm that is moving at their boundary: the torque
 /// −B q̇ goes on smoothly into the second phase (its q̇ estimate continues the first's; a
 /// restart at zero would drop the torque to zero for one tick).

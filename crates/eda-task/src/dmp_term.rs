@@ -28,9 +28,32 @@ pub(crate) struct DmpTerm {
 /// loaded, shaped, smoothed, learned and rolled out), shared by the phases and the settle that
 /// use the same term. Prepare it before a real robot starts commanding, so that building a
 /// phase's controller between two ticks takes microseconds, not milliseconds.
+///
+/// It also keeps the settled starts of simulated runs ([`TaskCache::settled`]): a sweep
+/// whose candidates differ only after the first phase settles once.
 #[derive(Clone, Debug, Default)]
 pub struct TaskCache {
     dmps: HashMap<DmpKey, DmpTerm>,
+    /// Settled start configurations by [`settle_key`], the latest last (at most
+    /// `SETTLED_KEPT`).
+    settled: Vec<(String, Vec<f64>)>,
+}
+
+/// How many settled starts a cache keeps.
+const SETTLED_KEPT: usize = 4;
+
+/// Everything a settle depends on, as text (reals exactly, −0 apart from 0): the task without
+/// its later phases, its checks, name and description, and the folder its paths are in. The
+/// settle holds phase 0's elements at their first virtual pose from `robot.home_q_rad` in the
+/// task's world; nothing else enters it. `None` when the task does not serialise.
+fn settle_key(spec: &TaskSpec) -> Option<String> {
+    let mut key = spec.clone();
+    key.phases.truncate(1);
+    key.checks.clear();
+    key.name.clear();
+    key.description.clear();
+    let text = toml::to_string(&key).ok()?;
+    Some(format!("{}\n{text}", spec.base_dir.display()))
 }
 
 impl TaskCache {
@@ -58,6 +81,28 @@ impl TaskCache {
             }
         }
         Ok(cache)
+    }
+
+    /// The start a simulated settle of a task with `spec`'s settle inputs reached, if this
+    /// cache holds one ([`TaskCache::keep_settled`]).
+    pub fn settled(&self, spec: &TaskSpec) -> Option<&[f64]> {
+        let key = settle_key(spec)?;
+        self.settled
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, q)| &q[..])
+    }
+
+    /// Keep where `spec`'s settle ended, for tasks with the same settle inputs.
+    pub fn keep_settled(&mut self, spec: &TaskSpec, q: &[f64]) {
+        let Some(key) = settle_key(spec) else {
+            return;
+        };
+        self.settled.retain(|(k, _)| *k != key);
+        if self.settled.len() == SETTLED_KEPT {
+            self.settled.remove(0);
+        }
+        self.settled.push((key, q.to_vec()));
     }
 
     /// The DMP term `term` (its key names it in errors), built on first use.

@@ -57,8 +57,9 @@ pub struct Problem {
     pub constraints: Vec<Constraint>,
     /// Multiply the phases' durations (1: as written).
     pub time_scale: f64,
-    /// The base task's DMP terms, learned once: a candidate whose terms are the base's reuses
-    /// them (one that changes a term's shape learns it anew).
+    /// The base task's DMP terms, learned once, and its settled start: a candidate whose terms
+    /// or settle inputs are the base's reuses them (one that changes a term's shape learns it
+    /// anew; one that changes the first phase, the robot or the world settles anew).
     pub cache: eda_task::TaskCache,
 }
 
@@ -71,7 +72,12 @@ impl Problem {
         constraints: Vec<Constraint>,
     ) -> Result<Self, String> {
         let value = Value::try_from(&base).map_err(|e| format!("the task as TOML: {e}"))?;
-        let cache = eda_task::TaskCache::prepare(&base).map_err(|e| e.to_string())?;
+        let mut cache = eda_task::TaskCache::prepare(&base).map_err(|e| e.to_string())?;
+        // the base task's settle, shared by the candidates that vary nothing it depends on
+        // (a task that does not settle is reported by each candidate's run)
+        if let Ok(model) = eda_task::build::build_model(&base) {
+            let _ = eda_sim::task::start_configuration(&base, &model, &mut cache);
+        }
         let p = Self {
             base,
             value,
