@@ -17,18 +17,23 @@ use crate::{SimConfig, SimRobot, SimWorld};
 
 /// The simulated robot of a task's world at `q`, with its canvas (no tool mounted).
 pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
-    let config = SimConfig {
-        period_s: spec.control_period_s,
-        table: spec.environment.table,
-        spec: spec.environment.sim.clone(),
-    };
-    let mut sim =
-        SimRobot::new(model.clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))?;
+    let mut sim = arm_and_table(spec, model, q)?;
     if let Some(c) = spec.environment.canvas {
         sim.set_canvas(c)
             .map_err(|e| spec.invalid("environment.canvas", e))?;
     }
     Ok(sim)
+}
+
+/// [`make_sim`] without the canvas, which nothing on the arm feels (a settle draws nothing
+/// that is kept).
+fn arm_and_table(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let config = SimConfig {
+        period_s: spec.control_period_s,
+        table: spec.environment.table,
+        spec: spec.environment.sim.clone(),
+    };
+    SimRobot::new(model.clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))
 }
 
 /// A simulator of the task's world at `q`, with the first phase's tool mounted.
@@ -52,7 +57,8 @@ pub fn start_configuration(
     if let Some(q) = cache.settled(spec) {
         return Ok(q.to_vec());
     }
-    let mut sim = make_sim(spec, model, &q)?;
+    // the canvas is a record, not a force: the settle's would be thrown away
+    let mut sim = arm_and_table(spec, model, &q)?;
     let q = settle(
         spec,
         model,
