@@ -237,6 +237,9 @@ impl Canvas {
         }
         let (i1, j1) = (i1 as usize, j1 as usize);
         let (ox, r) = (self.config.origin_m[0], self.config.resolution_m);
+        // cells per metre: the spans below are widened by a cell and the previous pad shrunk
+        // by 1e-9 m, margins that rounding a product instead of a quotient does not reach
+        let per_m = 1.0 / r;
         // by rows of blocks that hold ink under the pad's box, then row by row: the pad's
         // cells on the row (its span on the row's centre line widened by a cell; the exact
         // test decides each cell) less those under the previous pad
@@ -251,16 +254,16 @@ impl Canvas {
                 let Some((x_lo, x_hi)) = pad.span(y) else {
                     continue;
                 };
-                let lo = (floor((x_lo - ox) / r) - 1.0).max(i0 as f64);
-                let hi = (floor((x_hi - ox) / r) + 1.0).min(i1 as f64);
+                let lo = (floor((x_lo - ox) * per_m) - 1.0).max(i0 as f64);
+                let hi = (floor((x_hi - ox) * per_m) + 1.0).min(i1 as f64);
                 if lo > hi {
                     continue;
                 }
                 let (lo, hi) = (lo as usize, hi as usize);
                 // the cells whose centres lie in the previous pad's span
                 let done = before.and_then(|p| p.span(y)).map(|(a, b)| {
-                    let first = (-floor(0.5 - (a - ox) / r)).max(0.0) as usize;
-                    let last = floor((b - ox) / r - 0.5);
+                    let first = (-floor(0.5 - (a - ox) * per_m)).max(0.0) as usize;
+                    let last = floor((b - ox) * per_m - 0.5);
                     (first, last)
                 });
                 match done {
