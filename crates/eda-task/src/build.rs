@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::goals::{joint_references, orientation_reference};
 use crate::load::{invalid, TaskError};
-use crate::schema::{Gain, PhaseSpec, SampledTimes, TaskSpec, TermSpec};
+use crate::schema::{Gain, NullSpaceSpec, PhaseSpec, SampledTimes, TaskSpec, TermSpec};
 
 /// The task's model with its tool frames.
 pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
@@ -309,29 +309,7 @@ pub(crate) fn build_controller(
         .map_err(|e| invalid(spec, kk.clone(), e))?;
     }
     if let Some(ns) = &phase.null_space {
-        let kk = key("null_space");
-        let frame = model
-            .frame_id(&ns.frame)
-            .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
-        let posture = match &ns.posture_q_rad {
-            Some(p) => {
-                crate::validate::within_limits(spec, model, &format!("{kk}.posture_q_rad"), p)?;
-                nalgebra::DVector::from_column_slice(p)
-            }
-            None => nalgebra::DVector::from_column_slice(q),
-        };
-        let err = |e: eda::Error| invalid(spec, kk.clone(), e);
-        c.add_null_space_posture(
-            frame,
-            ns.stiffness
-                .matrix(n, &format!("{kk}.stiffness"))
-                .map_err(err)?,
-            ns.damping
-                .matrix(n, &format!("{kk}.damping"))
-                .map_err(err)?,
-            posture,
-        )
-        .map_err(err)?;
+        add_null_space(spec, model, &key("null_space"), ns, q, &mut c)?;
     }
     let limits = &spec.robot.joint_limits;
     if let Some(zone) = limits.barrier_zone_rad {
@@ -347,6 +325,42 @@ pub(crate) fn build_controller(
         c.add_joint_limit_barrier(barrier);
     }
     Ok(c)
+}
+
+/// A phase's null-space posture element (`kk` its key) on `c`, the posture checked within the
+/// joint limits (q when the file gives none).
+fn add_null_space(
+    spec: &TaskSpec,
+    model: &Model,
+    kk: &str,
+    ns: &NullSpaceSpec,
+    q: &[f64],
+    c: &mut Controller,
+) -> Result<(), TaskError> {
+    let n = model.dof();
+    let frame = model
+        .frame_id(&ns.frame)
+        .map_err(|e| invalid(spec, format!("{kk}.frame"), e))?;
+    let posture = match &ns.posture_q_rad {
+        Some(p) => {
+            crate::validate::within_limits(spec, model, &format!("{kk}.posture_q_rad"), p)?;
+            nalgebra::DVector::from_column_slice(p)
+        }
+        None => nalgebra::DVector::from_column_slice(q),
+    };
+    let err = |e: eda::Error| invalid(spec, kk.to_owned(), e);
+    c.add_null_space_posture(
+        frame,
+        ns.stiffness
+            .matrix(n, &format!("{kk}.stiffness"))
+            .map_err(err)?,
+        ns.damping
+            .matrix(n, &format!("{kk}.damping"))
+            .map_err(err)?,
+        posture,
+    )
+    .map_err(err)?;
+    Ok(())
 }
 
 /// An element's damping: its gain, or the one for `damping_ratio` ζ from its stiffness and

@@ -287,17 +287,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
             stream = Some(RefCell::new(open_stream(spec, path, options)?));
         }
         world.begin_phase(robot.inner_mut(), i, phase);
-        if log.layout.is_empty() {
-            log = Log::for_run(&c, robot);
-            // room for every phase's rows at once (a run reserving its own would copy the
-            // earlier phases'); durations are bounded by validation
-            let ticks: f64 = spec.phases.iter().map(|p| {
-                (p.duration_s * options.time_scale / robot.period_s()).round()
-            }).sum();
-            log.data.reserve(ticks as usize * log.width());
-        } else if Log::for_run(&c, robot).layout != log.layout {
-            return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
-        }
+        fit_log(spec, options, i, &c, robot, &mut log)?;
         let row0 = log.rows();
         let excursions0 = robot.limit_excursions();
         if let Some(p) = &options.progress {
@@ -416,6 +406,31 @@ fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [
             }
         }
     }
+}
+
+/// The task's log for phase i's controller: made at the first phase, with room for every
+/// phase's rows at once (a run reserving its own would copy the earlier phases'; durations
+/// are bounded by validation); later phases must have its layout.
+fn fit_log(
+    spec: &TaskSpec,
+    options: &TaskOptions,
+    i: usize,
+    c: &Controller,
+    robot: &dyn Robot,
+    log: &mut Log,
+) -> Result<(), TaskError> {
+    if log.layout.is_empty() {
+        *log = Log::for_run(c, robot);
+        let ticks: f64 = spec
+            .phases
+            .iter()
+            .map(|p| (p.duration_s * options.time_scale / robot.period_s()).round())
+            .sum();
+        log.data.reserve(ticks as usize * log.width());
+    } else if Log::for_run(c, robot).layout != log.layout {
+        return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
+    }
+    Ok(())
 }
 
 /// The measured q and the q̇ estimate of the log's last row, when it has one.
