@@ -91,12 +91,12 @@ impl<'a> FriTask<'a> {
         options: ClientOptions,
     ) -> Result<Self, FriTaskError> {
         let model = build_model(spec)?;
-        let cache = TaskCache::prepare(spec)?;
+        let mut cache = TaskCache::prepare(spec)?;
         // every phase's loop checked now, with a period of delay, before any session: during
         // one a check would delay the robot's next reply by about a millisecond
         if eda_task::stability::applies(spec) {
             let q = eda_task::validate::start_guess(spec, &model)?;
-            eda_task::stability::refuse_any_unstable(spec, &model, &q, 1)?;
+            eda_task::stability::refuse_any_unstable(spec, &model, &q, 1, &mut cache)?;
         }
         let client = FriRobot::bind(FriConfig {
             bind: addr,

@@ -160,13 +160,7 @@ impl SimRobot {
             Some(_) => per_joint("joint_armature", &config.joint_armature, 0.0)?,
             None => own,
         };
-        // the commands a delay reaches back to: whole periods, one more for the substep's
-        // span and one for the period being filled
-        let delay_slots = if config.torque_delay_s > 0.0 {
-            (config.torque_delay_s / config.period_s).ceil() as usize + 2
-        } else {
-            0
-        };
+        let delay_slots = drives::delay_slots(config.torque_delay_s, config.period_s);
         let armature: Vec<f64> = base.iter().zip(&scale).map(|(a, s)| a * s).collect();
         plant.set_armature(&armature)?;
         if let Some(p) = config.payload {
@@ -286,7 +280,7 @@ impl SimRobot {
         self.config.spec.substeps = substeps as usize;
         if self.delay_slots > 0 {
             // the delay in the new periods (the commands given so far are forgotten)
-            self.delay_slots = (self.config.torque_delay_s / period_s).ceil() as usize + 2;
+            self.delay_slots = drives::delay_slots(self.config.torque_delay_s, period_s);
             self.delay_ring = vec![0.0; self.delay_slots * self.q.len()];
             self.commands = 0;
         }

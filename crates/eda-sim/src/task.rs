@@ -44,7 +44,8 @@ pub fn simulator(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, 
 }
 
 /// Where a simulated run starts: `initial_q_rad` when the file gives it, otherwise where the
-/// arm settles from `home_q_rad` at phase 0's first virtual pose.
+/// arm settles from `home_q_rad` at phase 0's first virtual pose (`cache`'s settle for the
+/// same inputs when it holds one; this one is kept there).
 pub fn start_configuration(
     spec: &TaskSpec,
     model: &Model,
@@ -111,8 +112,9 @@ pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskE
     run_task_cached(spec, options, &mut TaskCache::default())
 }
 
-/// [`run_task`] with DMP terms from `cache` (learned into it when missing): many runs of
-/// variants of one task (a tuning sweep) learn each DMP once. The same run as without it.
+/// [`run_task`] with DMP terms and the settled start from `cache` (put into it when missing):
+/// many runs of variants of one task (a tuning sweep) learn each DMP once, and those with the
+/// same settle inputs settle once. The same run as without it.
 pub fn run_task_cached(
     spec: &TaskSpec,
     options: &TaskOptions,

@@ -155,17 +155,18 @@ pub fn describe(phases: &[PhaseStability]) -> String {
     }
 }
 
-/// [`refuse_unstable`] for every phase, each built at q (the start configuration): for a
-/// robot whose session must not wait between two ticks while a phase's loop is checked.
+/// [`refuse_unstable`] for every phase, each built at q (the start configuration) from
+/// `cache`'s DMP terms: for a robot whose session must not wait between two ticks while a
+/// phase's loop is checked.
 pub fn refuse_any_unstable(
     spec: &TaskSpec,
     model: &Model,
     q: &[f64],
     delay_periods: usize,
+    cache: &mut crate::TaskCache,
 ) -> Result<(), TaskError> {
-    let mut cache = crate::TaskCache::default();
     for i in 0..spec.phases.len() {
-        let mut c = crate::build::phase_controller(spec, model, i, q, &mut cache)?;
+        let mut c = crate::build::phase_controller(spec, model, i, q, cache)?;
         refuse_unstable(spec, i, &mut c, q, delay_periods)?;
     }
     Ok(())

@@ -45,6 +45,16 @@ impl eda::robot::PositionRobot for SimRobot {
     }
 }
 
+/// The commands a torque delay reaches back to, in periods: whole periods, one more for the
+/// substep's span and one for the period being filled (0: no delay, no ring).
+pub(super) fn delay_slots(delay_s: f64, period_s: f64) -> usize {
+    if delay_s > 0.0 {
+        (delay_s / period_s).ceil() as usize + 2
+    } else {
+        0
+    }
+}
+
 impl SimRobot {
     /// The mean over substep `s` of `steps` of the command given `torque_delay_s` earlier
     /// into `tau_delayed`: in periods from this period's start, the substep spans
