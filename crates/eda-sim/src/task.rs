@@ -28,12 +28,46 @@ pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, T
 /// [`make_sim`] without the canvas, which nothing on the arm feels (a settle draws nothing
 /// that is kept).
 fn arm_and_table(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+    refuse_unsimulated_drives(spec)?;
     let config = SimConfig {
         period_s: spec.control_period_s,
         table: spec.environment.table,
         spec: spec.environment.sim.clone(),
     };
     SimRobot::new(model.clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))
+}
+
+/// Refuse the drive settings a position-actuated simulated arm would not apply: its drives
+/// take positions, so a torque command's delay has nothing to delay, and the ideal position
+/// source (no `position_servo`) has no torque loop to lag either.
+fn refuse_unsimulated_drives(spec: &TaskSpec) -> Result<(), TaskError> {
+    if spec.actuation == Actuation::Torque {
+        return Ok(());
+    }
+    let sim = &spec.environment.sim;
+    if sim.torque_delay_s > 0.0 {
+        return Err(spec.invalid(
+            "environment.sim.torque_delay_s",
+            format!(
+                "a delay of the commanded torque ({} s) is simulated with torque actuation only; \
+                 a position-actuated arm's drives take positions (set it to 0, or run \
+                 torque-actuated)",
+                sim.torque_delay_s
+            ),
+        ));
+    }
+    if sim.torque_lag_s > 0.0 && sim.position_servo.is_none() {
+        return Err(spec.invalid(
+            "environment.sim.torque_lag_s",
+            format!(
+                "the ideal position source (no environment.sim.position_servo) is at each \
+                 command a period later and has no torque loop to lag ({} s); give a \
+                 position_servo, or set it to 0",
+                sim.torque_lag_s
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A simulator of the task's world at `q`, with the first phase's tool mounted.

@@ -3,6 +3,7 @@
 
 mod alloc;
 mod common;
+mod drives;
 mod fuzz;
 mod limits;
 mod nullspace;

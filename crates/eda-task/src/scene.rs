@@ -274,8 +274,10 @@ pub struct SimSpec {
     pub payload: Option<Payload>,
     /// The drives' torque loop as a first-order lag of this time constant (s, 0 to 0.1; 0:
     /// the commanded torque acts at once): τ_applied follows τ_cmd by dτ/dt = (τ_cmd − τ)/T.
+    /// Position actuation lags the servo's torque; the ideal position source refuses it.
     pub torque_lag_s: f64,
-    /// A pure delay of the commanded torque (s, 0 to 0.1; torque actuation): the drives apply
+    /// A pure delay of the commanded torque (s, 0 to 0.1; torque actuation only, refused with
+    /// position actuation): the drives apply
     /// the command of `torque_delay_s` ago (before the lag, if both), each substep the mean
     /// of the delayed command over it, so the delay need not be a whole number of substeps.
     pub torque_delay_s: f64,
