@@ -51,7 +51,7 @@ impl Measurement {
             return Err("the log needs two rows of joint positions".into());
         }
         let rows = 0..log.rows();
-        // from the first row, phase 0's first tick (after any approach, which is not logged)
+        // from the first row, phase 0's first tick (any approach is in approach.csv, not in the task's log)
         let t0 = log.row(0)[t];
         let times = rows.clone().map(|k| log.row(k)[t] - t0).collect();
         let q = rows

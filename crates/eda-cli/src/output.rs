@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
 use eda::robot::Fault;
-use eda_task::runner::Progress;
+use eda_task::runner::{Progress, APPROACH_LOG, HOLD_LOG};
 use eda_task::{Actuation, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -196,13 +196,20 @@ pub fn write_outputs(
     level: ReportLevel,
 ) -> anyhow::Result<Written> {
     let dir = run_dir(out, &run.name)?;
-    // a streamed run wrote its log as it went (TaskOptions::log_path)
-    if !dir.join("log.csv").exists() {
-        let file = std::fs::File::create(dir.join("log.csv"))
-            .with_context(|| format!("cannot write {}", dir.join("log.csv").display()))?;
-        run.log
-            .write_csv(std::io::BufWriter::new(file))
-            .context("writing log.csv")?;
+    // a streamed run wrote its logs as it went (TaskOptions::log_path)
+    let logs = [
+        ("log.csv", Some(&run.log)),
+        (APPROACH_LOG, run.approach_log.as_ref()),
+        (HOLD_LOG, run.hold_log.as_ref()),
+    ];
+    for (name, log) in logs {
+        let (Some(log), false) = (log, dir.join(name).exists()) else {
+            continue;
+        };
+        let file = std::fs::File::create(dir.join(name))
+            .with_context(|| format!("cannot write {}", dir.join(name).display()))?;
+        log.write_csv(std::io::BufWriter::new(file))
+            .with_context(|| format!("writing {name}"))?;
     }
     let record = run.record(spec);
     std::fs::write(

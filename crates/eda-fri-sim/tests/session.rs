@@ -57,6 +57,10 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
     let a = o.run.approach.expect("an approach");
     eprintln!("{a}");
     assert!(a.position_m > 0.05 && a.duration_s > 0.5, "{a:?}");
+    // logged apart, every tick of it
+    let log = o.run.approach_log.as_ref().expect("the approach's log");
+    let ticks = ((a.duration_s + a.hold_s) / s.control_period_s).round() as usize;
+    assert_eq!(log.rows(), ticks);
     // the task ran from its own start: phase 0 converged as it does from the settled start
     let p = &o.run.phases[0];
     assert!(p.metrics["tracking_final_m"] < 0.01, "{:?}", p.metrics);
@@ -93,6 +97,11 @@ fn the_hold_answers_until_the_robot_side_ends_the_session() {
     );
     assert_eq!(hold.ended, "the robot ended the session");
     assert!((hold.duration_s - 1.0).abs() < 0.1, "{hold:?}");
+    let log = o.run.hold_log.as_ref().expect("the hold's log");
+    assert_eq!(
+        log.rows(),
+        (hold.duration_s / s.control_period_s).round() as usize
+    );
     let robot = o.robot_side.unwrap();
     assert!(robot.ended.contains("active time"), "{}", robot.ended);
     assert!(robot.missed <= 20, "{} missed", robot.missed);

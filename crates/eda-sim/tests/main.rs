@@ -9,5 +9,6 @@ mod limits;
 mod nullspace;
 mod paper_tasks;
 mod plant;
+mod session_logs;
 mod sim;
 mod stability;

@@ -35,10 +35,14 @@ pub struct TaskRun {
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
     /// The arm's points every few rows, for the report's replay.
     pub replay: Replay,
-    /// The approach before phase 0 (not in the log), when there was one.
+    /// The approach before phase 0 (not in `log`), when there was one.
     pub approach: Option<ApproachPlan>,
-    /// The hold after the last phase (not in the log), when there was one.
+    /// The approach's log (the columns of `log`), when there was one.
+    pub approach_log: Option<Log>,
+    /// The hold after the last phase (not in `log`), when there was one.
     pub hold: Option<HoldResult>,
+    /// The hold's log (the columns of `log`), when there was one.
+    pub hold_log: Option<Log>,
 }
 
 /// World positions of the arm's points every `stride` log rows: a stick figure to replay.
@@ -76,7 +80,9 @@ pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRu
         ink_after_phase: run.ink_after_phase,
         replay,
         approach: run.approach,
+        approach_log: run.approach_log,
         hold: run.hold,
+        hold_log: run.hold_log,
     }
 }
 

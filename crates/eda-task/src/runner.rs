@@ -5,7 +5,7 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -23,7 +23,9 @@ use crate::load::{invalid, TaskError};
 use crate::metrics::phase_metrics;
 use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
 use crate::session::{approach, run_hold};
-pub use crate::session::{plan_approach, ApproachPlan, HoldResult, MAX_APPROACH_S};
+pub use crate::session::{
+    plan_approach, ApproachPlan, HoldResult, APPROACH_LOG, HOLD_LOG, MAX_APPROACH_S,
+};
 use crate::validate::start_guess;
 
 /// How to run a task.
@@ -179,8 +181,12 @@ pub struct PhasesRun {
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
     /// The approach run before phase 0, when there was one.
     pub approach: Option<ApproachPlan>,
+    /// The approach's log (the columns of `log`), when there was one.
+    pub approach_log: Option<Log>,
     /// The hold after the last phase, when there was one.
     pub hold: Option<HoldResult>,
+    /// The hold's log (the columns of `log`), when there was one.
+    pub hold_log: Option<Log>,
 }
 
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
@@ -259,20 +265,26 @@ pub fn run_phases<R: Robot, W: World<R>>(
     // opened once the first phase has started: a refused start writes nothing
     let mut stream: Option<RefCell<LogStream>> = None;
     let mut start_q = start_q.to_vec();
-    let (approach, fault_in_approach) =
-        approach(spec, model, robot, &mut start_q, options, world, cache)?;
-    if let Some(f) = fault_in_approach {
-        return Ok(PhasesRun {
-            log,
-            phases,
-            fault: Some(f),
-            paths,
-            paths_after_phase,
-            ink_after_phase: Vec::new(),
-            approach,
-            hold: None,
-        });
-    }
+    remove_side_logs(options)?;
+    let approached = approach(spec, model, robot, &mut start_q, options, world, cache)?;
+    let (approach, approach_log) = match approached {
+        Some(a) if a.fault.is_some() => {
+            return Ok(PhasesRun {
+                log,
+                phases,
+                fault: a.fault,
+                paths,
+                paths_after_phase,
+                ink_after_phase: Vec::new(),
+                approach: Some(a.plan),
+                approach_log: Some(a.log),
+                hold: None,
+                hold_log: None,
+            });
+        }
+        Some(a) => (Some(a.plan), Some(a.log)),
+        None => (None, None),
+    };
     let mut last_controller = None;
     for (i, phase) in spec.phases.iter().enumerate() {
         // the last tick of the previous phase: where the robot was, and its q̇ estimate
@@ -333,15 +345,16 @@ pub fn run_phases<R: Robot, W: World<R>>(
         }
         last_controller = Some(c);
     }
-    let hold = match last_controller {
+    let (hold, hold_log) = match last_controller {
         Some(c) if fault.is_none() && options.hold_s > 0.0 => {
             let previous = last_state(&log, n);
-            Some(run_hold(spec, model, robot, c, previous, options)?)
+            let (hold, hold_log) = run_hold(spec, model, robot, c, previous, options)?;
+            (Some(hold), Some(hold_log))
         }
-        _ => None,
+        _ => (None, None),
     };
-    if let Some(s) = &stream {
-        finish_stream(s, &log, options)?;
+    if let (Some(s), Some(path)) = (&stream, &options.log_path) {
+        finish_stream(s, &log, path)?;
     }
     add_metrics(spec, options, &log, &mut phases);
     let mut run = PhasesRun {
@@ -352,7 +365,9 @@ pub fn run_phases<R: Robot, W: World<R>>(
         paths_after_phase,
         ink_after_phase: Vec::new(),
         approach,
+        approach_log,
         hold,
+        hold_log,
     };
     world.finish(&mut run);
     Ok(run)
@@ -367,22 +382,53 @@ fn span(log: &Log, row0: usize, period_s: f64, end_s: f64) -> (f64, f64) {
     }
 }
 
-/// Write the streamed log's last rows.
-fn finish_stream(
+/// Write the streamed log's last rows (`path` its file).
+pub(crate) fn finish_stream(
     stream: &RefCell<LogStream>,
     log: &Log,
-    options: &TaskOptions,
+    path: &Path,
 ) -> Result<(), TaskError> {
     stream
         .borrow_mut()
         .finish(log)
         .map_err(|source| TaskError::Io {
-            path: options
-                .log_path
-                .as_ref()
-                .map_or(String::new(), |p| p.display().to_string()),
+            path: path.display().to_string(),
             source,
         })
+}
+
+/// A stream to the file `name` beside the task's log (`options.log_path`), when it has one.
+pub(crate) fn side_stream(
+    spec: &TaskSpec,
+    options: &TaskOptions,
+    name: &str,
+) -> Result<Option<(RefCell<LogStream>, PathBuf)>, TaskError> {
+    let Some(path) = options.log_path.as_ref().map(|p| p.with_file_name(name)) else {
+        return Ok(None);
+    };
+    let stream = open_stream(spec, &path, options)?;
+    Ok(Some((RefCell::new(stream), path)))
+}
+
+/// Remove an earlier run's approach and hold logs beside the task's log: this run writes its
+/// own, or none.
+fn remove_side_logs(options: &TaskOptions) -> Result<(), TaskError> {
+    let Some(log) = &options.log_path else {
+        return Ok(());
+    };
+    for name in [APPROACH_LOG, HOLD_LOG] {
+        let path = log.with_file_name(name);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(TaskError::Io {
+                    path: path.display().to_string(),
+                    source: e,
+                })
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Each phase's metrics from the log (beside what the loop recorded, such as the joint-limit

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 
 use crate::dmp_term::TaskCache;
 use crate::load::{invalid, TaskError};
-use crate::runner::{damp, last_state, TaskOptions, World};
+use crate::runner::{damp, finish_stream, last_state, side_stream, TaskOptions, World};
 use crate::schema::{Approach, TaskSpec};
 
 /// The move from where the robot stands to phase 0's first virtual pose (`robot.approach`).
@@ -89,12 +89,24 @@ pub fn plan_approach(
     Ok(Some(plan))
 }
 
-/// How an approach ended: the fault that stopped it (with its time), and the last measured q.
-type ApproachEnd = (Option<(Fault, f64)>, Option<Vec<f64>>);
+/// The file beside the task's log that the approach streams to.
+pub const APPROACH_LOG: &str = "approach.csv";
+
+/// The file beside the task's log that the hold streams to.
+pub const HOLD_LOG: &str = "hold.csv";
+
+/// An approach that ran: its plan, the fault that stopped it (with its robot time), and its
+/// log (the task log's columns; streamed to [`APPROACH_LOG`] beside the task's log).
+#[derive(Debug)]
+pub(crate) struct ApproachRun {
+    pub plan: ApproachPlan,
+    pub fault: Option<(Fault, f64)>,
+    pub log: Log,
+}
 
 /// Run the approach on `robot` with phase 0's controller `c` (built at q): every reference
-/// held at its start, bridged from q over the plan's duration, then held. Unlogged; returns
-/// the fault that ended it, if any, with its time, and the last measured q.
+/// held at its start, bridged from q over the plan's duration, then held. Returns the fault
+/// that ended it, if any, with its time, and its log.
 fn run_approach<R: Robot>(
     spec: &TaskSpec,
     model: &Model,
@@ -103,27 +115,36 @@ fn run_approach<R: Robot>(
     plan: &ApproachPlan,
     q: &[f64],
     options: &TaskOptions,
-) -> Result<ApproachEnd, TaskError> {
+) -> Result<ApproachRun, TaskError> {
     let key = || "robot.approach".to_owned();
     c.freeze_at(0.0);
     let lift = Vector3::new(0.0, 0.0, spec.phases[0].bridge_lift_m);
     c.bridge_from(0.0, q, plan.duration_s, lift)
         .map_err(|e| invalid(spec, key(), e))?;
-    let mut scratch = Log::for_run(&c, robot);
+    let mut log = Log::for_run(&c, robot);
+    let stream = side_stream(spec, options, APPROACH_LOG)?;
     let opts = RunOptions {
         stop: options.stop.as_deref(),
+        stream: stream.as_ref().map(|(s, _)| s),
         ..RunOptions::new(plan.duration_s + plan.hold_s, 0, spec.velocity_filter_alpha)
     };
-    let out = run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, key(), e))?;
+    let out = run(robot, &mut c, &opts, &mut log).map_err(|e| invalid(spec, key(), e))?;
+    if let Some((s, path)) = &stream {
+        finish_stream(s, &log, path)?;
+    }
     if out.fault == Some(Fault::Interrupted) {
         damp(spec, model, robot, options.stop_ramp_s)?;
     }
-    let end = last_state(&scratch, model.dof()).map(|(q, _)| q);
-    Ok((out.fault.map(|f| (f, out.end_time_s)), end))
+    Ok(ApproachRun {
+        plan: *plan,
+        fault: out.fault.map(|f| (f, out.end_time_s)),
+        log,
+    })
 }
 
 /// After the last phase: its controller `c`, every reference held where it ended, for up to
-/// `options.hold_s`, the q̇ estimate continued from `previous`. Unlogged.
+/// `options.hold_s`, the q̇ estimate continued from `previous`. Its log (the task log's
+/// columns) is returned and streamed to [`HOLD_LOG`] beside the task's log.
 pub(crate) fn run_hold<R: Robot>(
     spec: &TaskSpec,
     model: &Model,
@@ -131,18 +152,22 @@ pub(crate) fn run_hold<R: Robot>(
     mut c: Controller,
     previous: Option<(Vec<f64>, Vec<f64>)>,
     options: &TaskOptions,
-) -> Result<HoldResult, TaskError> {
+) -> Result<(HoldResult, Log), TaskError> {
     let last = spec.phases.len() - 1;
     c.freeze_at(spec.phases[last].duration_s * options.time_scale);
-    let mut scratch = Log::for_run(&c, robot);
+    let mut log = Log::for_run(&c, robot);
+    let stream = side_stream(spec, options, HOLD_LOG)?;
     let opts = RunOptions {
         stop: options.stop.as_deref(),
+        stream: stream.as_ref().map(|(s, _)| s),
         continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
         ..RunOptions::new(options.hold_s, last, spec.velocity_filter_alpha)
     };
-    let out =
-        run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "hold".into(), e))?;
-    let held = scratch.rows() as f64 * robot.period_s();
+    let out = run(robot, &mut c, &opts, &mut log).map_err(|e| invalid(spec, "hold".into(), e))?;
+    if let Some((s, path)) = &stream {
+        finish_stream(s, &log, path)?;
+    }
+    let held = log.rows() as f64 * robot.period_s();
     let ended = match out.fault {
         None => format!("hold_s ({} s) elapsed", options.hold_s),
         Some(Fault::Stopped) => "the robot ended the session".into(),
@@ -152,16 +177,17 @@ pub(crate) fn run_hold<R: Robot>(
         }
         Some(f) => format!("fault: {f}"),
     };
-    Ok(HoldResult {
-        duration_s: held,
-        ended,
-    })
+    Ok((
+        HoldResult {
+            duration_s: held,
+            ended,
+        },
+        log,
+    ))
 }
 
 /// The approach before phase 0, when it needs one: planned from where the robot stands
-/// (`start_q`, updated to where the approach ends), announced, run. Returns the plan and the
-/// fault that ended it, if any.
-#[allow(clippy::type_complexity)]
+/// (`start_q`, updated to where the approach ends), announced, run.
 pub(crate) fn approach<R: Robot, W: World<R>>(
     spec: &TaskSpec,
     model: &Model,
@@ -170,13 +196,13 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
     options: &TaskOptions,
     world: &mut W,
     cache: &mut TaskCache,
-) -> Result<(Option<ApproachPlan>, Option<(Fault, f64)>), TaskError> {
+) -> Result<Option<ApproachRun>, TaskError> {
     if let Some(q) = world.configuration(robot.inner()) {
         *start_q = q;
     }
     let mut c = crate::build::phase_controller(spec, model, 0, start_q, cache)?;
     let Some(plan) = plan_approach(spec, &mut c, start_q)? else {
-        return Ok((None, None));
+        return Ok(None);
     };
     if let Some(n) = &options.notices {
         (n.0)(&plan.to_string());
@@ -185,9 +211,10 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
         crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
     }
     world.begin_phase(robot.inner_mut(), 0, &spec.phases[0]);
-    let (fault, end) = run_approach(spec, model, robot, c, &plan, start_q, options)?;
+    let ran = run_approach(spec, model, robot, c, &plan, start_q, options)?;
+    let end = last_state(&ran.log, model.dof()).map(|(q, _)| q);
     if let Some(q) = world.configuration(robot.inner()).or(end) {
         *start_q = q;
     }
-    Ok((Some(plan), fault))
+    Ok(Some(ran))
 }

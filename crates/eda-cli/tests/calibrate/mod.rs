@@ -341,7 +341,7 @@ fn calibrate_reports_the_tool_error_against_the_tracking_error() {
 }
 
 /// A log that starts after an approach (the task's circle 14 cm above where the arm stands):
-/// the approach is not logged and its length depends on where each arm got to in its settle
+/// the approach is not in the task's log (approach.csv has it) and its length depends on where each arm got to in its settle
 /// (here the "real" arm's lighter rotors and more friction: its approach is shorter), so the
 /// fit counts time from phase 0's first tick; the rotors and the friction come back, and the
 /// log's virtual positions match the task's on that clock.

@@ -1,0 +1,74 @@
+//! A run loses nothing of what the robot did: the approach before phase 0 and the hold after
+//! the last phase are logged (the task log's columns) and streamed beside the task's log.
+
+use eda_task::{TaskOptions, TaskSpec};
+
+use crate::common;
+
+/// Rows of a CSV file without its header.
+fn csv_rows(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+#[test]
+fn the_approach_and_the_hold_are_logged_beside_the_task_log() {
+    let mut spec = TaskSpec::from_file(common::task_path("task1_submovements.toml")).unwrap();
+    let (_, mut q) = eda_sim::task::prepare(&spec).unwrap();
+    q[1] += 0.1;
+    q[3] += 0.15;
+    spec.robot.initial_q_rad = Some(q.clone());
+    spec.robot.approach_hold_s = 0.2;
+    let dir = std::env::temp_dir().join(format!("eda-side-logs-{}", std::process::id()));
+    let log_path = dir.join("log.csv");
+    let options = TaskOptions {
+        log_path: Some(log_path.clone()),
+        hold_s: 0.3,
+        ..TaskOptions::scaled(0.2)
+    };
+    let run = eda_sim::run_task(&spec, &options).unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    let plan = run.approach.expect("an approach");
+    let approach = run.approach_log.as_ref().expect("the approach's log");
+    let hold = run.hold_log.as_ref().expect("the hold's log");
+    let period = spec.control_period_s;
+    let ticks = ((plan.duration_s + plan.hold_s) / period).round() as usize;
+    assert_eq!(approach.rows(), ticks);
+    assert_eq!(hold.rows(), (0.3 / period).round() as usize);
+    assert_eq!(approach.layout, run.log.layout);
+    // it starts where the arm stood and ends where phase 0 starts
+    let q0 = approach.find(eda::log::Quantity::JointPosition(0)).unwrap();
+    assert_eq!(&approach.row(0)[q0..q0 + 7], &q[..]);
+    let last = approach.row(approach.rows() - 1);
+    let first = run.log.row(0);
+    let gap = (0..7)
+        .map(|i| (last[q0 + i] - first[q0 + i]).abs())
+        .fold(0.0, f64::max);
+    assert!(gap < 2e-3, "{gap}");
+    // the robot's time runs on from the approach into phase 0 and from the last phase into
+    // the hold
+    assert!(
+        (first[0] - last[0] - period).abs() < 1e-9,
+        "{} {}",
+        last[0],
+        first[0]
+    );
+    let end = run.log.row(run.log.rows() - 1)[0];
+    assert!((hold.row(0)[0] - end - period).abs() < 1e-9);
+    // streamed beside the task's log, every row
+    assert_eq!(
+        csv_rows(&dir.join(eda_task::runner::APPROACH_LOG)),
+        approach.rows()
+    );
+    assert_eq!(csv_rows(&dir.join(eda_task::runner::HOLD_LOG)), hold.rows());
+    // a run with neither removes the earlier run's
+    spec.robot.initial_q_rad = None;
+    let again = TaskOptions {
+        log_path: Some(log_path),
+        ..TaskOptions::scaled(0.2)
+    };
+    let run = eda_sim::run_task(&spec, &again).unwrap();
+    assert!(run.approach_log.is_none() && run.hold_log.is_none());
+    assert!(!dir.join(eda_task::runner::APPROACH_LOG).exists());
+    assert!(!dir.join(eda_task::runner::HOLD_LOG).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
