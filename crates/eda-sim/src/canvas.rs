@@ -230,12 +230,13 @@ impl Canvas {
         let reach = pad.half[0].hypot(pad.half[1]);
         let lo = self.cell(&(pad.c - Vector2::new(reach, reach)));
         let hi = self.cell(&(pad.c + Vector2::new(reach, reach)));
-        let (i0, i1) = (lo.0.max(0) as usize, hi.0.min(self.nx as isize - 1));
-        let (j0, j1) = (lo.1.max(0) as usize, hi.1.min(self.ny as isize - 1));
-        if i1 < 0 || j1 < 0 {
+        let (i0, i1) = (lo.0.max(0), hi.0.min(self.nx as isize - 1));
+        let (j0, j1) = (lo.1.max(0), hi.1.min(self.ny as isize - 1));
+        // a pad wholly off the canvas, on any side
+        if i0 > i1 || j0 > j1 {
             return;
         }
-        let (i1, j1) = (i1 as usize, j1 as usize);
+        let (i0, i1, j0, j1) = (i0 as usize, i1 as usize, j0 as usize, j1 as usize);
         let (ox, r) = (self.config.origin_m[0], self.config.resolution_m);
         // cells per metre: the spans below are widened by a cell and the previous pad shrunk
         // by 1e-9 m, margins that rounding a product instead of a quotient does not reach
@@ -431,5 +432,37 @@ mod tests {
             }
         }
         assert_eq!(fast.ink_points(), every);
+    }
+
+    #[test]
+    fn a_pad_partly_or_wholly_off_the_canvas_erases_what_it_covers_on_it() {
+        let config = CanvasConfig {
+            origin_m: [0.0, 0.0],
+            size_m: [0.05, 0.03],
+            ..Default::default()
+        };
+        let mut fast = Canvas::new(config).unwrap();
+        for k in 0..=30 {
+            let y = 0.001 * k as f64;
+            fast.pen(&Vector3::new(0.0, y, 0.0), 5.0);
+            fast.pen(&Vector3::new(0.05, y, 0.0), 5.0);
+            fast.pen(&Vector3::new(0.05, y, 0.0), 0.0);
+        }
+        let mut slow = fast.clone();
+        let inked = fast.ink_cells();
+        assert!(inked > 2000, "{inked} cells inked");
+        // pads centred on a grid from well beyond each edge to well beyond the other
+        for (k, (x, y)) in (0..14)
+            .flat_map(|i| (0..12).map(move |j| (-0.04 + 0.01 * i as f64, -0.04 + 0.01 * j as f64)))
+            .enumerate()
+        {
+            let angle = 0.4 * k as f64;
+            let axis = Vector3::new(angle.cos(), angle.sin(), 0.0);
+            fast.erase(&Vector3::new(x, y, 0.0), &axis, 0.02, 0.008, 4.0);
+            erase_every_cell(&mut slow, Vector2::new(x, y), angle, 0.02, 0.008);
+            assert_eq!(fast.cells, slow.cells, "pad at ({x:.2}, {y:.2})");
+        }
+        let left = fast.ink_cells();
+        assert!(left > 0 && left < inked, "{left} of {inked} cells left");
     }
 }

@@ -81,6 +81,14 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     for (i, t) in spec.robot.tools.iter().enumerate() {
         let key = format!("robot.tools[{i}]");
         finite(spec, &format!("{key}.offset_m"), &t.offset_m)?;
+        let reach = t.offset_m.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if reach > MAX_TOOL_OFFSET_M {
+            return Err(invalid(
+                spec,
+                format!("{key}.offset_m"),
+                format!("the tool's point is {reach:.3} m from its parent frame, more than {MAX_TOOL_OFFSET_M} m"),
+            ));
+        }
         finite(spec, &format!("{key}.rpy_rad"), &t.rpy_rad)?;
         t.contact
             .validate()
@@ -103,6 +111,9 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     }
     Ok(())
 }
+
+/// The farthest a tool's point may sit from the frame it is mounted on (m).
+pub const MAX_TOOL_OFFSET_M: f64 = 2.0;
 
 /// The approach's peak speeds (m/s, rad/s) and its hold (s) are bounded: (0, 0.5], (0, 1],
 /// [0, 10].
