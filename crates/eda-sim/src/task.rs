@@ -117,7 +117,8 @@ pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
 /// Check a task without running it, refusing all that [`run_task`] would refuse before its
 /// first tick: everything `eda_task::check` checks, the simulated world built, the start
 /// found (settled, as a run settles), and the first phase started there (its start jump
-/// checked, bridged or approached). Returns the model and the approach the run will make.
+/// checked, bridged, or approached: the approach is simulated). Returns the model and the
+/// approach the run will make.
 pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), TaskError> {
     let model = eda_task::check(spec)?;
     make_sim(spec, &model, &start_guess(spec, &model)?)?;
@@ -134,9 +135,17 @@ pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), Task
             &TaskOptions::default(),
             &mut Vec::new(),
             &mut cache,
+            false,
         )?;
     } else {
         eda_task::stability::refuse_unstable(spec, 0, &mut c, &q, 0)?;
+        // the approach runs before phase 0's first tick: run it, and start phase 0 where it
+        // ends, as the run will
+        let options = TaskOptions {
+            stop_before_phases: true,
+            ..TaskOptions::default()
+        };
+        run_task_cached(spec, &options, &mut cache)?;
     }
     Ok((model, plan))
 }

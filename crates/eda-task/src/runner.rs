@@ -59,6 +59,10 @@ pub struct TaskOptions {
     /// ended) for up to this long (s), until the robot ends the session or the run is stopped
     /// (0: end with the last phase).
     pub hold_s: f64,
+    /// Stop when phase 0 has started, before its first tick: all that a run does before it
+    /// (the settle, the approach, phase 0's checks) and nothing after (`eda check`; nothing is
+    /// written).
+    pub stop_before_phases: bool,
     /// Told what the run is about to do that the task file does not say (the approach).
     pub notices: Option<Notices>,
 }
@@ -91,6 +95,7 @@ impl TaskOptions {
             loop_delay_periods: 0,
             stability_at_phase_start: true,
             hold_s: 0.0,
+            stop_before_phases: false,
             notices: None,
         }
     }
@@ -194,7 +199,8 @@ pub struct PhasesRun {
 /// phase's `max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`) or bridge the jump
 /// (`bridge_s`; a shortened run bridges over 0.5 s); refuse it when its sampled loop diverges
 /// at q (`crate::stability`, with `options.loop_delay_periods`). `eda check` runs it on the
-/// first phase.
+/// first phase. `approached`: phase 0 starts after an approach (which a start too far is
+/// blamed on).
 pub fn start_phase(
     spec: &TaskSpec,
     model: &Model,
@@ -203,6 +209,7 @@ pub fn start_phase(
     options: &TaskOptions,
     paths: &mut Vec<DrawnPath>,
     cache: &mut TaskCache,
+    approached: bool,
 ) -> Result<Controller, TaskError> {
     let phase = &spec.phases[i];
     let mut c = build_controller(spec, model, i, phase, q, paths, cache)?;
@@ -224,8 +231,15 @@ pub fn start_phase(
                 phase.max_start_joint_rad,
             );
             if let Err(e) = c.check_continuity(0.0, q, dp, da, dq) {
-                // after a settle the jump is the settle's: it did not bring the arm there
-                return Err(if i == 0 && spec.robot.initial_q_rad.is_none() {
+                // after an approach or a settle the jump is theirs: they did not bring the
+                // arm there
+                return Err(if i == 0 && approached {
+                    invalid(
+                        spec,
+                        "robot.approach".into(),
+                        format!("the approach with phase 0's gains did not bring the arm to phase 0's start ({e}); stiffen phase 0's impedance, lengthen robot.approach_hold_s or widen phase 0's bounds"),
+                    )
+                } else if i == 0 && spec.robot.initial_q_rad.is_none() {
                     invalid(
                         spec,
                         "robot.settle_s".into(),
@@ -294,7 +308,24 @@ pub fn run_phases<R: Robot, W: World<R>>(
             (None, Some((q, _))) => q.clone(),
             (None, None) => start_q.clone(),
         };
-        let mut c = start_phase(spec, model, i, &q_now, options, &mut paths, cache)?;
+        let approached = i == 0 && approach.is_some();
+        let mut c = start_phase(
+            spec, model, i, &q_now, options, &mut paths, cache, approached,
+        )?;
+        if options.stop_before_phases {
+            return Ok(PhasesRun {
+                log,
+                phases,
+                fault,
+                paths,
+                paths_after_phase,
+                ink_after_phase: Vec::new(),
+                approach,
+                approach_log,
+                hold: None,
+                hold_log: None,
+            });
+        }
         if let (None, Some(path)) = (&stream, &options.log_path) {
             stream = Some(RefCell::new(open_stream(spec, path, options)?));
         }
