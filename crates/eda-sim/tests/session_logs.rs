@@ -81,10 +81,18 @@ fn an_approach_that_cannot_reach_phase_0_is_refused_by_check_as_by_run() {
     spec.robot.initial_q_rad = Some(q);
     // no impedance holds an arm against gravity and friction within a micrometre
     spec.phases[0].max_start_jump_m = 1e-6;
-    let checked = eda_sim::task::check_task(&spec).map(|_| ()).unwrap_err().to_string();
-    let ran = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap_err().to_string();
+    let checked = eda_sim::task::check_task(&spec)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    let ran = eda_sim::run_task(&spec, &TaskOptions::default())
+        .unwrap_err()
+        .to_string();
     assert_eq!(checked, ran);
-    assert!(checked.contains("robot.approach: the approach"), "{checked}");
+    assert!(
+        checked.contains("robot.approach: the approach"),
+        "{checked}"
+    );
     // within a millimetre it starts
     spec.phases[0].max_start_jump_m = 1e-3;
     eda_sim::task::check_task(&spec).unwrap();

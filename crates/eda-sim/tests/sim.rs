@@ -422,6 +422,12 @@ fn every_task_file_runs() {
         let r = eda_sim::run_task(&spec, &eda_task::TaskOptions::scaled(0.2))
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(r.fault.is_none(), "{}: {:?}", f.display(), r.fault);
+        // every metric a run reports is one a check or a tuning may name
+        for p in &r.phases {
+            for k in p.metrics.keys() {
+                eda_task::metrics::known_metric(k).unwrap();
+            }
+        }
         assert!(
             r.log.rows() > 0 && r.log.data.iter().all(|x| x.is_finite()),
             "{}",

@@ -7,6 +7,68 @@ use eda::log::{Axis, Quantity, Spatial};
 use eda::run::Log;
 use nalgebra::Vector3;
 
+/// The metrics a phase's log gives ([`phase_metrics`]), each also as `window_…` over the
+/// phase's `metrics_window_s`.
+pub const LOG_METRICS: &[&str] = &[
+    "tracking_rms_m",
+    "tracking_max_m",
+    "tracking_final_m",
+    "p_final_x_m",
+    "p_final_y_m",
+    "p_final_z_m",
+    "p0_final_x_m",
+    "p0_final_y_m",
+    "p0_final_z_m",
+    "orientation_error_max_rad",
+    "torque_max_nm",
+    "torque_rate_max_nm_s",
+    "work_j",
+];
+
+/// The other metrics a phase's run can report, over the whole phase: the joint-limit
+/// excursions (policy `warn`) and the simulator's contact and ink figures.
+pub const RUN_METRICS: &[&str] = &[
+    "joint_limit_excursions",
+    "contact_fraction",
+    "contact_force_mean_n",
+    "contact_force_max_n",
+    "contact_force_min_n",
+    "ink_cells",
+    "ink_to_demo_mean_mm",
+    "demo_covered_within_2mm",
+    "ink_erased_fraction",
+];
+
+/// Whether `name` is a metric a phase can report (`metrics.json`: one of [`LOG_METRICS`],
+/// one of them prefixed `window_`, or one of [`RUN_METRICS`]); when not, the message naming
+/// it, with the nearest name. A task's checks and `eda tune`'s objectives and constraints
+/// name one of these.
+pub fn known_metric(name: &str) -> Result<(), String> {
+    let windowed = name
+        .strip_prefix("window_")
+        .is_some_and(|m| LOG_METRICS.contains(&m));
+    if windowed || LOG_METRICS.contains(&name) || RUN_METRICS.contains(&name) {
+        return Ok(());
+    }
+    let all = LOG_METRICS.iter().chain(RUN_METRICS).copied();
+    let hint = eda::error::did_you_mean(name, all);
+    Err(format!(
+        "'{name}' is not a metric a phase reports{hint} (docs/task-files.md lists them)"
+    ))
+}
+
+/// [`known_metric`] for `phase`: a `window_…` metric needs the phase's `metrics_window_s`.
+pub fn known_phase_metric(phase: &crate::schema::PhaseSpec, name: &str) -> Result<(), String> {
+    known_metric(name)?;
+    if name.starts_with("window_") && phase.metrics_window_s.is_none() {
+        return Err(format!(
+            "'{name}' is a windowed metric and phase '{}' has no metrics_window_s",
+            phase.name
+        ));
+    }
+    Ok(())
+}
+
 /// The column of the first position element's `signal` along x (y and z follow it).
 fn spatial(log: &Log, signal: Spatial) -> Option<usize> {
     log.find(Quantity::Spatial {

@@ -536,16 +536,15 @@ fn check_dmp(spec: &TaskSpec, key: &str, d: &DmpTermSpec) -> Result<(), TaskErro
 
 /// A check names a phase of the task and has finite, ordered bounds.
 fn check_bounds(spec: &TaskSpec, key: &str, c: &CheckSpec) -> Result<(), TaskError> {
-    if !spec.phases.iter().any(|p| p.name == c.phase) {
+    let Some(phase) = spec.phases.iter().find(|p| p.name == c.phase) else {
         return Err(invalid(
             spec,
             format!("{key}.phase"),
             format!("'{}' is not the name of a phase", c.phase),
         ));
-    }
-    if c.metric.is_empty() {
-        return Err(invalid(spec, format!("{key}.metric"), "must name a metric"));
-    }
+    };
+    crate::metrics::known_phase_metric(phase, &c.metric)
+        .map_err(|e| invalid(spec, format!("{key}.metric"), e))?;
     for (name, v) in [("min", c.min), ("max", c.max)] {
         if v.is_some_and(|v| !v.is_finite()) {
             return Err(invalid(spec, format!("{key}.{name}"), "must be finite"));

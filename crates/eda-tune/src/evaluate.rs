@@ -71,6 +71,10 @@ impl Problem {
         objectives: Vec<Objective>,
         constraints: Vec<Constraint>,
     ) -> Result<Self, String> {
+        let named = objectives.iter().map(|o| &o.metric);
+        for m in named.chain(constraints.iter().map(|c| &c.metric)) {
+            known(&base, &vary, m)?;
+        }
         let value = Value::try_from(&base).map_err(|e| format!("the task as TOML: {e}"))?;
         let mut cache = eda_task::TaskCache::prepare(&base).map_err(|e| e.to_string())?;
         // the base task's settle, shared by the candidates that vary nothing it depends on
@@ -174,6 +178,25 @@ impl Problem {
             }
         }
     }
+}
+
+/// Refuse a metric that no candidate could report: it names `stability_margin`, a varied
+/// key, or `PHASE.METRIC` with a phase of `base` and a metric a phase reports.
+fn known(base: &TaskSpec, vary: &[Vary], m: &MetricRef) -> Result<(), String> {
+    let name = m.0.as_str();
+    if name == "stability_margin" || vary.iter().any(|v| v.key.to_string() == name) {
+        return Ok(());
+    }
+    let phases = || base.phases.iter();
+    let Some(phase) = phases().find(|p| name.starts_with(&format!("{}.", p.name))) else {
+        let first = name.split('.').next().unwrap_or(name);
+        let hint = eda::error::did_you_mean(first, phases().map(|p| p.name.as_str()));
+        return Err(format!(
+            "metric `{name}`: not stability_margin, a varied key or PHASE.METRIC with a phase of the task{hint}"
+        ));
+    };
+    eda_task::metrics::known_phase_metric(phase, &name[phase.name.len() + 1..])
+        .map_err(|e| format!("metric `{name}`: {e}"))
 }
 
 /// The smallest stability margin over the phases at the task's start (eda's simulator: no

@@ -236,3 +236,52 @@ fn cmaes_finds_the_lowest_stiffness_over_two_keys_and_repeats_with_its_seed() {
     assert!(eda_tune::evolve::cmaes(&problem, 11, 3, &|| {}).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A metric no candidate could report is refused before the sweep, with the nearest name: a
+/// misspelt metric or phase, a windowed metric of a phase without a window.
+#[test]
+fn metrics_no_candidate_reports_are_refused_before_the_sweep() {
+    let dir = tmp("unknown-metrics");
+    let spec = slider_task(&dir);
+    let vary = || vec![Vary::parse("phases[0].position[0].stiffness[0]=10..100").unwrap()];
+    let problem = |objective: &str, constraint: Option<&str>| {
+        Problem::new(
+            spec.clone(),
+            vary(),
+            vec![Objective::parse(objective).unwrap()],
+            constraint
+                .map(|c| vec![Constraint::parse(c).unwrap()])
+                .unwrap_or_default(),
+        )
+        .map(|_| ())
+    };
+    let e = problem("track.tracking_rms", None).unwrap_err();
+    assert!(e.contains("did you mean 'tracking_rms_m'"), "{e}");
+    let e = problem("trak.tracking_rms_m", None).unwrap_err();
+    assert!(e.contains("did you mean 'track'"), "{e}");
+    let e = problem("track.tracking_rms_m", Some("track.contact_force_mean<=10")).unwrap_err();
+    assert!(e.contains("contact_force_mean_n"), "{e}");
+    // the ones a run reports, a windowed one where the phase has a window, a varied key
+    problem(
+        "track.tracking_rms_m",
+        Some("track.window_tracking_max_m<=1"),
+    )
+    .unwrap();
+    problem(
+        "phases[0].position[0].stiffness[0]",
+        Some("stability_margin>=2"),
+    )
+    .unwrap();
+    let mut bare = spec.clone();
+    bare.phases[0].metrics_window_s = None;
+    let e = Problem::new(
+        bare,
+        vary(),
+        vec![Objective::parse("track.window_tracking_max_m").unwrap()],
+        vec![],
+    )
+    .map(|_| ())
+    .unwrap_err();
+    assert!(e.contains("no metrics_window_s"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
