@@ -199,7 +199,8 @@ def test_the_gil_is_released_during_a_task_run():
     thread = threading.Thread(target=count)
     thread.start()
     start = time.perf_counter()
-    task.run(time_scale=0.3)
+    # the whole task (about 50 ms here): long enough for the counter to show a held GIL
+    task.run(time_scale=1.0)
     elapsed = time.perf_counter() - start
     done.set()
     thread.join()

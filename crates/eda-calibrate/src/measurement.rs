@@ -146,6 +146,7 @@ impl Measurement {
         if times.len() < 2 {
             return Err(format!("{origin}: needs at least two samples"));
         }
+        within_phases(&spec, &times, origin)?;
         Ok(Self {
             cache: TaskCache::prepare(&spec).map_err(|e| format!("{origin}: {e}"))?,
             spec,
@@ -350,6 +351,24 @@ impl Measurement {
 
 /// The tool frame of a simulated log row: its phase's (column `phase`), the first phase's when
 /// the log has no phase column.
+/// Refuse logged times outside the task's phases (from 0 to the sum of their durations, a
+/// period either side): a log whose clock does not start at phase 0's first tick, or that
+/// runs on past the task, is compared with nothing the simulator ran.
+fn within_phases(spec: &TaskSpec, times: &[f64], origin: &str) -> Result<(), String> {
+    let end: f64 = spec.phases.iter().map(|p| p.duration_s).sum();
+    let slack = spec.control_period_s;
+    let outside = |t: f64| t < -slack || t > end + slack;
+    let (Some(&first), Some(&last)) = (times.first(), times.last()) else {
+        return Ok(());
+    };
+    if outside(first) || outside(last) {
+        return Err(format!(
+            "{origin}: its times run from {first} to {last} s, and the task's phases from 0 to {end} s: t counts from phase 0's first tick (shift the log's clock, or cut the rows outside)"
+        ));
+    }
+    Ok(())
+}
+
 fn frame_at(
     frames: &[Option<eda::FrameId>],
     phase: Option<usize>,

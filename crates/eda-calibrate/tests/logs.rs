@@ -17,6 +17,12 @@ fn read(text: &str) -> Result<Measurement, String> {
 }
 
 #[test]
+fn a_log_within_a_period_of_the_phases_is_read() {
+    let m = read("t,q1,q2\n-0.0005,0,0\n1.0005,0,0\n").unwrap();
+    assert_eq!(m.times, vec![-0.0005, 1.0005]);
+}
+
+#[test]
 fn the_optional_columns_are_read_in_their_order() {
     let m = read("t,q1,q2\n0,0.1,0.2\n0.015,0.11,0.21\n").unwrap();
     assert_eq!((m.n, m.times.len()), (2, 2));
@@ -57,6 +63,19 @@ fn bad_logs_are_refused_with_file_and_line() {
         (
             "t,q1,q2,x0_x,x0_y,x0_z\n0,0,0,1,2\n",
             "run.csv:2: needs 6 finite values",
+        ),
+        // times outside the task's one second of phases (a period of slack either side)
+        (
+            "t,q1,q2\n-0.5,0,0\n0.5,0,0\n",
+            "run.csv: its times run from -0.5 to 0.5 s, and the task's phases from 0 to 1 s",
+        ),
+        (
+            "t,q1,q2\n0,0,0\n1.01,0,0\n",
+            "run.csv: its times run from 0 to 1.01 s",
+        ),
+        (
+            "t,q1,q2\n1e9,0,0\n1000000000.5,0,0\n",
+            "run.csv: its times run from 1000000000 to",
         ),
     ] {
         let e = read(text).unwrap_err();
