@@ -120,6 +120,14 @@ impl Measurement {
         let at = 1 + n + if has_tau { n } else { 0 };
         let has_x0 = names.get(at..at + 3) == Some(&["x0_x", "x0_y", "x0_z"][..]);
         let width = at + if has_x0 { 3 } else { 0 };
+        let model = eda_task::build::build_model(&spec).map_err(|e| format!("{origin}: {e}"))?;
+        if model.dof() != n {
+            return Err(format!(
+                "{origin}: {n} joint columns, but {} has {} joints",
+                spec.origin,
+                model.dof()
+            ));
+        }
         let (mut times, mut q, mut tau, mut x0) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (k, line) in lines {
             let values: Vec<f64> = line
@@ -133,6 +141,9 @@ impl Measurement {
             }
             if times.last().is_some_and(|t: &f64| values[0] <= *t) {
                 return Err(format!("{origin}:{}: time does not increase", k + 1));
+            }
+            if let Some(e) = beyond_limits(&model, &values[1..1 + n]) {
+                return Err(format!("{origin}:{}: {e}", k + 1));
             }
             times.push(values[0]);
             q.extend_from_slice(&values[1..1 + n]);
@@ -367,6 +378,32 @@ fn within_phases(spec: &TaskSpec, times: &[f64], origin: &str) -> Result<(), Str
         ));
     }
     Ok(())
+}
+
+/// How far past a joint's limit a logged position may lie (rad): a robot's encoders never
+/// report farther, so a value beyond is not a measurement.
+const LIMIT_SLACK_RAD: f64 = 0.1;
+
+/// The first logged position of `q` beyond `model`'s joint limits (with [`LIMIT_SLACK_RAD`]),
+/// as a message.
+fn beyond_limits(model: &Model, q: &[f64]) -> Option<String> {
+    let (i, (x, j)) = q
+        .iter()
+        .zip(model.joints())
+        .enumerate()
+        .find(|(_, (x, j))| **x < j.lower - LIMIT_SLACK_RAD || **x > j.upper + LIMIT_SLACK_RAD)?;
+    let x = if x.abs() < 1e6 {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    };
+    Some(format!(
+        "q{} = {x} rad lies beyond joint '{}''s limits [{}, {}] rad by more than {LIMIT_SLACK_RAD} rad: not a measurement of this arm",
+        i + 1,
+        j.name,
+        j.lower,
+        j.upper
+    ))
 }
 
 fn frame_at(

@@ -4,9 +4,11 @@
 use eda_calibrate::Measurement;
 use eda_task::TaskSpec;
 
+/// A second of joint damping on the planar two-link arm (joint limits ±3.1 rad).
 fn spec() -> TaskSpec {
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planar2.urdf");
     TaskSpec::from_toml(
-        "name = \"x\"\n[robot]\ninitial_q_rad = [0.0, 0.7]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\njoint_damping = 1.0\n",
+        &format!("name = \"x\"\n[robot]\nmodel = \"{urdf}\"\ninitial_q_rad = [0.0, 0.7]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\njoint_damping = 1.0\n"),
         "x.toml",
     )
     .unwrap()
@@ -18,7 +20,7 @@ fn read(text: &str) -> Result<Measurement, String> {
 
 #[test]
 fn a_log_within_a_period_of_the_phases_is_read() {
-    let m = read("t,q1,q2\n-0.0005,0,0\n1.0005,0,0\n").unwrap();
+    let m = read("t,q1,q2\n-0.0005,0,3.19\n1.0005,-3.19,0\n").unwrap();
     assert_eq!(m.times, vec![-0.0005, 1.0005]);
 }
 
@@ -63,6 +65,19 @@ fn bad_logs_are_refused_with_file_and_line() {
         (
             "t,q1,q2,x0_x,x0_y,x0_z\n0,0,0,1,2\n",
             "run.csv:2: needs 6 finite values",
+        ),
+        // joint positions no encoder of this arm reports; joints the arm does not have
+        (
+            "t,q1,q2\n0,0,0\n0.5,0,3.3\n",
+            "run.csv:3: q2 = 3.3 rad lies beyond joint",
+        ),
+        (
+            "t,q1,q2\n0,0,0\n0.5,-1e300,0\n",
+            "run.csv:3: q1 = -1e300 rad",
+        ),
+        (
+            "t,q1,q2,q3\n0,0,0,0\n",
+            "run.csv: 3 joint columns, but x.toml has 2",
         ),
         // times outside the task's one second of phases (a period of slack either side)
         (

@@ -179,7 +179,9 @@ fn calibrate_from_another_controllers_log(
     );
     let mass = fitted(&stdout, "payload.mass_kg");
     assert!((mass - 2.0).abs() < 0.02, "{stdout}");
-    std::fs::write(out.join("bad.csv"), "t,q1\n0,0\n0,1\n").unwrap();
+    let row = |t: &str| format!("{t},0,0.6,0,-1.4,0,1.1,0\n");
+    let bad = format!("t,q1,q2,q3,q4,q5,q6,q7\n{}{}", row("0"), row("0"));
+    std::fs::write(out.join("bad.csv"), bad).unwrap();
     let (code, _, err) = eda(&[
         "calibrate",
         "--task",
