@@ -15,12 +15,40 @@ use crate::{array1, array2, array3, err, matrix, vector, ToolFrame};
 pub struct Model {
     pub(crate) model: eda::Model,
     data: Data,
+    jacobian: Jacobian,
 }
 
 impl Model {
     pub(crate) fn new(model: eda::Model) -> Self {
         let data = Data::new(&model);
-        Self { model, data }
+        let jacobian = Jacobian::zeros(model.dof());
+        Self {
+            model,
+            data,
+            jacobian,
+        }
+    }
+
+    /// One configuration's `what` (the inputs checked for length and finiteness), refused
+    /// when the result is not finite (inputs so large that it overflows).
+    fn single(&mut self, what: Batch, inputs: &[Vec<f64>]) -> PyResult<Vec<f64>> {
+        let rows: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
+        let mut out = Vec::with_capacity(what.width(self.model.dof()));
+        eval(
+            &self.model,
+            &mut self.data,
+            &mut self.jacobian,
+            what,
+            &rows,
+            &mut out,
+        );
+        match out.iter().all(|x| x.is_finite()) {
+            true => Ok(out),
+            false => Err(err(format!(
+                "{}: the result is not finite (the inputs are too large)",
+                what.name()
+            ))),
+        }
     }
 
     fn frame(&self, frame: Option<&str>) -> PyResult<FrameId> {
@@ -58,14 +86,7 @@ fn homogeneous(p: &Pose) -> [f64; 16] {
     ]
 }
 
-fn jacobian_rows(j: &Jacobian) -> Vec<f64> {
-    let n = j.ncols();
-    (0..6)
-        .flat_map(|r| (0..n).map(move |c| j[(r, c)]))
-        .collect()
-}
-
-/// What a batch computes per configuration.
+/// What a method computes per configuration, one or a batch.
 #[derive(Clone, Copy)]
 enum Batch {
     Pose(FrameId),
@@ -74,6 +95,72 @@ enum Batch {
     Aba,
     Gravity,
     Crba,
+}
+
+impl Batch {
+    /// Numbers per configuration.
+    fn width(self, n: usize) -> usize {
+        match self {
+            Batch::Pose(_) => 16,
+            Batch::Jacobian(_) => 6 * n,
+            Batch::Crba => n * n,
+            Batch::Rnea | Batch::Aba | Batch::Gravity => n,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Batch::Pose(_) => "frame_pose",
+            Batch::Jacobian(_) => "frame_jacobian",
+            Batch::Rnea => "rnea",
+            Batch::Aba => "aba",
+            Batch::Gravity => "gravity",
+            Batch::Crba => "crba",
+        }
+    }
+}
+
+/// `what` at one configuration (`row`: q, then q̇ and q̈ or τ as it takes them), appended to
+/// `out`: the one code path of the single-state methods and the batches.
+fn eval(
+    model: &eda::Model,
+    data: &mut Data,
+    jac: &mut Jacobian,
+    what: Batch,
+    row: &[&[f64]],
+    out: &mut Vec<f64>,
+) {
+    let n = model.dof();
+    match what {
+        Batch::Pose(f) => {
+            forward_kinematics(model, data, row[0]);
+            out.extend_from_slice(&homogeneous(&frame_pose(model, data, f)));
+        }
+        Batch::Jacobian(f) => {
+            forward_kinematics(model, data, row[0]);
+            frame_jacobian(model, data, f, jac);
+            for r in 0..6 {
+                out.extend((0..n).map(|c| jac[(r, c)]));
+            }
+        }
+        Batch::Rnea => {
+            inverse_dynamics(model, data, row[0], row[1], row[2]);
+            out.extend_from_slice(data.tau.as_slice());
+        }
+        Batch::Aba => {
+            forward_dynamics(model, data, row[0], row[1], row[2]);
+            out.extend_from_slice(data.ddq.as_slice());
+        }
+        Batch::Gravity => {
+            gravity_torques(model, data, row[0]);
+            out.extend_from_slice(data.gravity.as_slice());
+        }
+        Batch::Crba => {
+            mass_matrix(model, data, row[0]);
+            let m = &data.mass_matrix;
+            out.extend((0..n * n).map(|k| m[(k / n, k % n)]));
+        }
+    }
 }
 
 #[pymethods]
@@ -186,13 +273,7 @@ impl Model {
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
-        forward_kinematics(&self.model, &mut self.data, &q);
-        Ok(array2(
-            py,
-            4,
-            4,
-            homogeneous(&frame_pose(&self.model, &self.data, f)).to_vec(),
-        ))
+        Ok(array2(py, 4, 4, self.single(Batch::Pose(f), &[q])?))
     }
 
     /// The world-aligned 6×n Jacobian `[linear; angular]` of `frame` (default: the tip) at q.
@@ -205,10 +286,7 @@ impl Model {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
         let n = self.model.dof();
-        let mut j = Jacobian::zeros(n);
-        forward_kinematics(&self.model, &mut self.data, &q);
-        frame_jacobian(&self.model, &self.data, f, &mut j);
-        Ok(array2(py, 6, n, jacobian_rows(&j)))
+        Ok(array2(py, 6, n, self.single(Batch::Jacobian(f), &[q])?))
     }
 
     /// Inverse dynamics τ = M(q) q̈ + c(q, q̇) + g(q) (RNEA), N·m.
@@ -219,9 +297,8 @@ impl Model {
         qd: PyArrayLike1<'py, f64, AllowTypeChange>,
         qdd: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd, qdd) = (self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&qdd, "qdd")?);
-        inverse_dynamics(&self.model, &mut self.data, &q, &qd, &qdd);
-        Ok(array1(py, self.data.tau.as_slice().to_vec()))
+        let inputs = [self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&qdd, "qdd")?];
+        Ok(array1(py, self.single(Batch::Rnea, &inputs)?))
     }
 
     /// The joint-space inertia M(q) (CRBA, armature included), n×n.
@@ -232,14 +309,7 @@ impl Model {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.q(&q, "q")?;
         let n = self.model.dof();
-        mass_matrix(&self.model, &mut self.data, &q);
-        let m = &self.data.mass_matrix;
-        Ok(array2(
-            py,
-            n,
-            n,
-            (0..n * n).map(|k| m[(k / n, k % n)]).collect(),
-        ))
+        Ok(array2(py, n, n, self.single(Batch::Crba, &[q])?))
     }
 
     /// Forward dynamics q̈ (ABA) for torque τ at (q, q̇), gravity acting.
@@ -250,9 +320,8 @@ impl Model {
         qd: PyArrayLike1<'py, f64, AllowTypeChange>,
         tau: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd, tau) = (self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&tau, "tau")?);
-        forward_dynamics(&self.model, &mut self.data, &q, &qd, &tau);
-        Ok(array1(py, self.data.ddq.as_slice().to_vec()))
+        let inputs = [self.q(&q, "q")?, self.q(&qd, "qd")?, self.q(&tau, "tau")?];
+        Ok(array1(py, self.single(Batch::Aba, &inputs)?))
     }
 
     /// The gravity torques g(q), N·m.
@@ -262,8 +331,7 @@ impl Model {
         q: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = self.q(&q, "q")?;
-        gravity_torques(&self.model, &mut self.data, &q);
-        Ok(array1(py, self.data.gravity.as_slice().to_vec()))
+        Ok(array1(py, self.single(Batch::Gravity, &[q])?))
     }
 
     /// `frame_pose` for every row of Q (N×n): N×4×4. The GIL is released while it runs.
@@ -368,48 +436,31 @@ impl Model {
         let out = py.allow_threads(|| {
             let mut data = Data::new(model);
             let mut jac = Jacobian::zeros(n);
-            let per = match what {
-                Batch::Pose(_) => 16,
-                Batch::Jacobian(_) => 6 * n,
-                Batch::Crba => n * n,
-                _ => n,
-            };
-            let mut out = Vec::with_capacity(rows * per);
+            let mut out = Vec::with_capacity(rows * what.width(n));
             for r in 0..rows {
-                let row = |k: usize| &columns[k][r * n..(r + 1) * n];
-                match what {
-                    Batch::Pose(f) => {
-                        forward_kinematics(model, &mut data, row(0));
-                        out.extend_from_slice(&homogeneous(&frame_pose(model, &data, f)));
-                    }
-                    Batch::Jacobian(f) => {
-                        forward_kinematics(model, &mut data, row(0));
-                        frame_jacobian(model, &data, f, &mut jac);
-                        for r in 0..6 {
-                            out.extend((0..n).map(|c| jac[(r, c)]));
-                        }
-                    }
-                    Batch::Rnea => {
-                        inverse_dynamics(model, &mut data, row(0), row(1), row(2));
-                        out.extend_from_slice(data.tau.as_slice());
-                    }
-                    Batch::Aba => {
-                        forward_dynamics(model, &mut data, row(0), row(1), row(2));
-                        out.extend_from_slice(data.ddq.as_slice());
-                    }
-                    Batch::Gravity => {
-                        gravity_torques(model, &mut data, row(0));
-                        out.extend_from_slice(data.gravity.as_slice());
-                    }
-                    Batch::Crba => {
-                        mass_matrix(model, &mut data, row(0));
-                        let m = &data.mass_matrix;
-                        out.extend((0..n * n).map(|k| m[(k / n, k % n)]));
-                    }
+                let mut row: [&[f64]; 3] = [&[]; 3];
+                for (k, c) in columns.iter().enumerate() {
+                    row[k] = &c[r * n..(r + 1) * n];
                 }
+                eval(
+                    model,
+                    &mut data,
+                    &mut jac,
+                    what,
+                    &row[..columns.len()],
+                    &mut out,
+                );
             }
             out
         });
+        let per = what.width(n);
+        if let Some(k) = out.iter().position(|x| !x.is_finite()) {
+            return Err(err(format!(
+                "{}_batch: the result of row {} is not finite (its inputs are too large)",
+                what.name(),
+                k / per
+            )));
+        }
         Ok((rows, out))
     }
 }

@@ -91,6 +91,13 @@ def test_bad_inputs_raise_and_never_crash():
         m.frame_pose(Q, "no_such_frame")
     with pytest.raises(eda.EdaError, match="shape"):
         m.rnea_batch(np.zeros((3, 7)), np.zeros((4, 7)), np.zeros((3, 7)))
+    # finite inputs whose result overflows
+    with pytest.raises(eda.EdaError, match="aba: the result is not finite"):
+        m.aba(Q, np.full(7, 1e308), np.zeros(7))
+    huge = np.zeros((3, 7))
+    huge[2] = 1e308
+    with pytest.raises(eda.EdaError, match="row 2 is not finite"):
+        m.rnea_batch(np.zeros((3, 7)), huge, np.zeros((3, 7)))
     with pytest.raises(eda.EdaError):
         eda.Model.from_urdf("/no/such.urdf")
     with pytest.raises(eda.EdaError, match="duration"):
