@@ -6,6 +6,8 @@ use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 
+use eda_task::validate::{MAX_DAMPING, MAX_STIFFNESS};
+
 use crate::model::Model;
 use crate::{array1, err, matrix, vector};
 
@@ -33,10 +35,26 @@ fn matrix3(a: &PyArrayLike2<'_, f64, AllowTypeChange>, what: &str) -> PyResult<M
     Ok(Matrix3::from_row_slice(&v))
 }
 
+/// Refuse a gain with an entry above the task files' maximum for its kind (`eda_task::validate`:
+/// MAX_STIFFNESS, MAX_DAMPING), as a task file's would be.
+fn bounded<'a, M>(gain: &'a M, max: f64, unit: &str, what: &str) -> PyResult<&'a M>
+where
+    for<'m> &'m M: IntoIterator<Item = &'m f64>,
+{
+    match gain.into_iter().find(|x| x.abs() > max) {
+        Some(x) => Err(err(format!(
+            "{what}: an entry of {x:e} {unit} is above the largest, {max:e} {unit}"
+        ))),
+        None => Ok(gain),
+    }
+}
+
 /// The paper's Norton-equivalent controller: τ = Σ joint damping + Σ Jᵀ (task-space position
 /// impedance) + Σ Jᵀ (SO(3) orientation impedance) + a null-space posture. Gains are checked
-/// (symmetric, positive semi-definite) when added; `step` is the control law (gravity is not
-/// in τ: the robot compensates it).
+/// (symmetric, positive semi-definite, within the task files' largest: 1e5 N/m, 1e4 N·m/rad,
+/// 1e4 N·s/m, 1e3 N·m·s/rad) and references (finite, a posture within the joint limits) when
+/// added; `step` is the control law (gravity is not in τ: the robot compensates it), and
+/// raises rather than return a torque that is not finite.
 #[pyclass(module = "eda")]
 pub struct Controller {
     c: eda::control::Controller,
@@ -55,7 +73,9 @@ impl Controller {
     /// Joint damping −B q̇ (B n×n, N·m·s/rad).
     fn add_joint_damping(&mut self, b: PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<()> {
         let n = self.c.model().dof();
-        self.c.add_joint_damping(square(&b, n, "B")?).map_err(err)?;
+        let b = square(&b, n, "B")?;
+        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        self.c.add_joint_damping(b).map_err(err)?;
         Ok(())
     }
 
@@ -77,7 +97,10 @@ impl Controller {
     ) -> PyResult<()> {
         let f = self.c.model().frame_id(frame).map_err(err)?;
         let x0 = match (p0, times, positions) {
-            (Some(p), None, None) => VirtualTrajectory::starting_at(Vector3::from(p)),
+            (Some(p), None, None) if p.iter().all(|x| x.is_finite()) => {
+                VirtualTrajectory::starting_at(Vector3::from(p))
+            }
+            (Some(_), None, None) => return Err(err("p0 has NaN or infinite entries")),
             (None, Some(t), Some(x)) => {
                 let t: Vec<f64> = t.as_array().iter().copied().collect();
                 let (rows, v) = matrix(&x, Some(t.len()), 3, "positions")?;
@@ -95,14 +118,11 @@ impl Controller {
                 ))
             }
         };
+        let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
+        bounded(&k, MAX_STIFFNESS.0, "N/m", "K")?;
+        bounded(&b, MAX_DAMPING.0, "N·s/m", "B")?;
         self.c
-            .add_position(
-                f,
-                matrix3(&k, "K")?,
-                matrix3(&b, "B")?,
-                mode(damping_mode)?,
-                x0,
-            )
+            .add_position(f, k, b, mode(damping_mode)?, x0)
             .map_err(err)?;
         Ok(())
     }
@@ -124,11 +144,14 @@ impl Controller {
             return Err(err("R0 is not a rotation (orthonormal, determinant +1)"));
         }
         let r0 = Rotation3::from_matrix_unchecked(r);
+        let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
+        bounded(&k, MAX_STIFFNESS.1, "N·m/rad", "K")?;
+        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c
             .add_orientation(
                 f,
-                matrix3(&k, "K")?,
-                matrix3(&b, "B")?,
+                k,
+                b,
                 mode(damping_mode)?,
                 OrientationReference::Constant(r0),
             )
@@ -147,8 +170,22 @@ impl Controller {
         let n = self.c.model().dof();
         let f = self.c.model().frame_id(frame).map_err(err)?;
         let q = vector(&posture, n, "posture")?;
+        let outside = q
+            .iter()
+            .zip(self.c.model().joints())
+            .position(|(x, j)| *x < j.lower || *x > j.upper);
+        if let Some(i) = outside {
+            return Err(err(format!(
+                "posture: joint {} at {} rad is outside its limits",
+                i + 1,
+                q[i]
+            )));
+        }
+        let (k, b) = (square(&k, n, "K")?, square(&b, n, "B")?);
+        bounded(&k, MAX_STIFFNESS.1, "N·m/rad", "K")?;
+        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c
-            .add_null_space_posture(f, square(&k, n, "K")?, square(&b, n, "B")?, q.into())
+            .add_null_space_posture(f, k, b, q.into())
             .map_err(err)?;
         Ok(())
     }
@@ -166,6 +203,12 @@ impl Controller {
             return Err(err("t is not finite"));
         }
         let (q, qd) = (vector(&q, n, "q")?, vector(&qd, n, "qd")?);
-        Ok(array1(py, self.c.step(t, &q, &qd).to_vec()))
+        let tau = self.c.step(t, &q, &qd);
+        if tau.iter().any(|x| !x.is_finite()) {
+            return Err(err(
+                "step: the torque is not finite (q, q̇ or the references are too large)",
+            ));
+        }
+        Ok(array1(py, tau.to_vec()))
     }
 }

@@ -105,6 +105,18 @@ def test_bad_inputs_raise_and_never_crash():
     with pytest.raises(eda.EdaError, match="basis"):
         eda.submovement([0.0], [0, 0, 0], [1, 0, 0], 0.0, 1.0, basis="cubic")
     c = eda.Controller(m)
+    # gains beyond a task file's largest, references that are not finite or outside the joint
+    # limits, and a step whose torque would not be finite
+    with pytest.raises(eda.EdaError, match="above the largest"):
+        c.add_position("flange", np.eye(3) * 1e300, np.eye(3), p0=[0.5, 0, 0.5])
+    with pytest.raises(eda.EdaError, match="p0 has NaN"):
+        c.add_position("flange", np.eye(3) * 400, np.eye(3) * 40, p0=[float("nan"), 0, 0.5])
+    with pytest.raises(eda.EdaError, match="outside its limits"):
+        c.add_null_space_posture("flange", np.eye(7), np.eye(7), np.full(7, 1e300))
+    c.add_position("flange", np.eye(3) * 400, np.eye(3) * 40, p0=[0.5, 0, 0.5])
+    with pytest.raises(eda.EdaError, match="torque is not finite"):
+        c.step(0.0, Q, np.full(7, 1e308))
+    assert np.all(np.isfinite(c.step(0.0, Q, np.zeros(7))))
     with pytest.raises(eda.EdaError, match="symmetric"):
         c.add_joint_damping(np.triu(np.ones((7, 7))))
     with pytest.raises(eda.EdaError, match="rotation"):
