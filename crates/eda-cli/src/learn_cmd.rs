@@ -91,8 +91,12 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
     })?;
     let rms = r.rms_error(&pre);
     if !rms.is_finite() || r.positions.iter().any(|x| !x.is_finite()) {
-        return Err(Failure::Run(anyhow::anyhow!(
-            "the learned DMP's rollout is not finite (RMS error {rms}): nothing written"
+        // the demonstration's own numbers overflow the learning (finite but huge positions,
+        // time steps near zero): bad input
+        return Err(Failure::Input(anyhow::anyhow!(
+            "{}: the learned DMP's rollout is not finite (RMS error {rms}): the demonstration's positions are too large or its time steps too small (a step of {dt:e} s, an extent of {:e}); nothing written",
+            a.demo.display(),
+            pre.extent()
         )));
     }
     println!(
@@ -103,11 +107,15 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
         dmp.tau_s,
         config.n_basis
     );
-    println!(
-        "reproduction error: RMS {rms:.6} ({:.4}% of the extent {:.6})",
-        100.0 * rms / pre.extent(),
-        pre.extent()
-    );
+    if pre.extent() > 0.0 {
+        println!(
+            "reproduction error: RMS {rms:.6} ({:.4}% of the extent {:.6})",
+            100.0 * rms / pre.extent(),
+            pre.extent()
+        );
+    } else {
+        println!("reproduction error: RMS {rms:.6} (the demonstration does not move)");
+    }
     std::fs::write(&a.output, dmp.to_json())
         .with_context(|| format!("cannot write {}", a.output.display()))?;
     println!("model written to {}", a.output.display());

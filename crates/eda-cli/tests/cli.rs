@@ -789,6 +789,25 @@ fn outputs_are_never_lost_overwritten_or_nan() {
         assert!(err.contains(expected), "{flag} {value}: {err}");
         assert!(!model.exists(), "{flag} {value} wrote a model");
     }
+    // finite numbers whose learning overflows: bad input, nothing written
+    std::fs::create_dir_all(&out).unwrap();
+    let huge = out.join("huge.csv");
+    let rows: String = (0..100)
+        .map(|k| format!("{},{},{k}\n", 0.001 * k as f64, 1e300 * k as f64))
+        .collect();
+    std::fs::write(&huge, format!("t,x,y\n{rows}")).unwrap();
+    let (code, _, err) = eda(&[
+        "learn",
+        huge.to_str().unwrap(),
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("huge.csv") && err.contains("too large"),
+        "{err}"
+    );
+    assert!(!model.exists());
     let (code, _, err) = eda(&[
         "run",
         task,
