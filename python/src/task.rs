@@ -105,7 +105,7 @@ impl Run {
     /// Why the run stopped early, or None.
     #[getter]
     fn fault(&self) -> Option<String> {
-        self.run.fault.map(|(f, t)| format!("{f} at t = {t:.3} s"))
+        self.run.fault_line()
     }
 
     /// The joint configuration the run started from (rad).

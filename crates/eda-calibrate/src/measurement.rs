@@ -291,10 +291,7 @@ impl Measurement {
         );
         let x0_cols = virtual_columns(&run.log);
         let tau_col = run.log.find(Quantity::JointTorque(0));
-        let fault = run
-            .fault
-            .as_ref()
-            .map(|(f, t)| format!("{f} at t = {t:.3} s"));
+        let fault = run.fault_line();
         let mut out = Replay::empty(self, fault);
         let (mut tau_sq, mut tau_count) = (0.0, 0usize);
         for (k, s) in self.samples(&run).into_iter().enumerate() {

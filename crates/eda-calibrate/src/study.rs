@@ -49,8 +49,8 @@ fn run(spec: &TaskSpec, n: usize, set: &[(Param, f64)]) -> Result<TaskRun, Strin
         p.set(&mut spec.environment.sim, n, *x);
     }
     let run = eda_sim::run_task(&spec, &TaskOptions::default()).map_err(|e| e.to_string())?;
-    match &run.fault {
-        Some((f, t)) => Err(format!("{}: {f} at t = {t:.3} s", spec.name)),
+    match run.fault_line() {
+        Some(line) => Err(format!("{}: {line}", spec.name)),
         None => Ok(run),
     }
 }

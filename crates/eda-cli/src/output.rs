@@ -224,9 +224,10 @@ pub fn write_outputs(
         "status": match run.fault {
             None => "completed",
             Some((Fault::Interrupted, _)) => "interrupted",
+            Some((Fault::PhaseRefused { .. }, _)) => "refused",
             Some(_) => "fault",
         },
-        "fault": run.fault.map(|(f, t)| json!({"what": f.to_string(), "time_s": t})),
+        "fault": run.fault.map(|(f, t)| json!({"what": run.fault_text(f), "time_s": t})),
         "robot_time_s": robot_time,
         "wall_time_s": wall_s,
         "faster_than_real_time": robot_time / wall_s.max(1e-9),

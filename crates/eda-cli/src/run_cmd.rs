@@ -173,12 +173,8 @@ pub fn run_files_with(
             wall,
             summary(&run)
         ));
-        if let Some((f, t)) = run.fault {
-            let why = format!(
-                "{}: {f} at t = {t:.3} s (log kept in {})",
-                run.name,
-                dir.display()
-            );
+        if let (Some((f, _)), Some(line)) = (run.fault, run.fault_line()) {
+            let why = format!("{}: {line} (log kept in {})", run.name, dir.display());
             if f == Fault::Interrupted {
                 bar.finish();
                 return Err(Failure::Interrupted(anyhow!("{why}")));
@@ -236,12 +232,8 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         println!("{} over {} → {}", run.name, a.robot, dir.display());
         print!("{}", summary(run));
         println!("{}", session_line(&fri, robot_side.as_ref()));
-        if let Some((f, t)) = run.fault {
-            let why = format!(
-                "{}: {f} at t = {t:.3} s (log kept in {})",
-                run.name,
-                dir.display()
-            );
+        if let (Some((f, _)), Some(line)) = (run.fault, run.fault_line()) {
+            let why = format!("{}: {line} (log kept in {})", run.name, dir.display());
             return Err(if f == Fault::Interrupted {
                 Failure::Interrupted(anyhow!("{why}"))
             } else {

@@ -1,6 +1,7 @@
 //! A run loses nothing of what the robot did: the approach before phase 0 and the hold after
 //! the last phase are logged (the task log's columns) and streamed beside the task's log.
 
+use eda::robot::Fault;
 use eda_task::{TaskOptions, TaskSpec};
 
 use crate::common;
@@ -85,15 +86,60 @@ fn an_approach_that_cannot_reach_phase_0_is_refused_by_check_as_by_run() {
         .map(|_| ())
         .unwrap_err()
         .to_string();
-    let ran = eda_sim::run_task(&spec, &TaskOptions::default())
-        .unwrap_err()
-        .to_string();
-    assert_eq!(checked, ran);
+    // the run moved the arm (the approach): it ends damped, refused, its approach kept
+    let ran = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap();
+    assert!(
+        matches!(ran.fault, Some((Fault::PhaseRefused { phase: 0 }, _))),
+        "{:?}",
+        ran.fault
+    );
+    assert_eq!(ran.refusal.as_deref(), Some(checked.as_str()));
     assert!(
         checked.contains("robot.approach: the approach"),
         "{checked}"
     );
+    assert!(ran.approach_log.is_some_and(|l| l.rows() > 0) && ran.log.rows() == 0);
     // within a millimetre it starts
     spec.phases[0].max_start_jump_m = 1e-3;
     eda_sim::task::check_task(&spec).unwrap();
+}
+
+/// A later phase that cannot start where the previous one left the arm (no bridge, its first
+/// reference 0.3 m away) ends the run as a fault does: the robot damped, the phases that ran
+/// logged and measured, the refusal's reason kept.
+#[test]
+fn a_later_phase_refused_at_its_start_ends_the_run_with_what_ran() {
+    let mut spec = TaskSpec::from_file(common::task_path("task1_submovements.toml")).unwrap();
+    let text = r#"
+name = "x"
+[robot]
+[[phases]]
+name = "far"
+duration_s = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 800.0
+damping = 80.0
+trajectory = [{ type = "constant", position_m = [0.6735, 0.1396, 0.7] }]
+"#;
+    let far = TaskSpec::from_toml(text, "far.toml").unwrap().phases[0].clone();
+    spec.phases.push(far);
+    spec.checks.clear();
+    // check sees phase 0 only: phase 1 starts where phase 0 ends
+    eda_sim::task::check_task(&spec).unwrap();
+    let run = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap();
+    let Some((Fault::PhaseRefused { phase: 1 }, t)) = run.fault else {
+        panic!("{:?}", run.fault);
+    };
+    let why = run.refusal.as_deref().unwrap();
+    assert!(why.contains("phases[1].max_start_jump_m"), "{why}");
+    assert_eq!(run.phases.len(), 1);
+    assert_eq!(run.log.rows(), 6000);
+    assert!((t - run.log.row(5999)[0]).abs() < 1e-12);
+    assert!(run.phases[0].metrics.contains_key("tracking_rms_m"));
+    let line = run.fault_line().unwrap();
+    assert!(
+        line.starts_with("phase 1 was refused at its start at t = "),
+        "{line}"
+    );
 }

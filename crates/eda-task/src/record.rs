@@ -27,6 +27,8 @@ pub struct TaskRun {
     pub phases: Vec<PhaseResult>,
     /// The fault that ended the run early, with its robot time.
     pub fault: Option<(Fault, f64)>,
+    /// Why a phase was refused at its start (the fault is then `Fault::PhaseRefused`).
+    pub refusal: Option<String>,
     /// Demonstrated paths (world x, y in m) of the DMP terms, for figures and metrics.
     pub demonstrations: Vec<Vec<[f64; 2]>>,
     /// The DMP's reproduction of each demonstration (world x, y in m).
@@ -75,6 +77,7 @@ pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRu
         start_q,
         phases: run.phases,
         fault: run.fault,
+        refusal: run.refusal,
         demonstrations,
         reproductions,
         ink_after_phase: run.ink_after_phase,
@@ -250,6 +253,24 @@ pub struct PhaseRecord {
 }
 
 impl TaskRun {
+    /// What ended the run early, in words: the fault, and for a refused phase why.
+    pub fn fault_text(&self, f: Fault) -> String {
+        match (&self.refusal, f) {
+            (Some(why), Fault::PhaseRefused { .. }) => format!("{f}: {why}"),
+            _ => f.to_string(),
+        }
+    }
+
+    /// What ended the run early and when, in a line: `… at t = … s`, then for a refused phase
+    /// why.
+    pub fn fault_line(&self) -> Option<String> {
+        let (f, t) = self.fault?;
+        Some(match (&self.refusal, f) {
+            (Some(why), Fault::PhaseRefused { .. }) => format!("{f} at t = {t:.3} s: {why}"),
+            _ => format!("{f} at t = {t:.3} s"),
+        })
+    }
+
     /// The record of this run of `spec`.
     pub fn record(&self, spec: &TaskSpec) -> RunRecord {
         let phases = spec
@@ -276,7 +297,7 @@ impl TaskRun {
             start_q_rad: self.start_q.clone(),
             table_height_m: spec.environment.table.map(|t| t.height_m),
             phases,
-            fault: self.fault.map(|(f, t)| (f.to_string(), t)),
+            fault: self.fault.map(|(f, t)| (self.fault_text(f), t)),
             demonstrations: self.demonstrations.clone(),
             reproductions: self.reproductions.clone(),
             ink_after_phase: self.ink_after_phase.clone(),

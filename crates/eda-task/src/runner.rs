@@ -177,6 +177,9 @@ pub struct PhasesRun {
     pub phases: Vec<PhaseResult>,
     /// The fault that ended the run early, with its robot time.
     pub fault: Option<(Fault, f64)>,
+    /// Why a phase was refused at its start after the robot had moved (the fault is then
+    /// [`Fault::PhaseRefused`]): the refusal's message, naming the key.
+    pub refusal: Option<String>,
     /// The DMP terms' demonstrations and reproductions (world x, y in m), in the order the
     /// phases built them.
     pub paths: Vec<DrawnPath>,
@@ -273,6 +276,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
     let mut log = Log::default();
     let mut phases = Vec::new();
     let mut fault = None;
+    let mut refusal = None;
     let mut paths = Vec::new();
     let mut paths_after_phase = Vec::new();
     let n = model.dof();
@@ -287,6 +291,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
                 log,
                 phases,
                 fault: a.fault,
+                refusal: None,
                 paths,
                 paths_after_phase,
                 ink_after_phase: Vec::new(),
@@ -309,14 +314,31 @@ pub fn run_phases<R: Robot, W: World<R>>(
             (None, None) => start_q.clone(),
         };
         let approached = i == 0 && approach.is_some();
-        let mut c = start_phase(
+        let started = start_phase(
             spec, model, i, &q_now, options, &mut paths, cache, approached,
-        )?;
+        );
+        let mut c = match started {
+            Ok(c) => c,
+            // the robot has moved (a phase or the approach ran): damp it and end the run
+            // with what it did, as a fault would, instead of dropping it
+            Err(e) if (i > 0 || approached) && !options.stop_before_phases => {
+                damp(spec, model, robot, options.stop_ramp_s)?;
+                let last = |l: &Log| l.rows().checked_sub(1).map(|k| l.row(k)[0]);
+                let end_s = last(&log)
+                    .or(approach_log.as_ref().and_then(last))
+                    .unwrap_or(0.0);
+                fault = Some((Fault::PhaseRefused { phase: i }, end_s));
+                refusal = Some(e.to_string());
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         if options.stop_before_phases {
             return Ok(PhasesRun {
                 log,
                 phases,
                 fault,
+                refusal,
                 paths,
                 paths_after_phase,
                 ink_after_phase: Vec::new(),
@@ -392,6 +414,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
         log,
         phases,
         fault,
+        refusal,
         paths,
         paths_after_phase,
         ink_after_phase: Vec::new(),

@@ -171,8 +171,8 @@ impl Problem {
                         metrics.insert(format!("{}.{k}", p.name), *v);
                     }
                 }
-                match run.fault {
-                    Some((f, t)) => Status::Fault(format!("{f} at t = {t:.3} s")),
+                match run.fault_line() {
+                    Some(line) => Status::Fault(line),
                     None => Status::Ok,
                 }
             }

@@ -69,6 +69,13 @@ pub enum Fault {
     Stopped,
     /// The run was stopped from outside (SIGINT or SIGTERM, say).
     Interrupted,
+    /// The run refused to start this phase where the robot was (its start too far from the
+    /// phase's first reference, or its loop unstable there): the robot was damped and the run
+    /// ended (the task layer says why).
+    PhaseRefused {
+        /// Phase index.
+        phase: usize,
+    },
 }
 
 impl std::fmt::Display for Fault {
@@ -91,6 +98,7 @@ impl std::fmt::Display for Fault {
             Fault::Communication => write!(f, "communication with the robot failed"),
             Fault::Stopped => write!(f, "the robot ended the session"),
             Fault::Interrupted => write!(f, "the run was interrupted"),
+            Fault::PhaseRefused { phase } => write!(f, "phase {phase} was refused at its start"),
         }
     }
 }
