@@ -23,6 +23,12 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&a.log)
         .with_context(|| format!("cannot read {}", a.log.display()))?;
     let log = Log::from_csv_str(&text, &a.log.display().to_string())?;
+    if log.rows() == 0 {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "{}: a header and no rows: nothing to plot",
+            a.log.display()
+        )));
+    }
     let dir = a
         .out
         .clone()

@@ -470,7 +470,15 @@ impl Log {
                 format!("the header must start with t_s, found '{header}'"),
             ));
         }
+        if let Some(c) = columns
+            .iter()
+            .enumerate()
+            .find_map(|(i, c)| columns[..i].contains(c).then_some(c))
+        {
+            return Err(err(1, format!("column '{c}' appears twice")));
+        }
         let mut data = Vec::new();
+        let mut last_t = f64::NEG_INFINITY;
         // a last line without its newline and short of fields was cut by a killed writer
         let cut = !text.ends_with('\n');
         let last = text.lines().count().saturating_sub(1);
@@ -495,6 +503,12 @@ impl Log {
                         .map_err(|_| err(i + 1, format!("column '{c}': '{f}' is not a number")))?,
                 );
             }
+            // the robot's time: each row a tick after the one before
+            let t = data[data.len() - columns.len()];
+            if !(t > last_t && t.is_finite()) {
+                return Err(err(i + 1, format!("t_s = {t} does not follow {last_t}")));
+            }
+            last_t = t;
         }
         Ok(Self {
             layout: LogLayout::from_names(columns),

@@ -97,4 +97,23 @@ fn a_log_written_as_csv_reads_back_with_its_quantities() {
     assert_eq!(other.layout.names(), ["t_s", "battery_v"]);
     assert_eq!(other.find(Quantity::Time), Some(0));
     assert_eq!(other.layout.joints(), 0);
+    // what no eda log holds: a column twice, time that stands still or runs back
+    for (text, want) in [
+        (
+            "t_s,q1_rad,q1_rad\n0,1,2\n",
+            "bad.csv:1: column 'q1_rad' appears twice",
+        ),
+        (
+            "t_s,q1_rad\n0,1\n0,2\n",
+            "bad.csv:3: t_s = 0 does not follow 0",
+        ),
+        (
+            "t_s,q1_rad\n0.1,1\n0.05,2\n",
+            "bad.csv:3: t_s = 0.05 does not follow 0.1",
+        ),
+        ("t_s,q1_rad\ninf,1\n", "bad.csv:2: t_s = inf"),
+    ] {
+        let e = Log::from_csv_str(text, "bad.csv").unwrap_err().to_string();
+        assert!(e.contains(want), "{text:?}: {e}");
+    }
 }
