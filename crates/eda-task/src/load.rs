@@ -17,6 +17,14 @@ pub enum TaskError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A run's output (its streamed log) could not be written or replaced.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
     /// TOML syntax, an unknown or missing key, a wrong type.
     #[error("{path}:{line}:{column}: {message}")]
     Parse {

@@ -445,7 +445,7 @@ pub(crate) fn finish_stream(
     stream
         .borrow_mut()
         .finish(log)
-        .map_err(|source| TaskError::Io {
+        .map_err(|source| TaskError::Write {
             path: path.display().to_string(),
             source,
         })
@@ -473,8 +473,14 @@ fn remove_side_logs(options: &TaskOptions) -> Result<(), TaskError> {
     for name in [APPROACH_LOG, HOLD_LOG] {
         let path = log.with_file_name(name);
         match std::fs::remove_file(&path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(TaskError::Io {
+            // no file, or no folder yet (creating the log's says why when it cannot)
+            Err(e)
+                if !matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
+                return Err(TaskError::Write {
                     path: path.display().to_string(),
                     source: e,
                 })
@@ -547,7 +553,7 @@ fn open_stream(
     path: &std::path::Path,
     options: &TaskOptions,
 ) -> Result<LogStream, TaskError> {
-    let io = |source| TaskError::Io {
+    let io = |source| TaskError::Write {
         path: path.display().to_string(),
         source,
     };
