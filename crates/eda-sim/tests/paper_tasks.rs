@@ -197,3 +197,51 @@ fn task3_stiffened_drawing_meets_5_mm_and_erases_95_percent() {
     assert!(ink_mm < 5.0, "ink {ink_mm} mm from the demonstration");
     assert!(erased >= 0.95, "erased {erased}");
 }
+
+/// Task 3 with every shape of the LASA set the repository ships (the first demonstration of
+/// each; the task file's is the G): each draws within the task's checks (pen on the table,
+/// about 8 N, ink within 15 mm of the shape) and is erased (at least 90 %). Measured: ink
+/// 3.2–11.9 mm from the demonstrations, 7.2–8.6 N, 91.7–100 % erased (the G the least).
+#[test]
+fn task3_draws_and_erases_every_lasa_shape_within_its_checks() {
+    let lasa = crate::common::task_path("../data/lasa");
+    let mut shapes: Vec<String> = std::fs::read_dir(&lasa)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            name.strip_suffix("_1.csv").map(str::to_owned)
+        })
+        .collect();
+    shapes.sort();
+    assert!(shapes.len() >= 10, "{shapes:?}");
+    let text = std::fs::read_to_string(crate::common::task_path("task3_draw_erase.toml")).unwrap();
+    std::thread::scope(|s| {
+        let runs: Vec<_> = shapes
+            .iter()
+            .map(|shape| {
+                let text = text.replace("GShape_1.csv", &format!("{shape}_1.csv"));
+                s.spawn(move || {
+                    let mut spec = eda_task::TaskSpec::from_toml(&text, "task3.toml").unwrap();
+                    spec.base_dir = crate::common::task_path("");
+                    let run = eda_sim::run_task(&spec, &eda_task::TaskOptions::default()).unwrap();
+                    (spec, run)
+                })
+            })
+            .collect();
+        for (shape, r) in shapes.iter().zip(runs) {
+            let (spec, run) = r.join().unwrap();
+            assert!(run.fault.is_none(), "{shape}: {:?}", run.fault);
+            let record = run.record(&spec);
+            for c in &record.checks {
+                assert!(c.passed, "{shape}: {} ({:?})", c.claim, c.value);
+            }
+            let m = &run.phases[1].metrics;
+            eprintln!(
+                "{shape}: ink {:.1} mm, {:.1} N, {:.1} % erased",
+                run.phases[0].metrics["ink_to_demo_mean_mm"],
+                run.phases[0].metrics["contact_force_mean_n"],
+                100.0 * m["ink_erased_fraction"]
+            );
+        }
+    });
+}
