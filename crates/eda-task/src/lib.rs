@@ -43,6 +43,7 @@ pub mod build;
 mod dmp_term;
 pub mod goals;
 pub mod load;
+mod logs;
 pub mod metrics;
 pub mod record;
 pub mod runner;
@@ -52,6 +53,7 @@ mod schema_robot;
 mod session;
 pub mod stability;
 pub mod validate;
+mod validate_gains;
 
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use load::TaskError;

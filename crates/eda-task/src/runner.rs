@@ -5,12 +5,11 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use eda::control::{Controller, Guarded, Limits, PositionActuated, PositionActuation};
-use eda::log::Quantity;
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
 use eda::run::{run, Log, LogStream, RunOptions, TickCounter};
@@ -20,6 +19,7 @@ use nalgebra::Vector3;
 use crate::build::{build_controller, build_trajectory};
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
+use crate::logs::{finish_stream, fit_log, last_state, open_stream, remove_side_logs};
 use crate::metrics::phase_metrics;
 use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
 use crate::session::{approach, run_hold};
@@ -273,158 +273,169 @@ pub fn run_phases<R: Robot, W: World<R>>(
     world: &mut W,
     cache: &mut TaskCache,
 ) -> Result<PhasesRun, TaskError> {
-    let mut log = Log::default();
-    let mut phases = Vec::new();
-    let mut fault = None;
-    let mut refusal = None;
-    let mut paths = Vec::new();
-    let mut paths_after_phase = Vec::new();
     let n = model.dof();
-    // opened once the first phase has started: a refused start writes nothing
-    let mut stream: Option<RefCell<LogStream>> = None;
+    let mut run = PhasesRun::empty();
     let mut start_q = start_q.to_vec();
     remove_side_logs(options)?;
-    let approached = approach(spec, model, robot, &mut start_q, options, world, cache)?;
-    let (approach, approach_log) = match approached {
-        Some(a) if a.fault.is_some() => {
-            return Ok(PhasesRun {
-                log,
-                phases,
-                fault: a.fault,
-                refusal: None,
-                paths,
-                paths_after_phase,
-                ink_after_phase: Vec::new(),
-                approach: Some(a.plan),
-                approach_log: Some(a.log),
-                hold: None,
-                hold_log: None,
-            });
+    if let Some(a) = approach(spec, model, robot, &mut start_q, options, world, cache)? {
+        run.approach = Some(a.plan);
+        run.approach_log = Some(a.log);
+        if a.fault.is_some() {
+            run.fault = a.fault;
+            return Ok(run);
         }
-        Some(a) => (Some(a.plan), Some(a.log)),
-        None => (None, None),
-    };
+    }
+    // opened once the first phase has started: a refused start writes nothing
+    let mut stream: Option<RefCell<LogStream>> = None;
     let mut last_controller = None;
-    for (i, phase) in spec.phases.iter().enumerate() {
+    for i in 0..spec.phases.len() {
         // the last tick of the previous phase: where the robot was, and its q̇ estimate
-        let previous = last_state(&log, n);
+        let previous = last_state(&run.log, n);
         let q_now = match (world.configuration(robot.inner()), &previous) {
             (Some(q), _) => q,
             (None, Some((q, _))) => q.clone(),
             (None, None) => start_q.clone(),
         };
-        let approached = i == 0 && approach.is_some();
+        let approached = i == 0 && run.approach.is_some();
         let started = start_phase(
-            spec, model, i, &q_now, options, &mut paths, cache, approached,
+            spec,
+            model,
+            i,
+            &q_now,
+            options,
+            &mut run.paths,
+            cache,
+            approached,
         );
-        let mut c = match started {
+        let c = match started {
             Ok(c) => c,
             // the robot has moved (a phase or the approach ran): damp it and end the run
             // with what it did, as a fault would, instead of dropping it
             Err(e) if (i > 0 || approached) && !options.stop_before_phases => {
                 damp(spec, model, robot, options.stop_ramp_s)?;
                 let last = |l: &Log| l.rows().checked_sub(1).map(|k| l.row(k)[0]);
-                let end_s = last(&log)
-                    .or(approach_log.as_ref().and_then(last))
+                let end_s = last(&run.log)
+                    .or(run.approach_log.as_ref().and_then(last))
                     .unwrap_or(0.0);
-                fault = Some((Fault::PhaseRefused { phase: i }, end_s));
-                refusal = Some(e.to_string());
+                run.fault = Some((Fault::PhaseRefused { phase: i }, end_s));
+                run.refusal = Some(e.to_string());
                 break;
             }
             Err(e) => return Err(e),
         };
         if options.stop_before_phases {
-            return Ok(PhasesRun {
-                log,
-                phases,
-                fault,
-                refusal,
-                paths,
-                paths_after_phase,
-                ink_after_phase: Vec::new(),
-                approach,
-                approach_log,
-                hold: None,
-                hold_log: None,
-            });
+            return Ok(run);
         }
         if let (None, Some(path)) = (&stream, &options.log_path) {
             stream = Some(RefCell::new(open_stream(spec, path, options)?));
         }
-        world.begin_phase(robot.inner_mut(), i, phase);
-        fit_log(spec, options, i, &c, robot, &mut log)?;
-        let row0 = log.rows();
-        let excursions0 = robot.limit_excursions();
-        if let Some(p) = &options.progress {
-            p.ticks.reset();
-            p.phase.store(i, Ordering::Relaxed);
-        }
-        // the q̇ estimate goes on from the previous phase's last tick: no kick at the boundary
-        let opts = RunOptions {
-            progress: options.progress.as_deref().map(|p| &p.ticks),
-            stop: options.stop.as_deref(),
+        let ticks = PhaseTicks {
+            i,
+            previous,
             stream: stream.as_ref(),
-            continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
-            ..RunOptions::new(
-                phase.duration_s * options.time_scale,
-                i,
-                spec.velocity_filter_alpha,
-            )
         };
-        let out = run(robot, &mut c, &opts, &mut log)
-            .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
-        if out.fault == Some(Fault::Interrupted) {
-            damp(spec, model, robot, options.stop_ramp_s)?;
-        }
-        // what only the world knows now (its state is the phase's end); the figures after the
-        // run, so that nothing heavy runs between two phases' ticks on a real robot
-        world.end_phase(robot.inner(), i);
-        paths_after_phase.push(paths.len());
-        let span_s = span(&log, row0, robot.period_s(), out.end_time_s);
-        let mut metrics = BTreeMap::new();
-        if spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn {
-            let ticks = robot.limit_excursions() - excursions0;
-            metrics.insert("joint_limit_excursions".to_owned(), ticks as f64);
-        }
-        phases.push(PhaseResult {
-            name: phase.name.clone(),
-            span_s,
-            rows: (row0, log.rows()),
-            metrics,
-        });
-        if let Some(f) = out.fault {
-            fault = Some((f, out.end_time_s));
+        let (c, fault) = run_phase(spec, model, robot, options, world, c, ticks, &mut run)?;
+        if fault.is_some() {
+            run.fault = fault;
             break;
         }
         last_controller = Some(c);
     }
-    let (hold, hold_log) = match last_controller {
-        Some(c) if fault.is_none() && options.hold_s > 0.0 => {
-            let previous = last_state(&log, n);
-            let (hold, hold_log) = run_hold(spec, model, robot, c, previous, options)?;
-            (Some(hold), Some(hold_log))
-        }
-        _ => (None, None),
-    };
-    if let (Some(s), Some(path)) = (&stream, &options.log_path) {
-        finish_stream(s, &log, path)?;
+    if let Some(c) = last_controller.filter(|_| run.fault.is_none() && options.hold_s > 0.0) {
+        let previous = last_state(&run.log, n);
+        let (hold, hold_log) = run_hold(spec, model, robot, c, previous, options)?;
+        run.hold = Some(hold);
+        run.hold_log = Some(hold_log);
     }
-    add_metrics(spec, options, &log, &mut phases);
-    let mut run = PhasesRun {
-        log,
-        phases,
-        fault,
-        refusal,
-        paths,
-        paths_after_phase,
-        ink_after_phase: Vec::new(),
-        approach,
-        approach_log,
-        hold,
-        hold_log,
-    };
+    if let (Some(s), Some(path)) = (&stream, &options.log_path) {
+        finish_stream(s, &run.log, path)?;
+    }
+    add_metrics(spec, options, &run.log, &mut run.phases);
     world.finish(&mut run);
     Ok(run)
+}
+
+impl PhasesRun {
+    fn empty() -> Self {
+        Self {
+            log: Log::default(),
+            phases: Vec::new(),
+            fault: None,
+            refusal: None,
+            paths: Vec::new(),
+            paths_after_phase: Vec::new(),
+            ink_after_phase: Vec::new(),
+            approach: None,
+            approach_log: None,
+            hold: None,
+            hold_log: None,
+        }
+    }
+}
+
+/// Which phase [`run_phase`] runs, from where: the previous phase's last measured q and q̇
+/// estimate, and the stream of the task's log.
+struct PhaseTicks<'a> {
+    i: usize,
+    previous: Option<(Vec<f64>, Vec<f64>)>,
+    stream: Option<&'a RefCell<LogStream>>,
+}
+
+/// Phase `ticks.i`'s ticks with its started controller `c`, appended to `result`'s log with
+/// the phase's result; returns the controller and the fault that ended the phase, if any.
+fn run_phase<R: Robot, W: World<R>>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    options: &TaskOptions,
+    world: &mut W,
+    mut c: Controller,
+    ticks: PhaseTicks<'_>,
+    result: &mut PhasesRun,
+) -> Result<(Controller, Option<(Fault, f64)>), TaskError> {
+    let (i, phase) = (ticks.i, &spec.phases[ticks.i]);
+    world.begin_phase(robot.inner_mut(), i, phase);
+    fit_log(spec, options, i, &c, robot, &mut result.log)?;
+    let row0 = result.log.rows();
+    let excursions0 = robot.limit_excursions();
+    if let Some(p) = &options.progress {
+        p.ticks.reset();
+        p.phase.store(i, Ordering::Relaxed);
+    }
+    // the q̇ estimate goes on from the previous phase's last tick: no kick at the boundary
+    let opts = RunOptions {
+        progress: options.progress.as_deref().map(|p| &p.ticks),
+        stop: options.stop.as_deref(),
+        stream: ticks.stream,
+        continue_from: ticks.previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
+        ..RunOptions::new(
+            phase.duration_s * options.time_scale,
+            i,
+            spec.velocity_filter_alpha,
+        )
+    };
+    let out = run(robot, &mut c, &opts, &mut result.log)
+        .map_err(|e| invalid(spec, format!("phases[{i}]"), e))?;
+    if out.fault == Some(Fault::Interrupted) {
+        damp(spec, model, robot, options.stop_ramp_s)?;
+    }
+    // what only the world knows now (its state is the phase's end); the figures after the
+    // run, so that nothing heavy runs between two phases' ticks on a real robot
+    world.end_phase(robot.inner(), i);
+    result.paths_after_phase.push(result.paths.len());
+    let span_s = span(&result.log, row0, robot.period_s(), out.end_time_s);
+    let mut metrics = BTreeMap::new();
+    if spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn {
+        let ticks = robot.limit_excursions() - excursions0;
+        metrics.insert("joint_limit_excursions".to_owned(), ticks as f64);
+    }
+    result.phases.push(PhaseResult {
+        name: phase.name.clone(),
+        span_s,
+        rows: (row0, result.log.rows()),
+        metrics,
+    });
+    Ok((c, out.fault.map(|f| (f, out.end_time_s))))
 }
 
 /// The robot time a phase's rows span (from its first tick to a period after its last).
@@ -434,61 +445,6 @@ fn span(log: &Log, row0: usize, period_s: f64, end_s: f64) -> (f64, f64) {
     } else {
         (end_s, end_s)
     }
-}
-
-/// Write the streamed log's last rows (`path` its file).
-pub(crate) fn finish_stream(
-    stream: &RefCell<LogStream>,
-    log: &Log,
-    path: &Path,
-) -> Result<(), TaskError> {
-    stream
-        .borrow_mut()
-        .finish(log)
-        .map_err(|source| TaskError::Write {
-            path: path.display().to_string(),
-            source,
-        })
-}
-
-/// A stream to the file `name` beside the task's log (`options.log_path`), when it has one.
-pub(crate) fn side_stream(
-    spec: &TaskSpec,
-    options: &TaskOptions,
-    name: &str,
-) -> Result<Option<(RefCell<LogStream>, PathBuf)>, TaskError> {
-    let Some(path) = options.log_path.as_ref().map(|p| p.with_file_name(name)) else {
-        return Ok(None);
-    };
-    let stream = open_stream(spec, &path, options)?;
-    Ok(Some((RefCell::new(stream), path)))
-}
-
-/// Remove an earlier run's approach and hold logs beside the task's log: this run writes its
-/// own, or none.
-fn remove_side_logs(options: &TaskOptions) -> Result<(), TaskError> {
-    let Some(log) = &options.log_path else {
-        return Ok(());
-    };
-    for name in [APPROACH_LOG, HOLD_LOG] {
-        let path = log.with_file_name(name);
-        match std::fs::remove_file(&path) {
-            // no file, or no folder yet (creating the log's says why when it cannot)
-            Err(e)
-                if !matches!(
-                    e.kind(),
-                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
-                ) =>
-            {
-                return Err(TaskError::Write {
-                    path: path.display().to_string(),
-                    source: e,
-                })
-            }
-            _ => {}
-        }
-    }
-    Ok(())
 }
 
 /// Each phase's metrics from the log (beside what the loop recorded, such as the joint-limit
@@ -512,56 +468,6 @@ fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [
             }
         }
     }
-}
-
-/// The task's log for phase i's controller: made at the first phase, with room for every
-/// phase's rows at once (a run reserving its own would copy the earlier phases'; durations
-/// are bounded by validation); later phases must have its layout.
-fn fit_log(
-    spec: &TaskSpec,
-    options: &TaskOptions,
-    i: usize,
-    c: &Controller,
-    robot: &dyn Robot,
-    log: &mut Log,
-) -> Result<(), TaskError> {
-    if log.layout.is_empty() {
-        *log = Log::for_run(c, robot);
-        let ticks: f64 = spec
-            .phases
-            .iter()
-            .map(|p| (p.duration_s * options.time_scale / robot.period_s()).round())
-            .sum();
-        log.data.reserve(ticks as usize * log.width());
-    } else if Log::for_run(c, robot).layout != log.layout {
-        return Err(invalid(spec, format!("phases[{i}]"), "every phase needs the same kinds of elements in the same order (the log has one layout)"));
-    }
-    Ok(())
-}
-
-/// The measured q and the q̇ estimate of the log's last row, when it has one.
-pub(crate) fn last_state(log: &Log, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
-    let row = log.row(log.rows().checked_sub(1)?);
-    let q0 = log.find(Quantity::JointPosition(0))?;
-    let qd0 = log.find(Quantity::JointVelocity(0))?;
-    Some((row[q0..q0 + n].to_vec(), row[qd0..qd0 + n].to_vec()))
-}
-
-/// The log's stream to `path` (its folder created), flushed every `stream_every_s`.
-fn open_stream(
-    spec: &TaskSpec,
-    path: &std::path::Path,
-    options: &TaskOptions,
-) -> Result<LogStream, TaskError> {
-    let io = |source| TaskError::Write {
-        path: path.display().to_string(),
-        source,
-    };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let every = (options.stream_every_s / spec.control_period_s).round() as usize;
-    LogStream::create(path, every).map_err(io)
 }
 
 /// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being

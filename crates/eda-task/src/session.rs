@@ -9,7 +9,8 @@ use nalgebra::Vector3;
 
 use crate::dmp_term::TaskCache;
 use crate::load::{invalid, TaskError};
-use crate::runner::{damp, finish_stream, last_state, side_stream, TaskOptions, World};
+use crate::logs::{finish_stream, last_state, side_stream};
+use crate::runner::{damp, TaskOptions, World};
 use crate::schema::{Approach, TaskSpec};
 
 /// The move from where the robot stands to phase 0's first virtual pose (`robot.approach`).
