@@ -219,3 +219,61 @@ fn every_task_file_runs_over_the_simulated_fri_robot() {
     }
     assert!(multiplied > 0 && at_5ms > 0);
 }
+
+/// A later phase refused at its start over FRI: the client damps the arm (the stop's joint
+/// damping, answered every cycle) instead of going silent, then ends; the run keeps phase 0.
+#[test]
+fn a_phase_refused_at_its_start_damps_the_arm_before_the_session_ends() {
+    let mut s = spec("task1_submovements.toml");
+    s.control_period_s = 0.003;
+    let text = r#"
+name = "x"
+[robot]
+[[phases]]
+name = "far"
+duration_s = 1.0
+max_start_jump_m = 0.02
+joint_damping = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 400.0
+damping = 40.0
+trajectory = [{ type = "constant", position_m = [0.6735, 0.1396, 0.7] }]
+"#;
+    s.phases
+        .push(TaskSpec::from_toml(text, "far.toml").unwrap().phases[0].clone());
+    s.checks.clear();
+    // at full length: a shortened run would bridge the jump
+    let o = over_fri(&s, &RobotSide::default(), &TaskOptions::default());
+    assert!(
+        matches!(
+            o.run.fault,
+            Some((eda::robot::Fault::PhaseRefused { phase: 1 }, _))
+        ),
+        "{:?}",
+        o.run.fault
+    );
+    assert!(
+        o.run
+            .refusal
+            .as_deref()
+            .is_some_and(|r| r.contains("phases[1].max_start_jump_m")),
+        "{:?}",
+        o.run.refusal
+    );
+    assert_eq!(o.run.phases.len(), 1);
+    let robot = o.robot_side.unwrap();
+    eprintln!(
+        "robot side: {} ({} active cycles, {} missed)",
+        robot.ended, robot.active_cycles, robot.missed
+    );
+    assert!(robot.limit.is_none(), "{:?}", robot.limit);
+    // phase 0 (6 s) and the damping (0.2 s) answered: at 3 ms, about 2 067 active cycles
+    let phase0 = (6.0 / 0.003) as u64;
+    assert!(
+        robot.active_cycles >= phase0 + 60,
+        "{}",
+        robot.active_cycles
+    );
+    assert!(robot.missed <= 20, "{} missed", robot.missed);
+}
