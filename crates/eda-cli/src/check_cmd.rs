@@ -91,6 +91,17 @@ pub fn run_stability_line(
     )))
 }
 
+/// The approach from q run in eda's simulator up to phase 0's first tick: whether it would
+/// bring the arm within phase 0's bounds (a real arm's friction and payload may differ).
+fn simulated_approach(spec: &eda_task::TaskSpec, q: &[f64]) -> String {
+    let mut from_q = spec.clone();
+    from_q.robot.initial_q_rad = Some(q.to_vec());
+    match eda_sim::task::check_task(&from_q) {
+        Ok(_) => "in simulation it brings the arm within phase 0's bounds".into(),
+        Err(e) => format!("in simulation it would be refused: {e}"),
+    }
+}
+
 /// What phase 0's start needs from a robot standing at q: an approach, nothing, or a refusal.
 fn approach_from(
     spec: &eda_task::TaskSpec,
@@ -103,7 +114,7 @@ fn approach_from(
         eda_task::build::phase_controller(spec, model, 0, q, &mut cache).map_err(task_error)?;
     Ok(
         match eda_task::runner::plan_approach(spec, &mut c, q).map_err(task_error)? {
-            Some(plan) => plan.to_string(),
+            Some(plan) => format!("{plan}; {}", simulated_approach(spec, q)),
             None => {
                 let p = &spec.phases[0];
                 match c.check_continuity(

@@ -245,6 +245,16 @@ fn check_accepts_every_task_file() {
     let (code, stdout, err) = eda(&args);
     assert_eq!(code, 0, "{err}");
     assert_eq!(stdout.matches(": ok").count(), files.len(), "{stdout}");
+    // from a robot standing elsewhere: the approach planned, then simulated
+    let task1 = tasks_dir().join("task1_submovements.toml");
+    let q = "0.3,1.1,0,-1.5,0.3,-1.0,0";
+    let (code, stdout, err) = eda(&["check", task1.to_str().unwrap(), "--start-q", q]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("a minimum-jerk move there")
+            && stdout.contains("in simulation it brings the arm within phase 0's bounds"),
+        "{stdout}"
+    );
 }
 
 const GOOD: &str = r#"
