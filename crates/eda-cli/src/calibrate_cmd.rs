@@ -192,7 +192,7 @@ fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurem
     let spec = load(task, None)?;
     let dof = eda_task::check(&spec).map_err(task_error)?.dof();
     let shown = log.display().to_string();
-    let text = eda::io::read_text(log, eda::io::MAX_INPUT_BYTES)
+    let text = eda::io::read_text(log, eda::io::MAX_LOG_BYTES)
         .map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?;
     let m = if text.starts_with("t_s,") {
         let log =

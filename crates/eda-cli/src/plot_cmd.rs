@@ -20,8 +20,7 @@ pub struct PlotArgs {
 
 /// `eda plot`.
 pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(&a.log)
-        .with_context(|| format!("cannot read {}", a.log.display()))?;
+    let text = eda::io::read_text(&a.log, eda::io::MAX_LOG_BYTES)?;
     let log = Log::from_csv_str(&text, &a.log.display().to_string())?;
     if log.rows() == 0 {
         return Err(Failure::Input(anyhow::anyhow!(

@@ -6,8 +6,12 @@ use std::path::Path;
 
 use crate::{Error, Result};
 
-/// The largest input file (task, demonstration, URDF, log, model) eda reads: 256 MiB.
+/// The largest input file (task, demonstration, URDF, model) eda reads: 256 MiB.
 pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// The largest log eda reads back (`eda plot`, `eda calibrate`): 2 GiB (a run's longest log,
+/// a million ticks of some 80 columns, is under 1 GiB).
+pub const MAX_LOG_BYTES: u64 = 2 << 30;
 
 /// The text of the regular file at `path`, refused when it is not a regular file or longer
 /// than `max_bytes`.
