@@ -226,20 +226,7 @@ fn every_task_file_runs_over_the_simulated_fri_robot() {
 fn a_phase_refused_at_its_start_damps_the_arm_before_the_session_ends() {
     let mut s = spec("task1_submovements.toml");
     s.control_period_s = 0.003;
-    let text = r#"
-name = "x"
-[robot]
-[[phases]]
-name = "far"
-duration_s = 1.0
-max_start_jump_m = 0.02
-joint_damping = 1.0
-[[phases.position]]
-frame = "flange"
-stiffness = 400.0
-damping = 40.0
-trajectory = [{ type = "constant", position_m = [0.6735, 0.1396, 0.7] }]
-"#;
+    let text = eda_testing::FAR_PHASE_TOML;
     s.phases
         .push(TaskSpec::from_toml(text, "far.toml").unwrap().phases[0].clone());
     s.checks.clear();

@@ -1,5 +1,6 @@
 //! Test support shared by eda's crates (not published): a counting global allocator for the
-//! zero-allocation tests, one seeded random stream, and the pen rig of task 3.
+//! zero-allocation tests, one seeded random stream, the pen rig of task 3, and a phase that
+//! cannot start after task 1's.
 //!
 //! Linking this crate installs [`alloc::Counting`] as the test binary's global allocator: it
 //! forwards to the system allocator and counts, per thread, the allocations made.
@@ -45,6 +46,24 @@ impl Rng {
             .collect()
     }
 }
+
+/// A task file with one phase, "far": an impedance holding the flange at (0.6735, 0.1396,
+/// 0.7) m, some 0.3 m above where task 1 ends and beyond the phase's 0.02 m start bound. Its
+/// phase appended to task 1 is one refused at its start.
+pub const FAR_PHASE_TOML: &str = r#"
+name = "x"
+[robot]
+[[phases]]
+name = "far"
+duration_s = 1.0
+max_start_jump_m = 0.02
+joint_damping = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 400.0
+damping = 40.0
+trajectory = [{ type = "constant", position_m = [0.6735, 0.1396, 0.7] }]
+"#;
 
 /// The repository's folder (for its `models/`, `tasks/` and `data/`).
 pub fn repository() -> std::path::PathBuf {
