@@ -105,8 +105,8 @@ fn an_approach_that_cannot_reach_phase_0_is_refused_by_check_as_by_run() {
 }
 
 /// A later phase that cannot start where the previous one left the arm (no bridge, its first
-/// reference 0.3 m away, `eda_testing::FAR_PHASE_TOML`) ends the run as a fault does: the robot damped, the phases that ran
-/// logged and measured, the refusal's reason kept.
+/// reference 0.3 m away: `eda_testing::FAR_PHASE_TOML`) ends the run as a fault does: the
+/// robot damped, the phases that ran logged and measured, the refusal's reason kept.
 #[test]
 fn a_later_phase_refused_at_its_start_ends_the_run_with_what_ran() {
     let mut spec = TaskSpec::from_file(common::task_path("task1_submovements.toml")).unwrap();
