@@ -37,15 +37,12 @@ fn matrix3(a: &PyArrayLike2<'_, f64, AllowTypeChange>, what: &str) -> PyResult<M
 
 /// Refuse a gain with an entry above the task files' maximum for its kind (`eda_task::validate`:
 /// MAX_STIFFNESS, MAX_DAMPING), as a task file's would be.
-fn bounded<'a, M>(gain: &'a M, max: f64, unit: &str, what: &str) -> PyResult<&'a M>
-where
-    for<'m> &'m M: IntoIterator<Item = &'m f64>,
-{
-    match gain.into_iter().find(|x| x.abs() > max) {
+fn bounded(entries: &[f64], max: f64, unit: &str, what: &str) -> PyResult<()> {
+    match entries.iter().find(|x| x.abs() > max) {
         Some(x) => Err(err(format!(
             "{what}: an entry of {x:e} {unit} is above the largest, {max:e} {unit}"
         ))),
-        None => Ok(gain),
+        None => Ok(()),
     }
 }
 
@@ -74,7 +71,7 @@ impl Controller {
     fn add_joint_damping(&mut self, b: PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<()> {
         let n = self.c.model().dof();
         let b = square(&b, n, "B")?;
-        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c.add_joint_damping(b).map_err(err)?;
         Ok(())
     }
@@ -119,8 +116,8 @@ impl Controller {
             }
         };
         let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
-        bounded(&k, MAX_STIFFNESS.0, "N/m", "K")?;
-        bounded(&b, MAX_DAMPING.0, "N·s/m", "B")?;
+        bounded(k.as_slice(), MAX_STIFFNESS.0, "N/m", "K")?;
+        bounded(b.as_slice(), MAX_DAMPING.0, "N·s/m", "B")?;
         self.c
             .add_position(f, k, b, mode(damping_mode)?, x0)
             .map_err(err)?;
@@ -145,8 +142,8 @@ impl Controller {
         }
         let r0 = Rotation3::from_matrix_unchecked(r);
         let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
-        bounded(&k, MAX_STIFFNESS.1, "N·m/rad", "K")?;
-        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
+        bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c
             .add_orientation(
                 f,
@@ -182,8 +179,8 @@ impl Controller {
             )));
         }
         let (k, b) = (square(&k, n, "K")?, square(&b, n, "B")?);
-        bounded(&k, MAX_STIFFNESS.1, "N·m/rad", "K")?;
-        bounded(&b, MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
+        bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c
             .add_null_space_posture(f, k, b, q.into())
             .map_err(err)?;

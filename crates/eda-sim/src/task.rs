@@ -138,9 +138,8 @@ pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), Task
             false,
         )?;
     } else {
-        eda_task::stability::refuse_unstable(spec, 0, &mut c, &q, 0)?;
-        // the approach runs before phase 0's first tick: run it, and start phase 0 where it
-        // ends, as the run will
+        // the approach runs before phase 0's first tick: run it (its stability checked first,
+        // as the run checks it), and start phase 0 where it ends, as the run will
         let options = TaskOptions {
             stop_before_phases: true,
             ..TaskOptions::default()
