@@ -3,53 +3,72 @@
 
 use std::collections::BTreeMap;
 
-use eda_task::{TaskOptions, TaskSpec};
+use eda_task::{PreparedTask, TaskOptions, TaskSpec};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use crate::{array1, err};
 
-/// A task file (TOML), read and parsed; errors name the file, the line and the key.
+/// A task file (TOML), read, parsed and prepared for eda's simulator (validated, built, its
+/// DMPs learned) by the same constructor as every back end; errors name the file, the line
+/// and the key.
 #[pyclass(module = "eda")]
 pub struct Task {
-    spec: TaskSpec,
+    task: PreparedTask,
+}
+
+impl Task {
+    fn prepared(py: Python<'_>, spec: TaskSpec) -> PyResult<Self> {
+        py.allow_threads(|| eda_sim::prepare(spec))
+            .map(|task| Self { task })
+            .map_err(err)
+    }
 }
 
 #[pymethods]
 impl Task {
-    /// Read a task file.
+    /// Read a task file; raises when it is invalid.
     #[staticmethod]
-    fn load(path: std::path::PathBuf) -> PyResult<Self> {
-        TaskSpec::from_file(&path)
-            .map(|spec| Self { spec })
-            .map_err(err)
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        Self::prepared(py, TaskSpec::from_file(&path).map_err(err)?)
     }
 
     /// Parse a task from its text; relative paths resolve against `base_dir`.
     #[staticmethod]
     #[pyo3(signature = (text, origin = "task.toml", base_dir = None))]
-    fn from_toml(text: &str, origin: &str, base_dir: Option<std::path::PathBuf>) -> PyResult<Self> {
+    fn from_toml(
+        py: Python<'_>,
+        text: &str,
+        origin: &str,
+        base_dir: Option<std::path::PathBuf>,
+    ) -> PyResult<Self> {
         let mut spec = TaskSpec::from_toml(text, origin).map_err(err)?;
         spec.base_dir = base_dir.unwrap_or_else(|| ".".into());
-        Ok(Self { spec })
+        Self::prepared(py, spec)
     }
 
     /// The task's name.
     #[getter]
     fn name(&self) -> String {
-        self.spec.name.clone()
+        self.task.spec().name.clone()
     }
 
     /// The phases' names.
     #[getter]
     fn phases(&self) -> Vec<String> {
-        self.spec.phases.iter().map(|p| p.name.clone()).collect()
+        self.task
+            .spec()
+            .phases
+            .iter()
+            .map(|p| p.name.clone())
+            .collect()
     }
 
-    /// Check everything `eda check` checks (it settles in simulation); raises on a refusal.
-    fn check(&self, py: Python<'_>) -> PyResult<()> {
-        let spec = &self.spec;
-        py.allow_threads(|| eda_sim::check_task(spec))
+    /// Check everything `eda check` checks (it settles in simulation, and keeps the settled
+    /// start for the runs after); raises on a refusal.
+    fn check(&mut self, py: Python<'_>) -> PyResult<()> {
+        let task = &mut self.task;
+        py.allow_threads(|| eda_sim::check_task(task))
             .map_err(err)?;
         Ok(())
     }
@@ -60,9 +79,9 @@ impl Task {
         if !(time_scale > 0.0 && time_scale <= 1.0) {
             return Err(err(format!("time_scale {time_scale} must be in (0, 1]")));
         }
-        let spec = &self.spec;
+        let task = &self.task;
         let run = py
-            .allow_threads(|| eda_sim::run_task(spec, &TaskOptions::scaled(time_scale)))
+            .allow_threads(|| eda_sim::run_task(task, &TaskOptions::scaled(time_scale)))
             .map_err(err)?;
         Ok(Run { run })
     }

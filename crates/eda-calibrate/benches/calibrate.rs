@@ -33,7 +33,9 @@ fn measured(k: usize) -> Measurement {
     let mut truth = task(k);
     truth.environment.sim.armature_scale = Some(vec![0.6; 7]);
     truth.environment.sim.joint_viscous_friction = Some(vec![2.0, 2.0, 2.0, 2.0, 0.0, 0.0, 0.0]);
-    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     let mut log = run.log;
     let w = log.layout.names().len();
     log.data = log.data.chunks(w).step_by(5).flatten().copied().collect();

@@ -3,7 +3,7 @@
 
 use eda::log::{Axis, Log, Quantity, Spatial};
 use eda::Model;
-use eda_task::{TaskCache, TaskOptions, TaskRun, TaskSpec};
+use eda_task::{Backend, PreparedTask, TaskCache, TaskOptions, TaskRun, TaskSpec};
 use nalgebra::Vector3;
 
 use crate::Param;
@@ -27,6 +27,12 @@ pub struct Measurement {
     pub x0: Option<Vec<[f64; 3]>>,
     /// The task's DMP terms, learned once for every replay (a changed `spec` learns anew).
     cache: TaskCache,
+}
+
+/// The task prepared for the simulator (refused here when invalid, not at every replay), for
+/// its learned DMP terms.
+fn learned(spec: &TaskSpec) -> Result<TaskCache, eda_task::TaskError> {
+    Ok(eda_sim::prepare(spec.clone())?.cache().clone())
 }
 
 /// How far (m) a log's virtual position may stray from the task's before the log is refused
@@ -71,7 +77,7 @@ impl Measurement {
             .collect()
         });
         Ok(Self {
-            cache: TaskCache::prepare(&spec).map_err(|e| e.to_string())?,
+            cache: learned(&spec).map_err(|e| e.to_string())?,
             spec,
             times,
             q,
@@ -159,7 +165,7 @@ impl Measurement {
         }
         within_phases(&spec, &times, origin)?;
         Ok(Self {
-            cache: TaskCache::prepare(&spec).map_err(|e| format!("{origin}: {e}"))?,
+            cache: learned(&spec).map_err(|e| format!("{origin}: {e}"))?,
             spec,
             times,
             q,
@@ -179,7 +185,9 @@ impl Measurement {
         for (p, x) in params.iter().zip(values) {
             p.set(&mut spec.environment.sim, self.n, *x);
         }
-        eda_sim::task::run_task_cached(&spec, &TaskOptions::default(), &mut self.cache.clone()).ok()
+        let mut task =
+            PreparedTask::with_cache(spec, Backend::Simulator, self.cache.clone()).ok()?;
+        eda_sim::task::run_task_cached(&mut task, &TaskOptions::default()).ok()
     }
 
     /// Each logged time within `run`'s log, both from phase 0's first tick (the simulated run's

@@ -48,7 +48,8 @@ fn run(spec: &TaskSpec, n: usize, set: &[(Param, f64)]) -> Result<TaskRun, Strin
     for (p, x) in set {
         p.set(&mut spec.environment.sim, n, *x);
     }
-    let run = eda_sim::run_task(&spec, &TaskOptions::default()).map_err(|e| e.to_string())?;
+    let task = eda_sim::prepare(spec.clone()).map_err(|e| e.to_string())?;
+    let run = eda_sim::run_task(&task, &TaskOptions::default()).map_err(|e| e.to_string())?;
     match run.fault_line() {
         Some(line) => Err(format!("{}: {line}", spec.name)),
         None => Ok(run),

@@ -41,7 +41,9 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         com_m: [0.0; 3],
     });
     sim.q_noise_rad = 1e-5;
-    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     // the log every 15 ms (every fifth row)
     let mut log = run.log.clone();
@@ -112,7 +114,9 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
         Some(vec![-0.4, 0.2, 0.4, -0.3, 0.3, 0.3, -0.4]);
     let mut other_truth = other.clone();
     other_truth.environment.sim = truth.environment.sim.clone();
-    let held_out = eda_sim::run_task(&other_truth, &TaskOptions::default()).unwrap();
+    let held_out = eda_sim::prepare(other_truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     let v = Measurement::from_log(other, &held_out.log).unwrap();
     let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
     let (before, after) = (
@@ -141,7 +145,9 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
 fn a_torque_loop_lag_is_recovered_within_10_percent() {
     let mut truth = task(0.003);
     truth.environment.sim.torque_lag_s = 0.008;
-    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let params = Param::group("lag", 7).unwrap();
@@ -166,7 +172,9 @@ fn a_payloads_mass_and_centre_of_mass_are_recovered() {
         com_m: [0.03, -0.02, 0.12],
     });
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let mut params = Param::group("payload", n).unwrap();
@@ -200,7 +208,9 @@ fn stribeck_and_coulomb_friction_are_recovered() {
     truth.environment.sim.joint_coulomb_friction = Some(vec![0.8, 0.8, 0.8, 0.8, 0.3, 0.3, 0.3]);
     truth.environment.sim.joint_stribeck_friction = Some(vec![1.5, 1.5, 1.5, 1.5, 0.0, 0.0, 0.0]);
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::run_task(&truth, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let mut params = Param::group("coulomb", n).unwrap();

@@ -190,7 +190,10 @@ fn parse_pair(s: &str) -> Result<(PathBuf, PathBuf), String> {
 /// A task file and its log (eda's own, or `t,q1,…,qn`).
 fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurement, Failure> {
     let spec = load(task, None)?;
-    let dof = eda_task::check(&spec).map_err(task_error)?.dof();
+    let dof = eda_sim::prepare(spec.clone())
+        .map_err(task_error)?
+        .model()
+        .dof();
     let shown = log.display().to_string();
     let text = eda::io::read_text(log, eda::io::MAX_LOG_BYTES)
         .map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?;

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use eda_task::PreparedTask;
+
 use crate::output::{load, task_error};
 use crate::Failure;
 
@@ -20,10 +22,11 @@ pub struct CheckArgs {
 /// `eda check`.
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     for f in &a.tasks {
-        let spec = load(f, None)?;
-        let (model, approach) = eda_sim::check_task(&spec).map_err(task_error)?;
+        let mut task = eda_sim::prepare(load(f, None)?).map_err(task_error)?;
+        let approach = eda_sim::check_task(&mut task).map_err(task_error)?;
+        let (spec, model) = (task.spec(), task.model());
         let time: f64 = spec.phases.iter().map(|p| p.duration_s).sum();
-        let stability = stability_line(&spec, &model)?;
+        let stability = stability_line(&task)?;
         println!(
             "{}: ok — '{}', {} phase(s), {:.1} s, robot '{}' with {} joints",
             f.display(),
@@ -40,7 +43,7 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
             println!("  in simulation, from its start: {plan}");
         }
         if let Some(q) = &a.start_q {
-            println!("  from --start-q: {}", approach_from(&spec, &model, q)?);
+            println!("  from --start-q: {}", approach_from(&task, q)?);
         }
     }
     Ok(())
@@ -49,17 +52,15 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
 /// The worst stability margin of the task's phases at their start configuration, in eda's
 /// simulator and with one period of delay (a robot over FRI); `None` when the check does not
 /// apply (position actuation).
-pub fn stability_line(
-    spec: &eda_task::TaskSpec,
-    model: &eda::Model,
-) -> Result<Option<String>, Failure> {
+pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
     use eda_task::stability::{applies, describe, report};
+    let spec = task.spec();
     if !applies(spec) {
         return Ok(None);
     }
-    let q = eda_task::validate::start_guess(spec, model).map_err(task_error)?;
-    let sim = report(spec, model, &q, 0).map_err(task_error)?;
-    let fri = report(spec, model, &q, 1).map_err(task_error)?;
+    let q = task.start_guess();
+    let sim = report(task, q, 0).map_err(task_error)?;
+    let fri = report(task, q, 1).map_err(task_error)?;
     Ok(Some(format!(
         "stability at {} ms: {} in simulation; {} with one period of delay (over FRI)",
         spec.control_period_s * 1e3,
@@ -71,18 +72,15 @@ pub fn stability_line(
 /// "stability at … ms: …" for a run on a robot with `delay_periods` of delay, at the task's
 /// start configuration (`None`: position actuation).
 pub fn run_stability_line(
-    spec: &eda_task::TaskSpec,
+    task: &PreparedTask,
     delay_periods: usize,
 ) -> Result<Option<String>, Failure> {
     use eda_task::stability::{applies, describe, report};
+    let spec = task.spec();
     if !applies(spec) {
         return Ok(None);
     }
-    // a file the run refuses is refused with the run's own message
-    eda_task::validate::validate(spec).map_err(task_error)?;
-    let model = eda_task::build::build_model(spec).map_err(task_error)?;
-    let q = eda_task::validate::start_guess(spec, &model).map_err(task_error)?;
-    let phases = report(spec, &model, &q, delay_periods).map_err(task_error)?;
+    let phases = report(task, task.start_guess(), delay_periods).map_err(task_error)?;
     Ok(Some(format!(
         "{}: stability at {} ms with {delay_periods} period(s) of delay: {}",
         spec.name,
@@ -93,28 +91,28 @@ pub fn run_stability_line(
 
 /// The approach from q run in eda's simulator up to phase 0's first tick: whether it would
 /// bring the arm within phase 0's bounds (a real arm's friction and payload may differ).
-fn simulated_approach(spec: &eda_task::TaskSpec, q: &[f64]) -> String {
-    let mut from_q = spec.clone();
+fn simulated_approach(task: &PreparedTask, q: &[f64]) -> String {
+    let mut from_q = task.spec().clone();
     from_q.robot.initial_q_rad = Some(q.to_vec());
-    match eda_sim::task::check_task(&from_q) {
+    let cache = task.cache().clone();
+    let checked = PreparedTask::with_cache(from_q, task.backend(), cache)
+        .and_then(|mut t| eda_sim::check_task(&mut t));
+    match checked {
         Ok(_) => "in simulation it brings the arm within phase 0's bounds".into(),
         Err(e) => format!("in simulation it would be refused: {e}"),
     }
 }
 
 /// What phase 0's start needs from a robot standing at q: an approach, nothing, or a refusal.
-fn approach_from(
-    spec: &eda_task::TaskSpec,
-    model: &eda::Model,
-    q: &[f64],
-) -> Result<String, Failure> {
+fn approach_from(task: &PreparedTask, q: &[f64]) -> Result<String, Failure> {
+    let (spec, model) = (task.spec(), task.model());
     eda_task::validate::within_limits(spec, model, "--start-q", q).map_err(task_error)?;
-    let mut cache = eda_task::TaskCache::default();
+    let mut cache = task.cache().clone();
     let mut c =
         eda_task::build::phase_controller(spec, model, 0, q, &mut cache).map_err(task_error)?;
     Ok(
         match eda_task::runner::plan_approach(spec, &mut c, q).map_err(task_error)? {
-            Some(plan) => format!("{plan}; {}", simulated_approach(spec, q)),
+            Some(plan) => format!("{plan}; {}", simulated_approach(task, q)),
             None => {
                 let p = &spec.phases[0];
                 match c.check_continuity(

@@ -8,7 +8,7 @@ use anyhow::anyhow;
 use eda_fri::task::{run_task_over_fri, ClientOptions, FriTaskError, FriTaskRun};
 use eda_fri_sim::task::run_task_over_fri_sim;
 use eda_fri_sim::{Injection, SimFriReport};
-use eda_task::{TaskOptions, TaskSpec};
+use eda_task::{PreparedTask, TaskOptions};
 
 use crate::output::task_error;
 use crate::Failure;
@@ -86,14 +86,14 @@ pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String
 /// Run every phase of a task over one FRI session, and the simulated robot's view of it for
 /// `fri-sim`.
 pub fn run_over_fri(
-    spec: &TaskSpec,
+    task: PreparedTask,
     target: &RobotTarget,
     time_scale: f64,
     hold_s: f64,
     client: &ClientOptions,
     log: std::path::PathBuf,
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
-    let name = spec.name.clone();
+    let name = task.spec().name.clone();
     let options = TaskOptions {
         stop: Some(crate::output::stop_flag()),
         log_path: Some(log),
@@ -105,9 +105,9 @@ pub fn run_over_fri(
     };
     let result = match target {
         RobotTarget::Fri(addr) => {
-            run_task_over_fri(spec, *addr, &options, client).map(|r| (r, None))
+            run_task_over_fri(task, *addr, &options, client).map(|r| (r, None))
         }
-        RobotTarget::FriSim => run_task_over_fri_sim(spec, &Injection::default(), &options, client)
+        RobotTarget::FriSim => run_task_over_fri_sim(task, &Injection::default(), &options, client)
             .map(|r| {
                 let fri = FriTaskRun {
                     run: r.run,

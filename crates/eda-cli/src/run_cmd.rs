@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use eda::robot::Fault;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, TaskOptions};
+use eda_task::{Actuation, Backend, PreparedTask, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
@@ -137,10 +137,16 @@ pub fn run_files_with(
         .collect::<Result<_, _>>()?;
     calibrate_all(&mut specs, calibration)?;
     refuse_shared_names(files, &specs)?;
+    // every file prepared (validated, built, learned) before the first runs
+    let tasks: Vec<PreparedTask> = specs
+        .into_iter()
+        .map(|s| eda_sim::prepare(s).map_err(task_error))
+        .collect::<Result<_, _>>()?;
     let bar = RunProgress::new();
     let mut results = Vec::new();
     let mut failed = Vec::new();
-    for (k, spec) in specs.iter().enumerate() {
+    for (k, task) in tasks.iter().enumerate() {
+        let spec = task.spec();
         let start = Instant::now();
         let progress = Arc::new(Progress::default());
         let log = out.join(&spec.name).join("log.csv");
@@ -153,13 +159,13 @@ pub fn run_files_with(
             notices: Some(bar.notices(&spec.name)),
             ..TaskOptions::scaled(time_scale)
         };
-        if let Some(line) = crate::check_cmd::run_stability_line(spec, 0)? {
+        if let Some(line) = crate::check_cmd::run_stability_line(task, 0)? {
             bar.println(&format!("{line}\n"));
         }
-        let label = format!("{} ({}/{})", spec.name, k + 1, specs.len());
+        let label = format!("{} ({}/{})", spec.name, k + 1, tasks.len());
         let run = bar
             .follow(&label, spec, time_scale, &progress, || {
-                eda_sim::run_task(spec, &options)
+                eda_sim::run_task(task, &options)
             })
             .map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
@@ -216,15 +222,20 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     // over fri-sim the simulated robot side is the calibrated arm
     calibrate_all(&mut specs, a.calibration.as_deref())?;
     refuse_shared_names(&a.tasks, &specs)?;
-    for spec in specs {
+    // every file prepared for a robot with a period of delay before any socket is bound
+    let tasks: Vec<PreparedTask> = specs
+        .into_iter()
+        .map(|s| PreparedTask::new(s, Backend::NETWORK).map_err(task_error))
+        .collect::<Result<_, _>>()?;
+    for task in tasks {
         let start = Instant::now();
+        let spec = task.spec().clone();
         let log = a.out.join(&spec.name).join("log.csv");
         let _ = std::fs::remove_file(&log);
-        if let Some(line) = crate::check_cmd::run_stability_line(&spec, 1)? {
+        if let Some(line) = crate::check_cmd::run_stability_line(&task, 1)? {
             println!("{line}");
         }
-        let (fri, robot_side) =
-            run_over_fri(&spec, &a.robot, a.time_scale, a.hold_s, &client, log)?;
+        let (fri, robot_side) = run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, log)?;
         let run = &fri.run;
         let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)
             .map_err(Failure::Run)?;

@@ -52,7 +52,10 @@ pub fn sensitivity(a: &SensitivityArgs) -> Result<(), Failure> {
         )));
     }
     let spec = load(&a.task, None)?;
-    let n = eda_task::check(&spec).map_err(task_error)?.dof();
+    let n = eda_sim::prepare(spec.clone())
+        .map_err(task_error)?
+        .model()
+        .dof();
     let bad = |e: String| Failure::Input(anyhow!(e));
     for (g, _) in &a.set {
         if !a.params.iter().any(|p| p.trim() == g) {

@@ -65,7 +65,7 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
             )))
         }
     };
-    let spec = load(&a.task, None)?;
+    let mut task = eda_sim::prepare(load(&a.task, None)?).map_err(task_error)?;
     let options = ServeOptions {
         client: a.client,
         bind: a.bind,
@@ -74,7 +74,7 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         mode,
         start_q: a.start_q.clone(),
     };
-    let report = serve_task(&spec, &options)
+    let report = serve_task(&mut task, &options)
         .map_err(task_error)?
         .map_err(|e| Failure::Run(anyhow!("simulated FRI robot on {}: {e}", a.bind)))?;
     std::fs::create_dir_all(&a.out)

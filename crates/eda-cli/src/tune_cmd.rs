@@ -106,7 +106,7 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
         spec.apply_calibration(&c.display().to_string())
             .map_err(task_error)?;
     }
-    eda_task::check(&spec).map_err(task_error)?;
+    eda_sim::prepare(spec.clone()).map_err(task_error)?;
     let (vary, objectives) = match &a.lowest {
         Some(v) => (vec![v.clone()], vec![]),
         None => (a.vary.clone(), a.objective.clone()),

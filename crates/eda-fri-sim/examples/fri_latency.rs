@@ -18,7 +18,7 @@ use eda::robot::{Robot, RobotState};
 use eda_fri::realtime::make_current_thread_realtime;
 use eda_fri::{FriConfig, FriRobot};
 use eda_fri_sim::{serve, SimFriConfig};
-use eda_sim::task::{prepare, simulator};
+use eda_sim::task::simulator;
 use eda_task::build::phase_controller;
 use eda_task::{TaskCache, TaskSpec};
 
@@ -28,8 +28,10 @@ fn session(seconds: f64, realtime: bool, busy_poll: bool) {
         "/../../tasks/task1_submovements.toml"
     );
     let spec = TaskSpec::from_file(path).expect("task 1");
-    let (model, q0) = prepare(&spec).expect("settles");
-    let sim = simulator(&spec, &model, &q0).expect("simulator");
+    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
+    let model = task_spec.model().clone();
+    let sim = simulator(&task_spec, &q0).expect("simulator");
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         busy_poll,

@@ -9,11 +9,10 @@ use std::thread::JoinHandle;
 
 use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
 use eda_fri::SessionReport;
-use eda_sim::task::{prepare, simulator};
+use eda_sim::task::{simulator, start_configuration};
 use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
 use eda_task::runner::{PhasesRun, TaskOptions, World};
-use eda_task::schema::TaskSpec;
-use eda_task::{TaskError, TaskRun};
+use eda_task::{Backend, PreparedTask, TaskError, TaskRun};
 
 use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
 
@@ -71,10 +70,10 @@ impl<R> World<R> for Linked {
     }
 }
 
-/// Run every phase of `spec` over FRI against the simulated robot on loopback, in real time,
+/// Run every phase of `task` over FRI against the simulated robot on loopback, in real time,
 /// with `inject`'s faults on the robot side: the same client and runner as on a real arm.
 pub fn run_task_over_fri_sim(
-    spec: &TaskSpec,
+    task: PreparedTask,
     inject: &Injection,
     options: &TaskOptions,
     client_options: &ClientOptions,
@@ -83,7 +82,7 @@ pub fn run_task_over_fri_sim(
         inject: inject.clone(),
         ..RobotSide::default()
     };
-    run_task_over_fri_sim_with(spec, &side, options, client_options)
+    run_task_over_fri_sim_with(task, &side, options, client_options)
 }
 
 /// How the simulated robot side of [`run_task_over_fri_sim_with`] differs from a loopback
@@ -105,26 +104,27 @@ pub struct RobotSide {
 /// COMMANDING_ACTIVE for the approach, the phases and one second more (so a longer
 /// `options.hold_s` is ended by the robot side).
 pub fn run_task_over_fri_sim_with(
-    spec: &TaskSpec,
+    task: PreparedTask,
     side: &RobotSide,
     options: &TaskOptions,
     client_options: &ClientOptions,
 ) -> Result<FriSimTaskRun, FriTaskError> {
-    let bind: SocketAddr = "127.0.0.1:0".parse().expect("valid");
-    let task = FriTask::bind(spec, bind, *client_options)?;
-    let client = task
-        .local_addr()
-        .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
-    let (model, settled) = prepare(spec)?;
+    // the client's task, checked for a network robot before anything is bound or simulated
+    let mut task = match task.backend() {
+        Backend::Simulator => task.for_backend(Backend::NETWORK)?,
+        _ => task,
+    };
+    let settled = start_configuration(&mut task)?;
+    let (spec, model) = (task.spec(), task.model());
     let q0 = match &side.start_q {
         Some(q) => {
-            eda_task::validate::within_limits(spec, &model, "start_q", q)?;
+            eda_task::validate::within_limits(spec, model, "start_q", q)?;
             q.clone()
         }
         None => settled,
     };
-    let sim = simulator(spec, &model, &q0)?;
-    let mut c = eda_task::build::phase_controller(spec, &model, 0, &q0, &mut Default::default())?;
+    let sim = simulator(&task, &q0)?;
+    let mut c = eda_task::build::phase_controller(spec, model, 0, &q0, &mut task.cache().clone())?;
     let approach = eda_task::runner::plan_approach(spec, &mut c, &q0)?
         .map_or(0.0, |a| a.duration_s + a.hold_s);
     let total: f64 = spec
@@ -132,9 +132,18 @@ pub fn run_task_over_fri_sim_with(
         .iter()
         .map(|p| p.duration_s * options.time_scale)
         .sum();
-    let loopback = SimFriConfig::loopback(client, period_ms(spec), approach + total + 1.0);
+    let (period, mode) = (period_ms(spec), command_mode(spec.actuation));
+    let world = SimWorld::new(spec, model);
+    let phases = spec.phases.clone();
+    let tools = phase_tools(spec);
+    let bind: SocketAddr = "127.0.0.1:0".parse().expect("valid");
+    let fri_task = FriTask::bind(task, bind, *client_options)?;
+    let client = fri_task
+        .local_addr()
+        .map_err(|source| FriTaskError::Bind { addr: bind, source })?;
+    let loopback = SimFriConfig::loopback(client, period, approach + total + 1.0);
     let config = SimFriConfig {
-        client_command_mode: command_mode(spec.actuation),
+        client_command_mode: mode,
         inject: side.inject.clone(),
         receive_multiplier: side.receive_multiplier.unwrap_or(1),
         min_commanding_quality: side
@@ -143,8 +152,6 @@ pub fn run_task_over_fri_sim_with(
         ..loopback
     };
     let phase = Arc::new(AtomicUsize::new(0));
-    let world = SimWorld::new(spec, &model);
-    let phases = spec.phases.clone();
     let link = PhaseLink {
         phase: phase.clone(),
         mount: Box::new(move |i, sim| world.mount(sim, &phases[i])),
@@ -154,10 +161,10 @@ pub fn run_task_over_fri_sim_with(
         server: Some(std::thread::spawn(move || {
             serve_linked(sim, &config, Some(link))
         })),
-        tools: phase_tools(spec),
+        tools,
         report: None,
     };
-    let fri = task.run(options, &mut linked);
+    let fri = fri_task.run(options, &mut linked);
     // on an error the session may still be open: the simulated robot closes it by itself
     linked.join();
     let FriTaskRun { run, session } = fri?;
@@ -189,18 +196,19 @@ pub struct ServeOptions {
 /// Serve a task's simulated world (at its settled start, or `options.start_q`, the first
 /// phase's tool mounted) over FRI to one client until the session ends.
 pub fn serve_task(
-    spec: &TaskSpec,
+    task: &mut PreparedTask,
     options: &ServeOptions,
 ) -> Result<std::io::Result<SimFriReport>, TaskError> {
-    let (model, settled) = prepare(spec)?;
+    let settled = start_configuration(task)?;
+    let spec = task.spec();
     let q0 = match &options.start_q {
         Some(q) => {
-            eda_task::validate::within_limits(spec, &model, "--start-q", q)?;
+            eda_task::validate::within_limits(spec, task.model(), "--start-q", q)?;
             q.clone()
         }
         None => settled,
     };
-    let sim = simulator(spec, &model, &q0)?;
+    let sim = simulator(task, &q0)?;
     let config = SimFriConfig {
         bind: options.bind,
         client_command_mode: options.mode.unwrap_or(command_mode(spec.actuation)),

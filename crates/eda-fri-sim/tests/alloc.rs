@@ -5,7 +5,7 @@ use eda::control::VelocityEstimator;
 use eda::robot::{Robot, RobotState};
 use eda_fri::{FriConfig, FriRobot};
 use eda_fri_sim::{serve, SimFriConfig};
-use eda_sim::task::{prepare, simulator};
+use eda_sim::task::simulator;
 use eda_task::build::phase_controller;
 use eda_task::{TaskCache, TaskSpec};
 
@@ -19,8 +19,10 @@ fn the_fri_control_tick_allocates_nothing() {
     );
     let mut spec = TaskSpec::from_file(path).unwrap();
     spec.control_period_s = 0.003;
-    let (model, q0) = prepare(&spec).unwrap();
-    let sim = simulator(&spec, &model, &q0).unwrap();
+    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
+    let model = task_spec.model().clone();
+    let sim = simulator(&task_spec, &q0).unwrap();
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         period_s: 0.003,

@@ -8,7 +8,6 @@ use eda::robot::Fault;
 use eda_fri::task::ClientOptions;
 use eda_fri_sim::task::{run_task_over_fri_sim, FriSimTaskRun};
 use eda_fri_sim::Injection;
-use eda_sim::run_task;
 use eda_task::{Actuation, TaskOptions, TaskRun, TaskSpec};
 
 fn spec(name: &str) -> TaskSpec {
@@ -26,7 +25,7 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 fn over_fri(spec: &TaskSpec, inject: Injection) -> FriSimTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     run_task_over_fri_sim(
-        spec,
+        eda_sim::prepare(spec.clone()).unwrap(),
         &inject,
         &TaskOptions::default(),
         &ClientOptions::default(),
@@ -35,7 +34,9 @@ fn over_fri(spec: &TaskSpec, inject: Injection) -> FriSimTaskRun {
 }
 
 fn direct(spec: &TaskSpec) -> TaskRun {
-    run_task(spec, &TaskOptions::default()).unwrap()
+    eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap()
 }
 
 /// Every metric of every phase within 5 % + `abs` of the direct simulation's.
@@ -246,8 +247,9 @@ fn a_command_mode_mismatch_is_refused_before_commanding() {
     s.phases[0].duration_s = 0.5;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let model = eda_task::build::build_model(&s).unwrap();
-    let (m, q0) = eda_sim::task::prepare(&s).unwrap();
-    let sim = eda_sim::task::simulator(&s, &m, &q0).unwrap();
+    let mut task_s = eda_sim::prepare(s.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task_s).unwrap();
+    let sim = eda_sim::task::simulator(&task_s, &q0).unwrap();
     let mut client = eda_fri::FriRobot::bind(eda_fri::FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         joints: model.dof(),

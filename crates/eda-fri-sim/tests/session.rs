@@ -21,7 +21,13 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn over_fri(spec: &TaskSpec, side: &RobotSide, options: &TaskOptions) -> FriSimTaskRun {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    run_task_over_fri_sim_with(spec, side, options, &ClientOptions::default()).unwrap()
+    run_task_over_fri_sim_with(
+        eda_sim::prepare(spec.clone()).unwrap(),
+        side,
+        options,
+        &ClientOptions::default(),
+    )
+    .unwrap()
 }
 
 fn from(q: &[f64]) -> RobotSide {
@@ -33,7 +39,7 @@ fn from(q: &[f64]) -> RobotSide {
 
 /// Where task 1 starts (settled in simulation).
 fn task1_start(s: &TaskSpec) -> Vec<f64> {
-    eda_sim::task::prepare(s).unwrap().1
+    eda_sim::task::start_configuration(&mut eda_sim::prepare(s.clone()).unwrap()).unwrap()
 }
 
 #[test]
@@ -68,7 +74,7 @@ fn a_robot_standing_away_from_the_start_approaches_it_then_runs_the_task() {
     s.robot.approach = eda_task::schema::Approach::Refuse;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let refused = run_task_over_fri_sim_with(
-        &s,
+        eda_sim::prepare(s.clone()).unwrap(),
         &from(&q),
         &TaskOptions::default(),
         &ClientOptions::default(),

@@ -6,12 +6,10 @@
 use std::net::SocketAddr;
 
 use eda::robot::Robot;
-use eda::Model;
-use eda_task::build::build_model;
 use eda_task::record::task_run;
 use eda_task::runner::{guarded, position_actuated, run_phases, PhasesRun};
 use eda_task::schema::{Actuation, TaskSpec};
-use eda_task::{TaskCache, TaskError, TaskOptions, TaskRun, World};
+use eda_task::{Backend, PreparedTask, TaskCache, TaskError, TaskOptions, TaskRun, World};
 
 use crate::protocol::ClientCommandMode;
 use crate::{FriConfig, FriRobot, SessionReport};
@@ -72,35 +70,33 @@ pub fn period_ms(spec: &TaskSpec) -> u32 {
     (spec.control_period_s * 1e3).round().max(1.0) as u32
 }
 
-/// A task ready to run over one FRI session: its model built, its DMP terms learned (so that
+/// A task ready to run over one FRI session: prepared for a robot with a period of delay
+/// (validated, its model built, its DMP terms learned, every phase's loop checked, so that
 /// between two ticks a phase's controller is built in microseconds), the client bound.
 #[derive(Debug)]
-pub struct FriTask<'a> {
-    spec: &'a TaskSpec,
-    model: Model,
-    cache: TaskCache,
+pub struct FriTask {
+    task: PreparedTask,
     client: FriRobot,
     options: ClientOptions,
 }
 
-impl<'a> FriTask<'a> {
-    /// Build what `spec` needs and bind the client to `addr` (the robot sends there).
+impl FriTask {
+    /// Bind the client to `addr` (the robot sends there) for `task`. A task prepared for the
+    /// simulator is prepared again for a network robot ([`Backend::NETWORK`]): its loops
+    /// checked with a period of delay, before any socket is opened.
     pub fn bind(
-        spec: &'a TaskSpec,
+        task: PreparedTask,
         addr: SocketAddr,
         options: ClientOptions,
     ) -> Result<Self, FriTaskError> {
-        let model = build_model(spec)?;
-        let mut cache = TaskCache::prepare(spec)?;
-        // every phase's loop checked now, with a period of delay, before any session: during
-        // one a check would delay the robot's next reply by about a millisecond
-        if eda_task::stability::applies(spec) {
-            let q = eda_task::validate::start_guess(spec, &model)?;
-            eda_task::stability::refuse_any_unstable(spec, &model, &q, 1, &mut cache)?;
-        }
+        let task = match task.backend() {
+            Backend::Simulator => task.for_backend(Backend::NETWORK)?,
+            _ => task,
+        };
+        let spec = task.spec();
         let client = FriRobot::bind(FriConfig {
             bind: addr,
-            joints: model.dof(),
+            joints: task.model().dof(),
             period_s: f64::from(period_ms(spec)) * 1e-3,
             command_mode: command_mode(spec.actuation),
             busy_poll: options.busy_poll,
@@ -108,9 +104,7 @@ impl<'a> FriTask<'a> {
         })
         .map_err(|source| FriTaskError::Bind { addr, source })?;
         Ok(Self {
-            spec,
-            model,
-            cache,
+            task,
             client,
             options,
         })
@@ -119,6 +113,11 @@ impl<'a> FriTask<'a> {
     /// The address the client listens on.
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.client.local_addr()
+    }
+
+    /// The task it runs.
+    pub fn task(&self) -> &PreparedTask {
+        &self.task
     }
 
     /// Wait for COMMANDING_ACTIVE, then run every phase from the measured pose, torque- or
@@ -130,9 +129,7 @@ impl<'a> FriTask<'a> {
         W: World<FriRobot> + World<eda::control::PositionActuated<FriRobot>>,
     {
         let Self {
-            spec,
-            model,
-            mut cache,
+            task,
             mut client,
             options: client_options,
         } = self;
@@ -148,19 +145,20 @@ impl<'a> FriTask<'a> {
                 ));
             }
         };
-        let (run, session) = match spec.actuation {
+        let mut cache = task.cache().clone();
+        let (run, session) = match task.spec().actuation {
             Actuation::Torque => {
-                let (run, c) = run_on(spec, &model, client, &start_q, options, world, &mut cache)?;
+                let (run, c) = run_on(&task, client, &start_q, options, world, &mut cache)?;
                 (run, c.report().clone())
             }
             Actuation::Position | Actuation::PositionAdmittance => {
-                let robot = position_actuated(spec, &model, client)?;
-                let (run, c) = run_on(spec, &model, robot, &start_q, options, world, &mut cache)?;
+                let robot = position_actuated(&task, client)?;
+                let (run, c) = run_on(&task, robot, &start_q, options, world, &mut cache)?;
                 (run, c.inner().report().clone())
             }
         };
         Ok(FriTaskRun {
-            run: task_run(spec, &model, start_q, run),
+            run: task_run(task.spec(), task.model(), start_q, run),
             session,
         })
     }
@@ -169,32 +167,25 @@ impl<'a> FriTask<'a> {
 /// The phases on `robot` (guarded by the model's limits); nothing here parses or learns, so
 /// it may start while the robot is already commanding.
 fn run_on<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &PreparedTask,
     robot: R,
     start_q: &[f64],
     options: &TaskOptions,
     world: &mut W,
     cache: &mut TaskCache,
 ) -> Result<(PhasesRun, R), FriTaskError> {
-    let mut robot = guarded(spec, model, robot)?;
-    // a real robot applies a torque a period after the state it answers (at least)
-    let options = TaskOptions {
-        loop_delay_periods: options.loop_delay_periods.max(1),
-        stability_at_phase_start: false, // checked in `FriTask::bind`
-        ..options.clone()
-    };
-    let run = run_phases(spec, model, &mut robot, start_q, &options, world, cache)?;
+    let mut robot = guarded(task, robot)?;
+    let run = run_phases(task, &mut robot, start_q, options, world, cache)?;
     Ok((run, robot.into_inner()))
 }
 
-/// Run every phase of `spec` over one FRI session with a robot that sends to `addr` (see
+/// Run every phase of `task` over one FRI session with a robot that sends to `addr` (see
 /// [`FriTask::run`]; a real robot adds nothing to the run).
 pub fn run_task_over_fri(
-    spec: &TaskSpec,
+    task: PreparedTask,
     addr: SocketAddr,
     options: &TaskOptions,
     client_options: &ClientOptions,
 ) -> Result<FriTaskRun, FriTaskError> {
-    FriTask::bind(spec, addr, *client_options)?.run(options, &mut ())
+    FriTask::bind(task, addr, *client_options)?.run(options, &mut ())
 }

@@ -5,7 +5,6 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda::primitives::{Basis, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
-use eda_sim::task::{prepare, run_task};
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
 use eda_task::build::phase_controller;
 use eda_task::{TaskCache, TaskOptions, TaskSpec};
@@ -66,7 +65,15 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("task3");
     g.sample_size(10);
     g.bench_function("whole_task3_draw_erase_18s", |b| {
-        b.iter(|| black_box(run_task(&spec, &TaskOptions::default()).unwrap().log.rows()))
+        b.iter(|| {
+            black_box(
+                eda_sim::prepare(spec.clone())
+                    .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+                    .unwrap()
+                    .log
+                    .rows(),
+            )
+        })
     });
     // the same with the counters a progress display reads (a relaxed store per tick)
     let counted = TaskOptions {
@@ -74,12 +81,22 @@ fn bench(c: &mut Criterion) {
         ..TaskOptions::default()
     };
     g.bench_function("whole_task3_draw_erase_18s_with_progress", |b| {
-        b.iter(|| black_box(run_task(&spec, &counted).unwrap().log.rows()))
+        b.iter(|| {
+            black_box(
+                eda_sim::prepare(spec.clone())
+                    .and_then(|t| eda_sim::run_task(&t, &counted))
+                    .unwrap()
+                    .log
+                    .rows(),
+            )
+        })
     });
     // what a phase change costs between two ticks on a real robot: building the erase phase's
     // controller (a reversed DMP and an oscillation) with the task's DMPs prepared, and without
-    let (model, q0) = prepare(&spec).unwrap();
-    let mut cache = TaskCache::prepare(&spec).unwrap();
+    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
+    let model = task_spec.model().clone();
+    let mut cache = task_spec.cache().clone();
     g.bench_function("build_erase_controller_prepared", |b| {
         b.iter(|| {
             let c = phase_controller(&spec, &model, 1, &q0, &mut cache);

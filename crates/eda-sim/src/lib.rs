@@ -19,8 +19,10 @@
 //! ## Run a task file in simulation
 //! ```
 //! let spec = eda_task::TaskSpec::from_file("../../tasks/task1_submovements.toml")?;
+//! // validated, built and learned once: the only thing a back end runs
+//! let task = eda_sim::prepare(spec)?;
 //! let short = eda_task::TaskOptions::scaled(0.1);
-//! let run = eda_sim::run_task(&spec, &short)?;
+//! let run = eda_sim::run_task(&task, &short)?;
 //! assert!(run.fault.is_none());
 //! // one log row per control tick of the 0.6 s run, tracking figures per phase
 //! assert_eq!(run.log.rows(), 600);
@@ -39,5 +41,5 @@ pub use canvas::Canvas;
 pub use contact::table_force;
 pub use eda_task::scene::{CanvasConfig, PositionServo, SimSpec, Table, Tool};
 pub use robot::{SimConfig, SimRobot};
-pub use task::{check_task, run_task};
+pub use task::{check_task, prepare, run_task};
 pub use world::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld, Simulated};

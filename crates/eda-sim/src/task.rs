@@ -1,8 +1,7 @@
 //! Tasks in simulation: the simulated world a task file describes, its settled start, and a
-//! whole run through `eda-task`'s phase runner.
+//! whole run through `eda-task`'s phase runner. Everything here takes a [`PreparedTask`]: a
+//! task validated, built and learned once by [`PreparedTask::new`].
 
-use eda::Model;
-use eda_task::build::build_model;
 use eda_task::load::TaskError;
 use eda_task::record::task_run;
 use eda_task::runner::{
@@ -10,14 +9,19 @@ use eda_task::runner::{
     TaskOptions,
 };
 use eda_task::schema::{Actuation, TaskSpec};
-use eda_task::validate::{start_guess, validate};
-use eda_task::{TaskCache, TaskRun};
+use eda_task::{Backend, PreparedTask, TaskCache, TaskRun};
 
 use crate::{SimConfig, SimRobot, SimWorld};
 
+/// Prepare a task for eda's simulator ([`PreparedTask::new`] with [`Backend::Simulator`]).
+pub fn prepare(spec: TaskSpec) -> Result<PreparedTask, TaskError> {
+    PreparedTask::new(spec, Backend::Simulator)
+}
+
 /// The simulated robot of a task's world at `q`, with its canvas (no tool mounted).
-pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
-    let mut sim = arm_and_table(spec, model, q)?;
+pub fn make_sim(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let spec = task.spec();
+    let mut sim = arm_and_table(task, q)?;
     if let Some(c) = spec.environment.canvas {
         sim.set_canvas(c)
             .map_err(|e| spec.invalid("environment.canvas", e))?;
@@ -27,14 +31,15 @@ pub fn make_sim(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, T
 
 /// [`make_sim`] without the canvas, which nothing on the arm feels (a settle draws nothing
 /// that is kept).
-fn arm_and_table(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
+fn arm_and_table(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let spec = task.spec();
     refuse_unsimulated_drives(spec)?;
     let config = SimConfig {
         period_s: spec.control_period_s,
         table: spec.environment.table,
         spec: spec.environment.sim.clone(),
     };
-    SimRobot::new(model.clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))
+    SimRobot::new(task.model().clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))
 }
 
 /// Refuse the drive settings a position-actuated simulated arm would not apply: its drives
@@ -71,21 +76,26 @@ fn refuse_unsimulated_drives(spec: &TaskSpec) -> Result<(), TaskError> {
 }
 
 /// A simulator of the task's world at `q`, with the first phase's tool mounted.
-pub fn simulator(spec: &TaskSpec, model: &Model, q: &[f64]) -> Result<SimRobot, TaskError> {
-    let mut sim = make_sim(spec, model, q)?;
-    SimWorld::new(spec, model).mount(&mut sim, &spec.phases[0]);
+pub fn simulator(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> {
+    let mut sim = make_sim(task, q)?;
+    SimWorld::new(task.spec(), task.model()).mount(&mut sim, &task.spec().phases[0]);
     Ok(sim)
 }
 
 /// Where a simulated run starts: `initial_q_rad` when the file gives it, otherwise where the
-/// arm settles from `home_q_rad` at phase 0's first virtual pose (`cache`'s settle for the
-/// same inputs when it holds one; this one is kept there).
-pub fn start_configuration(
-    spec: &TaskSpec,
-    model: &Model,
-    cache: &mut TaskCache,
-) -> Result<Vec<f64>, TaskError> {
-    let q = start_guess(spec, model)?;
+/// arm settles from `home_q_rad` at phase 0's first virtual pose (the task's cache's settle
+/// for the same inputs when it holds one; this one is kept there).
+pub fn start_configuration(task: &mut PreparedTask) -> Result<Vec<f64>, TaskError> {
+    let mut cache = std::mem::take(task.cache_mut());
+    let q = start_in(task, &mut cache);
+    *task.cache_mut() = cache;
+    q
+}
+
+/// [`start_configuration`] with `cache` (the task's own, or a clone of it).
+fn start_in(task: &PreparedTask, cache: &mut TaskCache) -> Result<Vec<f64>, TaskError> {
+    let spec = task.spec();
+    let q = task.start_guess().to_vec();
     if spec.robot.initial_q_rad.is_some() {
         return Ok(q);
     }
@@ -93,43 +103,28 @@ pub fn start_configuration(
         return Ok(q.to_vec());
     }
     // the canvas is a record, not a force: the settle's would be thrown away
-    let mut sim = arm_and_table(spec, model, &q)?;
-    let q = settle(
-        spec,
-        model,
-        &mut sim,
-        &mut SimWorld::new(spec, model),
-        cache,
-    )?;
+    let mut sim = arm_and_table(task, &q)?;
+    let mut world = SimWorld::new(spec, task.model());
+    let q = settle(task, &mut sim, &mut world, cache)?;
     cache.keep_settled(spec, &q);
     Ok(q)
 }
 
-/// The model with its tools and the start configuration of a task (checked and settled in
-/// simulation), for driving another robot from the same start (the FRI loopback).
-pub fn prepare(spec: &TaskSpec) -> Result<(Model, Vec<f64>), TaskError> {
-    validate(spec)?;
-    let model = build_model(spec)?;
-    let q = start_configuration(spec, &model, &mut TaskCache::default())?;
-    Ok((model, q))
-}
-
 /// Check a task without running it, refusing all that [`run_task`] would refuse before its
-/// first tick: everything `eda_task::check` checks, the simulated world built, the start
-/// found (settled, as a run settles), and the first phase started there (its start jump
-/// checked, bridged, or approached: the approach is simulated). Returns the model and the
-/// approach the run will make.
-pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), TaskError> {
-    let model = eda_task::check(spec)?;
-    make_sim(spec, &model, &start_guess(spec, &model)?)?;
-    let mut cache = TaskCache::default();
-    let q = start_configuration(spec, &model, &mut cache)?;
-    let mut c = eda_task::build::phase_controller(spec, &model, 0, &q, &mut cache)?;
+/// first tick: everything [`PreparedTask::new`] checks, the simulated world built, the start
+/// found (settled, as a run settles; kept in the task's cache), and the first phase started
+/// there (its start jump checked, bridged, or approached: the approach is simulated). Returns
+/// the approach the run will make.
+pub fn check_task(task: &mut PreparedTask) -> Result<Option<ApproachPlan>, TaskError> {
+    make_sim(task, task.start_guess())?;
+    let q = start_configuration(task)?;
+    let mut cache = task.cache().clone();
+    let (spec, model) = (task.spec(), task.model());
+    let mut c = eda_task::build::phase_controller(spec, model, 0, &q, &mut cache)?;
     let plan = plan_approach(spec, &mut c, &q)?;
     if plan.is_none() {
         start_phase(
-            spec,
-            &model,
+            task,
             0,
             &q,
             &TaskOptions::default(),
@@ -144,43 +139,49 @@ pub fn check_task(spec: &TaskSpec) -> Result<(Model, Option<ApproachPlan>), Task
             stop_before_phases: true,
             ..TaskOptions::default()
         };
-        run_task_cached(spec, &options, &mut cache)?;
+        run_in(task, &options, &mut cache)?;
     }
-    Ok((model, plan))
+    Ok(plan)
 }
 
-/// Run a task in simulation, torque- or position-actuated as the task says.
-pub fn run_task(spec: &TaskSpec, options: &TaskOptions) -> Result<TaskRun, TaskError> {
-    run_task_cached(spec, options, &mut TaskCache::default())
+/// Run a task in simulation, torque- or position-actuated as the task says, on a clone of its
+/// cache (its settle is not kept: see [`run_task_cached`]).
+pub fn run_task(task: &PreparedTask, options: &TaskOptions) -> Result<TaskRun, TaskError> {
+    run_in(task, options, &mut task.cache().clone())
 }
 
-/// [`run_task`] with DMP terms and the settled start from `cache` (put into it when missing):
-/// many runs of variants of one task (a tuning sweep) learn each DMP once, and those with the
-/// same settle inputs settle once. The same run as without it.
+/// [`run_task`] keeping the settled start in the task's cache: many runs of one task, or of
+/// variants prepared with one cache ([`PreparedTask::with_cache`], a tuning sweep), settle
+/// once when their settle inputs are the same. The same run as without it.
 pub fn run_task_cached(
-    spec: &TaskSpec,
+    task: &mut PreparedTask,
+    options: &TaskOptions,
+) -> Result<TaskRun, TaskError> {
+    let mut cache = std::mem::take(task.cache_mut());
+    let run = run_in(task, options, &mut cache);
+    *task.cache_mut() = cache;
+    run
+}
+
+fn run_in(
+    task: &PreparedTask,
     options: &TaskOptions,
     cache: &mut TaskCache,
 ) -> Result<TaskRun, TaskError> {
-    validate(spec)?;
-    let model = build_model(spec)?;
-    let start_q = start_configuration(spec, &model, cache)?;
-    let sim = make_sim(spec, &model, &start_q)?;
-    let mut world = SimWorld::new(spec, &model);
+    let (spec, model) = (task.spec(), task.model());
+    let start_q = start_in(task, cache)?;
+    let sim = make_sim(task, &start_q)?;
+    let mut world = SimWorld::new(spec, model);
     let run = match spec.actuation {
         Actuation::Torque => {
-            let mut robot = guarded(spec, &model, sim)?;
-            run_phases(
-                spec, &model, &mut robot, &start_q, options, &mut world, cache,
-            )?
+            let mut robot = guarded(task, sim)?;
+            run_phases(task, &mut robot, &start_q, options, &mut world, cache)?
         }
         Actuation::Position | Actuation::PositionAdmittance => {
-            let robot = position_actuated(spec, &model, sim)?;
-            let mut robot = guarded(spec, &model, robot)?;
-            run_phases(
-                spec, &model, &mut robot, &start_q, options, &mut world, cache,
-            )?
+            let robot = position_actuated(task, sim)?;
+            let mut robot = guarded(task, robot)?;
+            run_phases(task, &mut robot, &start_q, options, &mut world, cache)?
         }
     };
-    Ok(task_run(spec, &model, start_q, run))
+    Ok(task_run(spec, model, start_q, run))
 }

@@ -1,4 +1,3 @@
-use eda_sim::run_task;
 use eda_task::{TaskOptions, TaskRun, TaskSpec};
 pub use eda_testing::pen_rig;
 
@@ -8,7 +7,9 @@ pub fn task_path(name: &str) -> std::path::PathBuf {
 
 pub fn run(name: &str, time_scale: f64) -> TaskRun {
     let spec = TaskSpec::from_file(task_path(name)).unwrap();
-    let r = run_task(&spec, &TaskOptions::scaled(time_scale)).unwrap();
+    let r = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::scaled(time_scale)))
+        .unwrap();
     for p in &r.phases {
         eprintln!("{name} / {}: {:?}", p.name, p.metrics);
     }

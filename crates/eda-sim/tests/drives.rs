@@ -27,9 +27,10 @@ moves = [{{ start_s = 0.0, duration_s = 0.2, amplitude_rad = [0.0, 0.1, 0.0, 0.0
 
 /// The message of `check_task`'s refusal, after asserting that `run_task` refuses too.
 fn refusal(spec: &TaskSpec) -> String {
-    let run = eda_sim::run_task(spec, &TaskOptions::default());
+    let run =
+        eda_sim::prepare(spec.clone()).and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()));
     assert!(run.is_err(), "the run was not refused");
-    match eda_sim::task::check_task(spec) {
+    match eda_sim::prepare(spec.clone()).and_then(|mut t| eda_sim::check_task(&mut t)) {
         Ok(_) => panic!("check accepted what run refuses"),
         Err(e) => e.to_string(),
     }
@@ -53,8 +54,12 @@ fn position_actuation_refuses_a_torque_delay_and_the_ideal_source_a_torque_lag()
     // lagging servo holds the arm differently from a prompt one
     let run = |sim: &str| {
         let spec = hold("position", sim);
-        eda_sim::task::check_task(&spec).unwrap();
-        let run = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap();
+        eda_sim::prepare(spec.clone())
+            .and_then(|mut t| eda_sim::check_task(&mut t))
+            .unwrap();
+        let run = eda_sim::prepare(spec.clone())
+            .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+            .unwrap();
         assert!(run.fault.is_none(), "{:?}", run.fault);
         run.log
             .values(eda::log::Quantity::JointPosition(1))
@@ -72,6 +77,8 @@ fn position_actuation_refuses_a_torque_delay_and_the_ideal_source_a_torque_lag()
     // torque actuation simulates both
     for sim in ["torque_delay_s = 0.002", "torque_lag_s = 0.002"] {
         let spec = hold("torque", sim);
-        eda_sim::task::check_task(&spec).unwrap();
+        eda_sim::prepare(spec.clone())
+            .and_then(|mut t| eda_sim::check_task(&mut t))
+            .unwrap();
     }
 }

@@ -1,7 +1,6 @@
 //! A few thousand random mutations of the task files through the parser and the checker: errors
 //! are fine, panics are not.
 
-use eda_sim::check_task;
 use eda_task::TaskSpec;
 
 struct Rng(u64);
@@ -105,7 +104,12 @@ fn thousands_of_mutated_task_files_never_panic() {
                     return (false, false);
                 };
                 spec.base_dir = dir.clone();
-                (true, check_task(&spec).is_ok())
+                (
+                    true,
+                    eda_sim::prepare(spec.clone())
+                        .and_then(|mut t| eda_sim::check_task(&mut t))
+                        .is_ok(),
+                )
             });
             match result {
                 Ok((p, c)) => {

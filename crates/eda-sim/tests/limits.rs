@@ -24,7 +24,9 @@ moves = [{{ start_s = 0.5, duration_s = 2.5, amplitude_rad = [0.0, 0.0, 0.0, -0.
 "#
     );
     let spec = TaskSpec::from_toml(&text, "push.toml").unwrap();
-    eda_sim::run_task(&spec, &TaskOptions::default()).unwrap()
+    eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap()
 }
 
 fn lowest_q4(run: &eda_task::TaskRun) -> f64 {

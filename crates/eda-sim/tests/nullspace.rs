@@ -7,7 +7,9 @@ use eda_task::{TaskOptions, TaskSpec};
 /// How far the elbow (link 4's origin) moves over 10 s (five turns) of a circle the hand draws,
 /// from 3 s on (the virtual pose is the same at both times).
 fn elbow_drift(spec: &TaskSpec) -> f64 {
-    let run = eda_sim::run_task(spec, &TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let model = eda_task::build::build_model(spec).unwrap();
     let elbow = model.frame_id("iiwa_link_4").unwrap();

@@ -223,7 +223,9 @@ fn task3_draws_and_erases_every_lasa_shape_within_its_checks() {
                 s.spawn(move || {
                     let mut spec = eda_task::TaskSpec::from_toml(&text, "task3.toml").unwrap();
                     spec.base_dir = crate::common::task_path("");
-                    let run = eda_sim::run_task(&spec, &eda_task::TaskOptions::default()).unwrap();
+                    let run = eda_sim::prepare(spec.clone())
+                        .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::default()))
+                        .unwrap();
                     (spec, run)
                 })
             })

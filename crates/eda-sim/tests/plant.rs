@@ -38,7 +38,9 @@ damping = 5.0
     spec.phases[0].position[0].trajectory = vec![eda_task::schema::TermSpec::Constant {
         position_m: p.translation.into(),
     }];
-    eda_sim::run_task(&spec, &TaskOptions::default()).unwrap()
+    eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap()
 }
 
 #[test]
@@ -70,7 +72,8 @@ fn an_unmodelled_payload_makes_the_held_arm_sag_by_its_weight_over_the_stiffness
         "x.toml",
     )
     .unwrap();
-    let e = eda_sim::run_task(&spec, &TaskOptions::default())
+    let e = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
         .unwrap_err()
         .to_string();
     assert!(

@@ -14,7 +14,8 @@ fn csv_rows(path: &std::path::Path) -> usize {
 #[test]
 fn the_approach_and_the_hold_are_logged_beside_the_task_log() {
     let mut spec = TaskSpec::from_file(common::task_path("task1_submovements.toml")).unwrap();
-    let (_, mut q) = eda_sim::task::prepare(&spec).unwrap();
+    let mut q =
+        eda_sim::task::start_configuration(&mut eda_sim::prepare(spec.clone()).unwrap()).unwrap();
     q[1] += 0.1;
     q[3] += 0.15;
     spec.robot.initial_q_rad = Some(q.clone());
@@ -26,7 +27,9 @@ fn the_approach_and_the_hold_are_logged_beside_the_task_log() {
         hold_s: 0.3,
         ..TaskOptions::scaled(0.2)
     };
-    let run = eda_sim::run_task(&spec, &options).unwrap();
+    let run = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &options))
+        .unwrap();
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let plan = run.approach.expect("an approach");
     let approach = run.approach_log.as_ref().expect("the approach's log");
@@ -67,7 +70,9 @@ fn the_approach_and_the_hold_are_logged_beside_the_task_log() {
         log_path: Some(log_path),
         ..TaskOptions::scaled(0.2)
     };
-    let run = eda_sim::run_task(&spec, &again).unwrap();
+    let run = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &again))
+        .unwrap();
     assert!(run.approach_log.is_none() && run.hold_log.is_none());
     assert!(!dir.join(eda_task::runner::APPROACH_LOG).exists());
     assert!(!dir.join(eda_task::runner::HOLD_LOG).exists());
@@ -77,17 +82,21 @@ fn the_approach_and_the_hold_are_logged_beside_the_task_log() {
 #[test]
 fn an_approach_that_cannot_reach_phase_0_is_refused_by_check_as_by_run() {
     let mut spec = TaskSpec::from_file(common::task_path("task1_submovements.toml")).unwrap();
-    let (_, mut q) = eda_sim::task::prepare(&spec).unwrap();
+    let mut q =
+        eda_sim::task::start_configuration(&mut eda_sim::prepare(spec.clone()).unwrap()).unwrap();
     q[1] += 0.1;
     spec.robot.initial_q_rad = Some(q);
     // no impedance holds an arm against gravity and friction within a micrometre
     spec.phases[0].max_start_jump_m = 1e-6;
-    let checked = eda_sim::task::check_task(&spec)
+    let checked = eda_sim::prepare(spec.clone())
+        .and_then(|mut t| eda_sim::check_task(&mut t))
         .map(|_| ())
         .unwrap_err()
         .to_string();
     // the run moved the arm (the approach): it ends damped, refused, its approach kept
-    let ran = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap();
+    let ran = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     assert!(
         matches!(ran.fault, Some((Fault::PhaseRefused { phase: 0 }, _))),
         "{:?}",
@@ -101,7 +110,9 @@ fn an_approach_that_cannot_reach_phase_0_is_refused_by_check_as_by_run() {
     assert!(ran.approach_log.is_some_and(|l| l.rows() > 0) && ran.log.rows() == 0);
     // within a millimetre it starts
     spec.phases[0].max_start_jump_m = 1e-3;
-    eda_sim::task::check_task(&spec).unwrap();
+    eda_sim::prepare(spec.clone())
+        .and_then(|mut t| eda_sim::check_task(&mut t))
+        .unwrap();
 }
 
 /// A later phase that cannot start where the previous one left the arm (no bridge, its first
@@ -115,8 +126,12 @@ fn a_later_phase_refused_at_its_start_ends_the_run_with_what_ran() {
     spec.phases.push(far);
     spec.checks.clear();
     // check sees phase 0 only: phase 1 starts where phase 0 ends
-    eda_sim::task::check_task(&spec).unwrap();
-    let run = eda_sim::run_task(&spec, &TaskOptions::default()).unwrap();
+    eda_sim::prepare(spec.clone())
+        .and_then(|mut t| eda_sim::check_task(&mut t))
+        .unwrap();
+    let run = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     let Some((Fault::PhaseRefused { phase: 1 }, t)) = run.fault else {
         panic!("{:?}", run.fault);
     };

@@ -419,7 +419,8 @@ fn every_task_file_runs() {
     assert!(files.len() >= 4);
     for f in files {
         let spec = eda_task::TaskSpec::from_file(&f).unwrap();
-        let r = eda_sim::run_task(&spec, &eda_task::TaskOptions::scaled(0.2))
+        let r = eda_sim::prepare(spec.clone())
+            .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::scaled(0.2)))
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(r.fault.is_none(), "{}: {:?}", f.display(), r.fault);
         // every metric a run reports is one a check or a tuning may name
@@ -439,13 +440,15 @@ fn every_task_file_runs() {
 #[test]
 fn position_actuated_mode_reproduces_the_torque_mode_task() {
     use eda::control::{PositionActuated, PositionActuation};
-    use eda_sim::task::{prepare, run_task, simulator};
+    use eda_sim::task::simulator;
     use eda_sim::PositionServo;
     use eda_task::build::phase_controller;
     use eda_task::metrics::phase_metrics;
     use eda_task::{Actuation, TaskCache, TaskOptions};
     let spec = eda_task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
-    let direct = run_task(&spec, &TaskOptions::default()).unwrap();
+    let direct = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
     let d = &direct.phases[0].metrics;
     // phase 0 through positions: on an ideal position source or a drive-side servo, with the
     // model's velocity or the finite difference of the measured positions
@@ -455,8 +458,10 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
         if servo.is_some() {
             spec.environment.sim.substeps = 10;
         }
-        let (model, q0) = prepare(&spec).unwrap();
-        let sim = simulator(&spec, &model, &q0).unwrap();
+        let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
+        let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
+        let model = task_spec.model().clone();
+        let sim = simulator(&task_spec, &q0).unwrap();
         let map = PositionActuation::new(&model, spec.control_period_s, substeps).unwrap();
         let mut robot = PositionActuated::new(sim, map);
         if fd {
@@ -524,7 +529,9 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
         if servo_config.is_some() {
             by_file.environment.sim.substeps = 10;
         }
-        let r = run_task(&by_file, &TaskOptions::default()).unwrap();
+        let r = eda_sim::prepare(by_file.clone())
+            .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+            .unwrap();
         assert!(r.fault.is_none());
         let m = &r.phases[0].metrics;
         assert!(
@@ -542,7 +549,6 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
 /// as in torque mode.
 #[test]
 fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
-    use eda_sim::run_task;
     use eda_task::{Actuation, TaskOptions};
     let mut spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     spec.phases.truncate(1);
@@ -556,7 +562,9 @@ fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
     let force = |actuation| {
         let mut s = spec.clone();
         s.actuation = actuation;
-        let r = run_task(&s, &TaskOptions::default()).unwrap();
+        let r = eda_sim::prepare(s.clone())
+            .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+            .unwrap();
         assert!(r.fault.is_none(), "{actuation:?}: {:?}", r.fault);
         let m = &r.phases[0].metrics;
         (m["contact_force_mean_n"], m["contact_fraction"])
@@ -638,25 +646,27 @@ fn ink_to_path_distances_equal_brute_force() {
 /// a prepared cache holds it once, and both phases build from it.
 #[test]
 fn a_task_cache_learns_each_dmp_once() {
-    use eda_sim::task::prepare;
     use eda_task::build::phase_controller;
-    use eda_task::TaskCache;
     let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
-    let mut cache = TaskCache::prepare(&spec).unwrap();
-    assert_eq!(cache.len(), 1);
-    let (model, q0) = prepare(&spec).unwrap();
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    assert_eq!(task.cache().len(), 1);
+    let q0 = eda_sim::task::start_configuration(&mut task).unwrap();
+    let mut cache = task.cache().clone();
     for phase in 0..2 {
-        phase_controller(&spec, &model, phase, &q0, &mut cache).unwrap();
+        phase_controller(&spec, task.model(), phase, &q0, &mut cache).unwrap();
     }
     assert_eq!(cache.len(), 1);
     let mut word = eda_task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
-    assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3, "three letters");
+    let learned = |s: &eda_task::TaskSpec| eda_sim::prepare(s.clone()).unwrap().cache().len();
+    assert_eq!(learned(&word), 3, "three letters");
     word.control_period_s *= 2.0;
-    assert_eq!(TaskCache::prepare(&word).unwrap().len(), 3);
+    assert_eq!(learned(&word), 3);
     // a run from a prepared cache (a tuning sweep's) is the run without one, bit for bit
     let opts = eda_task::TaskOptions::default();
-    let cached = eda_sim::task::run_task_cached(&spec, &opts, &mut cache.clone()).unwrap();
-    let plain = eda_sim::run_task(&spec, &opts).unwrap();
+    let cached = eda_sim::task::run_task_cached(&mut task, &opts).unwrap();
+    let plain = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &opts))
+        .unwrap();
     assert_eq!(cached.log.data, plain.log.data);
     assert_eq!(cached.phases[0].metrics, plain.phases[0].metrics);
 }
@@ -667,11 +677,11 @@ fn a_task_cache_learns_each_dmp_once() {
 /// settles anew.
 #[test]
 fn a_settle_is_shared_only_by_tasks_with_its_inputs() {
-    use eda_task::TaskCache;
+    use eda_task::{Backend, PreparedTask};
     let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
-    let mut cache = TaskCache::prepare(&spec).unwrap();
-    let model = eda_task::build::build_model(&spec).unwrap();
-    let q = eda_sim::task::start_configuration(&spec, &model, &mut cache).unwrap();
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    let q = eda_sim::task::start_configuration(&mut task).unwrap();
+    let cache = task.cache().clone();
     assert_eq!(cache.settled(&spec), Some(&q[..]));
     let mut erase = spec.clone();
     erase.phases[1].position[0].stiffness = eda_task::schema::Gain::Scalar(1200.0);
@@ -679,8 +689,12 @@ fn a_settle_is_shared_only_by_tasks_with_its_inputs() {
     erase.checks.clear();
     assert_eq!(cache.settled(&erase), Some(&q[..]), "only phase 1 differs");
     let opts = eda_task::TaskOptions::scaled(0.05);
-    let shared = eda_sim::task::run_task_cached(&erase, &opts, &mut cache.clone()).unwrap();
-    let fresh = eda_sim::run_task(&erase, &opts).unwrap();
+    let mut shared =
+        PreparedTask::with_cache(erase.clone(), Backend::Simulator, cache.clone()).unwrap();
+    let shared = eda_sim::task::run_task_cached(&mut shared, &opts).unwrap();
+    let fresh = eda_sim::prepare(erase.clone())
+        .and_then(|t| eda_sim::run_task(&t, &opts))
+        .unwrap();
     assert_eq!(shared.log.data, fresh.log.data);
     let mut draw = spec.clone();
     draw.phases[0].position[0].stiffness = eda_task::schema::Gain::Scalar(401.0);
@@ -694,9 +708,10 @@ fn a_settle_is_shared_only_by_tasks_with_its_inputs() {
         assert_eq!(cache.settled(other), None);
     }
     // the first phase's own settle, not the shared one
-    let q_draw = eda_sim::task::start_configuration(&draw, &model, &mut cache).unwrap();
+    let mut draw = PreparedTask::with_cache(draw, Backend::Simulator, cache).unwrap();
+    let q_draw = eda_sim::task::start_configuration(&mut draw).unwrap();
     assert_ne!(q_draw, q);
-    assert_eq!(cache.settled(&spec), Some(&q[..]), "both kept");
+    assert_eq!(draw.cache().settled(&spec), Some(&q[..]), "both kept");
 }
 
 /// Two phases of joint damping alone on an arm that is moving at their boundary: the torque
@@ -720,15 +735,14 @@ duration_s = 0.2
 joint_damping = 3.0
 "#;
     let spec = eda_task::TaskSpec::from_toml(text, "coast.toml").unwrap();
-    let model = eda_task::build::build_model(&spec).unwrap();
-    let mut sim = eda_sim::task::make_sim(&spec, &model, &HOME).unwrap();
+    let task = eda_sim::prepare(spec.clone()).unwrap();
+    let mut sim = eda_sim::task::make_sim(&task, &HOME).unwrap();
     // the arm coasts: joint 1 turns at 1 rad/s, damped by 3 N·m·s/rad
     sim.set_state(&HOME, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let mut robot = guarded(&spec, &model, sim).unwrap();
-    let mut world = eda_sim::SimWorld::new(&spec, &model);
+    let mut robot = guarded(&task, sim).unwrap();
+    let mut world = eda_sim::SimWorld::new(&spec, task.model());
     let run = run_phases(
-        &spec,
-        &model,
+        &task,
         &mut robot,
         &HOME,
         &TaskOptions::default(),

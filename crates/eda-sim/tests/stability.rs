@@ -141,7 +141,9 @@ damping = 5.0
     spec.phases[0].position[0].trajectory[0] = eda_task::schema::TermSpec::Constant {
         position_m: p.translation.into(),
     };
-    let run = eda_sim::run_task(&spec, &eda_task::TaskOptions::default()).unwrap();
+    let run = eda_sim::prepare(spec.clone())
+        .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::default()))
+        .unwrap();
     assert!(run.fault.is_none());
     let x = run.log.values(Quantity::Spatial {
         signal: eda::log::Spatial::Position,

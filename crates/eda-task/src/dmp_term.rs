@@ -67,20 +67,20 @@ impl TaskCache {
         self.dmps.is_empty()
     }
 
-    /// Build every DMP term of every phase of `spec`.
-    pub fn prepare(spec: &TaskSpec) -> Result<Self, TaskError> {
-        let mut cache = Self::default();
+    /// Learn every DMP term of every phase of `spec` that this cache does not hold yet
+    /// ([`crate::PreparedTask::new`] does it once per task).
+    pub(crate) fn learn(&mut self, spec: &TaskSpec) -> Result<(), TaskError> {
         for (i, phase) in spec.phases.iter().enumerate() {
             for (k, p) in phase.position.iter().enumerate() {
                 for (j, term) in p.trajectory.iter().enumerate() {
                     if let TermSpec::Dmp(d) = term {
                         let key = format!("phases[{i}].position[{k}].trajectory[{j}]");
-                        cache.dmp(spec, &key, d, spec.control_period_s)?;
+                        self.dmp(spec, &key, d, spec.control_period_s)?;
                     }
                 }
             }
         }
-        Ok(cache)
+        Ok(())
     }
 
     /// The start a simulated settle of a task with `spec`'s settle inputs reached, if this

@@ -18,7 +18,7 @@
 //!
 //! ## Check a task file
 //! ```
-//! use eda_task::TaskSpec;
+//! use eda_task::{Backend, PreparedTask, TaskSpec};
 //! let text = r#"
 //! name = "hold"
 //! [robot]
@@ -29,8 +29,9 @@
 //! joint_damping = 2.0
 //! "#;
 //! let spec = TaskSpec::from_toml(text, "hold.toml")?;
-//! let model = eda_task::check(&spec)?;
-//! assert_eq!(model.dof(), 7);
+//! // validated, built, learned, and every loop checked with a network robot's delay
+//! let task = PreparedTask::new(spec, Backend::NETWORK)?;
+//! assert_eq!(task.model().dof(), 7);
 //! // a typo is refused with the file, the line and the key meant
 //! let bad = TaskSpec::from_toml(&text.replace("duration_s", "duraton_s"), "hold.toml");
 //! let message = bad.unwrap_err().to_string();
@@ -45,6 +46,7 @@ pub mod goals;
 pub mod load;
 mod logs;
 pub mod metrics;
+mod prepared;
 pub mod record;
 pub mod runner;
 pub mod scene;
@@ -57,20 +59,7 @@ mod validate_gains;
 
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use load::TaskError;
+pub use prepared::{Backend, PreparedTask};
 pub use record::{CheckRecord, PhaseRecord, RunRecord, TaskRun};
 pub use runner::{PhaseResult, PhasesRun, TaskOptions, World};
 pub use schema::{Actuation, TaskSpec};
-
-/// Check a task without running it: its values, its model and tools, and every phase's
-/// controller and trajectories (DMPs are learned) at the start configuration. Returns the
-/// model. The scene is checked by value here; a simulator checks the world it builds too.
-pub fn check(spec: &TaskSpec) -> Result<eda::Model, TaskError> {
-    validate::validate(spec)?;
-    let model = build::build_model(spec)?;
-    let q = validate::start_guess(spec, &model)?;
-    let mut cache = TaskCache::default();
-    for i in 0..spec.phases.len() {
-        build::phase_controller(spec, &model, i, &q, &mut cache)?;
-    }
-    Ok(model)
-}

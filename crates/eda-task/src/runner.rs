@@ -21,12 +21,12 @@ use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
 use crate::logs::{finish_stream, fit_log, last_state, open_stream, remove_side_logs};
 use crate::metrics::phase_metrics;
+use crate::prepared::PreparedTask;
 use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
 use crate::session::{approach, run_hold};
 pub use crate::session::{
     plan_approach, ApproachPlan, HoldResult, APPROACH_LOG, HOLD_LOG, MAX_APPROACH_S,
 };
-use crate::validate::start_guess;
 
 /// How to run a task.
 #[derive(Clone, Debug)]
@@ -47,14 +47,6 @@ pub struct TaskOptions {
     pub log_path: Option<PathBuf>,
     /// Robot time between two flushes of the streamed log (s).
     pub stream_every_s: f64,
-    /// Whole control periods between a measurement and its torque taking effect, for the
-    /// stability check (0: eda's simulator; a run over FRI uses at least 1).
-    pub loop_delay_periods: usize,
-    /// Check each phase's stability when it starts, at the configuration it starts from
-    /// (about a millisecond). A robot with a live session turns it off after checking every
-    /// phase before the session ([`crate::stability::refuse_any_unstable`]), so that nothing
-    /// heavy runs between two of its ticks.
-    pub stability_at_phase_start: bool,
     /// After the last phase, keep commanding its final impedance (every reference held where it
     /// ended) for up to this long (s), until the robot ends the session or the run is stopped
     /// (0: end with the last phase).
@@ -92,8 +84,6 @@ impl TaskOptions {
             stop_ramp_s: 0.2,
             log_path: None,
             stream_every_s: 0.1,
-            loop_delay_periods: 0,
-            stability_at_phase_start: true,
             hold_s: 0.0,
             stop_before_phases: false,
             notices: None,
@@ -201,12 +191,11 @@ pub struct PhasesRun {
 /// phase's controller and check that its virtual trajectory starts near the robot (the
 /// phase's `max_start_jump_m`, `max_start_angle_rad`, `max_start_joint_rad`) or bridge the jump
 /// (`bridge_s`; a shortened run bridges over 0.5 s); refuse it when its sampled loop diverges
-/// at q (`crate::stability`, with `options.loop_delay_periods`). `eda check` runs it on the
-/// first phase. `approached`: phase 0 starts after an approach (which a start too far is
-/// blamed on).
+/// at q (`crate::stability`, with the back end's delay, when the back end checks each phase as
+/// it starts). `eda check` runs it on the first phase. `approached`: phase 0 starts after an
+/// approach (which a start too far is blamed on).
 pub fn start_phase(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &PreparedTask,
     i: usize,
     q: &[f64],
     options: &TaskOptions,
@@ -214,6 +203,7 @@ pub fn start_phase(
     cache: &mut TaskCache,
     approached: bool,
 ) -> Result<Controller, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     let phase = &spec.phases[i];
     let mut c = build_controller(spec, model, i, phase, q, paths, cache)?;
     // a shortened run cuts phases short, so later phases may start away from where they
@@ -254,8 +244,9 @@ pub fn start_phase(
             }
         }
     }
-    if options.stability_at_phase_start {
-        crate::stability::refuse_unstable(spec, i, &mut c, q, options.loop_delay_periods)?;
+    let backend = task.backend();
+    if backend.checks_at_phase_start() {
+        crate::stability::refuse_unstable(spec, i, &mut c, q, backend.delay_periods())?;
     }
     Ok(c)
 }
@@ -263,21 +254,22 @@ pub fn start_phase(
 /// Run every phase of a task on `robot` from `start_q`: each phase's controller is built from
 /// where the robot is, its start checked for continuity or bridged, and run for the phase's
 /// duration; a fault stops the run with the log kept. The same code drives the simulator and a
-/// robot over FRI; `world` adds what only the simulator has.
+/// robot over FRI; `world` adds what only the simulator has. `cache` is the task's own
+/// ([`PreparedTask::cache_mut`]) or a clone of it.
 pub fn run_phases<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &PreparedTask,
     robot: &mut Guarded<R>,
     start_q: &[f64],
     options: &TaskOptions,
     world: &mut W,
     cache: &mut TaskCache,
 ) -> Result<PhasesRun, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     let n = model.dof();
     let mut run = PhasesRun::empty();
     let mut start_q = start_q.to_vec();
     remove_side_logs(options)?;
-    if let Some(a) = approach(spec, model, robot, &mut start_q, options, world, cache)? {
+    if let Some(a) = approach(task, robot, &mut start_q, options, world, cache)? {
         run.approach = Some(a.plan);
         run.approach_log = Some(a.log);
         if a.fault.is_some() {
@@ -297,16 +289,7 @@ pub fn run_phases<R: Robot, W: World<R>>(
             (None, None) => start_q.clone(),
         };
         let approached = i == 0 && run.approach.is_some();
-        let started = start_phase(
-            spec,
-            model,
-            i,
-            &q_now,
-            options,
-            &mut run.paths,
-            cache,
-            approached,
-        );
+        let started = start_phase(task, i, &q_now, options, &mut run.paths, cache, approached);
         let c = match started {
             Ok(c) => c,
             // the robot has moved (a phase or the approach ran): damp it and end the run
@@ -495,13 +478,13 @@ pub(crate) fn damp<R: Robot>(
 /// phase 0's own gains, for `robot.settle_s`; returns where it ends (the simulated start of a
 /// task whose file gives no `initial_q_rad`).
 pub fn settle<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &PreparedTask,
     robot: &mut R,
     world: &mut W,
     cache: &mut TaskCache,
 ) -> Result<Vec<f64>, TaskError> {
-    let home = start_guess(spec, model)?;
+    let (spec, model) = (task.spec(), task.model());
+    let home = task.start_guess().to_vec();
     let first = &spec.phases[0];
     // the same elements, every trajectory frozen at its value at t = 0
     // (the phase's own controller is built, and fully checked, when the phase starts)
@@ -547,11 +530,8 @@ pub fn settle<R: Robot, W: World<R>>(
 }
 
 /// The robot's own limits guard every run: a fault stops it with the log kept.
-pub fn guarded<R: Robot>(
-    spec: &TaskSpec,
-    model: &Model,
-    robot: R,
-) -> Result<Guarded<R>, TaskError> {
+pub fn guarded<R: Robot>(task: &PreparedTask, robot: R) -> Result<Guarded<R>, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     let limits = Limits {
         position_policy: spec.robot.joint_limits.policy,
         ..Limits::from_model(model)
@@ -562,10 +542,10 @@ pub fn guarded<R: Robot>(
 /// `robot` driven through positions as the task's `actuation` says (one semi-implicit model
 /// step per period; the external torque added for `position_admittance`).
 pub fn position_actuated<R: eda::robot::PositionRobot>(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &PreparedTask,
     robot: R,
 ) -> Result<PositionActuated<R>, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     let map = PositionActuation::new(model, spec.control_period_s, 1)
         .map_err(|e| invalid(spec, "control_period_s".into(), e))?;
     let robot = PositionActuated::new(robot, map);

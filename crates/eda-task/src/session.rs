@@ -190,14 +190,14 @@ pub(crate) fn run_hold<R: Robot>(
 /// The approach before phase 0, when it needs one: planned from where the robot stands
 /// (`start_q`, updated to where the approach ends), announced, run.
 pub(crate) fn approach<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
-    model: &Model,
+    task: &crate::PreparedTask,
     robot: &mut Guarded<R>,
     start_q: &mut Vec<f64>,
     options: &TaskOptions,
     world: &mut W,
     cache: &mut TaskCache,
 ) -> Result<Option<ApproachRun>, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     if let Some(q) = world.configuration(robot.inner()) {
         *start_q = q;
     }
@@ -208,8 +208,9 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
     if let Some(n) = &options.notices {
         (n.0)(&plan.to_string());
     }
-    if options.stability_at_phase_start {
-        crate::stability::refuse_unstable(spec, 0, &mut c, start_q, options.loop_delay_periods)?;
+    let backend = task.backend();
+    if backend.checks_at_phase_start() {
+        crate::stability::refuse_unstable(spec, 0, &mut c, start_q, backend.delay_periods())?;
     }
     world.begin_phase(robot.inner_mut(), 0, &spec.phases[0]);
     let ran = run_approach(spec, model, robot, c, &plan, start_q, options)?;

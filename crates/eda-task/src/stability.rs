@@ -4,7 +4,6 @@
 
 use eda::control::stability::{analyse, spectral_radius_of, LoopTiming, Stability};
 use eda::control::Controller;
-use eda::Model;
 
 use crate::load::{invalid, TaskError};
 use crate::schema::{Actuation, PhaseSpec, TaskSpec};
@@ -120,15 +119,15 @@ pub fn refuse_unstable(
 /// Every phase's loop built at q (the start configuration): its radius and worst margin, with
 /// `delay_periods` of delay. Empty when the check does not apply ([`applies`]).
 pub fn report(
-    spec: &TaskSpec,
-    model: &eda::Model,
+    task: &crate::PreparedTask,
     q: &[f64],
     delay_periods: usize,
 ) -> Result<Vec<PhaseStability>, TaskError> {
+    let (spec, model) = (task.spec(), task.model());
     if !applies(spec) {
         return Ok(Vec::new());
     }
-    let mut cache = crate::TaskCache::default();
+    let mut cache = task.cache().clone();
     (0..spec.phases.len())
         .map(|i| {
             let mut c = crate::build::phase_controller(spec, model, i, q, &mut cache)?;
@@ -153,21 +152,4 @@ pub fn describe(phases: &[PhaseStability]) -> String {
         }
         Some((key, m)) => format!("worst margin {m:.1}× ({key})"),
     }
-}
-
-/// [`refuse_unstable`] for every phase, each built at q (the start configuration) from
-/// `cache`'s DMP terms: for a robot whose session must not wait between two ticks while a
-/// phase's loop is checked.
-pub fn refuse_any_unstable(
-    spec: &TaskSpec,
-    model: &Model,
-    q: &[f64],
-    delay_periods: usize,
-    cache: &mut crate::TaskCache,
-) -> Result<(), TaskError> {
-    for i in 0..spec.phases.len() {
-        let mut c = crate::build::phase_controller(spec, model, i, q, cache)?;
-        refuse_unstable(spec, i, &mut c, q, delay_periods)?;
-    }
-    Ok(())
 }

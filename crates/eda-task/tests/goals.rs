@@ -3,7 +3,7 @@
 
 use eda::spatial::so3;
 use eda_task::build::{build_model, phase_controller};
-use eda_task::{TaskCache, TaskSpec};
+use eda_task::{Backend, PreparedTask, TaskCache, TaskSpec};
 
 const Q0: [f64; 7] = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0];
 
@@ -87,9 +87,9 @@ fn an_orientation_goal_is_the_same_as_rpy_matrix_or_quaternion() {
         "[[phases.orientation]]\nframe = \"flange\"\nstiffness = 10.0\ndamping = 1.0\n{turn}\n"
     ));
     let spec = TaskSpec::from_toml(&text, "goals.toml").unwrap();
-    eda_task::check(&spec).unwrap();
+    check(spec).unwrap();
     let err = TaskSpec::from_toml(&text.replace("to_quaternion", "to_matrix"), "goals.toml");
-    assert!(err.is_err() || eda_task::check(&err.unwrap()).is_err());
+    assert!(err.is_err() || check(err.unwrap()).is_err());
 }
 
 #[test]
@@ -113,13 +113,13 @@ moves = [
     assert!(dq > 0.1, "not there yet at 1.5 s: {dq}");
     // outside the joint limits, or both forms at once: refused by key
     let bad = task(&body.replace("-1.2, 0.0, 0.8, 0.5", "-1.2, 0.0, 0.8, 9.0"));
-    let err = eda_task::check(&TaskSpec::from_toml(&bad, "goals.toml").unwrap()).unwrap_err();
+    let err = check(TaskSpec::from_toml(&bad, "goals.toml").unwrap()).unwrap_err();
     assert!(err.to_string().contains("moves[1].to_rad"), "{err}");
     let both = task(&body.replace(
         "to_rad",
         "amplitude_rad = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], to_rad",
     ));
-    let err = eda_task::check(&TaskSpec::from_toml(&both, "goals.toml").unwrap()).unwrap_err();
+    let err = check(TaskSpec::from_toml(&both, "goals.toml").unwrap()).unwrap_err();
     assert!(err.to_string().contains("one of them"), "{err}");
 }
 
@@ -156,4 +156,9 @@ fn a_sampled_term_plays_on_its_first_row_or_on_its_own_clock() {
     assert!((reference_at(own, 2.5) - 0.55).abs() < 1e-9);
     assert!((reference_at(own, 3.0) - 0.6).abs() < 1e-12);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// What every back end checks before it runs: the task prepared (returns its error).
+fn check(spec: TaskSpec) -> Result<PreparedTask, eda_task::TaskError> {
+    PreparedTask::new(spec, Backend::Simulator)
 }

@@ -8,7 +8,7 @@ use eda_task::build::build_model;
 use eda_task::record::task_run;
 use eda_task::runner::{guarded, run_phases, settle, PhasesRun, World};
 use eda_task::schema::PhaseSpec;
-use eda_task::{RunRecord, TaskCache, TaskOptions, TaskSpec};
+use eda_task::{Backend, PreparedTask, RunRecord, TaskCache, TaskOptions, TaskSpec};
 
 /// A robot whose joints are ideal dampers: q̇ = τ / b, integrated exactly over each period.
 /// Joint-space impedances on it settle at their virtual position, which makes every figure
@@ -113,12 +113,11 @@ moves = [{ start_s = 0.0, duration_s = 0.3, amplitude_rad = [0.0, 0.0, 0.0, -0.1
 }
 
 fn run_on(spec: &TaskSpec, robot: Dampers, world: &mut Recorder) -> PhasesRun {
-    let model = build_model(spec).unwrap();
-    let mut robot = guarded(spec, &model, robot).unwrap();
-    let mut cache = TaskCache::prepare(spec).unwrap();
+    let task = PreparedTask::new(spec.clone(), Backend::Simulator).unwrap();
+    let mut robot = guarded(&task, robot).unwrap();
+    let mut cache = task.cache().clone();
     run_phases(
-        spec,
-        &model,
+        &task,
         &mut robot,
         &Q0,
         &TaskOptions::default(),
@@ -130,12 +129,12 @@ fn run_on(spec: &TaskSpec, robot: Dampers, world: &mut Recorder) -> PhasesRun {
 
 /// `spec` on dampers of `b` N·m·s/rad with a real robot's world (`()`): the run or its error.
 fn run_plain(spec: &TaskSpec, b: f64) -> Result<PhasesRun, eda_task::TaskError> {
-    let model = build_model(spec)?;
+    let task = PreparedTask::new(spec.clone(), Backend::Simulator)?;
     let mut dampers = Dampers::at(&Q0);
     dampers.b = b;
-    let mut robot = guarded(spec, &model, dampers)?;
-    let (options, mut cache) = (TaskOptions::default(), TaskCache::default());
-    run_phases(spec, &model, &mut robot, &Q0, &options, &mut (), &mut cache)
+    let mut robot = guarded(&task, dampers)?;
+    let (options, mut cache) = (TaskOptions::default(), task.cache().clone());
+    run_phases(&task, &mut robot, &Q0, &options, &mut (), &mut cache)
 }
 
 #[test]
@@ -248,16 +247,9 @@ fn settling_on_a_robot_without_world_ends_at_its_last_measured_configuration() {
     spec.robot.initial_q_rad = None;
     spec.robot.home_q_rad = Some(Q0.to_vec());
     spec.robot.settle_s = 0.1;
-    let model = build_model(&spec).unwrap();
+    let task = PreparedTask::new(spec, Backend::Simulator).unwrap();
     let mut robot = Dampers::at(&Q0);
-    let q = settle(
-        &spec,
-        &model,
-        &mut robot,
-        &mut (),
-        &mut TaskCache::default(),
-    )
-    .unwrap();
+    let q = settle(&task, &mut robot, &mut (), &mut TaskCache::default()).unwrap();
     // the settle's joint impedances are dropped (only phase 0's other elements hold): the
     // dampers stay where they are
     assert_eq!(q, Q0.to_vec());
@@ -375,7 +367,7 @@ damping = 20.0
         "damper.toml",
     )
     .unwrap();
-    let err = eda_task::check(&stiff).unwrap_err().to_string();
+    let err = check(stiff).unwrap_err().to_string();
     assert!(
         err.contains("phases[0].position[0].trajectory") && err.contains("pure damper"),
         "{err}"
@@ -450,6 +442,11 @@ fn metrics_over_a_window_of_a_phase_sit_beside_the_whole_phase() {
     assert!(!run.phases[1].metrics.contains_key("window_torque_max_nm"));
     // a window outside the phase is refused by key
     spec.phases[0].metrics_window_s = Some([0.5, 2.0]);
-    let err = eda_task::check(&spec).unwrap_err().to_string();
+    let err = check(spec).unwrap_err().to_string();
     assert!(err.contains("phases[0].metrics_window_s"), "{err}");
+}
+
+/// What every back end checks before it runs: the task prepared (returns its error).
+fn check(spec: TaskSpec) -> Result<PreparedTask, eda_task::TaskError> {
+    PreparedTask::new(spec, Backend::Simulator)
 }

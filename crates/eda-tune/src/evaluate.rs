@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use eda_task::{TaskOptions, TaskSpec};
+use eda_task::{Backend, PreparedTask, TaskOptions, TaskSpec};
 use toml::Value;
 
 use crate::space::{Constraint, MetricRef, Objective, Vary};
@@ -76,12 +76,11 @@ impl Problem {
             known(&base, &vary, m)?;
         }
         let value = Value::try_from(&base).map_err(|e| format!("the task as TOML: {e}"))?;
-        let mut cache = eda_task::TaskCache::prepare(&base).map_err(|e| e.to_string())?;
+        let mut task = eda_sim::prepare(base.clone()).map_err(|e| e.to_string())?;
         // the base task's settle, shared by the candidates that vary nothing it depends on
         // (a task that does not settle is reported by each candidate's run)
-        if let Ok(model) = eda_task::build::build_model(&base) {
-            let _ = eda_sim::task::start_configuration(&base, &model, &mut cache);
-        }
+        let _ = eda_sim::task::start_configuration(&mut task);
+        let cache = task.cache().clone();
         let p = Self {
             base,
             value,
@@ -92,11 +91,19 @@ impl Problem {
             cache,
         };
         let lows: Vec<f64> = p.vary.iter().map(|v| v.lo).collect();
-        p.spec(&lows)?;
+        p.prepare(&lows)?;
         Ok(p)
     }
 
-    /// The task with the varied keys at `values`, parsed and statically validated.
+    /// The task with the varied keys at `values`, prepared for the simulator with the base
+    /// task's DMP terms and settled start.
+    pub fn prepare(&self, values: &[f64]) -> Result<PreparedTask, String> {
+        let spec = self.spec(values)?;
+        PreparedTask::with_cache(spec, Backend::Simulator, self.cache.clone())
+            .map_err(|e| e.to_string())
+    }
+
+    /// The task file with the varied keys at `values` (parsed; [`Problem::prepare`] validates).
     pub fn spec(&self, values: &[f64]) -> Result<TaskSpec, String> {
         let mut v = self.value.clone();
         for (vary, x) in self.vary.iter().zip(values) {
@@ -105,7 +112,6 @@ impl Problem {
         let text = toml::to_string(&v).map_err(|e| e.to_string())?;
         let mut spec = TaskSpec::from_toml(&text, &self.base.origin).map_err(|e| e.to_string())?;
         spec.base_dir = self.base.base_dir.clone();
-        eda_task::validate::validate(&spec).map_err(|e| e.to_string())?;
         Ok(spec)
     }
 
@@ -121,9 +127,9 @@ impl Problem {
         for (v, x) in self.vary.iter().zip(values) {
             metrics.insert(v.key.to_string(), *x);
         }
-        let status = match self.spec(values) {
+        let status = match self.prepare(values) {
             Err(e) => Status::Invalid(e),
-            Ok(spec) => self.run(&spec, &mut metrics),
+            Ok(mut task) => self.run(&mut task, &mut metrics),
         };
         let objectives = self
             .objectives
@@ -146,9 +152,9 @@ impl Problem {
         }
     }
 
-    fn run(&self, spec: &TaskSpec, metrics: &mut BTreeMap<String, f64>) -> Status {
+    fn run(&self, task: &mut PreparedTask, metrics: &mut BTreeMap<String, f64>) -> Status {
         if self.asks_for("stability_margin") {
-            match stability_margin(spec) {
+            match stability_margin(task) {
                 Ok(m) => {
                     metrics.insert("stability_margin".into(), m);
                 }
@@ -156,7 +162,7 @@ impl Problem {
             }
         }
         let options = TaskOptions::scaled(self.time_scale);
-        match eda_sim::task::run_task_cached(spec, &options, &mut self.cache.clone()) {
+        match eda_sim::task::run_task_cached(task, &options) {
             Err(e) => {
                 let e = e.to_string();
                 if e.contains("sampled loop diverges") {
@@ -201,10 +207,9 @@ fn known(base: &TaskSpec, vary: &[Vary], m: &MetricRef) -> Result<(), String> {
 
 /// The smallest stability margin over the phases at the task's start (eda's simulator: no
 /// delay).
-fn stability_margin(spec: &TaskSpec) -> Result<f64, String> {
-    let model = eda_task::build::build_model(spec).map_err(|e| e.to_string())?;
-    let q = eda_task::validate::start_guess(spec, &model).map_err(|e| e.to_string())?;
-    let phases = eda_task::stability::report(spec, &model, &q, 0).map_err(|e| e.to_string())?;
+fn stability_margin(task: &PreparedTask) -> Result<f64, String> {
+    let phases =
+        eda_task::stability::report(task, task.start_guess(), 0).map_err(|e| e.to_string())?;
     Ok(phases
         .iter()
         .filter_map(|p| p.worst.as_ref().map(|w| w.1))

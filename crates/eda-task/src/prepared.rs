@@ -1,0 +1,137 @@
+//! The prepared task: the one thing a back end runs. [`PreparedTask::new`] is the only way to
+//! make one, and it does every check that needs no robot: every value and size bounded
+//! ([`crate::validate`]) before anything is allocated, the model and its tools built, every DMP
+//! term learned, every phase's controller built at the start guess, and, for a robot with a
+//! live session, every phase's sampled loop checked with that robot's delay. What is left to
+//! refuse depends on where the arm stands (a simulated settle, a measured pose: the approach,
+//! phase 0's start bounds), and is refused before the first command.
+
+use eda::Model;
+
+use crate::build::{build_model, phase_controller};
+use crate::dmp_term::TaskCache;
+use crate::load::TaskError;
+use crate::schema::TaskSpec;
+use crate::stability::refuse_unstable;
+use crate::validate::{start_guess, validate};
+
+/// What a task is prepared for: the loop delay its stability is checked with, and when.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Backend {
+    /// eda's simulator: a torque acts in the period it is computed for (no delay). Each
+    /// phase's loop is checked when the phase starts, at the configuration it starts from
+    /// (the simulator may take a millisecond between two ticks).
+    Simulator,
+    /// A robot with a live session (FRI, FCI): a torque acts `delay_periods` (at least one)
+    /// after the state it answers. Every phase's loop is checked here, at the start guess,
+    /// before any session: between two ticks of a session nothing heavy may run.
+    Robot {
+        /// Whole control periods from a measurement to its torque taking effect (≥ 1).
+        delay_periods: usize,
+    },
+}
+
+impl Backend {
+    /// A robot over a network with one period of delay (FRI's, at least).
+    pub const NETWORK: Self = Self::Robot { delay_periods: 1 };
+
+    /// The loop delay the stability check uses (periods).
+    pub fn delay_periods(self) -> usize {
+        match self {
+            Self::Simulator => 0,
+            Self::Robot { delay_periods } => delay_periods.max(1),
+        }
+    }
+
+    /// Whether each phase's loop is checked when it starts (in the simulator) rather than
+    /// all at once before the session (on a robot).
+    pub fn checks_at_phase_start(self) -> bool {
+        self == Self::Simulator
+    }
+}
+
+/// A task validated once, its model built and its DMP terms learned, for one [`Backend`].
+/// Everything that runs a task takes one: the simulator, FRI, the simulated FRI robot, the
+/// Python package, tune, calibrate, sensitivity and check.
+#[derive(Clone, Debug)]
+pub struct PreparedTask {
+    spec: TaskSpec,
+    model: Model,
+    cache: TaskCache,
+    start_guess: Vec<f64>,
+    backend: Backend,
+}
+
+impl PreparedTask {
+    /// Prepare `spec` for `backend`: see the module's documentation for what is checked.
+    pub fn new(spec: TaskSpec, backend: Backend) -> Result<Self, TaskError> {
+        Self::with_cache(spec, backend, TaskCache::default())
+    }
+
+    /// [`PreparedTask::new`] reusing `cache`'s DMP terms and settled starts (a tuning sweep's
+    /// candidates share their base task's): a term is learned only when `cache` lacks it.
+    pub fn with_cache(
+        spec: TaskSpec,
+        backend: Backend,
+        mut cache: TaskCache,
+    ) -> Result<Self, TaskError> {
+        validate(&spec)?;
+        let model = build_model(&spec)?;
+        cache.learn(&spec)?;
+        let q = start_guess(&spec, &model)?;
+        for i in 0..spec.phases.len() {
+            let mut c = phase_controller(&spec, &model, i, &q, &mut cache)?;
+            if !backend.checks_at_phase_start() {
+                refuse_unstable(&spec, i, &mut c, &q, backend.delay_periods())?;
+            }
+        }
+        Ok(Self {
+            spec,
+            model,
+            cache,
+            start_guess: q,
+            backend,
+        })
+    }
+
+    /// The task file's values (validated).
+    pub fn spec(&self) -> &TaskSpec {
+        &self.spec
+    }
+
+    /// The robot's model with the task's tool frames.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// What the task was prepared for.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// Where a run starts before any settle or measurement: `initial_q_rad`, else
+    /// `home_q_rad`, else zeros (checked against the joint limits).
+    pub fn start_guess(&self) -> &[f64] {
+        &self.start_guess
+    }
+
+    /// The learned DMP terms and kept settled starts (a run works on a clone, or on this one
+    /// through [`PreparedTask::cache_mut`]).
+    pub fn cache(&self) -> &TaskCache {
+        &self.cache
+    }
+
+    /// The cache, to keep a settled start in it.
+    pub fn cache_mut(&mut self) -> &mut TaskCache {
+        &mut self.cache
+    }
+
+    /// The same task prepared for another back end (its loop checked with that one's delay).
+    pub fn for_backend(self, backend: Backend) -> Result<Self, TaskError> {
+        if backend == self.backend {
+            return Ok(self);
+        }
+        Self::with_cache(self.spec, backend, self.cache)
+    }
+}
