@@ -696,12 +696,8 @@ fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
     assert!(err.contains("no client answered"), "{err}");
 }
 
-/// Every bad task file of the corpus (`tests/corpus/tasks`: sizes that would exhaust memory,
-/// NaN and out-of-range values, start configurations outside the limits, a start jump, a
-/// settle that faults, names that would write outside `--out`) is refused by `eda check` and by
-/// `eda run` alike: exit 2, the same message naming the file and the key, nothing written.
-#[test]
-fn check_refuses_all_that_run_refuses_before_its_first_tick() {
+/// The bad task files of the corpus (`tests/corpus/tasks`), sorted.
+fn corpus_files() -> Vec<std::path::PathBuf> {
     let corpus = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/tasks");
     let mut files: Vec<_> = std::fs::read_dir(&corpus)
         .unwrap()
@@ -710,8 +706,34 @@ fn check_refuses_all_that_run_refuses_before_its_first_tick() {
         .collect();
     files.sort();
     assert!(files.len() >= 30, "{} cases", files.len());
+    files
+}
+
+/// Corpus cases refused at the start of the run, where the arm stands: the simulated start
+/// (`initial_q_rad`, or the settle in the simulated world) or a robot's measured pose.
+const AT_THE_START: [&str; 3] = [
+    "approach-too-long.toml",
+    "friction-huge.toml",
+    "start-jump.toml",
+];
+
+/// Corpus cases refused by the stability check, whose figures depend on the back end's loop
+/// delay (none in eda's simulator, a period over FRI).
+const DELAYED: [&str; 1] = ["damping-unstable.toml"];
+
+/// "FILE: KEY:" of a refusal's first line (the file and the key it names).
+fn file_and_key(line: &str) -> String {
+    line.splitn(3, ": ").take(2).collect::<Vec<_>>().join(": ")
+}
+
+/// Every bad task file of the corpus (sizes that would exhaust memory, NaN and out-of-range
+/// values, start configurations outside the limits, a start jump, a settle that faults, names
+/// that would write outside `--out`) is refused by `eda check` and by `eda run` in simulation
+/// alike: exit 2, the same message naming the file and the key, nothing written.
+#[test]
+fn check_refuses_all_that_run_refuses_before_its_first_tick() {
     let out = out_dir("corpus");
-    for f in &files {
+    for f in &corpus_files() {
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
         let (check, _, check_err) = eda(&["check", f.to_str().unwrap()]);
         let (run, _, run_err) = eda(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -728,11 +750,93 @@ fn check_refuses_all_that_run_refuses_before_its_first_tick() {
     let written = std::fs::read_dir(&out).map_or(0, |d| d.count());
     assert_eq!(written, 0, "a refused run writes nothing");
     // a missing gain is named as missing, not as a malformed one
-    let (_, _, err) = eda(&[
-        "check",
-        corpus.join("missing-damping.toml").to_str().unwrap(),
-    ]);
+    let missing = corpus_files()
+        .into_iter()
+        .find(|f| f.ends_with("missing-damping.toml"))
+        .unwrap();
+    let (_, _, err) = eda(&["check", missing.to_str().unwrap()]);
     assert!(err.contains("missing field `damping`"), "{err}");
+}
+
+/// The corpus through the robot back ends: `eda run --robot fri-sim` (the simulated FRI robot
+/// in this process) and `eda run --robot fri:ADDR` against `eda sim-robot` in another process
+/// refuse every case that does not depend on where the arm stands with `eda check`'s message
+/// (the stability case with the same file and key, its figures for a period of delay), exit
+/// 2, before a socket is bound: the robot side sees no client and records no command. The
+/// cases refused at the start are refused from the measured pose with check's message (the
+/// robot side standing where the file's simulated start is); a settle that faults in the
+/// simulated world is the simulator's, and a robot has none.
+#[test]
+fn every_back_end_refuses_the_corpus_alike_before_the_first_command() {
+    let out = out_dir("corpus-robots");
+    let first = |s: &str| s.lines().next().unwrap_or("").to_owned();
+    // a simulated KUKA controller in another process, serving task 1 to one client port
+    let sim_robot = |serves: &std::path::Path, dir: &str| {
+        let client_port = free_port();
+        let robot = Command::new(env!("CARGO_BIN_EXE_eda"))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .args(["sim-robot", serves.to_str().unwrap(), "--active-s", "1"])
+            .args(["--bind", "127.0.0.1:0"])
+            .args(["--client", &format!("127.0.0.1:{client_port}")])
+            .args(["--out", out.join(dir).to_str().unwrap()])
+            .spawn()
+            .unwrap();
+        (robot, format!("fri:127.0.0.1:{client_port}"))
+    };
+    let (robot, fri) = sim_robot(&tasks_dir().join("task1_submovements.toml"), "robot");
+    for f in &corpus_files() {
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        let file = f.to_str().unwrap();
+        let (_, _, check_err) = eda(&["check", file]);
+        let check = first(&check_err);
+        if name == "friction-huge.toml" {
+            // the simulated world's own fault: `check` names it; a real arm has no settle
+            assert!(check.contains("robot.settle_s"), "{name}: {check}");
+            continue;
+        }
+        // where the arm stands matters: a robot side of its own, standing at the file's start
+        let own = AT_THE_START
+            .contains(&name.as_str())
+            .then(|| sim_robot(f, &format!("robot-{name}")));
+        let at = own.as_ref().map_or(&fri, |(_, a)| a);
+        let dir = out.join("client").join(&name);
+        let over = |robot: &str| {
+            eda(&[
+                "run",
+                file,
+                "--robot",
+                robot,
+                "--out",
+                dir.to_str().unwrap(),
+            ])
+        };
+        for (back_end, (code, _, err)) in [("fri", over(at)), ("fri-sim", over("fri-sim"))] {
+            assert_eq!(code, 2, "{name} over {back_end}: {err}");
+            let line = first(&err);
+            if DELAYED.contains(&name.as_str()) {
+                assert_eq!(
+                    file_and_key(&line),
+                    file_and_key(&check),
+                    "{name} over {back_end}"
+                );
+                assert!(line.contains("1 period(s) of delay"), "{name}: {line}");
+            } else {
+                assert_eq!(line, check, "{name} over {back_end}");
+            }
+            assert!(!err.contains("panicked"), "{name} over {back_end}: {err}");
+        }
+        if let Some((robot, _)) = own {
+            robot.wait_with_output().unwrap();
+        }
+    }
+    // refused before a socket was bound: the robot side never heard from a client
+    let robot = robot.wait_with_output().unwrap();
+    let robot_out = String::from_utf8_lossy(&robot.stdout);
+    let robot_err = String::from_utf8_lossy(&robot.stderr);
+    assert_eq!(robot.status.code(), Some(1), "{robot_out} {robot_err}");
+    assert!(robot_err.contains("no client answered"), "{robot_err}");
+    assert!(robot_out.contains("(0 active cycles"), "{robot_out}");
 }
 
 /// Inputs that once lost or overwrote something, or wrote NaN with exit 0, are refused with a

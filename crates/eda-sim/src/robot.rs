@@ -124,42 +124,15 @@ impl SimRobot {
         model.check_vector("initial q", q0)?;
         config.validate()?;
         let n = model.dof();
+        config.spec.check_joints(n)?;
         let mut plant = model.clone();
-        let per_joint = |key: &str, v: &Option<Vec<f64>>, all: f64| -> eda::Result<Vec<f64>> {
-            match v {
-                Some(v) if v.len() != n => Err(eda::Error::DimensionMismatch {
-                    what: format!("sim {key}"),
-                    got: v.len(),
-                    expected: n,
-                }),
-                Some(v) => Ok(v.clone()),
-                None => Ok(vec![all; n]),
-            }
-        };
-        let viscous = per_joint(
-            "joint_viscous_friction",
-            &config.joint_viscous_friction,
-            config.viscous_friction,
-        )?;
-        let coulomb = per_joint(
-            "joint_coulomb_friction",
-            &config.joint_coulomb_friction,
-            config.coulomb_friction,
-        )?;
-        let stribeck = match &config.joint_stribeck_friction {
-            Some(_) => Some(per_joint(
-                "joint_stribeck_friction",
-                &config.joint_stribeck_friction,
-                0.0,
-            )?),
-            None => None,
-        };
-        let scale = per_joint("armature_scale", &config.armature_scale, 1.0)?;
+        let per_joint = |v: &Option<Vec<f64>>, all: f64| v.clone().unwrap_or_else(|| vec![all; n]);
+        let viscous = per_joint(&config.joint_viscous_friction, config.viscous_friction);
+        let coulomb = per_joint(&config.joint_coulomb_friction, config.coulomb_friction);
+        let stribeck = config.joint_stribeck_friction.clone();
+        let scale = per_joint(&config.armature_scale, 1.0);
         let own: Vec<f64> = plant.joints().iter().map(|j| j.armature).collect();
-        let base = match &config.joint_armature {
-            Some(_) => per_joint("joint_armature", &config.joint_armature, 0.0)?,
-            None => own,
-        };
+        let base = config.joint_armature.clone().unwrap_or(own);
         let delay_slots = drives::delay_slots(config.torque_delay_s, config.period_s);
         let armature: Vec<f64> = base.iter().zip(&scale).map(|(a, s)| a * s).collect();
         plant.set_armature(&armature)?;

@@ -78,6 +78,11 @@ impl PreparedTask {
     ) -> Result<Self, TaskError> {
         validate(&spec)?;
         let model = build_model(&spec)?;
+        // the world's per-joint values against the arm they are for
+        spec.environment
+            .sim
+            .check_joints(model.dof())
+            .map_err(|e| spec.invalid("environment.sim", e))?;
         cache.learn(&spec)?;
         let q = start_guess(&spec, &model)?;
         for i in 0..spec.phases.len() {

@@ -312,6 +312,28 @@ pub struct PositionServo {
 }
 
 impl SimSpec {
+    /// Check that every per-joint list has `n` entries (the arm's joints), in the order the
+    /// simulator reads them.
+    pub fn check_joints(&self, n: usize) -> eda::Result<()> {
+        let lists = [
+            ("joint_viscous_friction", &self.joint_viscous_friction),
+            ("joint_coulomb_friction", &self.joint_coulomb_friction),
+            ("joint_stribeck_friction", &self.joint_stribeck_friction),
+            ("armature_scale", &self.armature_scale),
+            ("joint_armature", &self.joint_armature),
+        ];
+        for (key, v) in lists {
+            if let Some(v) = v.as_ref().filter(|v| v.len() != n) {
+                return Err(eda::Error::DimensionMismatch {
+                    what: format!("sim {key}"),
+                    got: v.len(),
+                    expected: n,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Check the values: 1 to 1000 substeps, non-negative friction and noise, a positive
     /// Coulomb velocity, and the servo's own values.
     pub fn validate(&self) -> eda::Result<()> {
