@@ -1,6 +1,7 @@
-//! A task file through the parser and every static check (`eda_task::check`: validation, the
-//! model and tools, every phase's controller and trajectories). Errors are fine; a panic, an
-//! abort or unbounded memory is a bug.
+//! A task file through the parser and every check a back end makes before it runs
+//! (`eda_task::PreparedTask::new` for a network robot: validation, the model and tools, every
+//! DMP term, every phase's controller and trajectories, every phase's loop). Errors are fine; a
+//! panic, an abort or unbounded memory is a bug.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -10,6 +11,6 @@ fuzz_target!(|bytes: &[u8]| {
         return;
     };
     if let Ok(spec) = eda_task::TaskSpec::from_toml(text, "fuzz.toml") {
-        let _ = eda_task::check(&spec);
+        let _ = eda_task::PreparedTask::new(spec, eda_task::Backend::NETWORK);
     }
 });

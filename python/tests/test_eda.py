@@ -125,10 +125,25 @@ def test_bad_inputs_raise_and_never_crash():
         eda.Dmp.learn(np.arange(3.0), np.zeros((3, 2)))
     bad = (REPO / "crates/eda-cli/tests/corpus/tasks/stiffness-1e12.toml")
     with pytest.raises(eda.EdaError, match="stiffness") as e:
-        eda.Task.load(bad).check()
+        eda.Task.load(bad)
     assert "stiffness-1e12.toml" in str(e.value)
     with pytest.raises(eda.EdaError, match="duraton_s"):
         eda.Task.from_toml('name = "x"\n[robot]\n[[phases]]\nname = "p"\nduraton_s = 1.0\n')
+
+
+def test_every_corpus_task_is_refused_with_eda_checks_message():
+    # the Python Task is prepared by the same constructor as every back end: each bad task file
+    # of the corpus is refused (at load, or at check where the arm's start decides) with the
+    # message `eda check` gives
+    corpus = sorted((REPO / "crates/eda-cli/tests/corpus/tasks").glob("*.toml"))
+    assert len(corpus) >= 30
+    for f in corpus:
+        cli = subprocess.run([eda_cli(), "check", str(f)], capture_output=True, text=True)
+        assert cli.returncode == 2, f.name
+        expected = cli.stderr.splitlines()[0].removeprefix("error: ")
+        with pytest.raises(eda.EdaError) as e:
+            eda.Task.load(f).check()
+        assert str(e.value).splitlines()[0] == expected, f.name
 
 
 def test_primitives_sum_into_the_papers_task_1_trajectory():

@@ -29,10 +29,10 @@ pub struct SimRobotArgs {
     /// How long to stay in COMMANDING_ACTIVE (s).
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     active_s: f64,
-    /// The robot application's client command mode: torque or position (wrench is refused:
-    /// not simulated); default the task's actuation's.
-    #[arg(long)]
-    mode: Option<String>,
+    /// The robot application's client command mode (wrench is refused: not simulated);
+    /// default the task's actuation's.
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
     /// Start at this joint configuration (rad, comma-separated) instead of the task's
     /// settled start.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
@@ -40,6 +40,17 @@ pub struct SimRobotArgs {
     /// Write the session's log (one row per cycle) into this folder.
     #[arg(long, default_value = "out/sim-robot")]
     out: PathBuf,
+}
+
+/// FRI's client command modes, as `--mode` names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Mode {
+    /// Joint torques (beside the joint positions the drives hold).
+    Torque,
+    /// Joint positions.
+    Position,
+    /// A Cartesian wrench (not simulated: refused).
+    Wrench,
 }
 
 /// `eda sim-robot`: exit 1 when a limit stopped the robot or no client ever answered.
@@ -50,18 +61,13 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
             a.active_s
         )));
     }
-    let mode = match a.mode.as_deref() {
+    let mode = match a.mode {
         None => None,
-        Some("torque") => Some(ClientCommandMode::Torque),
-        Some("position") => Some(ClientCommandMode::Position),
-        Some("wrench") => {
+        Some(Mode::Torque) => Some(ClientCommandMode::Torque),
+        Some(Mode::Position) => Some(ClientCommandMode::Position),
+        Some(Mode::Wrench) => {
             return Err(Failure::Input(anyhow!(
                 "--mode wrench: the WRENCH client command mode is not simulated; use torque or position"
-            )))
-        }
-        Some(other) => {
-            return Err(Failure::Input(anyhow!(
-                "--mode '{other}': expected torque or position"
             )))
         }
     };

@@ -142,6 +142,8 @@ class Controller:
         """The torque (N·m)."""
 
 class Task:
+    """A task file prepared for eda's simulator by the constructor every back end uses:
+    `load` and `from_toml` raise EdaError on any value a run would refuse before it starts."""
     @staticmethod
     def load(path: Path) -> "Task": ...
     @staticmethod
