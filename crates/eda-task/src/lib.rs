@@ -6,11 +6,16 @@
 //!
 //! - [`schema`] and [`scene`]: the file as values (strict: an unknown key is an error);
 //!   [`load`]: reading it, with errors that name the file, line and key;
-//! - [`validate`]: every check that needs no building;
+//! - [`validate`]: every check that needs no building; [`PreparedTask::new`]: the one
+//!   constructor every back end's task goes through (validated, built, learned, its loops
+//!   checked for its [`Backend`]);
 //! - [`build`]: the model with tool frames, virtual trajectories and each phase's controller;
 //!   [`TaskCache`] learns each DMP term once per run, before a real robot commands;
 //! - [`runner`]: [`run_phases`](runner::run_phases) on any robot, [`settle`](runner::settle),
-//!   and the [`World`](runner::World) hooks through which a simulator adds tools and ink;
+//!   and the [`World`] hooks through which a simulator adds tools and ink (the options of a
+//!   run, its outcome's types and the hooks each in a module of their own, so that the
+//!   runner, the session's approach and hold, and the streamed logs import none of each other
+//!   in a loop);
 //! - [`metrics`] and [`record`]: figures of each phase and the [`RunRecord`] of a run.
 //!
 //! It never sees a simulator type or a socket: `eda-sim` runs tasks on its simulated arm,
@@ -46,6 +51,8 @@ pub mod goals;
 pub mod load;
 mod logs;
 pub mod metrics;
+mod options;
+mod outcome;
 mod prepared;
 pub mod record;
 pub mod runner;
@@ -56,6 +63,7 @@ mod session;
 pub mod stability;
 pub mod validate;
 mod validate_gains;
+mod world;
 
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use load::TaskError;

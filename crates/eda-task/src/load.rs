@@ -62,6 +62,27 @@ pub(crate) fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -
     }
 }
 
+/// A number for a message: plain when moderate, in exponent form when huge or tiny.
+pub(crate) fn num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Every entry of `v` (the value of `key`) finite.
+pub(crate) fn finite(spec: &TaskSpec, key: &str, v: &[f64]) -> Result<(), TaskError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(invalid(
+            spec,
+            key.into(),
+            format!("entry {i} is {}, not a finite number", v[i]),
+        )),
+    }
+}
+
 /// The largest task file read (16 MiB; the paper's are 3 kB).
 pub const MAX_TASK_BYTES: u64 = 16 << 20;
 

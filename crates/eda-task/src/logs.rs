@@ -10,9 +10,14 @@ use eda::robot::Robot;
 use eda::run::{Log, LogStream};
 
 use crate::load::{invalid, TaskError};
-use crate::runner::TaskOptions;
+use crate::options::TaskOptions;
 use crate::schema::TaskSpec;
-use crate::session::{APPROACH_LOG, HOLD_LOG};
+
+/// The file beside the task's log that the approach streams to.
+pub const APPROACH_LOG: &str = "approach.csv";
+
+/// The file beside the task's log that the hold streams to.
+pub const HOLD_LOG: &str = "hold.csv";
 
 /// Write the streamed log's last rows (`path` its file).
 pub(crate) fn finish_stream(

@@ -5,14 +5,12 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
 use eda::control::{Controller, Guarded, Limits, PositionActuated, PositionActuation};
 use eda::primitives::Primitive;
 use eda::robot::{Fault, Robot};
-use eda::run::{run, Log, LogStream, RunOptions, TickCounter};
+use eda::run::{run, Log, LogStream, RunOptions};
 use eda::Model;
 use nalgebra::Vector3;
 
@@ -20,172 +18,15 @@ use crate::build::{build_controller, build_trajectory};
 use crate::dmp_term::{DrawnPath, TaskCache};
 use crate::load::{invalid, TaskError};
 use crate::logs::{finish_stream, fit_log, last_state, open_stream, remove_side_logs};
+pub use crate::logs::{APPROACH_LOG, HOLD_LOG};
 use crate::metrics::phase_metrics;
+pub use crate::options::{Notices, Progress, TaskOptions, STOP_DAMPING_NMS_PER_RAD};
+pub use crate::outcome::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
 use crate::prepared::PreparedTask;
-use crate::schema::{Actuation, PhaseSpec, TaskSpec, TermSpec};
-use crate::session::{approach, run_hold};
-pub use crate::session::{
-    plan_approach, ApproachPlan, HoldResult, APPROACH_LOG, HOLD_LOG, MAX_APPROACH_S,
-};
-
-/// How to run a task.
-#[derive(Clone, Debug)]
-pub struct TaskOptions {
-    /// Multiply every phase duration by this (< 1 for short test runs; phases of a shortened
-    /// run that start away from their virtual trajectory are bridged over 0.5 s).
-    pub time_scale: f64,
-    /// Where to show how far the run has got (read by another thread).
-    pub progress: Option<Arc<Progress>>,
-    /// When this becomes true (a signal handler sets it), the run stops before its next tick:
-    /// the robot gets [`STOP_DAMPING_NMS_PER_RAD`] of joint damping alone for `stop_ramp_s`
-    /// (not logged), and the run ends with [`Fault::Interrupted`], its log kept.
-    pub stop: Option<Arc<AtomicBool>>,
-    /// How long the damping-only command lasts after a stop (s).
-    pub stop_ramp_s: f64,
-    /// Write the log's rows to this file as the run goes, flushed every `stream_every_s` of
-    /// robot time (a killed process leaves a valid CSV up to there).
-    pub log_path: Option<PathBuf>,
-    /// Robot time between two flushes of the streamed log (s).
-    pub stream_every_s: f64,
-    /// After the last phase, keep commanding its final impedance (every reference held where it
-    /// ended) for up to this long (s), until the robot ends the session or the run is stopped
-    /// (0: end with the last phase).
-    pub hold_s: f64,
-    /// Stop when phase 0 has started, before its first tick: all that a run does before it
-    /// (the settle, the approach, phase 0's checks) and nothing after (`eda check`; nothing is
-    /// written).
-    pub stop_before_phases: bool,
-    /// Told what the run is about to do that the task file does not say (the approach).
-    pub notices: Option<Notices>,
-}
-
-/// A callback for messages to a person, called from the run's thread between ticks.
-#[derive(Clone)]
-pub struct Notices(pub Arc<dyn Fn(&str) + Send + Sync>);
-
-impl std::fmt::Debug for Notices {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Notices(..)")
-    }
-}
-
-/// The joint damping (N·m·s/rad, every joint) commanded alone for `stop_ramp_s` after a run is
-/// stopped from outside, before the session ends: the arm is slowed, not pushed.
-pub const STOP_DAMPING_NMS_PER_RAD: f64 = 5.0;
-
-impl TaskOptions {
-    /// Phase durations scaled by `time_scale`; no progress display, no stop flag, no stream;
-    /// a 0.2 s damping ramp after a stop, flushes every 0.1 s of robot time when streaming.
-    pub fn scaled(time_scale: f64) -> Self {
-        Self {
-            time_scale,
-            progress: None,
-            stop: None,
-            stop_ramp_s: 0.2,
-            log_path: None,
-            stream_every_s: 0.1,
-            hold_s: 0.0,
-            stop_before_phases: false,
-            notices: None,
-        }
-    }
-}
-
-/// How far a task's run has got, for a display on another thread: the phase running and the
-/// control ticks done in it. The control loop only stores into atomics (no lock, no
-/// allocation).
-#[derive(Debug)]
-pub struct Progress {
-    /// The phase running ([`Progress::SETTLING`] before the first).
-    pub phase: AtomicUsize,
-    /// Ticks done in the phase running.
-    pub ticks: TickCounter,
-}
-
-impl Progress {
-    /// The value of `phase` before the first phase starts.
-    pub const SETTLING: usize = usize::MAX;
-}
-
-impl Default for Progress {
-    fn default() -> Self {
-        Self {
-            phase: AtomicUsize::new(Self::SETTLING),
-            ticks: TickCounter::default(),
-        }
-    }
-}
-
-impl Default for TaskOptions {
-    fn default() -> Self {
-        Self::scaled(1.0)
-    }
-}
-
-/// The outcome of one phase.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PhaseResult {
-    /// The phase's name.
-    pub name: String,
-    /// Robot time at its start and end (s).
-    pub span_s: (f64, f64),
-    /// Rows of the log belonging to it.
-    pub rows: (usize, usize),
-    /// Named figures (units in the names).
-    pub metrics: BTreeMap<String, f64>,
-}
-
-/// What a run needs from the world around the robot beyond the [`Robot`] trait, at fixed
-/// points of [`run_phases`] and [`settle`]: the simulator mounts each phase's tool and keeps its
-/// canvas; a real robot has nothing to add (`()`: every hook does nothing), like rapier's
-/// `PhysicsHooks` for `()`. Per-tick signals (a contact force, say) are the robot's own
-/// ([`Robot::signal_quantities`]), so no hook runs between two ticks of a phase.
-pub trait World<R: ?Sized> {
-    /// The robot's configuration now (rad), when the world knows it between ticks without a
-    /// read (the simulator does); otherwise a phase is built from the last measured one.
-    fn configuration(&self, _robot: &R) -> Option<Vec<f64>> {
-        None
-    }
-    /// Before phase `index` starts (and before the settle, with phase 0): mount the phase's
-    /// tool (`phase.tool`, a name of `robot.tools`).
-    fn begin_phase(&mut self, _robot: &mut R, _index: usize, _phase: &PhaseSpec) {}
-    /// Right after phase `index` ended, between two ticks: record what only the world knows
-    /// now (cheap; figures come in `finish`).
-    fn end_phase(&mut self, _robot: &R, _index: usize) {}
-    /// After the run: add the world's figures to the phases' metrics.
-    fn finish(&mut self, _run: &mut PhasesRun) {}
-}
-
-impl<R: ?Sized> World<R> for () {}
-
-/// What running a task's phases on a robot produced.
-#[derive(Debug)]
-pub struct PhasesRun {
-    /// One row per control tick of every phase.
-    pub log: Log,
-    /// Per phase.
-    pub phases: Vec<PhaseResult>,
-    /// The fault that ended the run early, with its robot time.
-    pub fault: Option<(Fault, f64)>,
-    /// Why a phase was refused at its start after the robot had moved (the fault is then
-    /// [`Fault::PhaseRefused`]): the refusal's message, naming the key.
-    pub refusal: Option<String>,
-    /// The DMP terms' demonstrations and reproductions (world x, y in m), in the order the
-    /// phases built them.
-    pub paths: Vec<DrawnPath>,
-    /// How many of `paths` had been built by the end of each phase run.
-    pub paths_after_phase: Vec<usize>,
-    /// Ink on the canvas at the end of each phase (world x, y in m), from the world.
-    pub ink_after_phase: Vec<Vec<[f64; 2]>>,
-    /// The approach run before phase 0, when there was one.
-    pub approach: Option<ApproachPlan>,
-    /// The approach's log (the columns of `log`), when there was one.
-    pub approach_log: Option<Log>,
-    /// The hold after the last phase, when there was one.
-    pub hold: Option<HoldResult>,
-    /// The hold's log (the columns of `log`), when there was one.
-    pub hold_log: Option<Log>,
-}
+use crate::schema::{Actuation, TaskSpec, TermSpec};
+use crate::session::{approach, damp, run_hold};
+pub use crate::session::{plan_approach, MAX_APPROACH_S};
+pub use crate::world::World;
 
 /// What [`run_phases`] does before phase `i`'s first tick, the robot at `q`: build the
 /// phase's controller and check that its virtual trajectory starts near the robot (the
@@ -338,24 +179,6 @@ pub fn run_phases<R: Robot, W: World<R>>(
     Ok(run)
 }
 
-impl PhasesRun {
-    fn empty() -> Self {
-        Self {
-            log: Log::default(),
-            phases: Vec::new(),
-            fault: None,
-            refusal: None,
-            paths: Vec::new(),
-            paths_after_phase: Vec::new(),
-            ink_after_phase: Vec::new(),
-            approach: None,
-            approach_log: None,
-            hold: None,
-            hold_log: None,
-        }
-    }
-}
-
 /// Which phase [`run_phase`] runs, from where: the previous phase's last measured q and q̇
 /// estimate, and the stream of the task's log.
 struct PhaseTicks<'a> {
@@ -451,27 +274,6 @@ fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [
             }
         }
     }
-}
-
-/// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being
-/// answered, and slows), not logged.
-pub(crate) fn damp<R: Robot>(
-    spec: &TaskSpec,
-    model: &Model,
-    robot: &mut Guarded<R>,
-    ramp_s: f64,
-) -> Result<(), TaskError> {
-    if ramp_s.is_nan() || ramp_s <= 0.0 {
-        return Ok(());
-    }
-    let mut c = Controller::new(model.clone());
-    let b = nalgebra::DMatrix::identity(model.dof(), model.dof()) * STOP_DAMPING_NMS_PER_RAD;
-    c.add_joint_damping(b)
-        .map_err(|e| invalid(spec, "stop".into(), e))?;
-    let mut scratch = Log::for_run(&c, robot);
-    let opts = RunOptions::new(ramp_s, 0, spec.velocity_filter_alpha);
-    run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "stop".into(), e))?;
-    Ok(())
 }
 
 /// Settle `robot`, standing at the home posture, at the first virtual pose of phase 0 with

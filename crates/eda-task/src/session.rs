@@ -9,49 +9,17 @@ use nalgebra::Vector3;
 
 use crate::dmp_term::TaskCache;
 use crate::load::{invalid, TaskError};
-use crate::logs::{finish_stream, last_state, side_stream};
-use crate::runner::{damp, TaskOptions, World};
+use crate::logs::{finish_stream, last_state, side_stream, APPROACH_LOG, HOLD_LOG};
+use crate::options::{TaskOptions, STOP_DAMPING_NMS_PER_RAD};
+use crate::outcome::{ApproachPlan, HoldResult};
 use crate::schema::{Approach, TaskSpec};
-
-/// The move from where the robot stands to phase 0's first virtual pose (`robot.approach`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ApproachPlan {
-    /// How far the first virtual position is from the measured one (m).
-    pub position_m: f64,
-    /// How far the first orientation reference is (rad).
-    pub angle_rad: f64,
-    /// How far the first joint reference is (rad, the largest joint).
-    pub joint_rad: f64,
-    /// The minimum-jerk move's duration (s).
-    pub duration_s: f64,
-    /// The hold at the start before phase 0 (s).
-    pub hold_s: f64,
-}
+use crate::world::World;
 
 /// The longest approach (s): a robot farther than this from its task's start is refused.
 pub const MAX_APPROACH_S: f64 = 120.0;
 
 /// Peak over mean speed of a minimum-jerk move (15/8).
 const MINIMUM_JERK_PEAK: f64 = 1.875;
-
-impl std::fmt::Display for ApproachPlan {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "approach: phase 0 starts {:.3} m, {:.3} rad (orientation), {:.3} rad (joints) away from the measured pose; a minimum-jerk move there over {:.2} s, then {:.2} s of hold",
-            self.position_m, self.angle_rad, self.joint_rad, self.duration_s, self.hold_s
-        )
-    }
-}
-
-/// How the hold after the last phase ended.
-#[derive(Clone, Debug, PartialEq)]
-pub struct HoldResult {
-    /// How long it held (s).
-    pub duration_s: f64,
-    /// Why it ended: the robot ended the session, `hold_s` elapsed, a stop, or a fault.
-    pub ended: String,
-}
 
 /// The approach phase 0 needs from q (`robot.approach = "move"`, no `bridge_s` on phase 0,
 /// a start beyond phase 0's bounds), or `None`; an approach longer than [`MAX_APPROACH_S`] is
@@ -89,12 +57,6 @@ pub fn plan_approach(
     }
     Ok(Some(plan))
 }
-
-/// The file beside the task's log that the approach streams to.
-pub const APPROACH_LOG: &str = "approach.csv";
-
-/// The file beside the task's log that the hold streams to.
-pub const HOLD_LOG: &str = "hold.csv";
 
 /// An approach that ran: its plan, the fault that stopped it (with its robot time), and its
 /// log (the task log's columns; streamed to [`APPROACH_LOG`] beside the task's log).
@@ -219,4 +181,25 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
         *start_q = q;
     }
     Ok(Some(ran))
+}
+
+/// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being
+/// answered, and slows), not logged.
+pub(crate) fn damp<R: Robot>(
+    spec: &TaskSpec,
+    model: &Model,
+    robot: &mut Guarded<R>,
+    ramp_s: f64,
+) -> Result<(), TaskError> {
+    if ramp_s.is_nan() || ramp_s <= 0.0 {
+        return Ok(());
+    }
+    let mut c = Controller::new(model.clone());
+    let b = nalgebra::DMatrix::identity(model.dof(), model.dof()) * STOP_DAMPING_NMS_PER_RAD;
+    c.add_joint_damping(b)
+        .map_err(|e| invalid(spec, "stop".into(), e))?;
+    let mut scratch = Log::for_run(&c, robot);
+    let opts = RunOptions::new(ramp_s, 0, spec.velocity_filter_alpha);
+    run(robot, &mut c, &opts, &mut scratch).map_err(|e| invalid(spec, "stop".into(), e))?;
+    Ok(())
 }

@@ -4,7 +4,7 @@
 use eda::dmp::MAX_BASIS;
 use eda::Model;
 
-use crate::load::{invalid, TaskError};
+use crate::load::{finite, invalid, num, TaskError};
 use crate::schema::{CheckSpec, DmpTermSpec, PhaseSpec, TaskSpec, TermSpec};
 
 /// The longest phase or settle (s) a run accepts (its log is kept in memory).
@@ -17,13 +17,7 @@ pub const CONTROL_PERIOD_RANGE_S: (f64, f64) = (1e-5, 0.1);
 /// 0.5 GB at this count).
 pub const MAX_TICKS: f64 = 1e6;
 
-/// The largest stiffness entries a task may give: translational (N/m) and rotational or joint
-/// (N·m/rad), twenty and thirty times KUKA's own Cartesian impedance limits (5000 N/m, 300
-/// N·m/rad). Beyond them no arm is stable at the control periods eda accepts.
-pub const MAX_STIFFNESS: (f64, f64) = (1e5, 1e4);
-
-/// The largest damping entries: translational (N·s/m) and rotational or joint (N·m·s/rad).
-pub const MAX_DAMPING: (f64, f64) = (1e4, 1e3);
+pub use crate::validate_gains::{MAX_DAMPING, MAX_STIFFNESS};
 
 /// The longest task name (it names the output folder).
 pub const MAX_NAME_LEN: usize = 100;
@@ -204,15 +198,6 @@ fn check_name(spec: &TaskSpec) -> Result<(), TaskError> {
     Ok(())
 }
 
-/// A number for a message: plain when moderate, in exponent form when huge or tiny.
-pub(crate) fn num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
 /// A duration: finite, positive, at most [`MAX_PHASE_S`].
 fn duration(spec: &TaskSpec, key: &str, v: f64) -> Result<(), TaskError> {
     if v.is_finite() && v > 0.0 && v <= MAX_PHASE_S {
@@ -223,17 +208,6 @@ fn duration(spec: &TaskSpec, key: &str, v: f64) -> Result<(), TaskError> {
             key.into(),
             format!("{} s must be positive and at most {MAX_PHASE_S} s", num(v)),
         ))
-    }
-}
-
-pub(crate) fn finite(spec: &TaskSpec, key: &str, v: &[f64]) -> Result<(), TaskError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(invalid(
-            spec,
-            key.into(),
-            format!("entry {i} is {}, not a finite number", v[i]),
-        )),
     }
 }
 

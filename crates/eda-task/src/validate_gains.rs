@@ -1,9 +1,16 @@
 //! A phase's gains within their documented maxima ([`MAX_STIFFNESS`], [`MAX_DAMPING`]), each
 //! damping given once (as a gain or a damping ratio), the orientation references' angles finite.
 
-use crate::load::{invalid, TaskError};
+use crate::load::{finite, invalid, num, TaskError};
 use crate::schema::{Gain, PhaseSpec, TaskSpec};
-use crate::validate::{finite, num, MAX_DAMPING, MAX_STIFFNESS};
+
+/// The largest stiffness entries a task may give: translational (N/m) and rotational or joint
+/// (N·m/rad), twenty and thirty times KUKA's own Cartesian impedance limits (5000 N/m, 300
+/// N·m/rad). Beyond them no arm is stable at the control periods eda accepts.
+pub const MAX_STIFFNESS: (f64, f64) = (1e5, 1e4);
+
+/// The largest damping entries: translational (N·s/m) and rotational or joint (N·m·s/rad).
+pub const MAX_DAMPING: (f64, f64) = (1e4, 1e3);
 
 /// Every gain of phase `i` within its documented maximum, every damping given once.
 pub(crate) fn check_gains(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError> {
