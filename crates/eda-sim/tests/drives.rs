@@ -54,12 +54,10 @@ fn position_actuation_refuses_a_torque_delay_and_the_ideal_source_a_torque_lag()
     // lagging servo holds the arm differently from a prompt one
     let run = |sim: &str| {
         let spec = hold("position", sim);
-        eda_sim::prepare(spec.clone())
-            .and_then(|mut t| eda_sim::check_task(&mut t))
-            .unwrap();
-        let run = eda_sim::prepare(spec.clone())
-            .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-            .unwrap();
+        // one prepared task, checked (its settle kept) and then run
+        let mut task = eda_sim::prepare(spec.clone()).unwrap();
+        eda_sim::check_task(&mut task).unwrap();
+        let run = eda_sim::run_task(&task, &TaskOptions::default()).unwrap();
         assert!(run.fault.is_none(), "{:?}", run.fault);
         run.log
             .values(eda::log::Quantity::JointPosition(1))

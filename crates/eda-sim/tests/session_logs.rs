@@ -126,12 +126,10 @@ fn a_later_phase_refused_at_its_start_ends_the_run_with_what_ran() {
     spec.phases.push(far);
     spec.checks.clear();
     // check sees phase 0 only: phase 1 starts where phase 0 ends
-    eda_sim::prepare(spec.clone())
-        .and_then(|mut t| eda_sim::check_task(&mut t))
-        .unwrap();
-    let run = eda_sim::prepare(spec.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
+    // one prepared task, checked (its settle kept) and then run
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    eda_sim::check_task(&mut task).unwrap();
+    let run = eda_sim::run_task(&task, &TaskOptions::default()).unwrap();
     let Some((Fault::PhaseRefused { phase: 1 }, t)) = run.fault else {
         panic!("{:?}", run.fault);
     };
