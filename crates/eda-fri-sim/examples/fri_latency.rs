@@ -28,10 +28,10 @@ fn session(seconds: f64, realtime: bool, busy_poll: bool) {
         "/../../tasks/task1_submovements.toml"
     );
     let spec = TaskSpec::from_file(path).expect("task 1");
-    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
-    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
-    let model = task_spec.model().clone();
-    let sim = simulator(&task_spec, &q0).expect("simulator");
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task).unwrap();
+    let model = task.model().clone();
+    let sim = simulator(&task, &q0).expect("simulator");
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         busy_poll,

@@ -12,7 +12,7 @@ use eda_fri::SessionReport;
 use eda_sim::task::{simulator, start_configuration};
 use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
 use eda_task::runner::{PhasesRun, TaskOptions, World};
-use eda_task::{Backend, PreparedTask, TaskError, TaskRun};
+use eda_task::{PreparedTask, TaskError, TaskRun};
 
 use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
 
@@ -110,10 +110,7 @@ pub fn run_task_over_fri_sim_with(
     client_options: &ClientOptions,
 ) -> Result<FriSimTaskRun, FriTaskError> {
     // the client's task, checked for a network robot before anything is bound or simulated
-    let mut task = match task.backend() {
-        Backend::Simulator => task.for_backend(Backend::NETWORK)?,
-        _ => task,
-    };
+    let mut task = task.for_robot()?;
     let settled = start_configuration(&mut task)?;
     let (spec, model) = (task.spec(), task.model());
     let q0 = match &side.start_q {

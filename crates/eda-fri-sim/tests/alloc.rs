@@ -19,10 +19,10 @@ fn the_fri_control_tick_allocates_nothing() {
     );
     let mut spec = TaskSpec::from_file(path).unwrap();
     spec.control_period_s = 0.003;
-    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
-    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
-    let model = task_spec.model().clone();
-    let sim = simulator(&task_spec, &q0).unwrap();
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task).unwrap();
+    let model = task.model().clone();
+    let sim = simulator(&task, &q0).unwrap();
     let mut client = FriRobot::bind(FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         period_s: 0.003,

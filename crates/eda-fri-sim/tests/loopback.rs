@@ -247,9 +247,9 @@ fn a_command_mode_mismatch_is_refused_before_commanding() {
     s.phases[0].duration_s = 0.5;
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let model = eda_task::build::build_model(&s).unwrap();
-    let mut task_s = eda_sim::prepare(s.clone()).unwrap();
-    let q0 = eda_sim::task::start_configuration(&mut task_s).unwrap();
-    let sim = eda_sim::task::simulator(&task_s, &q0).unwrap();
+    let mut prepared = eda_sim::prepare(s.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut prepared).unwrap();
+    let sim = eda_sim::task::simulator(&prepared, &q0).unwrap();
     let mut client = eda_fri::FriRobot::bind(eda_fri::FriConfig {
         bind: "127.0.0.1:0".parse().unwrap(),
         joints: model.dof(),

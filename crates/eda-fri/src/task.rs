@@ -9,7 +9,7 @@ use eda::robot::Robot;
 use eda_task::record::task_run;
 use eda_task::runner::{guarded, position_actuated, run_phases, PhasesRun};
 use eda_task::schema::{Actuation, TaskSpec};
-use eda_task::{Backend, PreparedTask, TaskCache, TaskError, TaskOptions, TaskRun, World};
+use eda_task::{PreparedTask, TaskCache, TaskError, TaskOptions, TaskRun, World};
 
 use crate::protocol::ClientCommandMode;
 use crate::{FriConfig, FriRobot, SessionReport};
@@ -82,17 +82,14 @@ pub struct FriTask {
 
 impl FriTask {
     /// Bind the client to `addr` (the robot sends there) for `task`. A task prepared for the
-    /// simulator is prepared again for a network robot ([`Backend::NETWORK`]): its loops
-    /// checked with a period of delay, before any socket is opened.
+    /// simulator is prepared again for a network robot ([`PreparedTask::for_robot`]): its
+    /// loops checked with a period of delay, before any socket is opened.
     pub fn bind(
         task: PreparedTask,
         addr: SocketAddr,
         options: ClientOptions,
     ) -> Result<Self, FriTaskError> {
-        let task = match task.backend() {
-            Backend::Simulator => task.for_backend(Backend::NETWORK)?,
-            _ => task,
-        };
+        let task = task.for_robot()?;
         let spec = task.spec();
         let client = FriRobot::bind(FriConfig {
             bind: addr,
@@ -113,11 +110,6 @@ impl FriTask {
     /// The address the client listens on.
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.client.local_addr()
-    }
-
-    /// The task it runs.
-    pub fn task(&self) -> &PreparedTask {
-        &self.task
     }
 
     /// Wait for COMMANDING_ACTIVE, then run every phase from the measured pose, torque- or

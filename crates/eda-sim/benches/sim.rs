@@ -93,10 +93,10 @@ fn bench(c: &mut Criterion) {
     });
     // what a phase change costs between two ticks on a real robot: building the erase phase's
     // controller (a reversed DMP and an oscillation) with the task's DMPs prepared, and without
-    let mut task_spec = eda_sim::prepare(spec.clone()).unwrap();
-    let q0 = eda_sim::task::start_configuration(&mut task_spec).unwrap();
-    let model = task_spec.model().clone();
-    let mut cache = task_spec.cache().clone();
+    let mut task = eda_sim::prepare(spec.clone()).unwrap();
+    let q0 = eda_sim::task::start_configuration(&mut task).unwrap();
+    let model = task.model().clone();
+    let mut cache = task.cache().clone();
     g.bench_function("build_erase_controller_prepared", |b| {
         b.iter(|| {
             let c = phase_controller(&spec, &model, 1, &q0, &mut cache);

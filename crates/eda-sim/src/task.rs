@@ -86,10 +86,18 @@ pub fn simulator(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> 
 /// arm settles from `home_q_rad` at phase 0's first virtual pose (the task's cache's settle
 /// for the same inputs when it holds one; this one is kept there).
 pub fn start_configuration(task: &mut PreparedTask) -> Result<Vec<f64>, TaskError> {
+    on_own_cache(task, start_in)
+}
+
+/// `f` on the task with its own cache (taken out while `f` runs, then put back).
+fn on_own_cache<T>(
+    task: &mut PreparedTask,
+    f: impl FnOnce(&PreparedTask, &mut TaskCache) -> T,
+) -> T {
     let mut cache = std::mem::take(task.cache_mut());
-    let q = start_in(task, &mut cache);
+    let out = f(task, &mut cache);
     *task.cache_mut() = cache;
-    q
+    out
 }
 
 /// [`start_configuration`] with `cache` (the task's own, or a clone of it).
@@ -157,10 +165,7 @@ pub fn run_task_cached(
     task: &mut PreparedTask,
     options: &TaskOptions,
 ) -> Result<TaskRun, TaskError> {
-    let mut cache = std::mem::take(task.cache_mut());
-    let run = run_in(task, options, &mut cache);
-    *task.cache_mut() = cache;
-    run
+    on_own_cache(task, |task, cache| run_in(task, options, cache))
 }
 
 fn run_in(

@@ -4,7 +4,7 @@
 //! term learned, every phase's controller built at the start guess, and, for a robot with a
 //! live session, every phase's sampled loop checked with that robot's delay. What is left to
 //! refuse depends on where the arm stands (a simulated settle, a measured pose: the approach,
-//! phase 0's start bounds), and is refused before the first command.
+//! phase 0's start bounds), and is refused before the task's first tick.
 
 use eda::Model;
 
@@ -132,11 +132,13 @@ impl PreparedTask {
         &mut self.cache
     }
 
-    /// The same task prepared for another back end (its loop checked with that one's delay).
-    pub fn for_backend(self, backend: Backend) -> Result<Self, TaskError> {
-        if backend == self.backend {
-            return Ok(self);
+    /// This task for a robot with a live session: itself when it was prepared for one,
+    /// otherwise prepared again for [`Backend::NETWORK`] (its loops checked with a period of
+    /// delay; the learned DMP terms reused).
+    pub fn for_robot(self) -> Result<Self, TaskError> {
+        match self.backend {
+            Backend::Simulator => Self::with_cache(self.spec, Backend::NETWORK, self.cache),
+            Backend::Robot { .. } => Ok(self),
         }
-        Self::with_cache(self.spec, backend, self.cache)
     }
 }
