@@ -39,6 +39,9 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
         if let Some(line) = stability {
             println!("  {line}");
         }
+        for line in unmeasured_checks(spec) {
+            println!("  warning: {line}");
+        }
         if let Some(plan) = approach {
             println!("  in simulation, from its start: {plan}");
         }
@@ -131,4 +134,28 @@ fn approach_from(task: &PreparedTask, q: &[f64]) -> Result<String, Failure> {
             }
         },
     )
+}
+
+/// The task's checks on a metric their phase will not report in simulation, each in a line
+/// naming what the metric needs (such a check fails as "not measured").
+pub fn unmeasured_checks(spec: &eda_task::TaskSpec) -> Vec<String> {
+    let mut lines = Vec::new();
+    for (k, c) in spec.checks.iter().enumerate() {
+        let Some(i) = spec.phases.iter().position(|p| p.name == c.phase) else {
+            continue;
+        };
+        let Some(named) = eda_task::metrics::lookup(&c.metric) else {
+            continue;
+        };
+        if !named.metric.needs.met_by(spec, i, true) {
+            lines.push(format!(
+                "checks[{k}] ('{}'): phase '{}' reports no {} (it needs {}), so the check fails as not measured",
+                c.claim,
+                c.phase,
+                c.metric,
+                named.metric.needs.text()
+            ));
+        }
+    }
+    lines
 }

@@ -11,6 +11,7 @@ mod calibrate_cmd;
 mod check_cmd;
 mod fri_cmd;
 mod learn_cmd;
+mod metrics_cmd;
 mod model_cmd;
 mod output;
 mod plot_cmd;
@@ -53,6 +54,9 @@ enum Command {
     /// Which of the simulated arm's parameters move a task's predicted tracking error: each
     /// group ± a step about its nominal value.
     Sensitivity(sensitivity_cmd::SensitivityArgs),
+    /// List the metrics a phase can report (what checks and `eda tune` can name), or which
+    /// ones each phase of a task file reports.
+    Metrics(metrics_cmd::MetricsArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -99,6 +103,7 @@ fn main() -> ExitCode {
         Command::Tune(args) => tune_cmd::tune(&args),
         Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
         Command::Sensitivity(args) => sensitivity_cmd::sensitivity(&args),
+        Command::Metrics(args) => metrics_cmd::metrics(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

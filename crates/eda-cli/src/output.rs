@@ -8,11 +8,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
-use eda::robot::Fault;
-use eda_task::runner::{Progress, APPROACH_LOG, HOLD_LOG};
-use eda_task::{Actuation, TaskError, TaskRun, TaskSpec};
+use eda_task::runner::Progress;
+use eda_task::{Actuation, RunDir, RunFile, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde_json::json;
 
 use crate::Failure;
 
@@ -143,10 +141,13 @@ impl RunProgress {
 }
 
 /// The folder of run `name` in `out`, created, with no log of an earlier run left in it.
-pub fn run_dir(out: &Path, name: &str) -> anyhow::Result<PathBuf> {
-    let dir = out.join(name);
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    Ok(dir)
+pub fn run_dir(out: &Path, name: &str) -> Result<RunDir, Failure> {
+    RunDir::create(out, name).map_err(|e| {
+        Failure::Run(anyhow!(
+            "cannot create the run folder {}: {e}",
+            out.join(name).display()
+        ))
+    })
 }
 
 /// The stop flag that SIGINT and SIGTERM set (the handler is installed on first use): a run
@@ -185,79 +186,55 @@ pub struct Written {
     pub thumbnail: Option<String>,
 }
 
-/// Write what a run produced into `out/<task name>`: the log (first, so that it exists even if
-/// a figure fails), the run record, the metrics with the checks, then as `level` says the
-/// figures and the report.
+/// Write what a run produced into its folder `dir`: the log (first, so that it exists even if
+/// a figure fails; a streamed run wrote its logs as it went), the run record, the outcome
+/// (`metrics.json`), then as `level` says the figures and the report.
 pub fn write_outputs(
     spec: &TaskSpec,
     run: &TaskRun,
-    out: &Path,
+    dir: &RunDir,
     wall_s: f64,
     level: ReportLevel,
 ) -> anyhow::Result<Written> {
-    let dir = run_dir(out, &run.name)?;
-    // a streamed run wrote its logs as it went (TaskOptions::log_path)
     let logs = [
-        ("log.csv", Some(&run.log)),
-        (APPROACH_LOG, run.approach_log.as_ref()),
-        (HOLD_LOG, run.hold_log.as_ref()),
+        (RunFile::Log, Some(&run.log)),
+        (RunFile::ApproachLog, run.approach_log.as_ref()),
+        (RunFile::HoldLog, run.hold_log.as_ref()),
     ];
-    for (name, log) in logs {
-        let (Some(log), false) = (log, dir.join(name).exists()) else {
+    for (file, log) in logs {
+        let path = dir.path(file);
+        let (Some(log), false) = (log, path.exists()) else {
             continue;
         };
-        let file = std::fs::File::create(dir.join(name))
-            .with_context(|| format!("cannot write {}", dir.join(name).display()))?;
-        log.write_csv(std::io::BufWriter::new(file))
-            .with_context(|| format!("writing {name}"))?;
+        let handle = std::fs::File::create(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        log.write_csv(std::io::BufWriter::new(handle))
+            .with_context(|| format!("writing {}", path.display()))?;
     }
-    let record = run.record(spec);
-    std::fs::write(
-        dir.join("record.json"),
-        serde_json::to_string(&record).context("writing record.json")?,
-    )?;
-    let robot_time = run.log.rows() as f64 * spec.control_period_s;
-    let metrics = json!({
-        "task": run.name,
-        "actuation": spec.actuation,
-        "start_q_rad": run.start_q,
-        "status": match run.fault {
-            None => "completed",
-            Some((Fault::Interrupted, _)) => "interrupted",
-            Some((Fault::PhaseRefused { .. }, _)) => "refused",
-            Some(_) => "fault",
-        },
-        "fault": run.fault.map(|(f, t)| json!({"what": run.fault_text(f), "time_s": t})),
-        "robot_time_s": robot_time,
-        "wall_time_s": wall_s,
-        "faster_than_real_time": robot_time / wall_s.max(1e-9),
-        "phases": run.phases.iter().map(|p| json!({"name": p.name, "span_s": [p.span_s.0, p.span_s.1], "metrics": p.metrics})).collect::<Vec<_>>(),
-        "checks": record.checks,
-    });
-    std::fs::write(
-        dir.join("metrics.json"),
-        serde_json::to_string_pretty(&metrics)?,
-    )?;
+    let record = run.record(spec, wall_s);
+    dir.write_json(RunFile::Record, &record, false)
+        .context("writing record.json")?;
+    dir.write_json(RunFile::Metrics, &record.outcome, true)
+        .context("writing metrics.json")?;
+    let written = |thumbnail| Written {
+        dir: dir.dir().to_path_buf(),
+        record: record.clone(),
+        thumbnail,
+    };
     if level == ReportLevel::None {
-        return Ok(Written {
-            dir,
-            record,
-            thumbnail: None,
-        });
+        return Ok(written(None));
     }
     let figures = eda_report::figures::task_figures(&record, &run.log);
     for (name, svg) in &figures {
-        std::fs::write(dir.join(name), svg)?;
+        std::fs::write(dir.figure(name), svg)
+            .with_context(|| format!("writing {}", dir.figure(name).display()))?;
     }
     if level == ReportLevel::Full {
         let page = eda_report::html::report(&record, &run.log, &run.replay, &figures);
-        std::fs::write(dir.join("report.html"), page)?;
+        dir.write(RunFile::Report, page.as_bytes())
+            .context("writing report.html")?;
     }
-    Ok(Written {
-        dir,
-        record,
-        thumbnail: eda_report::html::key_figure(&figures),
-    })
+    Ok(written(eda_report::html::key_figure(&figures)))
 }
 
 /// The headline figures of each phase, one line each.

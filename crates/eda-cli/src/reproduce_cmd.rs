@@ -102,7 +102,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     std::fs::write(a.out.join("index.html"), page).context("writing index.html")?;
     let (all, passed) = results.iter().fold((0, 0), |(n, p), w| {
-        let c = &w.record.checks;
+        let c = &w.record.outcome.checks;
         (n + c.len(), p + c.iter().filter(|c| c.passed).count())
     });
     println!("checks: {passed} of {all} pass");

@@ -8,11 +8,11 @@ use std::sync::Arc;
 
 use eda::robot::Fault;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, Backend, PreparedTask, TaskOptions};
+use eda_task::{Actuation, Backend, PreparedTask, RunFile, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
-    load, parse_actuation, stop_flag, summary, task_error, write_outputs, ReportLevel, RunProgress,
+    load, parse_actuation, run_dir, stop_flag, summary, task_error, write_outputs, ReportLevel, RunProgress,
     Written,
 };
 use crate::Failure;
@@ -149,12 +149,11 @@ pub fn run_files_with(
         let spec = task.spec();
         let start = Instant::now();
         let progress = Arc::new(Progress::default());
-        let log = out.join(&spec.name).join("log.csv");
-        let _ = std::fs::remove_file(&log);
+        let dir = run_dir(out, &spec.name)?;
         let options = TaskOptions {
             progress: Some(progress.clone()),
             stop: Some(stop_flag()),
-            log_path: Some(log),
+            log_path: Some(dir.path(RunFile::Log)),
             hold_s,
             notices: Some(bar.notices(&spec.name)),
             ..TaskOptions::scaled(time_scale)
@@ -169,7 +168,7 @@ pub fn run_files_with(
             })
             .map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
-        let written = write_outputs(spec, &run, out, wall, level).map_err(Failure::Run)?;
+        let written = write_outputs(spec, &run, &dir, wall, level).map_err(Failure::Run)?;
         let dir = &written.dir;
         bar.println(&format!(
             "{} → {} ({:.2} s of robot time in {:.3} s)\n{}",
@@ -230,14 +229,14 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     for task in tasks {
         let start = Instant::now();
         let spec = task.spec().clone();
-        let log = a.out.join(&spec.name).join("log.csv");
-        let _ = std::fs::remove_file(&log);
+        let dir = run_dir(&a.out, &spec.name)?;
+        let log = dir.path(RunFile::Log);
         if let Some(line) = crate::check_cmd::run_stability_line(&task, 1)? {
             println!("{line}");
         }
         let (fri, robot_side) = run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, log)?;
         let run = &fri.run;
-        let written = write_outputs(&spec, run, &a.out, start.elapsed().as_secs_f64(), a.report)
+        let written = write_outputs(&spec, run, &dir, start.elapsed().as_secs_f64(), a.report)
             .map_err(Failure::Run)?;
         let dir = &written.dir;
         println!("{} over {} → {}", run.name, a.robot, dir.display());

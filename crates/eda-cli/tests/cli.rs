@@ -169,8 +169,8 @@ fn run_writes_log_metrics_figures_and_report() {
     // the run record beside the log, and what --report leaves out
     let record: eda_task::RunRecord =
         serde_json::from_str(&std::fs::read_to_string(dir.join("record.json")).unwrap()).unwrap();
-    assert_eq!(record.task, "task2-rhythmic");
-    assert_eq!(record.checks.len(), 1);
+    assert_eq!(record.outcome.task, "task2-rhythmic");
+    assert_eq!(record.outcome.checks.len(), 1);
     for (level, svg, html) in [("none", false, false), ("figures", true, false)] {
         let out = out_dir(&format!("run-report-{level}"));
         let (code, _, err) = eda(&[

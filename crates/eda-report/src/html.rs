@@ -10,6 +10,7 @@ use eda::log::Quantity;
 use eda::run::Log;
 use eda_task::record::Replay;
 use eda_task::scene::Tool;
+use eda_task::metrics::{label_and_unit, lookup};
 use eda_task::{CheckRecord, RunRecord};
 
 fn escape(s: &str) -> String {
@@ -25,34 +26,6 @@ th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}
 .bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
 .fig{display:inline-block;margin:6px;vertical-align:top}.phases{display:flex;flex-wrap:wrap;gap:16px}\
 #replay{border:1px solid #bbb;background:#fff}img.thumb{width:220px;border:1px solid #ddd;background:#fff}";
-
-/// A metric's label and unit from its name's suffix (`tracking_rms_m` → "tracking rms", "m").
-pub fn metric_label(name: &str) -> (String, &'static str) {
-    const UNITS: [(&str, &str); 10] = [
-        ("_within_2mm", "fraction"),
-        ("_nm_s", "N·m/s"),
-        ("_j", "J"),
-        ("_fraction", "fraction"),
-        ("_mm", "mm"),
-        ("_nm", "N·m"),
-        ("_rad", "rad"),
-        ("_m", "m"),
-        ("_n", "N"),
-        ("_s", "s"),
-    ];
-    for (suffix, unit) in UNITS {
-        if let Some(stem) = name.strip_suffix(suffix) {
-            let stem = if unit == "fraction" { name } else { stem };
-            return (stem.replace('_', " "), unit);
-        }
-    }
-    let unit = if name.ends_with("_cells") {
-        "cells"
-    } else {
-        ""
-    };
-    (name.replace('_', " "), unit)
-}
 
 /// A value with four significant figures, without exponent noise for ordinary sizes.
 fn number(v: f64) -> String {
@@ -70,7 +43,7 @@ fn number(v: f64) -> String {
 fn check_rows(checks: &[CheckRecord], h: &mut String) {
     h.push_str("<table><tr><th>claim</th><th>phase</th><th>measured</th><th>criterion</th><th>verdict</th></tr>\n");
     for c in checks {
-        let (label, unit) = metric_label(&c.metric);
+        let (label, unit) = label_and_unit(&c.metric);
         let measured = c
             .value
             .map_or("not measured".into(), |v| format!("{} {unit}", number(v)));
@@ -89,10 +62,11 @@ fn check_rows(checks: &[CheckRecord], h: &mut String) {
 
 /// "completed: N ticks at P ms", or where and why the run stopped.
 fn status(record: &RunRecord, log: &Log) -> String {
-    match &record.fault {
-        Some((f, t)) => format!(
-            "<span class=\"bad\">stopped at t = {t:.3} s: {}</span>",
-            escape(f)
+    match &record.outcome.fault {
+        Some(f) => format!(
+            "<span class=\"bad\">stopped at t = {:.3} s: {}</span>",
+            f.time_s,
+            escape(&f.what)
         ),
         None => format!(
             "completed: {} control ticks at {} ms",
@@ -110,26 +84,26 @@ pub fn report(
     figures: &[(String, String)],
 ) -> String {
     let mut h = String::new();
-    let title = escape(&record.task);
+    let title = escape(&record.outcome.task);
     let _ = write!(
         h,
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>{STYLE}</style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n<div class=\"summary\"><p>{}</p>\n<p>Robot {}, {} actuation; {}.</p>\n",
         escape(&record.description),
         escape(&record.robot),
-        serde_json::to_value(record.actuation).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+        serde_json::to_value(record.outcome.actuation).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
         status(record, log)
     );
-    if !record.checks.is_empty() {
-        let passed = record.checks.iter().filter(|c| c.passed).count();
+    if !record.outcome.checks.is_empty() {
+        let passed = record.outcome.checks.iter().filter(|c| c.passed).count();
         let _ = writeln!(
             h,
             "<p><b>{passed} of {} checks pass.</b></p>",
-            record.checks.len()
+            record.outcome.checks.len()
         );
-        check_rows(&record.checks, &mut h);
+        check_rows(&record.outcome.checks, &mut h);
     }
     h.push_str("</div>\n<h2>Metrics by phase</h2>\n<div class=\"phases\">\n");
-    for p in &record.phases {
+    for (p, outcome) in record.phases.iter().zip(&record.outcome.phases) {
         let tool = p
             .tool
             .as_ref()
@@ -141,12 +115,16 @@ pub fn report(
             p.span_s.0,
             p.span_s.1
         );
-        for (k, v) in &p.metrics {
-            let (label, unit) = metric_label(k);
+        for (k, v) in &outcome.metrics {
+            let (label, unit) = label_and_unit(k);
+            let title = match lookup(k) {
+                Some(n) => format!("{k}: {}", n.metric.meaning),
+                None => k.clone(),
+            };
             let _ = writeln!(
                 h,
                 "<tr><td class=\"k\" title=\"{}\">{label}</td><td>{}</td><td class=\"k\">{unit}</td></tr>",
-                escape(k),
+                escape(&title),
                 number(*v)
             );
         }
@@ -165,6 +143,7 @@ pub fn report(
         h,
         "<p>Start configuration q (rad): [{}]</p>",
         record
+            .outcome
             .start_q_rad
             .iter()
             .map(|q| format!("{q:.4}"))
@@ -286,8 +265,8 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
     );
     let (all, passed) = entries.iter().fold((0, 0), |(a, p), e| {
         (
-            a + e.record.checks.len(),
-            p + e.record.checks.iter().filter(|c| c.passed).count(),
+            a + e.record.outcome.checks.len(),
+            p + e.record.outcome.checks.iter().filter(|c| c.passed).count(),
         )
     });
     if all > 0 {
@@ -302,7 +281,7 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
     );
     for e in entries {
         let r = e.record;
-        let name = escape(&r.task);
+        let name = escape(&r.outcome.task);
         let link = if e.report {
             format!("<a href=\"{}/report.html\">{name}</a>", escape(&e.dir))
         } else {
@@ -316,10 +295,11 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
                 escape(t)
             )
         });
-        let status = match &r.fault {
-            Some((f, t)) => format!(
-                "<span class=\"bad\">stopped at {t:.3} s: {}</span>",
-                escape(f)
+        let status = match &r.outcome.fault {
+            Some(f) => format!(
+                "<span class=\"bad\">stopped at {:.3} s: {}</span>",
+                f.time_s,
+                escape(&f.what)
             ),
             None => "completed".into(),
         };
@@ -328,10 +308,10 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
             "<tr><td class=\"k\"><b>{link}</b><br>{}<br>{status}</td><td>{thumb}</td><td class=\"k\">",
             escape(&r.description)
         );
-        if r.checks.is_empty() {
+        if r.outcome.checks.is_empty() {
             h.push_str("no checks");
         } else {
-            check_rows(&r.checks, &mut h);
+            check_rows(&r.outcome.checks, &mut h);
         }
         h.push_str("</td></tr>\n");
     }

@@ -5,6 +5,10 @@ use std::collections::{BTreeMap, HashMap};
 
 use eda::log::{Axis, Quantity};
 use eda::run::Log;
+use eda_task::metrics::{
+    CONTACT_FORCE_MAX, CONTACT_FORCE_MEAN, CONTACT_FORCE_MIN, CONTACT_FRACTION, DEMO_COVERED,
+    INK_CELLS, INK_ERASED, INK_TO_DEMO_MEAN,
+};
 use eda_task::scene::Tool;
 use eda_task::DrawnPath;
 use nalgebra::Vector2;
@@ -20,22 +24,22 @@ pub fn contact_metrics(log: &Log, a: usize, b: usize, m: &mut BTreeMap<String, f
         log.find(Quantity::ContactForce(Axis::Z)),
     ) {
         let n_contact = (a..b).filter(|&k| log.row(k)[c] > 0.0).count();
-        m.insert("contact_fraction".into(), n_contact as f64 / (b - a) as f64);
+        m.insert(CONTACT_FRACTION.key(), n_contact as f64 / (b - a) as f64);
         if n_contact > 0 {
             let forces: Vec<f64> = (a..b)
                 .filter(|&k| log.row(k)[c] > 0.0)
                 .map(|k| log.row(k)[fz])
                 .collect();
             m.insert(
-                "contact_force_mean_n".into(),
+                CONTACT_FORCE_MEAN.key(),
                 forces.iter().sum::<f64>() / forces.len() as f64,
             );
             m.insert(
-                "contact_force_max_n".into(),
+                CONTACT_FORCE_MAX.key(),
                 forces.iter().cloned().fold(0.0, f64::max),
             );
             m.insert(
-                "contact_force_min_n".into(),
+                CONTACT_FORCE_MIN.key(),
                 forces.iter().cloned().fold(f64::INFINITY, f64::min),
             );
         }
@@ -52,18 +56,21 @@ pub fn canvas_metrics(
     ink_cells: usize,
     metrics: &mut BTreeMap<String, f64>,
 ) {
-    metrics.insert("ink_cells".into(), ink_cells as f64);
+    metrics.insert(INK_CELLS.key(), ink_cells as f64);
     match tool {
         Some(Tool::Pen) if !paths.is_empty() => {
             // all ink against every shape drawn so far (a word has several)
             let demos: Vec<&[[f64; 2]]> = paths.iter().map(|(d, _)| d.as_slice()).collect();
             let (mean, coverage) = ink_vs_paths(ink, &demos, 0.002);
-            metrics.insert("ink_to_demo_mean_mm".into(), mean * 1000.0);
-            metrics.insert("demo_covered_within_2mm".into(), coverage);
+            // no ink: no distance to report (a NaN would be `null` in metrics.json)
+            if mean.is_finite() {
+                metrics.insert(INK_TO_DEMO_MEAN.key(), mean * 1000.0);
+            }
+            metrics.insert(DEMO_COVERED.key(), coverage);
         }
         Some(Tool::Eraser { .. }) if ink_before > 0 => {
             metrics.insert(
-                "ink_erased_fraction".into(),
+                INK_ERASED.key(),
                 1.0 - ink_cells as f64 / ink_before as f64,
             );
         }

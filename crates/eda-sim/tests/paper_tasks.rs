@@ -233,8 +233,8 @@ fn task3_draws_and_erases_every_lasa_shape_within_its_checks() {
         for (shape, r) in shapes.iter().zip(runs) {
             let (spec, run) = r.join().unwrap();
             assert!(run.fault.is_none(), "{shape}: {:?}", run.fault);
-            let record = run.record(&spec);
-            for c in &record.checks {
+            let record = run.record(&spec, 1.0);
+            for c in &record.outcome.checks {
                 assert!(c.passed, "{shape}: {} ({:?})", c.claim, c.value);
             }
             let m = &run.phases[1].metrics;

@@ -423,10 +423,24 @@ fn every_task_file_runs() {
             .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::scaled(0.2)))
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(r.fault.is_none(), "{}: {:?}", f.display(), r.fault);
-        // every metric a run reports is one a check or a tuning may name
-        for p in &r.phases {
+        // every metric a run reports is one a check or a tuning may name, and one its
+        // declaration says the phase reports; what it says and the run has not is a figure
+        // over contact or over ink to erase (none at this speed)
+        for (i, p) in r.phases.iter().enumerate() {
+            use eda_task::metrics::{Needs, METRICS};
             for k in p.metrics.keys() {
-                eda_task::metrics::known_metric(k).unwrap();
+                let named = eda_task::metrics::known_metric(k).unwrap();
+                assert!(named.metric.needs.met_by(&spec, i, true), "{}: {k}", f.display());
+            }
+            for m in METRICS.iter().filter(|m| m.needs.met_by(&spec, i, true)) {
+                let may_lack = m.name.starts_with("contact_force") || m.needs == Needs::EraserOnInk;
+                assert!(
+                    p.metrics.contains_key(m.name) || may_lack,
+                    "{}: phase {} lacks {}",
+                    f.display(),
+                    p.name,
+                    m.name
+                );
             }
         }
         assert!(

@@ -16,7 +16,9 @@
 //!   run, its outcome's types and the hooks each in a module of their own, so that the
 //!   runner, the session's approach and hold, and the streamed logs import none of each other
 //!   in a loop);
-//! - [`metrics`] and [`record`]: figures of each phase and the [`RunRecord`] of a run.
+//! - [`metrics`]: every metric a phase reports, declared once with its unit and meaning;
+//!   [`record`]: a run's typed [`Outcome`] and its [`RunRecord`]; [`run_dir`]: where a
+//!   run's files go.
 //!
 //! It never sees a simulator type or a socket: `eda-sim` runs tasks on its simulated arm,
 //! `eda-fri` on a real one, both through [`runner::run_phases`].
@@ -49,12 +51,14 @@ pub mod build;
 mod dmp_term;
 pub mod goals;
 pub mod load;
+mod log_metrics;
 mod logs;
 pub mod metrics;
 mod options;
 mod outcome;
 mod prepared;
 pub mod record;
+pub mod run_dir;
 pub mod runner;
 pub mod scene;
 pub mod schema;
@@ -68,6 +72,9 @@ mod world;
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use load::TaskError;
 pub use prepared::{Backend, PreparedTask};
-pub use record::{CheckRecord, PhaseRecord, RunRecord, TaskRun};
+pub use record::{
+    CheckRecord, FaultRecord, Outcome, PhaseOutcome, PhaseRecord, RunRecord, Status, TaskRun,
+};
+pub use run_dir::{RunDir, RunFile};
 pub use runner::{PhaseResult, PhasesRun, TaskOptions, World};
 pub use schema::{Actuation, TaskSpec};

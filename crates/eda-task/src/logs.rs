@@ -11,13 +11,14 @@ use eda::run::{Log, LogStream};
 
 use crate::load::{invalid, TaskError};
 use crate::options::TaskOptions;
+use crate::run_dir::RunFile;
 use crate::schema::TaskSpec;
 
 /// The file beside the task's log that the approach streams to.
-pub const APPROACH_LOG: &str = "approach.csv";
+pub const APPROACH_LOG: &str = RunFile::ApproachLog.name();
 
 /// The file beside the task's log that the hold streams to.
-pub const HOLD_LOG: &str = "hold.csv";
+pub const HOLD_LOG: &str = RunFile::HoldLog.name();
 
 /// Write the streamed log's last rows (`path` its file).
 pub(crate) fn finish_stream(

@@ -1,12 +1,15 @@
 //! What running a task's phases produced: each phase's result, the approach before them and
-//! the hold after them, as plain values.
+//! the hold after them, as plain values; and the run's [`Outcome`], the one typed record of
+//! how it went (`metrics.json`, and inside `record.json`).
 
 use std::collections::BTreeMap;
 
 use eda::robot::Fault;
 use eda::run::Log;
+use serde::{Deserialize, Serialize};
 
 use crate::dmp_term::DrawnPath;
+use crate::schema::{Actuation, CheckSpec};
 
 /// The outcome of one phase.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,3 +104,144 @@ pub struct HoldResult {
     /// Why it ended: the robot ended the session, `hold_s` elapsed, a stop, or a fault.
     pub ended: String,
 }
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Every phase ran to its end.
+    Completed,
+    /// Stopped by the user (SIGINT, SIGTERM, a stop flag).
+    Interrupted,
+    /// A phase was refused at its start.
+    Refused,
+    /// A fault stopped it.
+    Fault,
+}
+
+impl Status {
+    /// The status of a run that ended with `fault` (none: completed).
+    pub fn of(fault: Option<Fault>) -> Self {
+        match fault {
+            None => Status::Completed,
+            Some(Fault::Interrupted) => Status::Interrupted,
+            Some(Fault::PhaseRefused { .. }) => Status::Refused,
+            Some(_) => Status::Fault,
+        }
+    }
+}
+
+/// What stopped a run early, in words (for a refused phase, why), and when.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FaultRecord {
+    /// The fault, in words.
+    pub what: String,
+    /// Robot time (s).
+    pub time_s: f64,
+}
+
+/// One phase of an [`Outcome`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseOutcome {
+    /// The phase's name.
+    pub name: String,
+    /// Robot time at its start and end (s).
+    pub span_s: (f64, f64),
+    /// Its metrics (declared in [`crate::metrics::METRICS`]).
+    pub metrics: BTreeMap<String, f64>,
+}
+
+impl PhaseOutcome {
+    /// The outcome of a phase run.
+    pub fn of(p: &PhaseResult) -> Self {
+        Self {
+            name: p.name.clone(),
+            span_s: p.span_s,
+            metrics: p.metrics.clone(),
+        }
+    }
+}
+
+/// How a run went, the one typed record of it: `metrics.json`, and the `outcome` of
+/// `record.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    /// The task's name.
+    pub task: String,
+    /// How torques reached the robot.
+    pub actuation: Actuation,
+    /// The configuration the run started from (rad).
+    pub start_q_rad: Vec<f64>,
+    /// How it ended.
+    pub status: Status,
+    /// What stopped it early, and when.
+    pub fault: Option<FaultRecord>,
+    /// Robot time of the phases run (s).
+    pub robot_time_s: f64,
+    /// Wall-clock time of the run (s).
+    pub wall_time_s: f64,
+    /// Robot time over wall-clock time.
+    pub faster_than_real_time: f64,
+    /// Per phase run, its metrics.
+    pub phases: Vec<PhaseOutcome>,
+    /// The task's checks and their verdicts.
+    pub checks: Vec<CheckRecord>,
+    /// What the approach before phase 0 did, when there was one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub approach: Option<String>,
+    /// How the hold after the last phase went, when there was one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<String>,
+}
+
+/// A check of an [`Outcome`]: the claim, its bounds, what was measured and the verdict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckRecord {
+    /// What is claimed.
+    pub claim: String,
+    /// The phase.
+    pub phase: String,
+    /// The metric.
+    pub metric: String,
+    /// The lowest passing value.
+    pub min: Option<f64>,
+    /// The highest passing value.
+    pub max: Option<f64>,
+    /// What the run measured (none: the phase did not run, or has no such metric).
+    pub value: Option<f64>,
+    /// Whether the value is within the bounds.
+    pub passed: bool,
+}
+
+impl CheckRecord {
+    /// Evaluate `check` on the phases run.
+    pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult]) -> Self {
+        let value = phases
+            .iter()
+            .find(|p| p.name == check.phase)
+            .and_then(|p| p.metrics.get(&check.metric).copied());
+        let passed = value.is_some_and(|v| {
+            check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
+        });
+        Self {
+            claim: check.claim.clone(),
+            phase: check.phase.clone(),
+            metric: check.metric.clone(),
+            min: check.min,
+            max: check.max,
+            value,
+            passed,
+        }
+    }
+
+    /// The bounds as text: `≤ 0.002`, `≥ 0.9`, `6 – 10`.
+    pub fn criterion(&self) -> String {
+        match (self.min, self.max) {
+            (Some(lo), Some(hi)) => format!("{lo} – {hi}"),
+            (Some(lo), None) => format!("≥ {lo}"),
+            (None, Some(hi)) => format!("≤ {hi}"),
+            (None, None) => String::new(),
+        }
+    }
+}
+

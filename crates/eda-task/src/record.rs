@@ -1,8 +1,6 @@
 //! What a task run produced: the log, the phases with their figures, the drawn paths, the ink,
 //! the replay frames; and the [`RunRecord`] written beside the log.
 
-use std::collections::BTreeMap;
-
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::log::Quantity;
 use eda::robot::Fault;
@@ -10,9 +8,10 @@ use eda::run::Log;
 use eda::{Data, Model};
 use serde::{Deserialize, Serialize};
 
-use crate::runner::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
+pub use crate::outcome::{CheckRecord, FaultRecord, Outcome, PhaseOutcome, Status};
+use crate::outcome::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
 use crate::scene::Tool;
-use crate::schema::{Actuation, CheckSpec, PhaseSpec, TaskSpec, TermSpec};
+use crate::schema::{PhaseSpec, TaskSpec, TermSpec};
 
 /// Everything a task run produced.
 #[derive(Debug)]
@@ -143,96 +142,32 @@ pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3
         .collect()
 }
 
-/// What ran and what it gave, written beside the log (`record.json`): with the log, enough to
-/// draw every figure and the report of a run, whichever robot ran it.
+/// What ran and what it gave, written beside the log (`record.json`): the run's [`Outcome`]
+/// (`metrics.json`) and, with the log, enough to draw every figure and the report of a run,
+/// whichever robot ran it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
-    /// The task's name.
-    pub task: String,
+    /// How the run went: its status, fault, checks, each phase's metrics.
+    pub outcome: Outcome,
     /// What the task shows.
     pub description: String,
     /// The robot model (`iiwa14` or the URDF given).
     pub robot: String,
-    /// How torques reached the robot.
-    pub actuation: Actuation,
     /// Control period (s).
     pub control_period_s: f64,
-    /// The configuration the run started from (rad).
-    pub start_q_rad: Vec<f64>,
     /// The table's height (m), when the scene has one.
     pub table_height_m: Option<f64>,
-    /// Per phase run.
+    /// Per phase run: where it lies in the log, its submovements and its tool.
     pub phases: Vec<PhaseRecord>,
-    /// Why the run stopped early, and when (robot time, s).
-    pub fault: Option<(String, f64)>,
     /// Demonstrated paths of the DMP terms (world x, y in m).
     pub demonstrations: Vec<Vec<[f64; 2]>>,
     /// The DMPs' reproductions of them (world x, y in m).
     pub reproductions: Vec<Vec<[f64; 2]>>,
     /// Ink on the canvas at the end of each phase (world x, y in m).
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
-    /// The task's checks and their verdicts.
-    pub checks: Vec<CheckRecord>,
-    /// What the approach before phase 0 did, when there was one.
-    #[serde(default)]
-    pub approach: Option<String>,
-    /// How the hold after the last phase went, when there was one.
-    #[serde(default)]
-    pub hold: Option<String>,
     /// The calibration file applied to the simulated arm, when one was.
     #[serde(default)]
     pub calibration: Option<String>,
-}
-
-/// A check of a [`RunRecord`]: the claim, its bounds, what was measured and the verdict.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CheckRecord {
-    /// What is claimed.
-    pub claim: String,
-    /// The phase.
-    pub phase: String,
-    /// The metric.
-    pub metric: String,
-    /// The lowest passing value.
-    pub min: Option<f64>,
-    /// The highest passing value.
-    pub max: Option<f64>,
-    /// What the run measured (none: the phase did not run, or has no such metric).
-    pub value: Option<f64>,
-    /// Whether the value is within the bounds.
-    pub passed: bool,
-}
-
-impl CheckRecord {
-    /// Evaluate `check` on the phases run.
-    pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult]) -> Self {
-        let value = phases
-            .iter()
-            .find(|p| p.name == check.phase)
-            .and_then(|p| p.metrics.get(&check.metric).copied());
-        let passed = value.is_some_and(|v| {
-            check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
-        });
-        Self {
-            claim: check.claim.clone(),
-            phase: check.phase.clone(),
-            metric: check.metric.clone(),
-            min: check.min,
-            max: check.max,
-            value,
-            passed,
-        }
-    }
-
-    /// The bounds as text: `≤ 0.002`, `≥ 0.9`, `6 – 10`.
-    pub fn criterion(&self) -> String {
-        match (self.min, self.max) {
-            (Some(lo), Some(hi)) => format!("{lo} – {hi}"),
-            (Some(lo), None) => format!("≥ {lo}"),
-            (None, Some(hi)) => format!("≤ {hi}"),
-            (None, None) => String::new(),
-        }
-    }
 }
 
 /// One phase of a [`RunRecord`].
@@ -248,8 +183,6 @@ pub struct PhaseRecord {
     pub submovements_s: Vec<(f64, f64)>,
     /// The tool it held, and the tool's contact geometry.
     pub tool: Option<(String, Tool)>,
-    /// Its figures (units in the names).
-    pub metrics: BTreeMap<String, f64>,
 }
 
 impl TaskRun {
@@ -271,8 +204,38 @@ impl TaskRun {
         })
     }
 
-    /// The record of this run of `spec`.
-    pub fn record(&self, spec: &TaskSpec) -> RunRecord {
+    /// How this run of `spec` went, `wall_s` of wall-clock time after it started
+    /// (`metrics.json`).
+    pub fn outcome(&self, spec: &TaskSpec, wall_s: f64) -> Outcome {
+        let robot_time_s = self.log.rows() as f64 * spec.control_period_s;
+        Outcome {
+            task: self.name.clone(),
+            actuation: spec.actuation,
+            start_q_rad: self.start_q.clone(),
+            status: Status::of(self.fault.map(|(f, _)| f)),
+            fault: self.fault.map(|(f, t)| FaultRecord {
+                what: self.fault_text(f),
+                time_s: t,
+            }),
+            robot_time_s,
+            wall_time_s: wall_s,
+            faster_than_real_time: robot_time_s / wall_s.max(1e-9),
+            phases: self.phases.iter().map(PhaseOutcome::of).collect(),
+            checks: spec
+                .checks
+                .iter()
+                .map(|c| CheckRecord::evaluate(c, &self.phases))
+                .collect(),
+            approach: self.approach.map(|a| a.to_string()),
+            hold: self
+                .hold
+                .as_ref()
+                .map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
+        }
+    }
+
+    /// The record of this run of `spec`, `wall_s` of wall-clock time after it started.
+    pub fn record(&self, spec: &TaskSpec, wall_s: f64) -> RunRecord {
         let phases = spec
             .phases
             .iter()
@@ -285,32 +248,18 @@ impl TaskRun {
                 tool: spec
                     .tool_of(phase)
                     .map(|t| (t.name.clone(), t.contact.clone())),
-                metrics: result.metrics.clone(),
             })
             .collect();
         RunRecord {
-            task: self.name.clone(),
+            outcome: self.outcome(spec, wall_s),
             description: spec.description.clone(),
             robot: spec.robot.model.clone(),
-            actuation: spec.actuation,
             control_period_s: spec.control_period_s,
-            start_q_rad: self.start_q.clone(),
             table_height_m: spec.environment.table.map(|t| t.height_m),
             phases,
-            fault: self.fault.map(|(f, t)| (self.fault_text(f), t)),
             demonstrations: self.demonstrations.clone(),
             reproductions: self.reproductions.clone(),
             ink_after_phase: self.ink_after_phase.clone(),
-            checks: spec
-                .checks
-                .iter()
-                .map(|c| CheckRecord::evaluate(c, &self.phases))
-                .collect(),
-            approach: self.approach.map(|a| a.to_string()),
-            hold: self
-                .hold
-                .as_ref()
-                .map(|h| format!("held {:.3} s; ended: {}", h.duration_s, h.ended)),
             calibration: spec.robot.calibration.clone(),
         }
     }

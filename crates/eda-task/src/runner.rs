@@ -233,7 +233,7 @@ fn run_phase<R: Robot, W: World<R>>(
     let mut metrics = BTreeMap::new();
     if spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn {
         let ticks = robot.limit_excursions() - excursions0;
-        metrics.insert("joint_limit_excursions".to_owned(), ticks as f64);
+        metrics.insert(crate::metrics::JOINT_LIMIT_EXCURSIONS.key(), ticks as f64);
     }
     result.phases.push(PhaseResult {
         name: phase.name.clone(),

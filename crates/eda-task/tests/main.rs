@@ -262,11 +262,20 @@ fn the_run_record_names_what_ran_and_survives_json() {
     let model = build_model(&spec).unwrap();
     let run = run_on(&spec, Dampers::at(&Q0), &mut Recorder::default());
     let run = task_run(&spec, &model, Q0.to_vec(), run);
-    let record = run.record(&spec);
-    assert_eq!(record.task, "two-phases");
+    let record = run.record(&spec, 0.5);
+    assert_eq!(record.outcome.task, "two-phases");
+    assert_eq!(record.outcome.status, eda_task::Status::Completed);
     assert_eq!(record.phases.len(), 2);
+    assert_eq!(record.outcome.phases.len(), 2);
     assert_eq!(record.phases[1].rows, (500, 750));
-    assert!(record.phases[0].metrics.contains_key("torque_max_nm"));
+    assert!(record.outcome.phases[0].metrics.contains_key("torque_max_nm"));
+    // the outcome (metrics.json) is the one typed record, and reads back
+    let text = serde_json::to_string_pretty(&record.outcome).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(value["status"], "completed");
+    assert_eq!(value["phases"][1]["span_s"][0].as_f64(), Some(record.phases[1].span_s.0));
+    let outcome: eda_task::Outcome = serde_json::from_str(&text).unwrap();
+    assert_eq!(outcome, record.outcome);
     assert_eq!(record.table_height_m, None);
     let back: RunRecord = serde_json::from_str(&serde_json::to_string(&record).unwrap()).unwrap();
     assert_eq!(back, record);
@@ -449,4 +458,27 @@ fn metrics_over_a_window_of_a_phase_sit_beside_the_whole_phase() {
 /// What every back end checks before it runs: the task prepared (returns its error).
 fn check(spec: TaskSpec) -> Result<PreparedTask, eda_task::TaskError> {
     PreparedTask::new(spec, Backend::Simulator)
+}
+
+#[test]
+fn the_docs_table_of_metrics_is_the_declared_list() {
+    let docs = include_str!("../../../docs/task-files.md");
+    let start = "<!-- metrics table: generated from eda_task::metrics::markdown_table() -->\n";
+    let (_, rest) = docs.split_once(start).expect("the docs mark the metrics table");
+    let (table, _) = rest.split_once("<!-- end of metrics table -->").unwrap();
+    assert_eq!(
+        table,
+        eda_task::metrics::markdown_table(),
+        "docs/task-files.md's metrics table is not METRICS: paste markdown_table()'s output"
+    );
+    // every name ends in its unit's suffix, and each is declared once
+    let names: std::collections::BTreeSet<_> =
+        eda_task::metrics::METRICS.iter().map(|m| m.name).collect();
+    assert_eq!(names.len(), eda_task::metrics::METRICS.len());
+    for m in eda_task::metrics::METRICS {
+        let named = eda_task::metrics::lookup(m.name).unwrap();
+        assert!(!named.windowed && named.metric == m);
+        let window = eda_task::metrics::lookup(&format!("window_{}", m.name));
+        assert_eq!(window.is_some(), m.windowed(), "{}", m.name);
+    }
 }

@@ -202,6 +202,7 @@ fn known(base: &TaskSpec, vary: &[Vary], m: &MetricRef) -> Result<(), String> {
         ));
     };
     eda_task::metrics::known_phase_metric(phase, &name[phase.name.len() + 1..])
+        .map(|_| ())
         .map_err(|e| format!("metric `{name}`: {e}"))
 }
 

@@ -90,14 +90,28 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
         .iter()
         .map(|o| o.metric.0.clone())
         .collect();
+    // a long key path by its last part in titles (the axes keep it whole, a metric's with
+    // its declared unit)
+    let short = |s: &str| s.rsplit('.').next().unwrap_or(s).to_owned();
+    let axis = |s: &str| {
+        let unit = eda_task::metrics::label_and_unit(&short(s)).1;
+        if unit.is_empty() {
+            s.to_owned()
+        } else {
+            format!("{s} ({unit})")
+        }
+    };
     if names.len() >= 2 {
         let pts: Vec<_> = (0..evals.len())
             .map(|i| (evals[i].objectives[0], evals[i].objectives[1], kind(i)))
             .collect();
-        figures.push(scatter("the trade-off", &names[0], &names[1], &pts));
+        figures.push(scatter(
+            "the trade-off",
+            &axis(&names[0]),
+            &axis(&names[1]),
+            &pts,
+        ));
     }
-    // a long key path by its last part in titles (the axes keep it whole)
-    let short = |s: &str| s.rsplit('.').next().unwrap_or(s).to_owned();
     for (k, v) in setup.vary.iter().enumerate() {
         for (j, name) in names.iter().enumerate() {
             if name.as_str() == v.key.to_string().as_str() {
@@ -107,7 +121,7 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
                 .map(|i| (evals[i].values[k], evals[i].objectives[j], kind(i)))
                 .collect();
             let title = format!("{} over {}", short(name), short(&v.key.to_string()));
-            figures.push(scatter(&title, &v.key.to_string(), name, &pts));
+            figures.push(scatter(&title, &v.key.to_string(), &axis(name), &pts));
         }
         for c in &setup.constraints {
             let pts: Vec<_> = (0..evals.len())
@@ -121,7 +135,7 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
                 })
                 .collect();
             let title = format!("{} over {}", short(&c.metric.0), short(&v.key.to_string()));
-            figures.push(scatter(&title, &v.key.to_string(), &c.metric.0, &pts));
+            figures.push(scatter(&title, &v.key.to_string(), &axis(&c.metric.0), &pts));
         }
     }
     let failed = evals
