@@ -29,7 +29,12 @@ pub fn metrics(a: &MetricsArgs) -> Result<(), Failure> {
                 "" => "–",
                 u => u,
             };
-            println!("{:<26} {unit:<6} {} [{}]", m.name, m.meaning, m.needs.text());
+            println!(
+                "{:<26} {unit:<6} {} [{}]",
+                m.name,
+                m.meaning,
+                m.needs.text()
+            );
         }
         return Ok(());
     };

@@ -140,7 +140,8 @@ impl RunProgress {
     }
 }
 
-/// The folder of run `name` in `out`, created, with no log of an earlier run left in it.
+/// The folder of run `name` in `out`, with no log of an earlier run left in it (created when
+/// the run writes its first file).
 pub fn run_dir(out: &Path, name: &str) -> Result<RunDir, Failure> {
     RunDir::create(out, name).map_err(|e| {
         Failure::Run(anyhow!(
@@ -196,6 +197,8 @@ pub fn write_outputs(
     wall_s: f64,
     level: ReportLevel,
 ) -> anyhow::Result<Written> {
+    dir.ensure()
+        .with_context(|| format!("cannot create {}", dir.dir().display()))?;
     let logs = [
         (RunFile::Log, Some(&run.log)),
         (RunFile::ApproachLog, run.approach_log.as_ref()),

@@ -12,8 +12,8 @@ use eda_task::{Actuation, Backend, PreparedTask, RunFile, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
-    load, parse_actuation, run_dir, stop_flag, summary, task_error, write_outputs, ReportLevel, RunProgress,
-    Written,
+    load, parse_actuation, run_dir, stop_flag, summary, task_error, write_outputs, ReportLevel,
+    RunProgress, Written,
 };
 use crate::Failure;
 

@@ -11,6 +11,7 @@
 //! encoder here, and the reference that `eda-fri`'s allocation-free codec is held to by the
 //! differential tests and fuzz targets.
 
+mod config;
 pub mod messages;
 pub mod robot;
 mod session;

@@ -13,8 +13,8 @@ use eda_fri::codec::{decode_command, DecodedCommand, MAX_DATAGRAM, MONITOR_MESSA
 use eda_sim::SimRobot;
 use prost::Message;
 
+use crate::config::{quality, snapshot, PhaseLink, SimFriConfig, SimFriReport};
 use crate::messages::*;
-use crate::robot::{quality, snapshot, PhaseLink, SimFriConfig, SimFriReport};
 
 /// The robot side's state over one session.
 pub(crate) struct Session<'a> {

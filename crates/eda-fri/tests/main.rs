@@ -7,6 +7,7 @@ use eda_fri::{
     SessionState, COMMAND_MESSAGE_ID, MONITOR_MESSAGE_ID,
 };
 
+mod client;
 mod wire_rules;
 use wire_rules::*;
 

@@ -58,8 +58,13 @@ pub fn encode(cmd: &Command) -> Result<Vec<u8>, FriError> {
 pub const Q: [f64; 7] = [0.1, -0.5, 0.25, -1.5, 0.05, 1.0, -0.3];
 pub const TAU: [f64; 7] = [1.5, -20.0, 3.25, 10.0, -0.5, 0.125, 0.0];
 
-/// A full monitoring message, by hand.
+/// A full monitoring message, by hand (a TORQUE-mode session).
 pub fn monitoring_bytes(state: i32, seq: u32, q: &[f64]) -> Vec<u8> {
+    monitoring_bytes_in(state, seq, q, 3)
+}
+
+/// [`monitoring_bytes`] in client command mode `mode` (1 POSITION, 3 TORQUE).
+pub fn monitoring_bytes_in(state: i32, seq: u32, q: &[f64], mode: u64) -> Vec<u8> {
     let mut m = Vec::new();
     nested(1, &header(MONITOR_MESSAGE_ID, seq, 3), &mut m);
     let mut robot = Vec::new();
@@ -90,7 +95,7 @@ pub fn monitoring_bytes(state: i32, seq: u32, q: &[f64]) -> Vec<u8> {
     nested(4, &info, &mut m);
     let mut ipo = Vec::new();
     nested(1, &joint_values(q), &mut ipo);
-    uint(10, 3, &mut ipo);
+    uint(10, mode, &mut ipo);
     uint(11, 1, &mut ipo);
     double(12, 1.0, &mut ipo);
     nested(5, &ipo, &mut m);

@@ -8,9 +8,9 @@ use std::fmt::Write as _;
 
 use eda::log::Quantity;
 use eda::run::Log;
+use eda_task::metrics::{label_and_unit, lookup};
 use eda_task::record::Replay;
 use eda_task::scene::Tool;
-use eda_task::metrics::{label_and_unit, lookup};
 use eda_task::{CheckRecord, RunRecord};
 
 fn escape(s: &str) -> String {

@@ -69,10 +69,7 @@ pub fn canvas_metrics(
             metrics.insert(DEMO_COVERED.key(), coverage);
         }
         Some(Tool::Eraser { .. }) if ink_before > 0 => {
-            metrics.insert(
-                INK_ERASED.key(),
-                1.0 - ink_cells as f64 / ink_before as f64,
-            );
+            metrics.insert(INK_ERASED.key(), 1.0 - ink_cells as f64 / ink_before as f64);
         }
         _ => {}
     }

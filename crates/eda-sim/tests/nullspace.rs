@@ -55,7 +55,7 @@ fn circling(null_space: Option<(f64, f64)>) -> TaskSpec {
         radius_m: 0.1,
         radius2_m: None,
         omega_rad_s: std::f64::consts::PI,
-        plane: "yz".into(),
+        plane: eda_task::schema::PlaneSpec::Yz,
         phase_rad: 0.0,
         start_s: 0.0,
         stop_s: None,

@@ -430,7 +430,11 @@ fn every_task_file_runs() {
             use eda_task::metrics::{Needs, METRICS};
             for k in p.metrics.keys() {
                 let named = eda_task::metrics::known_metric(k).unwrap();
-                assert!(named.metric.needs.met_by(&spec, i, true), "{}: {k}", f.display());
+                assert!(
+                    named.metric.needs.met_by(&spec, i, true),
+                    "{}: {k}",
+                    f.display()
+                );
             }
             for m in METRICS.iter().filter(|m| m.needs.met_by(&spec, i, true)) {
                 let may_lack = m.name.starts_with("contact_force") || m.needs == Needs::EraserOnInk;
@@ -457,7 +461,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
     use eda_sim::task::simulator;
     use eda_sim::PositionServo;
     use eda_task::build::phase_controller;
-    use eda_task::metrics::phase_metrics;
+    use eda_task::log_metrics::phase_metrics;
     use eda_task::{Actuation, TaskCache, TaskOptions};
     let spec = eda_task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
     let direct = eda_sim::prepare(spec.clone())

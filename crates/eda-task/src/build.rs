@@ -53,22 +53,6 @@ pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
     Ok(model)
 }
 
-fn plane(spec: &TaskSpec, key: &str, name: &str) -> Result<Plane<3>, TaskError> {
-    let (i, j) = match name {
-        "xy" => (0, 1),
-        "yz" => (1, 2),
-        "xz" => (0, 2),
-        other => {
-            return Err(invalid(
-                spec,
-                format!("{key}.plane"),
-                format!("'{other}' is not one of \"xy\", \"yz\", \"xz\""),
-            ))
-        }
-    };
-    Plane::axes(i, j).map_err(|e| invalid(spec, key.into(), e))
-}
-
 /// The virtual trajectory of a position element, plus the DMP terms' paths.
 pub(crate) fn build_trajectory(
     spec: &TaskSpec,
@@ -126,7 +110,8 @@ pub(crate) fn build_trajectory(
                 stop_s,
                 ramp_s,
             } => {
-                let pl = plane(spec, &key, p)?;
+                let (i, j) = p.axes();
+                let pl = Plane::axes(i, j).map_err(|e| invalid(spec, key.clone(), e))?;
                 let osc = Oscillation::new(
                     pl,
                     *radius_m,

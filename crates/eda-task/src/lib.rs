@@ -51,7 +51,7 @@ pub mod build;
 mod dmp_term;
 pub mod goals;
 pub mod load;
-mod log_metrics;
+pub mod log_metrics;
 mod logs;
 pub mod metrics;
 mod options;

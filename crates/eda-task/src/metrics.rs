@@ -7,8 +7,6 @@
 use crate::scene::Tool;
 use crate::schema::{PhaseSpec, TaskSpec};
 
-pub use crate::log_metrics::phase_metrics;
-
 /// The unit of a metric's value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Unit {
@@ -466,7 +464,9 @@ pub fn label_and_unit(name: &str) -> (String, &'static str) {
 
 /// The docs' table of [`METRICS`] (Markdown), as `docs/task-files.md` holds it.
 pub fn markdown_table() -> String {
-    let mut s = String::from("| metric | unit | reported with | windowed | what |\n|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| metric | unit | reported with | windowed | what |\n|---|---|---|---|---|\n",
+    );
     for m in METRICS {
         let unit = match m.unit.symbol() {
             "" => "–",

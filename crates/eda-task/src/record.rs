@@ -8,8 +8,8 @@ use eda::run::Log;
 use eda::{Data, Model};
 use serde::{Deserialize, Serialize};
 
-pub use crate::outcome::{CheckRecord, FaultRecord, Outcome, PhaseOutcome, Status};
 use crate::outcome::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
+pub use crate::outcome::{CheckRecord, FaultRecord, Outcome, PhaseOutcome, Status};
 use crate::scene::Tool;
 use crate::schema::{PhaseSpec, TaskSpec, TermSpec};
 

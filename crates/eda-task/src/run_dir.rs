@@ -55,19 +55,33 @@ pub struct RunDir {
 }
 
 impl RunDir {
-    /// The folder of task `name`'s run in `out`, created, without the logs of an earlier run
-    /// (a run streams its own, and writes an approach or a hold log only when it has one).
+    /// The folder of task `name`'s run in `out`, without the logs of an earlier run (a run
+    /// streams its own, and writes an approach or a hold log only when it has one). The folder
+    /// itself is created when the first file is written: a run refused before its first tick
+    /// leaves nothing.
     pub fn create(out: &Path, name: &str) -> std::io::Result<Self> {
-        let dir = out.join(name);
-        std::fs::create_dir_all(&dir)?;
-        let this = Self { dir };
+        let this = Self {
+            dir: out.join(name),
+        };
         for f in [RunFile::Log, RunFile::ApproachLog, RunFile::HoldLog] {
             match std::fs::remove_file(this.path(f)) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                Err(e)
+                    if !matches!(
+                        e.kind(),
+                        std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                    ) =>
+                {
+                    return Err(e)
+                }
                 _ => {}
             }
         }
         Ok(this)
+    }
+
+    /// Create the folder (and `out`) when it is not there yet.
+    pub fn ensure(&self) -> std::io::Result<()> {
+        std::fs::create_dir_all(&self.dir)
     }
 
     /// The folder.
@@ -85,8 +99,9 @@ impl RunDir {
         self.dir.join(name)
     }
 
-    /// Write `bytes` as `file`.
+    /// Write `bytes` as `file` (the folder created first).
     pub fn write(&self, file: RunFile, bytes: &[u8]) -> std::io::Result<()> {
+        self.ensure()?;
         std::fs::write(self.path(file), bytes)
     }
 

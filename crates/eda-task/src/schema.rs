@@ -449,8 +449,8 @@ pub enum TermSpec {
         radius2_m: Option<f64>,
         /// Angular velocity (rad/s).
         omega_rad_s: f64,
-        /// "xy", "yz" or "xz".
-        plane: String,
+        /// The plane it turns in.
+        plane: PlaneSpec,
         /// Phase (rad).
         #[serde(default)]
         phase_rad: f64,
@@ -523,4 +523,28 @@ pub struct DmpTermSpec {
     /// Start (s).
     #[serde(default)]
     pub start_s: f64,
+}
+
+/// A world plane an oscillation turns in: `"xy"`, `"yz"` or `"xz"` (the first axis is the
+/// cosine's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlaneSpec {
+    /// World x then y.
+    Xy,
+    /// World y then z.
+    Yz,
+    /// World x then z.
+    Xz,
+}
+
+impl PlaneSpec {
+    /// The world axes it spans, in order.
+    pub const fn axes(self) -> (usize, usize) {
+        match self {
+            PlaneSpec::Xy => (0, 1),
+            PlaneSpec::Yz => (1, 2),
+            PlaneSpec::Xz => (0, 2),
+        }
+    }
 }

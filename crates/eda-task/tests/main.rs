@@ -268,12 +268,17 @@ fn the_run_record_names_what_ran_and_survives_json() {
     assert_eq!(record.phases.len(), 2);
     assert_eq!(record.outcome.phases.len(), 2);
     assert_eq!(record.phases[1].rows, (500, 750));
-    assert!(record.outcome.phases[0].metrics.contains_key("torque_max_nm"));
+    assert!(record.outcome.phases[0]
+        .metrics
+        .contains_key("torque_max_nm"));
     // the outcome (metrics.json) is the one typed record, and reads back
     let text = serde_json::to_string_pretty(&record.outcome).unwrap();
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(value["status"], "completed");
-    assert_eq!(value["phases"][1]["span_s"][0].as_f64(), Some(record.phases[1].span_s.0));
+    assert_eq!(
+        value["phases"][1]["span_s"][0].as_f64(),
+        Some(record.phases[1].span_s.0)
+    );
     let outcome: eda_task::Outcome = serde_json::from_str(&text).unwrap();
     assert_eq!(outcome, record.outcome);
     assert_eq!(record.table_height_m, None);
@@ -464,7 +469,9 @@ fn check(spec: TaskSpec) -> Result<PreparedTask, eda_task::TaskError> {
 fn the_docs_table_of_metrics_is_the_declared_list() {
     let docs = include_str!("../../../docs/task-files.md");
     let start = "<!-- metrics table: generated from eda_task::metrics::markdown_table() -->\n";
-    let (_, rest) = docs.split_once(start).expect("the docs mark the metrics table");
+    let (_, rest) = docs
+        .split_once(start)
+        .expect("the docs mark the metrics table");
     let (table, _) = rest.split_once("<!-- end of metrics table -->").unwrap();
     assert_eq!(
         table,

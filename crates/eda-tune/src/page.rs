@@ -135,7 +135,12 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
                 })
                 .collect();
             let title = format!("{} over {}", short(&c.metric.0), short(&v.key.to_string()));
-            figures.push(scatter(&title, &v.key.to_string(), &axis(&c.metric.0), &pts));
+            figures.push(scatter(
+                &title,
+                &v.key.to_string(),
+                &axis(&c.metric.0),
+                &pts,
+            ));
         }
     }
     let failed = evals

@@ -70,6 +70,7 @@ pub mod kinematics;
 pub mod log;
 pub mod model;
 pub mod primitives;
+pub mod quantity;
 pub mod robot;
 pub mod run;
 pub mod spatial;

@@ -115,7 +115,7 @@ pub trait Robot {
     /// Send the joint torque command (N·m) for this tick; a simulator advances one period.
     fn command(&mut self, tau: &[f64]) -> Result<(), Fault>;
     /// What the extra signals this robot reports hold (a simulator's contact force, say).
-    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+    fn signal_quantities(&self) -> &[crate::quantity::Quantity] {
         &[]
     }
     /// The extra signals of the current tick, in `signal_quantities` order.

@@ -239,7 +239,7 @@ impl<R: Robot> Robot for Guarded<R> {
         }
     }
 
-    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+    fn signal_quantities(&self) -> &[crate::quantity::Quantity] {
         self.inner.signal_quantities()
     }
 

@@ -170,7 +170,7 @@ impl<R: PositionRobot> Robot for PositionActuated<R> {
             .position_command(&self.q, &self.qd, tau, &mut self.q_cmd);
         self.robot.command_position(&self.q_cmd)
     }
-    fn signal_quantities(&self) -> &[crate::log::Quantity] {
+    fn signal_quantities(&self) -> &[crate::quantity::Quantity] {
         self.robot.signal_quantities()
     }
     fn signals(&self) -> &[f64] {

@@ -3,11 +3,10 @@
 //! Geometry (visual, collision, meshes, `package://` paths) is ignored.
 
 use std::collections::HashMap;
-use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{JointKind, Model, RigidInertia};
+use super::{JointKind, RigidInertia};
 use crate::error::{Error, Result};
 use crate::spatial::Pose;
 
@@ -424,63 +423,60 @@ fn too_deep(text: &str, max: usize) -> Option<(u32, usize)> {
     None
 }
 
-impl Model {
-    /// Load a URDF file. Errors name the file, the line and the element.
-    pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Self> {
-        let path = path.as_ref();
-        let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
-        Self::from_urdf_str(&text, &path.display().to_string(), options)
-    }
+/// A URDF's robot element as parsed: its name, links, joints and the transmissions' rotor
+/// inertias by joint.
+pub(super) struct Parsed {
+    pub(super) name: String,
+    pub(super) links: Vec<UrdfLink>,
+    pub(super) joints: Vec<UrdfJoint>,
+    pub(super) armature: HashMap<String, f64>,
+}
 
-    /// Load a URDF from text; `origin` names it in error messages.
-    pub fn from_urdf_str(text: &str, origin: &str, options: &UrdfOptions) -> Result<Self> {
-        if let Some((line, depth)) = too_deep(text, MAX_XML_DEPTH) {
-            return Err(Error::Urdf {
-                origin: origin.to_owned(),
-                line,
-                message: format!(
-                    "elements nested {depth} deep; a URDF needs a few (at most {MAX_XML_DEPTH})"
-                ),
-            });
-        }
-        let doc = roxmltree::Document::parse(text).map_err(|e| Error::Urdf {
+/// Parse a URDF's text (`origin` names it in errors): bounded nesting, well-formed XML, a
+/// `<robot>` root, and every link, joint and transmission checked as it is read.
+pub(super) fn parse(text: &str, origin: &str) -> Result<Parsed> {
+    if let Some((line, depth)) = too_deep(text, MAX_XML_DEPTH) {
+        return Err(Error::Urdf {
             origin: origin.to_owned(),
-            line: e.pos().row,
-            message: format!("not well-formed XML: {e}"),
-        })?;
-        let line_starts = std::iter::once(0)
-            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
-            .collect();
-        let ctx = Ctx {
-            origin,
-            line_starts,
-        };
-        let robot = doc.root_element();
-        if robot.tag_name().name() != "robot" {
-            return Err(ctx.err(robot, "the root element must be <robot>"));
-        }
-        let mut links = Vec::new();
-        let mut joints = Vec::new();
-        let mut armature = HashMap::new();
-        for node in robot.children().filter(|n| n.is_element()) {
-            match node.tag_name().name() {
-                "link" => links.push(parse_link(&ctx, node)?),
-                "joint" => joints.push(parse_joint(&ctx, node)?),
-                "transmission" => {
-                    if let Some((j, a)) = parse_transmission(&ctx, node)? {
-                        armature.insert(j, a);
-                    }
-                }
-                _ => {}
-            }
-        }
-        super::urdf_build::build(
-            origin,
-            robot.attribute("name").unwrap_or("robot"),
-            links,
-            joints,
-            &armature,
-            options,
-        )
+            line,
+            message: format!(
+                "elements nested {depth} deep; a URDF needs a few (at most {MAX_XML_DEPTH})"
+            ),
+        });
     }
+    let doc = roxmltree::Document::parse(text).map_err(|e| Error::Urdf {
+        origin: origin.to_owned(),
+        line: e.pos().row,
+        message: format!("not well-formed XML: {e}"),
+    })?;
+    let line_starts = std::iter::once(0)
+        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+        .collect();
+    let ctx = Ctx {
+        origin,
+        line_starts,
+    };
+    let robot = doc.root_element();
+    if robot.tag_name().name() != "robot" {
+        return Err(ctx.err(robot, "the root element must be <robot>"));
+    }
+    let mut parsed = Parsed {
+        name: robot.attribute("name").unwrap_or("robot").to_owned(),
+        links: Vec::new(),
+        joints: Vec::new(),
+        armature: HashMap::new(),
+    };
+    for node in robot.children().filter(|n| n.is_element()) {
+        match node.tag_name().name() {
+            "link" => parsed.links.push(parse_link(&ctx, node)?),
+            "joint" => parsed.joints.push(parse_joint(&ctx, node)?),
+            "transmission" => {
+                if let Some((j, a)) = parse_transmission(&ctx, node)? {
+                    parsed.armature.insert(j, a);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(parsed)
 }

@@ -1,12 +1,13 @@
-//! Assembling a [`Model`] from the parsed links and joints of a URDF: the link tree, the chain
+//! Assembling a [`Model`] from the parsed links and joints of a URDF ([`Model::from_urdf_file`]): the link tree, the chain
 //! to a selected tip, bodies for the moving joints (fixed and locked joints merge their child
 //! into the parent body), frames for every link.
 
 use std::collections::HashMap;
+use std::path::Path;
 
 use nalgebra::{Rotation3, Unit, Vector3};
 
-use super::urdf::{align_z_to, LockedMass, UrdfJoint, UrdfLink, UrdfOptions};
+use super::urdf::{align_z_to, parse, LockedMass, UrdfJoint, UrdfLink, UrdfOptions};
 use super::{Body, Frame, FrameId, Joint, JointKind, Model, RigidInertia, STANDARD_GRAVITY};
 use crate::error::{did_you_mean, Error, Result};
 use crate::spatial::Pose;
@@ -300,4 +301,19 @@ pub(crate) fn is_ancestor(model: &Model, a: usize, b: usize) -> bool {
         k = model.joints()[i].parent;
     }
     false
+}
+
+impl Model {
+    /// Load a URDF file. Errors name the file, the line and the element.
+    pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Self> {
+        let path = path.as_ref();
+        let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
+        Self::from_urdf_str(&text, &path.display().to_string(), options)
+    }
+
+    /// Load a URDF from text; `origin` names it in error messages.
+    pub fn from_urdf_str(text: &str, origin: &str, options: &UrdfOptions) -> Result<Self> {
+        let p = parse(text, origin)?;
+        build(origin, &p.name, p.links, p.joints, &p.armature, options)
+    }
 }
