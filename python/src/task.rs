@@ -44,6 +44,10 @@ impl Task {
     ) -> PyResult<Self> {
         let mut spec = TaskSpec::from_toml(text, origin).map_err(err)?;
         spec.base_dir = base_dir.unwrap_or_else(|| ".".into());
+        // the calibration file, as Task.load applies it (relative to base_dir)
+        if let Some(c) = spec.robot.calibration.clone() {
+            spec.apply_calibration(&c).map_err(err)?;
+        }
         Self::prepared(py, spec)
     }
 

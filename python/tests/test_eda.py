@@ -131,6 +131,21 @@ def test_bad_inputs_raise_and_never_crash():
         eda.Task.from_toml('name = "x"\n[robot]\n[[phases]]\nname = "p"\nduraton_s = 1.0\n')
 
 
+def test_from_toml_applies_the_calibration_file_as_load_does(tmp_path):
+    text = (REPO / "tasks/task1_submovements.toml").read_text()
+    text = text.replace("[robot]\n", '[robot]\ncalibration = "cal.toml"\n', 1)
+    # a missing calibration file is refused, not ignored
+    with pytest.raises(eda.EdaError, match="calibration"):
+        eda.Task.from_toml(text, base_dir=tmp_path)
+    (tmp_path / "cal.toml").write_text("[environment.sim]\narmature_scale = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]\n")
+    (tmp_path / "task.toml").write_text(text)
+    given = eda.Task.from_toml(text, base_dir=tmp_path).run(time_scale=0.1)
+    loaded = eda.Task.load(tmp_path / "task.toml").run(time_scale=0.1)
+    plain = eda.Task.load(REPO / "tasks/task1_submovements.toml").run(time_scale=0.1)
+    assert given.metrics == loaded.metrics
+    assert given.metrics != plain.metrics
+
+
 def test_every_corpus_task_is_refused_with_eda_checks_message():
     # the Python Task is prepared by the same constructor as every back end: each bad task file
     # of the corpus is refused (at load, or at check where the arm's start decides) with the

@@ -171,45 +171,6 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
             }
         ));
     }
-    let list = |v: &Option<Vec<f64>>| {
-        v.as_ref().map(|v| {
-            format!(
-                "[{}]",
-                v.iter()
-                    .map(|x| format!("{x}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        })
-    };
-    s.push_str("[environment.sim]\n");
-    if let Some(v) = list(&sim.armature_scale) {
-        s.push_str(&format!("armature_scale = {v}\n"));
-    }
-    if let Some(v) = list(&sim.joint_viscous_friction) {
-        s.push_str(&format!("joint_viscous_friction = {v}\n"));
-    }
-    if let Some(v) = list(&sim.joint_coulomb_friction) {
-        s.push_str(&format!("joint_coulomb_friction = {v}\n"));
-    }
-    if let Some(v) = list(&sim.joint_stribeck_friction) {
-        s.push_str(&format!("joint_stribeck_friction = {v}\n"));
-        s.push_str(&format!(
-            "stribeck_velocity_rad_s = {}\n",
-            sim.stribeck_velocity_rad_s
-        ));
-    }
-    if sim.torque_lag_s > 0.0 {
-        s.push_str(&format!("torque_lag_s = {}\n", sim.torque_lag_s));
-    }
-    if sim.torque_delay_s > 0.0 {
-        s.push_str(&format!("torque_delay_s = {}\n", sim.torque_delay_s));
-    }
-    if let Some(p) = sim.payload {
-        s.push_str(&format!(
-            "payload = {{ mass_kg = {}, com_m = [{}, {}, {}] }}\n",
-            p.mass_kg, p.com_m[0], p.com_m[1], p.com_m[2]
-        ));
-    }
+    s.push_str(&eda_task::calibration::Calibrated::of(&sim).to_toml());
     s
 }

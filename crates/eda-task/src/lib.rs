@@ -48,6 +48,7 @@
 //! ```
 
 pub mod build;
+pub mod calibration;
 mod dmp_term;
 pub mod goals;
 pub mod load;

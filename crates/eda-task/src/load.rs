@@ -119,70 +119,11 @@ impl TaskSpec {
     /// task's, and `robot.calibration` names it (the run record says which). Only those keys
     /// are read; any other key in the file is refused.
     pub fn apply_calibration(&mut self, path: &str) -> Result<(), TaskError> {
-        #[derive(serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct File {
-            environment: Environment,
-        }
-        #[derive(serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Environment {
-            sim: Sim,
-        }
-        #[derive(serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Sim {
-            armature_scale: Option<Vec<f64>>,
-            joint_armature: Option<Vec<f64>>,
-            joint_viscous_friction: Option<Vec<f64>>,
-            joint_coulomb_friction: Option<Vec<f64>>,
-            payload: Option<crate::scene::Payload>,
-            torque_lag_s: Option<f64>,
-            torque_delay_s: Option<f64>,
-            joint_stribeck_friction: Option<Vec<f64>>,
-            stribeck_velocity_rad_s: Option<f64>,
-        }
         let full = self.resolve(path);
         let shown = full.display().to_string();
         let text = eda::io::read_text(&full, MAX_TASK_BYTES)
             .map_err(|e| invalid(self, "robot.calibration".into(), e))?;
-        let file: File = toml::from_str(&text).map_err(|e| {
-            let line = e.span().map_or(1, |s| line_col(&text, s.start).0);
-            TaskError::Parse {
-                path: shown.clone(),
-                line,
-                column: 1,
-                message: e.message().to_owned(),
-            }
-        })?;
-        let (sim, cal) = (&mut self.environment.sim, file.environment.sim);
-        if cal.armature_scale.is_some() {
-            sim.armature_scale = cal.armature_scale;
-        }
-        if cal.joint_armature.is_some() {
-            sim.joint_armature = cal.joint_armature;
-        }
-        if cal.joint_viscous_friction.is_some() {
-            sim.joint_viscous_friction = cal.joint_viscous_friction;
-        }
-        if cal.joint_coulomb_friction.is_some() {
-            sim.joint_coulomb_friction = cal.joint_coulomb_friction;
-        }
-        if cal.payload.is_some() {
-            sim.payload = cal.payload;
-        }
-        if let Some(lag) = cal.torque_lag_s {
-            sim.torque_lag_s = lag;
-        }
-        if let Some(delay) = cal.torque_delay_s {
-            sim.torque_delay_s = delay;
-        }
-        if cal.joint_stribeck_friction.is_some() {
-            sim.joint_stribeck_friction = cal.joint_stribeck_friction;
-        }
-        if let Some(v) = cal.stribeck_velocity_rad_s {
-            sim.stribeck_velocity_rad_s = v;
-        }
+        crate::calibration::Calibrated::parse(&text, &shown)?.apply(&mut self.environment.sim);
         self.robot.calibration = Some(shown);
         Ok(())
     }
@@ -231,7 +172,7 @@ impl TaskSpec {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;

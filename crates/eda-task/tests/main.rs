@@ -489,3 +489,32 @@ fn the_docs_table_of_metrics_is_the_declared_list() {
         assert_eq!(window.is_some(), m.windowed(), "{}", m.name);
     }
 }
+
+#[test]
+fn a_calibration_file_written_from_a_sim_section_merges_back_into_it() {
+    use eda_task::calibration::Calibrated;
+    use eda_task::scene::{Payload, SimSpec};
+    let fitted = SimSpec {
+        armature_scale: Some(vec![0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]),
+        joint_viscous_friction: Some(vec![0.1; 7]),
+        joint_stribeck_friction: Some(vec![0.3; 7]),
+        stribeck_velocity_rad_s: 0.02,
+        torque_lag_s: 0.003,
+        payload: Some(Payload {
+            mass_kg: 1.5,
+            com_m: [0.0, 0.01, 0.05],
+        }),
+        ..SimSpec::default()
+    };
+    let text = Calibrated::of(&fitted).to_toml();
+    assert!(text.starts_with("[environment.sim]"), "{text}");
+    let mut sim = SimSpec::default();
+    Calibrated::parse(&text, "cal.toml")
+        .unwrap()
+        .apply(&mut sim);
+    assert_eq!(sim, fitted);
+    // a key the file may not set is refused with its line
+    let bad = format!("{text}substeps = 4\n");
+    let e = Calibrated::parse(&bad, "cal.toml").unwrap_err().to_string();
+    assert!(e.starts_with("cal.toml:") && e.contains("substeps"), "{e}");
+}

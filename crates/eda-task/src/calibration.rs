@@ -1,0 +1,126 @@
+//! The calibration file (`robot.calibration`, written by `eda calibrate`): the simulated arm's
+//! fitted parameters as `[environment.sim]` keys, one typed struct that both writes the file
+//! and merges it into a task. A parameter the fit gains is a field here and in
+//! [`SimSpec`]; the merge and the file's format follow from the field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::load::{line_col, TaskError};
+use crate::scene::{Payload, SimSpec};
+
+/// The keys of `[environment.sim]` a calibration file may set; each given replaces the
+/// task's own.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibrated {
+    /// Per joint, the rotor inertia as a factor of the model's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub armature_scale: Option<Vec<f64>>,
+    /// Per joint, the rotor inertia (kg·m²), replacing the model's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_armature: Option<Vec<f64>>,
+    /// Per joint, viscous friction (N·m·s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_viscous_friction: Option<Vec<f64>>,
+    /// Per joint, Coulomb friction (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_coulomb_friction: Option<Vec<f64>>,
+    /// Per joint, Stribeck friction: static friction's excess over Coulomb's at rest (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_stribeck_friction: Option<Vec<f64>>,
+    /// The Stribeck friction's velocity scale (rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stribeck_velocity_rad_s: Option<f64>,
+    /// The torque loop's first-order lag (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_lag_s: Option<f64>,
+    /// The torque command's pure delay (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_delay_s: Option<f64>,
+    /// A payload at the tip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<Payload>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    environment: Environment,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Environment {
+    sim: Calibrated,
+}
+
+impl Calibrated {
+    /// What `sim` sets of the calibrated keys: the per-joint lists and the payload it gives,
+    /// the Stribeck velocity with a Stribeck list, a lag or a delay above zero.
+    pub fn of(sim: &SimSpec) -> Self {
+        Self {
+            armature_scale: sim.armature_scale.clone(),
+            joint_armature: sim.joint_armature.clone(),
+            joint_viscous_friction: sim.joint_viscous_friction.clone(),
+            joint_coulomb_friction: sim.joint_coulomb_friction.clone(),
+            joint_stribeck_friction: sim.joint_stribeck_friction.clone(),
+            stribeck_velocity_rad_s: sim
+                .joint_stribeck_friction
+                .as_ref()
+                .map(|_| sim.stribeck_velocity_rad_s),
+            torque_lag_s: (sim.torque_lag_s > 0.0).then_some(sim.torque_lag_s),
+            torque_delay_s: (sim.torque_delay_s > 0.0).then_some(sim.torque_delay_s),
+            payload: sim.payload,
+        }
+    }
+
+    /// Replace `sim`'s values by every one this gives.
+    pub fn apply(self, sim: &mut SimSpec) {
+        let Self {
+            armature_scale,
+            joint_armature,
+            joint_viscous_friction,
+            joint_coulomb_friction,
+            joint_stribeck_friction,
+            stribeck_velocity_rad_s,
+            torque_lag_s,
+            torque_delay_s,
+            payload,
+        } = self;
+        let replace = |to: &mut Option<Vec<f64>>, v: Option<Vec<f64>>| {
+            if v.is_some() {
+                *to = v;
+            }
+        };
+        replace(&mut sim.armature_scale, armature_scale);
+        replace(&mut sim.joint_armature, joint_armature);
+        replace(&mut sim.joint_viscous_friction, joint_viscous_friction);
+        replace(&mut sim.joint_coulomb_friction, joint_coulomb_friction);
+        replace(&mut sim.joint_stribeck_friction, joint_stribeck_friction);
+        sim.stribeck_velocity_rad_s =
+            stribeck_velocity_rad_s.unwrap_or(sim.stribeck_velocity_rad_s);
+        sim.torque_lag_s = torque_lag_s.unwrap_or(sim.torque_lag_s);
+        sim.torque_delay_s = torque_delay_s.unwrap_or(sim.torque_delay_s);
+        sim.payload = payload.or(sim.payload);
+    }
+
+    /// Parse a calibration file's text (`shown` names the file in errors, with the line
+    /// and the key).
+    pub fn parse(text: &str, shown: &str) -> Result<Self, TaskError> {
+        let file: File = toml::from_str(text).map_err(|e| TaskError::Parse {
+            path: shown.to_owned(),
+            line: e.span().map_or(1, |s| line_col(text, s.start).0),
+            column: 1,
+            message: e.message().to_owned(),
+        })?;
+        Ok(file.environment.sim)
+    }
+
+    /// The file's text: `[environment.sim]` with every key this gives.
+    pub fn to_toml(&self) -> String {
+        let file = File {
+            environment: Environment { sim: self.clone() },
+        };
+        toml::to_string(&file).expect("plain numbers and lists serialise")
+    }
+}
