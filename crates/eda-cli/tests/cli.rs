@@ -1243,3 +1243,57 @@ fn tune_page_in_a_browser(out: &std::path::Path, page: &std::path::Path) {
     );
     assert!(dom.matches("<circle").count() >= 24, "the candidates' dots");
 }
+
+#[test]
+fn eda_metrics_lists_what_each_phase_reports_and_check_warns_of_an_unmeasured_claim() {
+    let (code, table, err) = eda(&["metrics", "--markdown"]);
+    assert_eq!(code, 0, "{err}");
+    let docs = std::fs::read_to_string(tasks_dir().join("../docs/task-files.md")).unwrap();
+    assert!(
+        docs.contains(&table),
+        "docs/task-files.md holds eda metrics --markdown"
+    );
+    let task3 = tasks_dir().join("task3_draw_erase.toml");
+    let (code, out, err) = eda(&["metrics", task3.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let phase = |name: &str| {
+        out.lines()
+            .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+            .unwrap_or_else(|| panic!("{out}"))
+            .split(", ")
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    let (draw, erase) = (phase("draw"), phase("erase"));
+    assert!(
+        draw.contains(&"ink_to_demo_mean_mm".into())
+            && !draw.contains(&"ink_erased_fraction".into())
+    );
+    assert!(
+        erase.contains(&"ink_erased_fraction".into())
+            && erase.contains(&"contact_force_mean_n".into())
+    );
+    // task 1 has no table: a claim on its contact force is never measured, and check says so
+    let dir = out_dir("unmeasured");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(tasks_dir().join("task1_submovements.toml")).unwrap();
+    let first_phase = text
+        .split("[[phases]]")
+        .nth(1)
+        .and_then(|p| p.lines().find_map(|l| l.trim().strip_prefix("name = ")))
+        .unwrap()
+        .trim_matches('"')
+        .to_owned();
+    let claim = format!(
+        "{text}\n[[checks]]\nclaim = \"presses\"\nphase = \"{first_phase}\"\nmetric = \"contact_force_mean_n\"\nmin = 1.0\n"
+    );
+    let file = dir.join("claim.toml");
+    std::fs::write(&file, claim).unwrap();
+    let (code, out, err) = eda(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("warning: checks[")
+            && out.contains("reports no contact_force_mean_n (it needs a table"),
+        "{out}"
+    );
+}
