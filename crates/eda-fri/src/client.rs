@@ -1,13 +1,15 @@
 //! `FriRobot`: the client side of FRI over UDP, behind eda's [`Robot`] trait.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
 use eda::robot::{Fault, PositionRobot, Robot, RobotState};
 
-use crate::codec::{
-    decode_monitoring, encode_command, Command, FriError, MAX_DATAGRAM, MAX_JOINTS,
-};
+use crate::codec::{Monitoring, MAX_JOINTS};
+use crate::dropout::Dropout;
+#[cfg(doc)]
+use crate::dropout::{DROPOUT_DAMPING_NMS_PER_RAD, DROPOUT_RECOVERY_CYCLES};
+use crate::link::Link;
 use crate::protocol::{ClientCommandMode, SessionState};
 
 /// How the client connects and what it sends.
@@ -73,14 +75,6 @@ pub struct SessionReport {
     pub damping_only_cycles: u64,
 }
 
-/// Consecutive gap-free monitoring messages after a dropout before the controller's torque is
-/// commanded again.
-pub const DROPOUT_RECOVERY_CYCLES: u32 = 20;
-
-/// The joint damping (N·m·s/rad, every joint) commanded alone during a dropout and its
-/// recovery.
-pub const DROPOUT_DAMPING_NMS_PER_RAD: f64 = 5.0;
-
 /// A KUKA LBR over FRI in torque mode (or the simulated FRI robot).
 ///
 /// `read` blocks until a monitoring message arrives. Before COMMANDING_ACTIVE it answers by
@@ -89,40 +83,56 @@ pub const DROPOUT_DAMPING_NMS_PER_RAD: f64 = 5.0;
 /// once commanding is active. `command` then sends the joint position (measured, optionally
 /// low-pass filtered) and the controller's torque. A receive timeout or a drop out of
 /// COMMANDING_ACTIVE is a fault: the run loop stops and keeps its log.
+///
+/// A dropout ([`DROPOUT_RECOVERY_CYCLES`], [`DROPOUT_DAMPING_NMS_PER_RAD`]): monitoring
+/// messages lost (a gap in the robot's sequence counter). From the first message after the gap
+/// until the recovery's gap-free ones have come, `command` sends joint damping alone (on the q̇
+/// of the measured positions over the gap) instead of the controller's torque, and
+/// `command_position` the measured position; the log's `dropout` column is 1 meanwhile. The
+/// robot's time advances over the lost messages.
 #[derive(Debug)]
 pub struct FriRobot {
-    socket: UdpSocket,
     config: FriConfig,
-    peer: Option<SocketAddr>,
-    buf: Vec<u8>,
-    out: Vec<u8>,
+    /// The socket, the buffers, the counters.
+    link: Link,
+    /// What the robot last measured, and its clock.
+    measured: Measured,
+    /// The joint position sent with torques (or commanded alone in POSITION mode).
+    q_command: Vec<f64>,
+    /// A zero torque, for the answers before commanding.
     zeros: Vec<f64>,
-    received_at: Instant,
-    latency: Option<Duration>,
-    compute: Option<Duration>,
-    sequence: u32,
-    reflected: u32,
-    receive_multiplier: u32,
-    since_reply: u32,
+    /// Whether COMMANDING_ACTIVE has been reached.
+    active: bool,
+    /// What the controller's torque is replaced by while messages are lost.
+    dropout: Dropout,
+    report: SessionReport,
+}
+
+/// What the robot's last monitoring message measured, and the robot's clock.
+#[derive(Debug)]
+struct Measured {
     period_s: f64,
     time_s: f64,
     q: Vec<f64>,
-    q_command: Vec<f64>,
-    tau_measured: Vec<f64>,
+    tau: Vec<f64>,
     tau_external: Vec<f64>,
-    active: bool,
-    bad_in_a_row: u32,
-    report: SessionReport,
-    /// The robot's sequence counter of the last message, in COMMANDING_ACTIVE.
-    last_sequence: Option<u32>,
-    /// Gap-free messages still needed before the controller commands again (0: not in a
-    /// dropout).
-    recovering: u32,
-    /// q of the previous message and the finite-difference q̇ over the gap (for the damping).
-    q_previous: Vec<f64>,
-    qd: Vec<f64>,
-    damping: Vec<f64>,
-    dropout_signal: [f64; 1],
+}
+
+impl Measured {
+    /// Take `m`'s values; the clock advances a send period (the robot's, once it reports one).
+    fn update(&mut self, m: &Monitoring) {
+        if let Some(p) = m.send_period_ms {
+            self.period_s = p.max(1) as f64 * 1e-3;
+        }
+        self.q.copy_from_slice(&m.measured_q);
+        if let Some(t) = &m.measured_torque {
+            self.tau.copy_from_slice(t);
+        }
+        if let Some(t) = &m.external_torque {
+            self.tau_external.copy_from_slice(t);
+        }
+        self.time_s += self.period_s;
+    }
 }
 
 impl FriRobot {
@@ -148,29 +158,19 @@ impl FriRobot {
                 ),
             ));
         }
-        let socket = UdpSocket::bind(config.bind)?;
-        socket.set_nonblocking(config.busy_poll)?;
         Ok(Self {
-            socket,
-            peer: None,
-            buf: vec![0; MAX_DATAGRAM + 1],
-            out: vec![0; MAX_DATAGRAM],
-            zeros: vec![0.0; n],
-            received_at: Instant::now(),
-            latency: None,
-            compute: None,
-            sequence: 0,
-            reflected: 0,
-            receive_multiplier: 1,
-            since_reply: 0,
-            period_s: config.period_s,
-            time_s: 0.0,
-            q: vec![0.0; n],
+            link: Link::bind(&config)?,
+            measured: Measured {
+                period_s: config.period_s,
+                time_s: 0.0,
+                q: vec![0.0; n],
+                tau: vec![0.0; n],
+                tau_external: vec![0.0; n],
+            },
             q_command: vec![0.0; n],
-            tau_measured: vec![0.0; n],
-            tau_external: vec![0.0; n],
+            zeros: vec![0.0; n],
             active: false,
-            bad_in_a_row: 0,
+            dropout: Dropout::new(n),
             report: SessionReport {
                 received: 0,
                 sent: 0,
@@ -180,19 +180,13 @@ impl FriRobot {
                 lost_messages: 0,
                 damping_only_cycles: 0,
             },
-            last_sequence: None,
-            recovering: 0,
-            q_previous: vec![0.0; n],
-            qd: vec![0.0; n],
-            damping: vec![0.0; n],
-            dropout_signal: [0.0],
             config,
         })
     }
 
     /// The local address (useful with port 0).
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
-        self.socket.local_addr()
+        self.link.local_addr()
     }
 
     /// What happened on the wire.
@@ -203,13 +197,13 @@ impl FriRobot {
     /// Of the last command sent: the time from its monitoring datagram's arrival (`recv`
     /// returning) to the command's `send` returning, decoding, control and encoding included.
     pub fn last_latency(&self) -> Option<Duration> {
-        self.latency
+        self.link.latency
     }
 
     /// Of the last command sent: the time from its monitoring datagram's arrival to the moment
     /// `send` was called (decoding, control and encoding; the kernel's send path excluded).
     pub fn last_compute(&self) -> Option<Duration> {
-        self.compute
+        self.link.compute
     }
 
     fn end<T>(&mut self, why: &str, fault: Fault) -> Result<T, Fault> {
@@ -217,92 +211,25 @@ impl FriRobot {
         Err(fault)
     }
 
+    /// Send through the link, counting what was sent; a failure ends the session.
     fn send(&mut self, q: Option<&[f64]>, tau: Option<&[f64]>) -> Result<(), Fault> {
-        self.since_reply += 1;
-        if self.since_reply < self.receive_multiplier {
-            return Ok(());
-        }
-        self.since_reply = 0;
-        let cmd = Command {
-            sequence_counter: self.sequence,
-            reflected_sequence_counter: self.reflected,
-            joint_position: q,
-            joint_torque: tau,
-            wrench: None,
-        };
-        let len = match encode_command(&cmd, &mut self.out) {
-            Ok(len) => len,
-            Err(FriError::NonFinite { index, .. }) => {
-                return self.end(
-                    "refused to encode a non-finite command",
-                    Fault::NonFinite { joint: index },
-                )
+        match self.link.send(q, tau) {
+            Ok(sent) => {
+                self.report.sent += u64::from(sent);
+                Ok(())
             }
-            Err(_) => return self.end("the command does not fit a datagram", Fault::Communication),
-        };
-        let Some(peer) = self.peer else { return Ok(()) };
-        self.compute = Some(self.received_at.elapsed());
-        if self.socket.send_to(&self.out[..len], peer).is_err() {
-            return self.end("sending failed", Fault::Communication);
+            Err((why, fault)) => self.end(why, fault),
         }
-        self.latency = Some(self.received_at.elapsed());
-        self.sequence = self.sequence.wrapping_add(1);
-        self.report.sent += 1;
-        Ok(())
     }
 
     /// Wait for one valid monitoring message; answer it by protocol unless commanding is active.
     fn receive(&mut self, deadline: Instant) -> Result<SessionState, Fault> {
         loop {
-            let now = Instant::now();
-            if now >= deadline {
-                return self.end("receive timeout", Fault::Communication);
-            }
-            if !self.config.busy_poll {
-                let _ = self
-                    .socket
-                    .set_read_timeout(Some((deadline - now).max(Duration::from_micros(50))));
-            }
-            let (len, from) = match self.socket.recv_from(&mut self.buf) {
-                Ok(x) => x,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                    ) =>
-                {
-                    continue
-                }
-                Err(_) => return self.end("receive failed", Fault::Communication),
-            };
-            self.received_at = Instant::now();
-            let m = match decode_monitoring(&self.buf[..len], self.config.joints) {
+            let m = match self.link.receive(deadline, &self.config, &mut self.report) {
                 Ok(m) => m,
-                Err(_) => {
-                    self.report.bad_datagrams += 1;
-                    self.bad_in_a_row += 1;
-                    if self.bad_in_a_row > self.config.max_bad_datagrams {
-                        return self.end("too many malformed datagrams", Fault::Communication);
-                    }
-                    continue;
-                }
+                Err((why, fault)) => return self.end(why, fault),
             };
-            self.bad_in_a_row = 0;
-            self.report.received += 1;
-            self.peer = Some(from);
-            self.reflected = m.sequence_counter;
-            self.receive_multiplier = m.receive_multiplier;
-            if let Some(p) = m.send_period_ms {
-                self.period_s = p.max(1) as f64 * 1e-3;
-            }
-            self.q.copy_from_slice(&m.measured_q);
-            if let Some(t) = &m.measured_torque {
-                self.tau_measured.copy_from_slice(t);
-            }
-            if let Some(t) = &m.external_torque {
-                self.tau_external.copy_from_slice(t);
-            }
-            self.time_s += self.period_s;
+            self.measured.update(&m);
             match m.session_state {
                 SessionState::Idle => {
                     if self.active {
@@ -323,65 +250,50 @@ impl FriRobot {
                         return self
                             .end("the session left COMMANDING_ACTIVE", Fault::Communication);
                     }
-                    if let Some(mode) = m.client_command_mode {
-                        if mode != self.config.command_mode {
-                            let why = format!(
-                                "the robot application expects {mode:?} commands but this run sends {:?} (the task's `actuation`, or --actuation)",
-                                self.config.command_mode
-                            );
-                            return self.end(&why, Fault::Communication);
-                        }
-                    }
-                    // mirror the interpolator; a dummy torque for KUKA's consistency check
-                    let q = m.ipo_q.unwrap_or(m.measured_q);
-                    self.q_command.copy_from_slice(&q);
-                    let torque_mode = m.client_command_mode == Some(ClientCommandMode::Torque);
-                    let zeros = std::mem::take(&mut self.zeros);
-                    let sent = self.send(Some(&q), torque_mode.then_some(&zeros[..]));
-                    self.zeros = zeros;
-                    sent?;
+                    self.answer_commanding_wait(&m)?;
                 }
                 SessionState::CommandingActive => {
                     if !self.active {
                         self.active = true;
                         self.q_command.copy_from_slice(&m.measured_q);
-                        self.q_previous.copy_from_slice(&m.measured_q);
+                        self.dropout.start(&m.measured_q);
                     }
-                    self.track_dropout(m.sequence_counter);
+                    let gap = self.dropout.track(
+                        m.sequence_counter,
+                        &self.measured.q,
+                        self.measured.period_s,
+                    );
+                    if gap.lost > 0 {
+                        // the robot's time advances over the lost messages
+                        self.measured.time_s += gap.lost as f64 * self.measured.period_s;
+                        self.report.dropouts += u64::from(gap.new_dropout);
+                        self.report.lost_messages += gap.lost;
+                    }
                     return Ok(SessionState::CommandingActive);
                 }
             }
         }
     }
-}
 
-impl FriRobot {
-    /// A dropout: monitoring messages lost (a gap in the robot's sequence counter). From the
-    /// first message after the gap until [`DROPOUT_RECOVERY_CYCLES`] gap-free ones have come,
-    /// `command` sends joint damping alone ([`DROPOUT_DAMPING_NMS_PER_RAD`], on the q̇ of the
-    /// measured positions over the gap) instead of the controller's torque, and
-    /// `command_position` the measured position; the log's `dropout` column is 1 meanwhile.
-    /// The robot's time advances over the lost messages.
-    fn track_dropout(&mut self, sequence: u32) {
-        let gap = self.last_sequence.map_or(1, |s| sequence.wrapping_sub(s));
-        self.last_sequence = Some(sequence);
-        if gap > 1 && gap < 1 << 20 {
-            let lost = u64::from(gap - 1);
-            self.time_s += lost as f64 * self.period_s;
-            if self.recovering == 0 {
-                self.report.dropouts += 1;
+    /// COMMANDING_WAIT: refuse a session in another command mode; otherwise mirror the
+    /// interpolator, with a dummy zero torque for KUKA's consistency check in TORQUE mode.
+    fn answer_commanding_wait(&mut self, m: &Monitoring) -> Result<(), Fault> {
+        if let Some(mode) = m.client_command_mode {
+            if mode != self.config.command_mode {
+                let why = format!(
+                    "the robot application expects {mode:?} commands but this run sends {:?} (the task's `actuation`, or --actuation)",
+                    self.config.command_mode
+                );
+                return self.end(&why, Fault::Communication);
             }
-            self.report.lost_messages += lost;
-            self.recovering = DROPOUT_RECOVERY_CYCLES;
-        } else if self.recovering > 0 {
-            self.recovering -= 1;
         }
-        let dt = f64::from(gap.clamp(1, 1 << 20)) * self.period_s;
-        for ((v, q), p) in self.qd.iter_mut().zip(&self.q).zip(&self.q_previous) {
-            *v = (q - p) / dt;
-        }
-        self.q_previous.copy_from_slice(&self.q);
-        self.dropout_signal[0] = if self.recovering > 0 { 1.0 } else { 0.0 };
+        let q = m.ipo_q.unwrap_or(m.measured_q);
+        self.q_command.copy_from_slice(&q);
+        let torque_mode = m.client_command_mode == Some(ClientCommandMode::Torque);
+        let zeros = std::mem::take(&mut self.zeros);
+        let sent = self.send(Some(&q), torque_mode.then_some(&zeros[..]));
+        self.zeros = zeros;
+        sent
     }
 
     /// Block until the session reaches COMMANDING_ACTIVE (answering the robot as the protocol
@@ -392,7 +304,7 @@ impl FriRobot {
         self.receive(Instant::now() + Duration::from_secs_f64(self.config.connect_timeout_s))?;
         match self.config.command_mode {
             ClientCommandMode::Position => {
-                let q = self.q.clone();
+                let q = self.measured.q.clone();
                 self.command_position(&q)?;
             }
             _ => {
@@ -402,7 +314,7 @@ impl FriRobot {
                 sent?;
             }
         }
-        Ok(self.q.clone())
+        Ok(self.measured.q.clone())
     }
 }
 
@@ -412,21 +324,23 @@ impl Robot for FriRobot {
     }
 
     fn period_s(&self) -> f64 {
-        self.period_s
+        self.measured.period_s
     }
 
     fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
         let wait = if self.active {
-            self.config.timeout_periods * self.period_s
+            self.config.timeout_periods * self.measured.period_s
         } else {
             self.config.connect_timeout_s
         };
         self.receive(Instant::now() + Duration::from_secs_f64(wait))?;
-        state.time_s = self.time_s;
-        state.q.copy_from_slice(&self.q);
+        state.time_s = self.measured.time_s;
+        state.q.copy_from_slice(&self.measured.q);
         state.has_velocity = false;
-        state.tau_measured.copy_from_slice(&self.tau_measured);
-        state.tau_external.copy_from_slice(&self.tau_external);
+        state.tau_measured.copy_from_slice(&self.measured.tau);
+        state
+            .tau_external
+            .copy_from_slice(&self.measured.tau_external);
         Ok(())
     }
 
@@ -441,24 +355,22 @@ impl Robot for FriRobot {
             );
         }
         let a = self.config.position_filter_alpha;
-        for (c, q) in self.q_command.iter_mut().zip(&self.q) {
+        for (c, q) in self.q_command.iter_mut().zip(&self.measured.q) {
             *c += a * (q - *c);
         }
-        let q = std::mem::take(&mut self.q_command);
-        let r = if self.recovering > 0 {
+        let tau = if self.dropout.active() {
             self.report.damping_only_cycles += 1;
-            for (d, v) in self.damping.iter_mut().zip(&self.qd) {
-                *d = -DROPOUT_DAMPING_NMS_PER_RAD * v;
-            }
-            let damping = std::mem::take(&mut self.damping);
-            let r = self.send(Some(&q), Some(&damping));
-            self.damping = damping;
-            r
+            self.dropout.damping()
         } else {
-            self.send(Some(&q), Some(tau))
+            tau
         };
-        self.q_command = q;
-        r
+        match self.link.send(Some(&self.q_command), Some(tau)) {
+            Ok(sent) => {
+                self.report.sent += u64::from(sent);
+                Ok(())
+            }
+            Err((why, fault)) => self.end(why, fault),
+        }
     }
 
     fn signal_quantities(&self) -> &[eda::log::Quantity] {
@@ -466,7 +378,7 @@ impl Robot for FriRobot {
     }
 
     fn signals(&self) -> &[f64] {
-        &self.dropout_signal
+        self.dropout.signal()
     }
 }
 
@@ -480,16 +392,19 @@ impl PositionRobot for FriRobot {
                 Fault::Communication,
             );
         }
-        if self.recovering > 0 {
+        if self.dropout.active() {
             // hold where the arm is until the stream is back
             self.report.damping_only_cycles += 1;
-            self.q_command.copy_from_slice(&self.q);
+            self.q_command.copy_from_slice(&self.measured.q);
         } else {
             self.q_command.copy_from_slice(q);
         }
-        let q = std::mem::take(&mut self.q_command);
-        let r = self.send(Some(&q), None);
-        self.q_command = q;
-        r
+        match self.link.send(Some(&self.q_command), None) {
+            Ok(sent) => {
+                self.report.sent += u64::from(sent);
+                Ok(())
+            }
+            Err((why, fault)) => self.end(why, fault),
+        }
     }
 }

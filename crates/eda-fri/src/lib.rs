@@ -13,14 +13,15 @@
 
 mod client;
 pub mod codec;
+mod dropout;
+mod link;
 pub mod protocol;
 pub mod realtime;
 pub mod task;
 mod wire;
 
-pub use client::{
-    FriConfig, FriRobot, SessionReport, DROPOUT_DAMPING_NMS_PER_RAD, DROPOUT_RECOVERY_CYCLES,
-};
+pub use client::{FriConfig, FriRobot, SessionReport};
+pub use dropout::{DROPOUT_DAMPING_NMS_PER_RAD, DROPOUT_RECOVERY_CYCLES};
 
 pub use codec::{
     decode_command, decode_monitoring, encode_command, Command, DecodedCommand, FriError, JointVec,

@@ -12,3 +12,4 @@ mod plant;
 mod session_logs;
 mod sim;
 mod stability;
+mod task_runs;

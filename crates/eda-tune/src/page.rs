@@ -72,8 +72,9 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The page, as HTML with the figures inline.
-pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
+/// The figures: the trade-off of two objectives, and each objective and constraint over each
+/// varied key (feasible, infeasible and the best told apart).
+fn figures(setup: &TuneSetup, tuned: &Tuned, names: &[String]) -> Vec<String> {
     let evals = &tuned.evaluations;
     let kind = |i: usize| {
         if Some(i) == tuned.best {
@@ -85,11 +86,6 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
         }
     };
     let mut figures = Vec::new();
-    let names: Vec<String> = setup
-        .objectives
-        .iter()
-        .map(|o| o.metric.0.clone())
-        .collect();
     // a long key path by its last part in titles (the axes keep it whole, a metric's with
     // its declared unit)
     let short = |s: &str| s.rsplit('.').next().unwrap_or(s).to_owned();
@@ -143,6 +139,18 @@ pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
             ));
         }
     }
+    figures
+}
+
+/// The page, as HTML with the figures inline.
+pub fn page(setup: &TuneSetup, tuned: &Tuned) -> String {
+    let evals = &tuned.evaluations;
+    let names: Vec<String> = setup
+        .objectives
+        .iter()
+        .map(|o| o.metric.0.clone())
+        .collect();
+    let figures = figures(setup, tuned, &names);
     let failed = evals
         .iter()
         .filter(|e| e.status != crate::Status::Ok)

@@ -1,0 +1,150 @@
+//! Runs over FRI: against the simulated robot in one process and in another (`eda sim-robot`).
+
+use super::{eda, out_dir, tasks_dir, tmp};
+use std::process::Command;
+
+#[test]
+fn run_over_fri_against_the_simulated_fri_robot() {
+    // at the paper's 3 ms period: the other tests share the two cores with this real-time run
+    let out = out_dir("frisim");
+    let text = std::fs::read_to_string(tasks_dir().join("task1_submovements.toml"))
+        .unwrap()
+        .replace("control_period_s = 0.001", "control_period_s = 0.003");
+    assert!(text.contains("control_period_s = 0.003"));
+    let task = tmp("task1_3ms.toml", &text);
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--robot",
+        "fri-sim",
+        "--time-scale",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("over fri-sim"), "{stdout}");
+    assert!(
+        stdout.contains("session  ")
+            && stdout.contains("monitoring messages")
+            && stdout.contains("replies missed while the client ran"),
+        "{stdout}"
+    );
+    let log = std::fs::read_to_string(out.join("task1-submovements/log.csv")).unwrap();
+    assert_eq!(
+        log.lines().count(),
+        1 + 600,
+        "1.8 s at 3 ms, every period commanded"
+    );
+    let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--robot", "kuka"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected sim, fri, fri:ADDR:PORT or fri-sim"),
+        "{err}"
+    );
+    // position-actuated over FRI's POSITION client mode (paper Sec. V)
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--robot",
+        "fri-sim",
+        "--actuation",
+        "position",
+        "--time-scale",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("over fri-sim"), "{stdout}");
+    let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--actuation", "velocity"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected torque, position or position_admittance"),
+        "{err}"
+    );
+}
+
+/// A free UDP port on loopback (bound and released: the OS will not reuse it at once).
+pub(crate) fn free_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// `eda sim-robot` on its own port at 5 ms, and eda's client (`eda run --robot fri:…`) in
+/// another process: the session runs, the robot side writes its log and names why it ended;
+/// bad options are refused, and a robot that no client answers exits 1.
+#[test]
+fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
+    let task = tasks_dir().join("task1_submovements.toml");
+    let task = task.to_str().unwrap();
+    let out = out_dir("sim-robot");
+    let (robot_port, client_port) = (free_port(), free_port());
+    let robot = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .stdout(std::process::Stdio::piped())
+        .args(["sim-robot", task, "--period-ms", "5", "--active-s", "2"])
+        .args(["--bind", &format!("127.0.0.1:{robot_port}")])
+        .args(["--client", &format!("127.0.0.1:{client_port}")])
+        .args(["--out", out.join("robot").to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    // a 5 ms task: the client's period follows the robot's
+    let five_ms = tmp(
+        "five_ms.toml",
+        &std::fs::read_to_string(task)
+            .unwrap()
+            .replace("control_period_s = 0.001", "control_period_s = 0.005"),
+    );
+    let (code, stdout, err) = eda(&[
+        "run",
+        five_ms.to_str().unwrap(),
+        "--robot",
+        &format!("fri:127.0.0.1:{client_port}"),
+        "--time-scale",
+        "0.25",
+        "--out",
+        out.join("client").to_str().unwrap(),
+    ]);
+    let robot = robot.wait_with_output().unwrap();
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("session"), "{stdout}");
+    let session = std::fs::read_to_string(out.join("robot/session.csv")).unwrap();
+    assert!(session.starts_with("t_s,session_state,quality,missed,q1_rad"));
+    assert!(
+        session.lines().count() > 300,
+        "{} rows",
+        session.lines().count()
+    );
+    // the client ran 1.5 s at 5 ms: 300 rows
+    let log = std::fs::read_to_string(out.join("client/task1-submovements/log.csv")).unwrap();
+    assert_eq!(log.lines().count(), 1 + 300);
+    // the robot side ended when the client stopped answering, the normal end of a session
+    assert_eq!(robot.status.code(), Some(0));
+    let said = String::from_utf8_lossy(&robot.stdout);
+    assert!(said.contains("final joint positions"), "{said}");
+    for (args, expected) in [
+        (vec!["--mode", "wrench"], "not simulated"),
+        (vec!["--period-ms", "0"], "--period-ms"),
+        (vec!["--start-q", "0,0,0,9,0,0,0"], "outside its limits"),
+    ] {
+        let (code, _, err) = eda(&[&["sim-robot", task][..], &args[..]].concat());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+    // nobody answers: exit 1, the reason named
+    let (code, stdout, err) = eda(&[
+        "sim-robot",
+        task,
+        "--bind",
+        "127.0.0.1:0",
+        "--client",
+        &format!("127.0.0.1:{}", free_port()),
+        "--out",
+        out.join("alone").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout} {err}");
+    assert!(err.contains("no client answered"), "{err}");
+}

@@ -1,0 +1,439 @@
+//! `eda run`, `reproduce`, `check`, `learn`, `metrics`: what a run writes, and the report in a browser.
+
+use super::{eda, out_dir, tasks_dir, tmp};
+use std::process::Command;
+
+#[test]
+fn run_writes_log_metrics_figures_and_report() {
+    let out = out_dir("run");
+    let task = tasks_dir().join("task2_rhythmic.toml");
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--time-scale",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("task2-rhythmic") && stdout.contains("tracking_rms_m"),
+        "{stdout}"
+    );
+    let dir = out.join("task2-rhythmic");
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let header = log.lines().next().unwrap();
+    assert!(
+        header.starts_with("t_s,phase,q1_rad")
+            && header.contains("p0_y_m")
+            && header.contains("tau7_nm"),
+        "{header}"
+    );
+    assert_eq!(log.lines().count(), 1 + 2000, "one row per control step");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert!(
+        m["phases"][0]["metrics"]["tracking_rms_m"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert!(m["fault"].is_null());
+    for f in [
+        "path.svg",
+        "position.svg",
+        "velocity.svg",
+        "joints.svg",
+        "report.html",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(text.len() > 1000, "{f}");
+    }
+    // redraw from the log
+    let (code, stdout, err) = eda(&[
+        "plot",
+        dir.join("log.csv").to_str().unwrap(),
+        "--out",
+        out.join("replot").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("path.svg") && out.join("replot/velocity.svg").exists());
+    // the run record beside the log, and what --report leaves out
+    let record: eda_task::RunRecord =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("record.json")).unwrap()).unwrap();
+    assert_eq!(record.outcome.task, "task2-rhythmic");
+    assert_eq!(record.outcome.checks.len(), 1);
+    for (level, svg, html) in [("none", false, false), ("figures", true, false)] {
+        let out = out_dir(&format!("run-report-{level}"));
+        let (code, _, err) = eda(&[
+            "run",
+            task.to_str().unwrap(),
+            "--time-scale",
+            "0.1",
+            "--report",
+            level,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let dir = out.join("task2-rhythmic");
+        assert!(dir.join("log.csv").exists() && dir.join("record.json").exists());
+        assert_eq!(dir.join("path.svg").exists(), svg, "{level}");
+        assert_eq!(dir.join("report.html").exists(), html, "{level}");
+    }
+}
+
+/// A whole 18 s run's report and figures stay under 2 MB (figures are decimated; the log
+/// keeps every row), and the paper's claims all hold in the index of `eda reproduce`.
+#[test]
+fn reports_stay_small_and_reproduce_indexes_the_claims() {
+    let out = out_dir("reproduce");
+    let (code, stdout, err) = eda(&["reproduce", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let dir = out.join("task3-draw-erase");
+    let size: u64 = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg" || e == "html"))
+        .map(|p| p.metadata().unwrap().len())
+        .sum();
+    assert!(size < 2_000_000, "report and figures of 18 s: {size} bytes");
+    let log = dir.join("log.csv").metadata().unwrap().len();
+    assert!(log > 10_000_000, "the log keeps every row: {log} bytes");
+    // the task files built into eda were written beside the outputs
+    assert!(out.join("inputs/tasks/task3_draw_erase.toml").exists());
+    assert!(out.join("inputs/data/lasa/GShape_1.csv").exists());
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(stdout.contains("checks: 11 of 11 pass"), "{stdout}");
+    assert!(index.contains("11 of 11 checks pass") && !index.contains("✗ fail"));
+    for task in [
+        "task1-submovements",
+        "task2-rhythmic",
+        "task3-draw-erase",
+        "task3-draw-erase-stiff",
+    ] {
+        assert!(
+            index.contains(&format!("href=\"{task}/report.html\"")),
+            "{task}"
+        );
+    }
+    assert!(
+        index.contains("task3-draw-erase/drawing.svg")
+            && index.contains("task1-submovements/path.svg")
+    );
+}
+
+#[test]
+fn check_accepts_every_task_file() {
+    let mut files: Vec<_> = std::fs::read_dir(tasks_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let args: Vec<&str> = std::iter::once("check")
+        .chain(files.iter().map(|f| f.to_str().unwrap()))
+        .collect();
+    let (code, stdout, err) = eda(&args);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout.matches(": ok").count(), files.len(), "{stdout}");
+    // from a robot standing elsewhere: the approach planned, then simulated
+    let task1 = tasks_dir().join("task1_submovements.toml");
+    let q = "0.3,1.1,0,-1.5,0.3,-1.0,0";
+    let (code, stdout, err) = eda(&["check", task1.to_str().unwrap(), "--start-q", q]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("a minimum-jerk move there")
+            && stdout.contains("in simulation it brings the arm within phase 0's bounds"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn a_run_that_faults_exits_1_with_its_log_complete_up_to_the_fault() {
+    // joint 1 is driven past its 170° limit: the guard stops the run
+    let text = r#"
+name = "faulting"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "swing"
+duration_s = 8.0
+[[phases.joint_impedance]]
+stiffness = [400.0, 400.0, 200.0, 200.0, 50.0, 30.0, 20.0]
+damping = [60.0, 60.0, 30.0, 30.0, 8.0, 5.0, 3.0]
+moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
+"#;
+    let path = tmp("faulting.toml", text);
+    let out = out_dir("fault");
+    let (code, _, err) = eda(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("joint 1") && err.contains("outside its limits"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(out.join("faulting/log.csv")).unwrap();
+    let rows: Vec<&str> = log.lines().collect();
+    let width = rows[0].split(',').count();
+    assert!(
+        rows[1..].iter().all(|r| r.split(',').count() == width),
+        "every row complete"
+    );
+    let last_t: f64 = rows
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("faulting/metrics.json")).unwrap())
+            .unwrap();
+    let fault_t = m["fault"]["time_s"].as_f64().unwrap();
+    assert!(
+        last_t > 1.0 && (last_t - fault_t).abs() < 2e-3,
+        "log ends at {last_t} s, fault at {fault_t} s"
+    );
+    assert!(rows.len() < 8001, "stopped early");
+}
+
+#[test]
+fn learn_writes_a_model_and_reports_the_reproduction_error() {
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa/Angle_1.csv");
+    let dir = out_dir("learn");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("angle.json");
+    let rollout = dir.join("rollout.csv");
+    let (code, stdout, err) = eda(&[
+        "learn",
+        demo,
+        "-o",
+        model.to_str().unwrap(),
+        "--smooth-window-s",
+        "0.165",
+        "--rollout",
+        rollout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("reproduction error") && stdout.contains("% of the extent"),
+        "{stdout}"
+    );
+    let dmp =
+        eda::dmp::Dmp::from_json(&std::fs::read_to_string(&model).unwrap(), "angle.json").unwrap();
+    assert_eq!(dmp.config.n_basis, 100);
+    assert_eq!(
+        std::fs::read_to_string(&rollout).unwrap().lines().count(),
+        1001
+    );
+    // a demonstration whose 6-decimal time stamps once lost its last sample to a floor: every
+    // sample is learned, and the rollout has a row at every time stamp of the file
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/lasa/CShape_5.csv");
+    let (code, stdout, err) = eda(&[
+        "learn",
+        demo,
+        "-o",
+        model.to_str().unwrap(),
+        "--rollout",
+        rollout.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("from 1000 samples"), "{stdout}");
+    let stamps = |text: &str| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_owned())
+            .collect()
+    };
+    let written = std::fs::read_to_string(&rollout).unwrap();
+    let given = std::fs::read_to_string(demo).unwrap();
+    let parse = |v: Vec<String>| -> Vec<f64> { v.iter().map(|t| t.parse().unwrap()).collect() };
+    assert_eq!(parse(stamps(&written)), parse(stamps(&given)));
+    let bad = tmp("demo.csv", "t,x\n0,1\n1,2\n");
+    let (code, _, err) = eda(&[
+        "learn",
+        bad.to_str().unwrap(),
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("demo.csv:1") && err.contains("at least 5"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_html_report_loads_and_draws_in_a_real_browser() {
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| std::path::Path::new(p).exists());
+    let Some(chromium) = chromium else {
+        eprintln!("NOTICE: chromium is not installed; the browser check of the HTML report is skipped (apt-get install chromium)");
+        return;
+    };
+    let out = out_dir("browser");
+    let task = tasks_dir().join("task3b_draw_erase_stiff.toml");
+    let (code, _, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--time-scale",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let report = out.join("task3-draw-erase-stiff/report.html");
+    let profile = out.join("chromium-profile");
+    let shot = out.join("shot.png");
+    let common = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--window-size=1200,1600",
+        "--virtual-time-budget=3000",
+    ];
+    let url = format!("file://{}", report.display());
+    let dom = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.contains("data-status=\"drawn\""),
+        "the replay did not draw: {}",
+        &dom[..dom.len().min(400)]
+    );
+    assert!(
+        dom.contains("data-errors=\"0\""),
+        "console errors on the page"
+    );
+    let nonblank: usize = dom
+        .split("data-nonblank=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    assert!(
+        nonblank > 2000,
+        "the replay canvas is nearly blank: {nonblank} pixels"
+    );
+    let status = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(status.status.success());
+    let png = std::fs::read(&shot).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 30_000,
+        "screenshot of {} bytes",
+        png.len()
+    );
+    // the replay opened at 4 s (report.html#t=4), in the erasing phase: drawn, no errors
+    let dom = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(format!("{url}#t=4"))
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""));
+    // the index of the paper's tasks, as a picture: its size and that it is not blank (four
+    // thumbnails and the tables: a blank page of this size compresses to a few kB)
+    let repro = out.join("reproduce");
+    let (code, _, err) = eda(&["reproduce", "--out", repro.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let index_shot = out.join("index.png");
+    let status = Command::new(chromium)
+        .args(common)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", index_shot.display()))
+        .arg(format!("file://{}", repro.join("index.html").display()))
+        .output()
+        .unwrap();
+    assert!(status.status.success());
+    let png = std::fs::read(&index_shot).unwrap();
+    let dims = |b: &[u8]| {
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    };
+    assert!(png.starts_with(b"\x89PNG"));
+    assert_eq!(dims(&png), (1200, 1600), "the window size");
+    assert!(
+        png.len() > 100_000,
+        "index screenshot of {} bytes",
+        png.len()
+    );
+}
+
+#[test]
+fn eda_metrics_lists_what_each_phase_reports_and_check_warns_of_an_unmeasured_claim() {
+    let (code, table, err) = eda(&["metrics", "--markdown"]);
+    assert_eq!(code, 0, "{err}");
+    let docs = std::fs::read_to_string(tasks_dir().join("../docs/task-files.md")).unwrap();
+    assert!(
+        docs.contains(&table),
+        "docs/task-files.md holds eda metrics --markdown"
+    );
+    let task3 = tasks_dir().join("task3_draw_erase.toml");
+    let (code, out, err) = eda(&["metrics", task3.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let phase = |name: &str| {
+        out.lines()
+            .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+            .unwrap_or_else(|| panic!("{out}"))
+            .split(", ")
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    let (draw, erase) = (phase("draw"), phase("erase"));
+    assert!(
+        draw.contains(&"ink_to_demo_mean_mm".into())
+            && !draw.contains(&"ink_erased_fraction".into())
+    );
+    assert!(
+        erase.contains(&"ink_erased_fraction".into())
+            && erase.contains(&"contact_force_mean_n".into())
+    );
+    // task 1 has no table: a claim on its contact force is never measured, and check says so
+    let dir = out_dir("unmeasured");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(tasks_dir().join("task1_submovements.toml")).unwrap();
+    let first_phase = text
+        .split("[[phases]]")
+        .nth(1)
+        .and_then(|p| p.lines().find_map(|l| l.trim().strip_prefix("name = ")))
+        .unwrap()
+        .trim_matches('"')
+        .to_owned();
+    let claim = format!(
+        "{text}\n[[checks]]\nclaim = \"presses\"\nphase = \"{first_phase}\"\nmetric = \"contact_force_mean_n\"\nmin = 1.0\n"
+    );
+    let file = dir.join("claim.toml");
+    std::fs::write(&file, claim).unwrap();
+    let (code, out, err) = eda(&["check", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("warning: checks[")
+            && out.contains("reports no contact_force_mean_n (it needs a table"),
+        "{out}"
+    );
+}
