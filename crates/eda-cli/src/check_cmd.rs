@@ -1,11 +1,25 @@
-//! `eda check`: validate task files without running them.
+//! `eda check`: what a run of a task file would meet, before it runs: every static check,
+//! stability for the back end asked about, and (unless `--static`) the whole run simulated,
+//! its first fault or refusal named with the term that drove the arm there.
 
 use std::path::PathBuf;
 
-use eda_task::PreparedTask;
+use anyhow::anyhow;
+use eda::robot::Fault;
+use eda_task::{Backend, PreparedTask, TaskOptions, TaskRun, TaskSpec};
 
-use crate::output::{load, task_error};
+use crate::output::{load, stop_flag, task_error};
 use crate::Failure;
+
+/// The back end `eda check` checks for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum CheckRobot {
+    /// eda's simulator (`eda run`).
+    #[default]
+    Sim,
+    /// A robot over FRI (`eda run --robot fri…`): every phase's loop with one period of delay.
+    Fri,
+}
 
 /// Arguments of `eda check`.
 #[derive(clap::Args)]
@@ -17,44 +31,176 @@ pub struct CheckArgs {
     /// robot stands), beside the simulated start.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     start_q: Option<Vec<f64>>,
+    /// The back end the run is for: its loop delay decides stability (`fri`: unstable with a
+    /// period of delay is refused, as `eda run --robot fri…` refuses it).
+    #[arg(long, value_enum, default_value_t)]
+    robot: CheckRobot,
+    /// Only the checks that need no simulation of the whole task (the settle and the first
+    /// phase's start are still simulated).
+    #[arg(long = "static")]
+    static_only: bool,
 }
 
 /// `eda check`.
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     for f in &a.tasks {
-        let mut task = eda_sim::prepare(load(f, None)?).map_err(task_error)?;
+        let spec = load(f, None)?;
+        let mut task = eda_sim::prepare(spec.clone()).map_err(task_error)?;
+        if a.robot == CheckRobot::Fri {
+            // prepared as a run over FRI prepares it: refused where its loop diverges with a
+            // period of delay
+            PreparedTask::with_cache(spec, Backend::NETWORK, task.cache().clone())
+                .map_err(task_error)?;
+        }
         let approach = eda_sim::check_task(&mut task).map_err(task_error)?;
+        let mut lines = Vec::new();
+        if let Some(line) = stability_line(&task)? {
+            lines.push(line);
+        }
+        lines.extend(
+            unmeasured_checks(task.spec())
+                .into_iter()
+                .map(|l| format!("warning: {l}")),
+        );
+        if let Some(plan) = approach {
+            lines.push(format!("in simulation, from its start: {plan}"));
+        }
+        if let Some(q) = &a.start_q {
+            lines.push(format!("from --start-q: {}", approach_from(&task, q)?));
+        }
+        let simulated = if a.static_only {
+            Ok(None)
+        } else {
+            simulate(f, &task).map(Some)
+        };
         let (spec, model) = (task.spec(), task.model());
         let time: f64 = spec.phases.iter().map(|p| p.duration_s).sum();
-        let stability = stability_line(&task)?;
         println!(
-            "{}: ok — '{}', {} phase(s), {:.1} s, robot '{}' with {} joints",
+            "{}: {} — '{}', {} phase(s), {:.1} s, robot '{}' with {} joints",
             f.display(),
+            if simulated.is_ok() { "ok" } else { "REFUSED" },
             spec.name,
             spec.phases.len(),
             time,
             model.name,
             model.dof()
         );
-        if let Some(line) = stability {
+        for line in lines
+            .iter()
+            .chain(simulated.as_ref().ok().and_then(|s| s.as_ref()))
+        {
             println!("  {line}");
         }
-        for line in unmeasured_checks(spec) {
-            println!("  warning: {line}");
-        }
-        if let Some(plan) = approach {
-            println!("  in simulation, from its start: {plan}");
-        }
-        if let Some(q) = &a.start_q {
-            println!("  from --start-q: {}", approach_from(&task, q)?);
-        }
+        simulated?;
     }
     Ok(())
 }
 
-/// The worst stability margin of the task's phases at their start configuration, in eda's
-/// simulator and with one period of delay (a robot over FRI); `None` when the check does not
-/// apply (position actuation).
+/// Run the whole task in eda's simulator as `eda run` would (nothing written): its checks'
+/// verdicts, or the fault or refusal it meets with what drove the arm there (exit 1, as the
+/// run's).
+fn simulate(file: &std::path::Path, task: &PreparedTask) -> Result<String, Failure> {
+    let options = TaskOptions {
+        stop: Some(stop_flag()),
+        ..TaskOptions::scaled(1.0)
+    };
+    let start = std::time::Instant::now();
+    let run = eda_sim::run_task(task, &options).map_err(task_error)?;
+    let spec = task.spec();
+    let robot_s = run.log.rows() as f64 * spec.control_period_s;
+    let Some((fault, t)) = run.fault else {
+        let outcome = run.outcome(spec, start.elapsed().as_secs_f64());
+        let passed = outcome.checks.iter().filter(|c| c.passed).count();
+        let checks = match outcome.checks.len() {
+            0 => String::new(),
+            n => format!("; {passed} of {n} checks pass"),
+        };
+        return Ok(format!(
+            "simulated: the run completes ({robot_s:.1} s of robot time in {:.2} s){checks}",
+            start.elapsed().as_secs_f64()
+        ));
+    };
+    let line = run.fault_line().unwrap_or_default();
+    let why = format!(
+        "{}: eda run would stop: {line}{}",
+        file.display(),
+        cause(spec, &run, t)
+    );
+    Err(if fault == Fault::Interrupted {
+        Failure::Interrupted(anyhow!("{why}"))
+    } else {
+        Failure::Run(anyhow!("{why}"))
+    })
+}
+
+/// Where the run was when it stopped at robot time `t`, and the terms that were moving then:
+/// "; in phase 'reach' at 1.100 s of it, while … moved".
+fn cause(spec: &TaskSpec, run: &TaskRun, t: f64) -> String {
+    let Some((i, p)) = run
+        .phases
+        .iter()
+        .enumerate()
+        .rev()
+        .find(|(_, p)| p.span_s.0 <= t + 1e-12)
+    else {
+        return "; before the first phase (the settle holds phase 0's first virtual pose from robot.home_q_rad)".into();
+    };
+    let tp = t - p.span_s.0;
+    let moving = moving_terms(spec, i, tp);
+    let terms = if moving.is_empty() {
+        " (no term of its trajectories was moving then)".to_owned()
+    } else {
+        format!(", while {} moved", moving.join(", "))
+    };
+    format!("; in phase '{}' at {tp:.3} s of it{terms}", p.name)
+}
+
+/// The keys of phase `i`'s terms that move at phase time `t`.
+fn moving_terms(spec: &TaskSpec, i: usize, t: f64) -> Vec<String> {
+    use eda_task::schema::TermSpec;
+    let phase = &spec.phases[i];
+    let during = |a: f64, b: f64| a <= t && t <= b;
+    let mut keys = Vec::new();
+    for (k, p) in phase.position.iter().enumerate() {
+        for (j, term) in p.trajectory.iter().enumerate() {
+            let on = match term {
+                TermSpec::Constant { .. } => false,
+                TermSpec::Submovement {
+                    start_s,
+                    duration_s,
+                    ..
+                } => during(*start_s, start_s + duration_s),
+                TermSpec::Oscillation {
+                    start_s, stop_s, ..
+                } => during(*start_s, stop_s.unwrap_or(f64::INFINITY)),
+                TermSpec::Dmp(d) => during(d.start_s, d.start_s + d.duration_s),
+                TermSpec::Sampled { start_s, .. } => *start_s <= t,
+            };
+            if on {
+                keys.push(format!("phases[{i}].position[{k}].trajectory[{j}]"));
+            }
+        }
+    }
+    for (k, o) in phase.orientation.iter().enumerate() {
+        if let Some(turn) = &o.turn {
+            if during(turn.start_s, turn.start_s + turn.duration_s) {
+                keys.push(format!("phases[{i}].orientation[{k}].turn"));
+            }
+        }
+    }
+    for (k, ji) in phase.joint_impedance.iter().enumerate() {
+        for (m, mv) in ji.moves.iter().enumerate() {
+            if during(mv.start_s, mv.start_s + mv.duration_s) {
+                keys.push(format!("phases[{i}].joint_impedance[{k}].moves[{m}]"));
+            }
+        }
+    }
+    keys
+}
+
+/// The element that sets each loop's limit and what its margin means, at the task's start
+/// configuration, in eda's simulator and with one period of delay (a robot over FRI); `None`
+/// when the check does not apply (position actuation).
 pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
     use eda_task::stability::{applies, describe, report};
     let spec = task.spec();
@@ -62,18 +208,19 @@ pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
         return Ok(None);
     }
     let q = task.start_guess();
+    let period = spec.control_period_s;
     let sim = report(task, q, 0).map_err(task_error)?;
     let fri = report(task, q, 1).map_err(task_error)?;
     Ok(Some(format!(
-        "stability at {} ms: {} in simulation; {} with one period of delay (over FRI)",
-        spec.control_period_s * 1e3,
-        describe(&sim),
-        describe(&fri)
+        "{}
+  {}",
+        describe(&sim, period, 0),
+        describe(&fri, period, 1)
     )))
 }
 
-/// "stability at … ms: …" for a run on a robot with `delay_periods` of delay, at the task's
-/// start configuration (`None`: position actuation).
+/// The limiting element's margin for a run on a robot with `delay_periods` of delay, at the
+/// task's start configuration (`None`: position actuation).
 pub fn run_stability_line(
     task: &PreparedTask,
     delay_periods: usize,
@@ -85,10 +232,9 @@ pub fn run_stability_line(
     }
     let phases = report(task, task.start_guess(), delay_periods).map_err(task_error)?;
     Ok(Some(format!(
-        "{}: stability at {} ms with {delay_periods} period(s) of delay: {}",
+        "{}: {}",
         spec.name,
-        spec.control_period_s * 1e3,
-        describe(&phases)
+        describe(&phases, spec.control_period_s, delay_periods)
     )))
 }
 

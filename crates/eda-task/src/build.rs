@@ -252,8 +252,9 @@ pub(crate) fn build_controller(
             eda::dynamics::mass_matrix(model, &mut d, q);
             Ok(d.mass_matrix)
         })?;
-        c.add_joint_impedance(k, b, joint_references(spec, &kk, j, q)?)
-            .map_err(err)?;
+        let refs = joint_references(spec, &kk, j, q)?;
+        moves_within_limits(spec, model, &kk, j, &refs)?;
+        c.add_joint_impedance(k, b, refs).map_err(err)?;
     }
     for (k, p) in phase.position.iter().enumerate() {
         let kk = key(&format!("position[{k}]"));
@@ -392,4 +393,45 @@ fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskErr
         .matrix(3, key)
         .map_err(|e| invalid(spec, key.to_owned(), e))?;
     Ok(Matrix3::from_fn(|i, j| m[(i, j)]))
+}
+
+/// Each displacement move (`amplitude_rad`) of a joint impedance ends inside the joint limits,
+/// from where the phase starts (a `to_rad` goal is checked as it is given), unless a barrier
+/// or policy `warn` handles a joint at its limit.
+fn moves_within_limits(
+    spec: &TaskSpec,
+    model: &Model,
+    key: &str,
+    j: &crate::schema::JointImpedanceSpec,
+    refs: &[VirtualTrajectory<1>],
+) -> Result<(), TaskError> {
+    // a barrier keeps the joint inside, and policy "warn" accepts excursions: a reference past
+    // a limit is then the task's own business
+    let limits = &spec.robot.joint_limits;
+    if limits.barrier_zone_rad.is_some() || limits.policy == eda::control::LimitPolicy::Warn {
+        return Ok(());
+    }
+    for (m, mv) in j.moves.iter().enumerate() {
+        if mv.amplitude_rad.is_none() {
+            continue;
+        }
+        let end = mv.start_s + mv.duration_s;
+        let joints = model.joints();
+        for (i, r) in refs.iter().enumerate() {
+            use eda::primitives::Primitive;
+            let (from, to) = (r.eval(0.0).position[0], r.eval(end).position[0]);
+            let (lo, hi) = (joints[i].lower, joints[i].upper);
+            if !(lo..=hi).contains(&to) {
+                return Err(invalid(
+                    spec,
+                    format!("{key}.moves[{m}].amplitude_rad"),
+                    format!(
+                        "the move ends with joint {} at {to:.4} rad (from {from:.4} rad where the phase starts), outside its limits [{lo:.4}, {hi:.4}] rad (a joint-limit barrier or policy \"warn\" would allow it)",
+                        i + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }

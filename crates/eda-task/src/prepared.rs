@@ -86,6 +86,7 @@ impl PreparedTask {
         cache.learn(&spec)?;
         let q = start_guess(&spec, &model)?;
         for i in 0..spec.phases.len() {
+            crate::reach::check_phase(&spec, &model, i, &mut cache)?;
             let mut c = phase_controller(&spec, &model, i, &q, &mut cache)?;
             if !backend.checks_at_phase_start() {
                 refuse_unstable(&spec, i, &mut c, &q, backend.delay_periods())?;

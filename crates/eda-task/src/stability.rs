@@ -73,9 +73,44 @@ fn summary(index: usize, keys: &[String], s: &Stability) -> PhaseStability {
     PhaseStability {
         phase: index,
         spectral_radius: s.spectral_radius,
-        worst: s
-            .worst()
-            .map(|w| (keys.get(w.element).cloned().unwrap_or_default(), w.margin)),
+        worst: limiting(s).map(|w| (keys.get(w.element).cloned().unwrap_or_default(), w.margin)),
+    }
+}
+
+/// The element whose gains set the limit. In a stable loop, the one with the smallest margin
+/// (the nearest to diverging as its gains grow). In a diverging loop, the one whose gains need
+/// the smallest cut to make it converge (the largest margin below 1): an element with margin 0
+/// (a damper beside a stiffness too high for the period) cannot restore it and is not blamed.
+fn limiting(s: &Stability) -> Option<&eda::control::stability::ElementMargin> {
+    if s.is_stable() {
+        return s.worst();
+    }
+    s.elements
+        .iter()
+        .filter(|e| e.margin > 0.0)
+        .max_by(|a, b| a.margin.total_cmp(&b.margin))
+        .or_else(|| s.worst())
+}
+
+/// What a margin means, in words, for the loop at `period_s` with `delay_periods` of delay.
+pub fn margin_words(key: &str, margin: f64, period_s: f64, delay_periods: usize) -> String {
+    let timing = format!(
+        "at {} ms{}",
+        period_s * 1e3,
+        match delay_periods {
+            0 => " without delay (eda's simulator)".to_owned(),
+            1 => " with one period of delay (a robot over FRI)".to_owned(),
+            d => format!(" with {d} periods of delay"),
+        }
+    );
+    if margin >= eda::control::stability::MARGIN_CAP {
+        format!("stable {timing}: every gain may grow over {margin:.0}× ({key} the nearest)")
+    } else if margin >= 1.0 {
+        format!("stable {timing}: {key}'s gains may grow {margin:.2}× before the loop diverges")
+    } else if margin > 0.0 {
+        format!("UNSTABLE {timing}: the loop diverges as set; {key}'s stiffness and damping would have to fall to {margin:.2}× of those set for it to converge")
+    } else {
+        format!("UNSTABLE {timing}: the loop diverges as set, and no single element's gains restore it ({key} the nearest)")
     }
 }
 
@@ -100,15 +135,15 @@ pub fn refuse_unstable(
     let s = phase_stability(spec, index, c, q, delay_periods)?;
     let (key, margin) = s.worst.unwrap_or_else(|| (format!("phases[{index}]"), 0.0));
     let scale = if margin > 0.0 {
-        format!("this element is stable only up to {margin:.2}× its gains as set")
+        format!("this element's stiffness and damping would have to fall to {margin:.2}× of those set for the loop to converge")
     } else {
-        "this element is unstable at any scale of its gains: its damping is too low for its stiffness at this period (the velocity estimate lags by about half a period, which acts as negative damping of K·Δt/2)".into()
+        "no single element's gains restore it: the damping is too low for the stiffness at this period (the velocity estimate lags by about half a period, which acts as negative damping of K·Δt/2)".into()
     };
     Err(invalid(
         spec,
         key,
         format!(
-            "the sampled loop diverges at the control period {} s: the largest eigenvalue modulus of one tick is {radius:.3} (> 1); {scale} (with the arm's inertia at the phase's start{}, the finite-difference velocity (α = {}) and {delay_periods} period(s) of delay); lower its gains, shorten control_period_s, or filter less",
+            "the sampled loop diverges at the control period {} s with {delay_periods} period(s) of delay: the largest eigenvalue modulus of one tick is {radius:.3} (> 1); {scale} (with the arm's inertia at the phase's start{}, the finite-difference velocity (α = {})); lower its gains, shorten control_period_s, or filter less",
             spec.control_period_s,
             if spec.robot.armature { ", armature included" } else { ", armature off" },
             spec.velocity_filter_alpha,
@@ -136,20 +171,20 @@ pub fn report(
         .collect()
 }
 
-/// One line for a person: the smallest margin over `phases`, with its key, or why none.
-pub fn describe(phases: &[PhaseStability]) -> String {
+/// One line for a person: over `phases`, the element that sets the limit and what its margin
+/// means, for the loop at `period_s` with `delay_periods` of delay.
+pub fn describe(phases: &[PhaseStability], period_s: f64, delay_periods: usize) -> String {
+    // a diverging phase first, else the smallest margin
     let worst = phases
         .iter()
-        .filter_map(|p| p.worst.as_ref())
-        .min_by(|a, b| a.1.total_cmp(&b.1));
+        .filter_map(|p| {
+            p.worst
+                .as_ref()
+                .map(|w| (p.spectral_radius > eda::control::stability::UNIT_CIRCLE, w))
+        })
+        .min_by(|a, b| b.0.cmp(&a.0).then(a.1 .1.total_cmp(&b.1 .1)));
     match worst {
         None => "no gains to check".into(),
-        Some((key, m)) if *m >= eda::control::stability::MARGIN_CAP => {
-            format!("every gain stable to over {m:.0}× ({key} the nearest)")
-        }
-        Some((key, m)) if *m < 1.0 => {
-            format!("UNSTABLE: {key} is stable only up to {m:.2}× its gains")
-        }
-        Some((key, m)) => format!("worst margin {m:.1}× ({key})"),
+        Some((_, (key, m))) => margin_words(key, *m, period_s, delay_periods),
     }
 }

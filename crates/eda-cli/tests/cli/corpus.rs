@@ -204,3 +204,48 @@ fn every_back_end_refuses_the_corpus_alike_before_the_first_command() {
     assert!(robot_err.contains("no client answered"), "{robot_err}");
     assert!(robot_out.contains("(0 active cycles"), "{robot_out}");
 }
+
+/// Tasks written as a newcomer writes them (`tests/user-tasks/`, with `EXPECTED`): `eda check`
+/// refuses each with its cause named, with the exit code `eda run` gives on the same file
+/// (`--robot fri` for check is `--robot fri-sim` for run).
+#[test]
+fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
+    let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/user-tasks"));
+    let expected = std::fs::read_to_string(dir.join("EXPECTED")).unwrap();
+    let out = out_dir("user-tasks");
+    let mut cases = 0;
+    for line in expected
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let cols: Vec<&str> = line.split('|').map(str::trim).collect();
+        let [file, extra, code, says] = cols[..] else {
+            panic!("EXPECTED: {line}")
+        };
+        let path = dir.join(file);
+        let path = path.to_str().unwrap();
+        let extra: Vec<&str> = extra.split_whitespace().collect();
+        let mut args = vec!["check", path];
+        args.extend(&extra);
+        let (check, _, err) = eda(&args);
+        assert_eq!(check.to_string(), code, "{file}: {err}");
+        assert!(err.contains(says), "{file}: check says\n{err}\nnot\n{says}");
+        let robot: Vec<&str> = extra
+            .iter()
+            .map(|a| if *a == "fri" { "fri-sim" } else { a })
+            .collect();
+        let mut args = vec![
+            "run",
+            path,
+            "--report",
+            "none",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(&robot);
+        let (run, _, run_err) = eda(&args);
+        assert_eq!(run, check, "{file}: run {run_err}");
+        cases += 1;
+    }
+    assert!(cases >= 7);
+}

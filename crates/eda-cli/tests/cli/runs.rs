@@ -151,7 +151,8 @@ fn check_accepts_every_task_file() {
 
 #[test]
 fn a_run_that_faults_exits_1_with_its_log_complete_up_to_the_fault() {
-    // joint 1 is driven past its 170° limit: the guard stops the run
+    // joint 1 is swung faster than it may move (a goal inside its limits, which check's
+    // static pass accepts): the guard stops the run on the velocity limit
     let text = r#"
 name = "faulting"
 [robot]
@@ -162,7 +163,7 @@ duration_s = 8.0
 [[phases.joint_impedance]]
 stiffness = [400.0, 400.0, 200.0, 200.0, 50.0, 30.0, 20.0]
 damping = [60.0, 60.0, 30.0, 30.0, 8.0, 5.0, 3.0]
-moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
+moves = [{ start_s = 0.5, duration_s = 1.0, amplitude_rad = [2.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }]
 "#;
     let path = tmp("faulting.toml", text);
     let out = out_dir("fault");
@@ -174,8 +175,16 @@ moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0,
     ]);
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("joint 1") && err.contains("outside its limits"),
+        err.contains("joint 1") && err.contains("velocity limit"),
         "{err}"
+    );
+    // eda check meets the same fault, with the term that drove it
+    let (code, _, check_err) = eda(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, 1, "{check_err}");
+    assert!(
+        check_err.contains("velocity limit")
+            && check_err.contains("while phases[0].joint_impedance[0].moves[0] moved"),
+        "{check_err}"
     );
     let log = std::fs::read_to_string(out.join("faulting/log.csv")).unwrap();
     let rows: Vec<&str> = log.lines().collect();
@@ -197,7 +206,7 @@ moves = [{ start_s = 0.5, duration_s = 6.0, amplitude_rad = [4.0, 0.0, 0.0, 0.0,
             .unwrap();
     let fault_t = m["fault"]["time_s"].as_f64().unwrap();
     assert!(
-        last_t > 1.0 && (last_t - fault_t).abs() < 2e-3,
+        last_t > 0.5 && (last_t - fault_t).abs() < 2e-3,
         "log ends at {last_t} s, fault at {fault_t} s"
     );
     assert!(rows.len() < 8001, "stopped early");
