@@ -60,6 +60,7 @@ fn circling(null_space: Option<(f64, f64)>) -> TaskSpec {
         start_s: 0.0,
         stop_s: None,
         ramp_s: 1.0,
+        allow_step: false,
     });
     p.duration_s = 13.1;
     p.null_space = null_space.map(|(k, b)| NullSpaceSpec {

@@ -109,6 +109,7 @@ pub(crate) fn build_trajectory(
                 start_s,
                 stop_s,
                 ramp_s,
+                ..
             } => {
                 let (i, j) = p.axes();
                 let pl = Plane::axes(i, j).map_err(|e| invalid(spec, key.clone(), e))?;

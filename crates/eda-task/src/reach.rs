@@ -154,6 +154,7 @@ pub(crate) fn check_phase(
                     ),
                 ));
             }
+            step_inside(spec, phase, &format!("{key}.trajectory[{j}]"), term, &one)?;
         }
         let whole = build_trajectory(spec, &key, &p.trajectory, period, &mut scratch, cache)?;
         // the farthest the virtual position goes from the arm's first joint
@@ -175,6 +176,53 @@ pub(crate) fn check_phase(
                     "its virtual position goes out of the arm's reach: at t = {t:.3} s it is at [{:.3}, {:.3}, {:.3}] m, {d:.3} m from the arm's first joint at [{:.3}, {:.3}, {:.3}] m, and frame '{}' reaches at most {:.3} m from it{}",
                     x.x, x.y, x.z, c.x, c.y, c.z, p.frame, bounds.radius_m,
                     moving_at(&p.trajectory, t)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An oscillation that starts or stops inside the phase without a ramp steps the virtual
+/// position there: refused when the step is larger than the phase's `max_start_jump_m`,
+/// unless the term says `allow_step = true`.
+fn step_inside(
+    spec: &TaskSpec,
+    phase: &crate::schema::PhaseSpec,
+    key: &str,
+    term: &TermSpec,
+    one: &eda::primitives::VirtualTrajectory<3>,
+) -> Result<(), TaskError> {
+    let TermSpec::Oscillation {
+        start_s,
+        stop_s,
+        ramp_s,
+        allow_step,
+        ..
+    } = term
+    else {
+        return Ok(());
+    };
+    if *allow_step || *ramp_s > 0.0 {
+        return Ok(());
+    }
+    let inside = |t: f64| t > 0.0 && t < phase.duration_s;
+    for (t, what) in [
+        (*start_s, "starts"),
+        (stop_s.unwrap_or(f64::INFINITY), "stops"),
+    ] {
+        if !inside(t) {
+            continue;
+        }
+        let h = 1e-9;
+        let step = (one.eval(t + h).position - one.eval(t - h).position).norm();
+        if step > phase.max_start_jump_m {
+            return Err(invalid(
+                spec,
+                key.to_owned(),
+                format!(
+                    "it {what} at {t} s without a ramp, so the virtual position steps by {step:.4} m there (more than the phase's max_start_jump_m = {} m): give it ramp_s (a smooth onset), or allow_step = true when the step is meant",
+                    phase.max_start_jump_m
                 ),
             ));
         }

@@ -463,6 +463,11 @@ pub enum TermSpec {
         /// Smooth amplitude onset/offset (s); 0 is the paper's form (a jump of r at the start).
         #[serde(default)]
         ramp_s: f64,
+        /// Accept the step of the virtual position where it starts or stops inside the phase
+        /// without a ramp (refused otherwise when larger than the phase's
+        /// `max_start_jump_m`).
+        #[serde(default)]
+        allow_step: bool,
     },
     /// A shape learned by a DMP from a 2-D demonstration, drawn in the table's xy plane.
     Dmp(DmpTermSpec),
