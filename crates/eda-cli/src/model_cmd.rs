@@ -35,6 +35,15 @@ pub struct ModelArgs {
     /// A JSON list of states {q, qd, qdd, tau} (qd, qdd, tau default to zeros).
     #[arg(long, value_name = "STATES.json")]
     states: Option<PathBuf>,
+    /// Print the tip's (and the tools') pose at this configuration (rad, comma-separated) in a
+    /// task file's keys: position_m, rpy_rad and quaternion, ready to paste.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        value_name = "q1,…"
+    )]
+    q: Option<Vec<f64>>,
     /// Write everything as JSON to standard output.
     #[arg(long)]
     json: bool,
@@ -130,6 +139,10 @@ pub fn run(args: &ModelArgs) -> Result<(), Failure> {
         }
     };
     let mut text = summary(&model, &tip_name);
+    let poses = match &args.q {
+        Some(q) => poses_at(&model, &reported, q, &mut text)?,
+        None => Vec::new(),
+    };
     let mut out_states = Vec::new();
     for (k, st) in states.iter().enumerate() {
         out_states.push(state_report(&model, &reported, k, st, &mut text)?);
@@ -154,7 +167,7 @@ pub fn run(args: &ModelArgs) -> Result<(), Failure> {
             "robot": model.name, "dof": model.dof(), "joints": joints,
             "total_mass_kg": model.total_mass(), "moving_mass_kg": model.moving_mass(),
             "dropped_mass_kg": model.dropped_mass(),
-            "frames": frames, "tip": tip_name, "states": out_states,
+            "frames": frames, "tip": tip_name, "states": out_states, "poses_at_q": poses,
         });
         println!(
             "{}",
@@ -307,4 +320,44 @@ fn state_report(
         "mass_matrix": matrix_rows(&m),
         "gravity": g, "rnea": rnea, "aba": aba,
     }))
+}
+
+/// The reported frames' poses at `q` in a task file's keys, appended to `text` as lines to
+/// paste; the same as JSON values.
+fn poses_at(
+    model: &Model,
+    frames: &[FrameId],
+    q: &[f64],
+    text: &mut String,
+) -> Result<Vec<Value>, Failure> {
+    model.check_vector("--q", q)?;
+    let mut data = Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    let mut out = Vec::new();
+    for &f in frames {
+        let x = frame_pose(model, &data, f);
+        let p = x.translation;
+        let (roll, pitch, yaw) = x.rotation.euler_angles();
+        let u = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
+        let quat = [u.w, u.i, u.j, u.k];
+        let name = &model.frame(f).name;
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{:.6}", if x.abs() < 5e-7 { 0.0 } else { *x }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(
+            text,
+            "frame '{name}' at --q (paste into a task file):\n  position_m = [{}]\n  rpy_rad = [{}]\n  quaternion = [{}]",
+            list(&[p.x, p.y, p.z]),
+            list(&[roll, pitch, yaw]),
+            list(&quat)
+        );
+        out.push(json!({
+            "frame": name, "position_m": [p.x, p.y, p.z], "rpy_rad": [roll, pitch, yaw],
+            "quaternion": quat,
+        }));
+    }
+    Ok(out)
 }

@@ -61,7 +61,7 @@ pub enum Error {
     UnknownFrame {
         /// The name asked for.
         name: String,
-        /// A suggestion (", did you mean 'x'?") or empty.
+        /// A suggestion (", did you mean 'x'?") and the frames there are.
         hint: String,
     },
     /// A frame name that already exists.
@@ -136,4 +136,13 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
         std::mem::swap(&mut prev, &mut cur);
     }
     prev[b.len()]
+}
+
+/// The hint of an unknown frame: the nearest name, then the names there are (the first 40).
+pub fn frames_hint<'a>(name: &str, names: impl Iterator<Item = &'a str> + Clone) -> String {
+    let near = did_you_mean(name, names.clone());
+    let all: Vec<&str> = names.collect();
+    let shown = all.iter().take(40).copied().collect::<Vec<_>>().join(", ");
+    let more = if all.len() > 40 { ", …" } else { "" };
+    format!("{near} (the frames are: {shown}{more})")
 }

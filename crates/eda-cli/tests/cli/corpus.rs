@@ -205,9 +205,10 @@ fn every_back_end_refuses_the_corpus_alike_before_the_first_command() {
     assert!(robot_out.contains("(0 active cycles"), "{robot_out}");
 }
 
-/// Tasks written as a newcomer writes them (`tests/user-tasks/`, with `EXPECTED`): `eda check`
-/// refuses each with its cause named, with the exit code `eda run` gives on the same file
-/// (`--robot fri` for check is `--robot fri-sim` for run).
+/// Tasks written as a newcomer writes them (`tests/user-tasks/`, with `EXPECTED`), on the iiwa,
+/// a UR5 and a Panda (`models/`): `eda check` refuses each bad one with its cause named and
+/// passes the good ones, with the exit code `eda run` gives on the same file (`--robot fri`
+/// for check is `--robot fri-sim` for run).
 #[test]
 fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/user-tasks"));
@@ -227,9 +228,14 @@ fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
         let extra: Vec<&str> = extra.split_whitespace().collect();
         let mut args = vec!["check", path];
         args.extend(&extra);
-        let (check, _, err) = eda(&args);
+        let (check, stdout, err) = eda(&args);
         assert_eq!(check.to_string(), code, "{file}: {err}");
-        assert!(err.contains(says), "{file}: check says\n{err}\nnot\n{says}");
+        // a task that runs says so on stdout; a refusal on stderr
+        let said = if check == 0 { &stdout } else { &err };
+        assert!(
+            said.contains(says),
+            "{file}: check says\n{said}\nnot\n{says}"
+        );
         let robot: Vec<&str> = extra
             .iter()
             .map(|a| if *a == "fri" { "fri-sim" } else { a })
@@ -247,5 +253,5 @@ fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
         assert_eq!(run, check, "{file}: run {run_err}");
         cases += 1;
     }
-    assert!(cases >= 7);
+    assert!(cases >= 14);
 }

@@ -17,7 +17,7 @@ pub use urdf::{LockedMass, UrdfOptions};
 
 use nalgebra::Vector3;
 
-use crate::error::{did_you_mean, Error, Result};
+use crate::error::{Error, Result};
 use crate::spatial::Pose;
 
 /// Standard gravity (m/s²).
@@ -151,7 +151,7 @@ impl Model {
             .map(FrameId)
             .ok_or_else(|| Error::UnknownFrame {
                 name: name.to_owned(),
-                hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
+                hint: crate::error::frames_hint(name, self.frames.iter().map(|f| f.name.as_str())),
             })
     }
 

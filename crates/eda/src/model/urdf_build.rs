@@ -110,7 +110,7 @@ fn chain_to(
         .get(tip.as_str())
         .ok_or_else(|| Error::UnknownFrame {
             name: tip.clone(),
-            hint: did_you_mean(tip, links.iter().map(|l| l.name.as_str())),
+            hint: crate::error::frames_hint(tip, links.iter().map(|l| l.name.as_str())),
         })?;
     let mut mark = vec![false; links.len()];
     let mut l = t;
@@ -144,10 +144,13 @@ pub(super) fn build(
         dropped_mass: 0.0,
     };
     // Depth-first from the root: (link, body it is fixed to, X_body_link, locked?)
-    let mut stack = vec![(tree.root, None::<usize>, Pose::identity(), false)];
+    // (…, and the number of moving joints above it)
+    let mut stack = vec![(tree.root, None::<usize>, Pose::identity(), false, 0usize)];
     let mut visited = vec![false; links.len()];
-    let mut last_leaf = 0;
-    while let Some((li, body, x_bl, locked)) = stack.pop() {
+    // the default tip: the end of the longest chain (the most moving joints; the later leaf
+    // on a tie), a UR5's tool0 rather than its fixed `base` frame
+    let (mut tip_leaf, mut tip_depth) = (0, 0);
+    while let Some((li, body, x_bl, locked, depth)) = stack.pop() {
         visited[li] = true;
         let link = &links[li];
         if let Some((inertia, _)) = &link.inertial {
@@ -164,8 +167,8 @@ pub(super) fn build(
             body,
             placement: x_bl,
         });
-        if tree.children[li].is_empty() {
-            last_leaf = model.frames.len() - 1;
+        if tree.children[li].is_empty() && depth >= tip_depth {
+            (tip_leaf, tip_depth) = (model.frames.len() - 1, depth);
         }
         // push in reverse so that children are visited in document order
         for &ji in tree.children[li].iter().rev() {
@@ -185,13 +188,14 @@ pub(super) fn build(
                 (true, Some(kind)) => {
                     let (b, x_child) =
                         add_joint(&mut model, j, kind, body, &x_bl, armature, options);
-                    stack.push((ci, Some(b), x_child, false));
+                    stack.push((ci, Some(b), x_child, false, depth + 1));
                 }
                 _ => stack.push((
                     ci,
                     body,
                     x_bl * j.origin * locked_motion(j),
                     locked || j.kind.is_some(),
+                    depth,
                 )),
             }
         }
@@ -207,7 +211,7 @@ pub(super) fn build(
     }
     model.tip = match &options.tip {
         Some(t) => model.frame_id(t)?,
-        None => FrameId(last_leaf),
+        None => FrameId(tip_leaf),
     };
     check_moving_mass(&model)?;
     Ok(model)
