@@ -77,3 +77,57 @@ fn model_loads_a_urdf_and_selects_a_chain() {
         "{out}"
     );
 }
+
+/// `eda model --q` prints the tip's pose in a task file's keys: the position, roll-pitch-yaw
+/// and quaternion it prints are the library's forward kinematics at that q, on the built-in
+/// iiwa and on a URDF (the UR5's default tip is its tool0).
+#[test]
+fn model_prints_a_pose_in_the_task_files_keys() {
+    use eda::kinematics::{forward_kinematics, frame_pose};
+    let ur5 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/ur5.urdf");
+    let cases: [(Option<&str>, &str, Vec<f64>); 2] = [
+        (None, "flange", vec![0.1, 0.5, -0.2, -1.5, 0.3, 1.0, 0.2]),
+        (Some(ur5), "tool0", vec![0.2, -1.2, 1.4, -1.7, -1.5, 0.4]),
+    ];
+    for (urdf, tip, q) in cases {
+        let qs: Vec<String> = q.iter().map(f64::to_string).collect();
+        let qs = qs.join(",");
+        let mut args = vec!["model"];
+        args.extend(urdf);
+        args.extend(["--q", qs.as_str()]);
+        let (code, out, err) = eda(&args);
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains(&format!("tip: {tip}")), "{out}");
+        let values = |key: &str| -> Vec<f64> {
+            let line = out
+                .lines()
+                .find(|l| l.trim_start().starts_with(key))
+                .unwrap();
+            let inner = line.split('[').nth(1).unwrap().trim_end_matches(']');
+            inner
+                .split(',')
+                .map(|x| x.trim().parse().unwrap())
+                .collect()
+        };
+        let model = match urdf {
+            None => eda::Model::iiwa14(),
+            Some(u) => eda::Model::from_urdf_file(u, &Default::default()).unwrap(),
+        };
+        let mut data = eda::Data::new(&model);
+        forward_kinematics(&model, &mut data, &q);
+        let x = frame_pose(&model, &data, model.tip());
+        let p = values("position_m");
+        for i in 0..3 {
+            assert!((p[i] - x.translation[i]).abs() < 1e-6, "{p:?}");
+        }
+        let rpy = values("rpy_rad");
+        let from_rpy = eda::spatial::so3::from_rpy(rpy[0], rpy[1], rpy[2]);
+        assert!((from_rpy.matrix() - x.rotation.matrix()).abs().max() < 5e-6);
+        let w = values("quaternion");
+        let u = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            w[0], w[1], w[2], w[3],
+        ));
+        let r = u.to_rotation_matrix();
+        assert!((r.matrix() - x.rotation.matrix()).abs().max() < 5e-6);
+    }
+}
