@@ -105,6 +105,11 @@ pub fn run_over_fri(
     };
     let result = match target {
         RobotTarget::Fri(addr) => {
+            // the robot sends first: say where this client listens while it waits
+            println!(
+                "{}: waiting for the robot on {addr} (its FRI session must send here; Ctrl-C stops)",
+                task.spec().name
+            );
             run_task_over_fri(task, *addr, &options, client).map(|r| (r, None))
         }
         RobotTarget::FriSim => run_task_over_fri_sim(task, &Injection::default(), &options, client)
@@ -121,6 +126,7 @@ pub fn run_over_fri(
         Ok(r) => Ok(r),
         Err(FriTaskError::Task(e)) => Err(task_error(e)),
         Err(e @ FriTaskError::Bind { .. }) => Err(Failure::Input(e.into())),
+        Err(e @ FriTaskError::Interrupted) => Err(Failure::Interrupted(anyhow!(e))),
         Err(e) => Err(Failure::Run(anyhow!(e))),
     }
 }

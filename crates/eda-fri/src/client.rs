@@ -1,6 +1,8 @@
 //! `FriRobot`: the client side of FRI over UDP, behind eda's [`Robot`] trait.
 
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use eda::robot::{Fault, PositionRobot, Robot, RobotState};
@@ -106,6 +108,8 @@ pub struct FriRobot {
     /// What the controller's torque is replaced by while messages are lost.
     dropout: Dropout,
     report: SessionReport,
+    /// Set (SIGINT, SIGTERM) while waiting for the session: the wait ends.
+    stop: Option<Arc<AtomicBool>>,
 }
 
 /// What the robot's last monitoring message measured, and the robot's clock.
@@ -181,7 +185,15 @@ impl FriRobot {
                 damping_only_cycles: 0,
             },
             config,
+            stop: None,
         })
+    }
+
+    /// A flag that ends the wait for the session (`wait_for_commanding`, a `read` before
+    /// COMMANDING_ACTIVE) with [`Fault::Interrupted`] when set; checked every 50 ms of the wait.
+    /// Once commanding, the run loop checks its own stop flag between ticks.
+    pub fn set_stop(&mut self, stop: Arc<AtomicBool>) {
+        self.stop = Some(stop);
     }
 
     /// The local address (useful with port 0).
@@ -225,8 +237,24 @@ impl FriRobot {
     /// Wait for one valid monitoring message; answer it by protocol unless commanding is active.
     fn receive(&mut self, deadline: Instant) -> Result<SessionState, Fault> {
         loop {
-            let m = match self.link.receive(deadline, &self.config, &mut self.report) {
+            // before commanding, wait in slices so that a stop ends the wait
+            let slice = if self.active {
+                deadline
+            } else {
+                deadline.min(Instant::now() + Duration::from_millis(50))
+            };
+            let m = match self.link.receive(slice, &self.config, &mut self.report) {
                 Ok(m) => m,
+                Err((_, Fault::Communication)) if slice < deadline => {
+                    if self
+                        .stop
+                        .as_ref()
+                        .is_some_and(|s| s.load(Ordering::Relaxed))
+                    {
+                        return self.end("stopped while waiting for the robot", Fault::Interrupted);
+                    }
+                    continue;
+                }
                 Err((why, fault)) => return self.end(why, fault),
             };
             self.measured.update(&m);

@@ -5,7 +5,7 @@
 
 use std::net::SocketAddr;
 
-use eda::robot::Robot;
+use eda::robot::{Fault, Robot};
 use eda_task::record::task_run;
 use eda_task::runner::{guarded, position_actuated, run_phases, PhasesRun};
 use eda_task::schema::{Actuation, TaskSpec};
@@ -46,6 +46,9 @@ pub enum FriTaskError {
     /// No session reached COMMANDING_ACTIVE.
     #[error("no FRI session reached COMMANDING_ACTIVE: {0}")]
     NoSession(String),
+    /// Stopped (the run's stop flag) while waiting for the session: nothing was commanded.
+    #[error("stopped while waiting for the robot: no session was commanded")]
+    Interrupted,
 }
 
 /// A task run over FRI, with the client's view of the session.
@@ -128,8 +131,12 @@ impl FriTask {
         if let Some(p) = client_options.realtime_priority {
             crate::realtime::make_current_thread_realtime(p)?;
         }
+        if let Some(stop) = &options.stop {
+            client.set_stop(stop.clone());
+        }
         let start_q = match client.wait_for_commanding() {
             Ok(q) => q,
+            Err(Fault::Interrupted) => return Err(FriTaskError::Interrupted),
             Err(f) => {
                 let why = client.report().ended.clone();
                 return Err(FriTaskError::NoSession(

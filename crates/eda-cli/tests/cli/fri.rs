@@ -148,3 +148,42 @@ fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
     assert_eq!(code, 1, "{stdout} {err}");
     assert!(err.contains("no client answered"), "{err}");
 }
+
+/// Over FRI the client says where it waits for the robot, and Ctrl-C (SIGINT) while it waits
+/// ends it at once with exit 130 (it used to wait out the connect timeout and exit 1).
+#[test]
+fn a_client_waiting_for_the_robot_says_where_and_stops_on_sigint() {
+    use std::io::{BufRead, BufReader};
+    let port = free_port();
+    let task = tasks_dir().join("task1_submovements.toml");
+    let out = out_dir("fri-wait");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .args(["run", task.to_str().unwrap(), "--report", "none"])
+        .args(["--robot", &format!("fri:127.0.0.1:{port}")])
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let waiting = lines
+        .find_map(|l| l.ok().filter(|l| l.contains("waiting for the robot")))
+        .expect("the client says it waits");
+    assert!(waiting.contains(&format!("127.0.0.1:{port}")), "{waiting}");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let t = std::time::Instant::now();
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    assert!(err.contains("stopped while waiting for the robot"), "{err}");
+    assert!(
+        t.elapsed() < std::time::Duration::from_secs(2),
+        "{:?}",
+        t.elapsed()
+    );
+}
