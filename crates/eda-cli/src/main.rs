@@ -13,6 +13,7 @@ mod fri_cmd;
 mod learn_cmd;
 mod metrics_cmd;
 mod model_cmd;
+mod new_cmd;
 mod output;
 mod plot_cmd;
 mod reproduce_cmd;
@@ -57,6 +58,9 @@ enum Command {
     /// List the metrics a phase can report (what checks and `eda tune` can name), or which
     /// ones each phase of a task file reports.
     Metrics(metrics_cmd::MetricsArgs),
+    /// Write a commented, runnable, minimal task file for a robot from a template (hold,
+    /// point-to-point, circle, joint-move), its start at the robot's home pose.
+    New(new_cmd::NewArgs),
 }
 
 /// Why a command failed, mapped to the exit code.
@@ -104,6 +108,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
         Command::Sensitivity(args) => sensitivity_cmd::sensitivity(&args),
         Command::Metrics(args) => metrics_cmd::metrics(&args),
+        Command::New(args) => new_cmd::new(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

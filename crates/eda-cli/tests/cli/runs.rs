@@ -446,3 +446,47 @@ fn eda_metrics_lists_what_each_phase_reports_and_check_warns_of_an_unmeasured_cl
         "{out}"
     );
 }
+
+/// Every `eda new` template, on the iiwa, the UR5 and the Panda, is a task that `eda check
+/// --robot fri` passes (stable with a period of delay, and its simulated run completes); the
+/// written file is never overwritten.
+#[test]
+fn every_starter_template_runs_clean_on_three_arms() {
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
+    let ur5 = format!("{models}/ur5.urdf");
+    let panda = format!("{models}/panda.urdf");
+    let arms: [(&str, Vec<&str>); 3] = [
+        ("iiwa", vec![]),
+        (
+            "ur5",
+            vec!["--robot", &ur5, "--home", "0,-1.57,1.57,-1.57,-1.57,0"],
+        ),
+        (
+            "panda",
+            vec![
+                "--robot",
+                &panda,
+                "--home",
+                "0,-0.785,0,-2.356,0,1.571,0.785",
+            ],
+        ),
+    ];
+    let dir = out_dir("new");
+    std::fs::create_dir_all(&dir).unwrap();
+    for template in ["hold", "point-to-point", "circle", "joint-move"] {
+        for (arm, extra) in &arms {
+            let file = dir.join(format!("{arm}-{template}.toml"));
+            let mut args = vec!["new", template, "-o", file.to_str().unwrap()];
+            args.extend(extra);
+            let (code, _, err) = eda(&args);
+            assert_eq!(code, 0, "{arm} {template}: {err}");
+            let (code, out, err) = eda(&["check", "--robot", "fri", file.to_str().unwrap()]);
+            assert_eq!(code, 0, "{arm} {template}: {out}{err}");
+            assert!(out.contains("simulated: the run completes"), "{out}");
+            // written once: a second `eda new` to the same file is refused
+            let (code, _, err) = eda(&args);
+            assert_eq!(code, 2, "{err}");
+            assert!(err.contains("not overwritten"), "{err}");
+        }
+    }
+}
