@@ -157,6 +157,7 @@ impl Metric {
     }
 }
 
+/// A metric computed from the log ([`Source::Log`]).
 const fn log(
     name: &'static str,
     label: &'static str,
@@ -164,17 +165,22 @@ const fn log(
     needs: Needs,
     meaning: &'static str,
 ) -> Metric {
-    Metric {
-        name,
-        label,
-        unit,
-        meaning,
-        needs,
-        source: Source::Log,
-    }
+    declare(Source::Log, name, label, unit, needs, meaning)
 }
 
+/// A metric of the simulated world ([`Source::Simulator`]).
 const fn sim(
+    name: &'static str,
+    label: &'static str,
+    unit: Unit,
+    needs: Needs,
+    meaning: &'static str,
+) -> Metric {
+    declare(Source::Simulator, name, label, unit, needs, meaning)
+}
+
+const fn declare(
+    source: Source,
     name: &'static str,
     label: &'static str,
     unit: Unit,
@@ -187,7 +193,7 @@ const fn sim(
         unit,
         meaning,
         needs,
-        source: Source::Simulator,
+        source,
     }
 }
 
@@ -296,14 +302,14 @@ pub const WORK: Metric = log(
     "the work of the commanded torques on the arm, Σ τ·q̇ Δt (negative: the impedance absorbed energy)",
 );
 /// Ticks past a joint limit.
-pub const JOINT_LIMIT_EXCURSIONS: Metric = Metric {
-    name: "joint_limit_excursions",
-    label: "joint-limit excursions",
-    unit: Unit::Ticks,
-    meaning: "ticks with a joint past its limit",
-    needs: Needs::WarnPolicy,
-    source: Source::Runner,
-};
+pub const JOINT_LIMIT_EXCURSIONS: Metric = declare(
+    Source::Runner,
+    "joint_limit_excursions",
+    "joint-limit excursions",
+    Unit::Ticks,
+    Needs::WarnPolicy,
+    "ticks with a joint past its limit",
+);
 /// The share of ticks in contact.
 pub const CONTACT_FRACTION: Metric = sim(
     "contact_fraction",
