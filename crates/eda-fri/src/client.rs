@@ -11,7 +11,7 @@ use crate::codec::{Monitoring, MAX_JOINTS};
 use crate::dropout::Dropout;
 #[cfg(doc)]
 use crate::dropout::{DROPOUT_DAMPING_NMS_PER_RAD, DROPOUT_RECOVERY_CYCLES};
-use crate::link::Link;
+use crate::link::{Link, TIMEOUT};
 use crate::protocol::{ClientCommandMode, SessionState};
 
 /// How the client connects and what it sends.
@@ -245,7 +245,7 @@ impl FriRobot {
             };
             let m = match self.link.receive(slice, &self.config, &mut self.report) {
                 Ok(m) => m,
-                Err((_, Fault::Communication)) if slice < deadline => {
+                Err((TIMEOUT, _)) if slice < deadline => {
                     if self
                         .stop
                         .as_ref()

@@ -15,6 +15,9 @@ use crate::codec::{
 /// Why the link failed: the words for the session's report, and the fault.
 pub(crate) type LinkError = (&'static str, Fault);
 
+/// The words of a receive that timed out.
+pub(crate) const TIMEOUT: &str = "receive timeout";
+
 #[derive(Debug)]
 pub(crate) struct Link {
     socket: UdpSocket,
@@ -110,7 +113,7 @@ impl Link {
         loop {
             let now = Instant::now();
             if now >= deadline {
-                return Err(("receive timeout", Fault::Communication));
+                return Err((TIMEOUT, Fault::Communication));
             }
             if !config.busy_poll {
                 let _ = self
@@ -122,7 +125,10 @@ impl Link {
                 Err(e)
                     if matches!(
                         e.kind(),
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                        std::io::ErrorKind::WouldBlock
+                            | std::io::ErrorKind::TimedOut
+                            // a signal (Ctrl-C) woke the wait: the caller checks its stop flag
+                            | std::io::ErrorKind::Interrupted
                     ) =>
                 {
                     continue

@@ -131,23 +131,34 @@ impl TaskSpec {
     /// Parse TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, TaskError> {
         let mut spec: TaskSpec = toml::from_str(text).map_err(|e| {
-            let (line, column) = match e.span() {
+            let (mut line, mut column) = match e.span() {
                 Some(span) => line_col(text, span.start),
                 None => (1, 1),
             };
             let mut message = e.message().to_owned();
-            // name the key of the offending line when the parser's message does not
-            if let Some(key) = text
-                .lines()
-                .nth(line - 1)
-                .and_then(|l| l.split_once('='))
-                .map(|(k, _)| k.trim())
-            {
-                if !key.is_empty() && !message.contains(key) && !key.starts_with('[') {
-                    message = format!("key `{key}`: {message}");
+            let hint = suggestion(&message);
+            let field = message
+                .strip_prefix("unknown field `")
+                .and_then(|r| r.split_once('`'))
+                .map(|(f, _)| f.to_owned());
+            match field.and_then(|f| key_at_or_after(text, line, &f)) {
+                // an unknown field inside an inline table or array: its own line and column
+                Some(at) => (line, column) = at,
+                None => {
+                    // name the key of the offending line when the parser's message does not
+                    if let Some(key) = text
+                        .lines()
+                        .nth(line - 1)
+                        .and_then(|l| l.split_once('='))
+                        .map(|(k, _)| k.trim())
+                    {
+                        if !key.is_empty() && !message.contains(key) && !key.starts_with('[') {
+                            message = format!("key `{key}`: {message}");
+                        }
+                    }
                 }
             }
-            if let Some(hint) = suggestion(&message) {
+            if let Some(hint) = hint {
                 message = format!("{message}; did you mean `{hint}`?");
             }
             TaskError::Parse {
@@ -170,6 +181,27 @@ impl TaskSpec {
             self.base_dir.join(p)
         }
     }
+}
+
+/// Where `key` is given (`key =` as a whole word) at or after 1-based `line`: (line, column).
+fn key_at_or_after(text: &str, line: usize, key: &str) -> Option<(usize, usize)> {
+    text.lines()
+        .enumerate()
+        .skip(line.saturating_sub(1))
+        .find_map(|(i, l)| {
+            let mut from = 0;
+            while let Some(k) = l[from..].find(key) {
+                let at = from + k;
+                let before = l[..at].chars().next_back();
+                let after = l[at + key.len()..].trim_start();
+                let word_start = before.is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+                if word_start && after.starts_with('=') {
+                    return Some((i + 1, at + 1));
+                }
+                from = at + key.len();
+            }
+            None
+        })
 }
 
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {

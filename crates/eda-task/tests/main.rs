@@ -315,6 +315,16 @@ fn an_unknown_key_is_named_with_its_line_and_the_key_meant_where_it_stands() {
     let text = "name = \"t\"\n[robot]\n[environment.sim]\nperiod_s = 0.003\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n";
     let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
     assert!(err.contains("unknown field `period_s`"), "{err}");
+    // a misspelt field inside an inline table of an array spread over lines: its own line and
+    // column, the field named as written, the field meant suggested
+    let text = "name = \"t\"\n[robot]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n[[phases.position]]\nframe = \"flange\"\nstiffness = 1.0\ndamping = 1.0\ntrajectory = [\n  { type = \"constant\", position_m = [0.5, 0.0, 0.5] },\n  { type = \"submovement\", from_m = [0.5, 0.0, 0.5], to_m = [0.5, 0.1, 0.5], start_s = 0.5, duraton_s = 2.0 },\n]\n";
+    let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
+    let column = text.lines().nth(11).unwrap().find("duraton_s").unwrap() + 1;
+    assert!(
+        err.starts_with(&format!("t.toml:12:{column}: unknown field `duraton_s`")),
+        "{err}"
+    );
+    assert!(err.contains("did you mean `duration_s`"), "{err}");
 }
 
 /// The q̇ estimate goes on across a phase boundary: the first tick of a phase sees the arm's

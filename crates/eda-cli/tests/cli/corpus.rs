@@ -253,5 +253,5 @@ fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
         assert_eq!(run, check, "{file}: run {run_err}");
         cases += 1;
     }
-    assert!(cases >= 14);
+    assert!(cases >= 20);
 }
