@@ -59,7 +59,7 @@ enum Command {
     /// ones each phase of a task file reports.
     Metrics(metrics_cmd::MetricsArgs),
     /// Write a commented, runnable, minimal task file for a robot from a template (hold,
-    /// point-to-point, circle, joint-move), its start at the robot's home pose.
+    /// point-to-point, circle, joint-move, draw), its start at the robot's home pose.
     New(new_cmd::NewArgs),
 }
 

@@ -25,7 +25,15 @@ pub enum Template {
     Circle,
     /// Bend the second and fourth joints and back (joint-space impedance).
     JointMove,
+    /// Draw a learned shape in the air: a DMP learned from a LASA demonstration (the G), 10 cm
+    /// across in the horizontal plane at the tip's height (the demonstration is written beside
+    /// the task, `NAME.demo.csv`).
+    Draw,
 }
+
+/// The demonstration the draw template learns (LASA Handwriting Dataset, `data/lasa/`, whose
+/// README gives its source and terms).
+const DRAW_DEMO: &str = include_str!("../../../data/lasa/GShape_1.csv");
 
 /// Arguments of `eda new`.
 #[derive(clap::Args)]
@@ -105,19 +113,24 @@ pub fn new(a: &NewArgs) -> Result<(), Failure> {
             format!("model = {path:?}{tip}")
         }
     };
-    let text = task_text(a.template, &model, &home, &robot_line);
+    let demo = match (a.template, &a.output) {
+        (Template::Draw, None) => {
+            return Err(Failure::Input(anyhow!(
+                "the draw template needs -o FILE: its demonstration is written beside it"
+            )))
+        }
+        (Template::Draw, Some(path)) => {
+            let demo = path.with_extension("demo.csv");
+            create_new(&demo, DRAW_DEMO)?;
+            demo.file_name().map(|n| n.to_string_lossy().into_owned())
+        }
+        _ => None,
+    };
+    let text = task_text(a.template, &model, &home, &robot_line, demo.as_deref());
     match &a.output {
         None => print!("{text}"),
         Some(path) => {
-            let mut file = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(path)
-                .with_context(|| {
-                    format!("cannot create {} (it is not overwritten)", path.display())
-                })?;
-            file.write_all(text.as_bytes())
-                .with_context(|| format!("writing {}", path.display()))?;
+            create_new(path, &text)?;
             println!(
                 "wrote {}: check it with `eda check {}`, run it with `eda run {}`",
                 path.display(),
@@ -126,6 +139,18 @@ pub fn new(a: &NewArgs) -> Result<(), Failure> {
             );
         }
     }
+    Ok(())
+}
+
+/// Write `text` to a new file at `path` (refused when one is there).
+fn create_new(path: &Path, text: &str) -> Result<(), Failure> {
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .with_context(|| format!("cannot create {} (it is not overwritten)", path.display()))?;
+    file.write_all(text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
@@ -188,7 +213,13 @@ fn joint_gains(model: &Model, q: &[f64], k_max: f64, b_max: f64) -> (Vec<f64>, V
 }
 
 /// The task file of `template` for `model` at `home`.
-fn task_text(template: Template, model: &Model, home: &[f64], robot_line: &str) -> String {
+fn task_text(
+    template: Template,
+    model: &Model,
+    home: &[f64],
+    robot_line: &str,
+    demo: Option<&str>,
+) -> String {
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, home);
     let tip = &model.frame(model.tip()).name;
@@ -201,6 +232,7 @@ fn task_text(template: Template, model: &Model, home: &[f64], robot_line: &str) 
         Template::PointToPoint => "point-to-point",
         Template::Circle => "circle",
         Template::JointMove => "joint-move",
+        Template::Draw => "draw",
     };
     let mut s = format!(
         "# Written by `eda new {name}` for robot '{}'; docs/task-files.md has every key.\n\
@@ -225,6 +257,7 @@ joint_damping = {b}\n",
             Template::PointToPoint => 6.0,
             Template::Circle => 8.0,
             Template::JointMove => 6.0,
+            Template::Draw => 9.0,
         },
     );
     let position = |s: &mut String, terms: &str| {
@@ -257,6 +290,14 @@ trajectory = [\n{terms}]\n",
             &mut s,
             &format!(
                 "  {{ type = \"constant\", position_m = {} }},\n  # 3 cm, one turn every 2 s in the y-z plane, its radius ramped in over 1 s\n  {{ type = \"oscillation\", radius_m = 0.03, omega_rad_s = 3.1416, plane = \"yz\", start_s = 1.0, ramp_s = 1.0 }},\n",
+                list(&p)
+            ),
+        ),
+        Template::Draw => position(
+            &mut s,
+            &format!(
+                "  # the G of the LASA Handwriting Dataset (the paper's shape), 10 cm across, drawn\n  # over 7 s from t = 1 s in the horizontal plane through the tip; `eda learn` shows the fit\n  {{ type = \"dmp\", demo = {:?}, size_m = 0.1, centre_m = {}, duration_s = 7.0, start_s = 1.0, smooth_window_s = 0.165 }},\n",
+                demo.unwrap_or("demo.csv"),
                 list(&p)
             ),
         ),

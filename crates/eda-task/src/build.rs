@@ -40,7 +40,13 @@ pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
             },
         )
     }
-    .map_err(|e| invalid(spec, "robot.model".into(), e))?;
+    .map_err(|e| {
+        invalid(
+            spec,
+            "robot.model".into(),
+            spec.file_error(&spec.robot.model, e),
+        )
+    })?;
     for (i, t) in spec.robot.tools.iter().enumerate() {
         model
             .add_frame(
@@ -166,7 +172,8 @@ fn sampled(
     times: SampledTimes,
 ) -> Result<SampledTrajectory<3>, TaskError> {
     let err = |e: eda::Error| invalid(spec, key.to_owned(), e);
-    let demo = Demonstration::from_csv(spec.resolve(file)).map_err(err)?;
+    let demo = Demonstration::from_csv(spec.resolve(file))
+        .map_err(|e| invalid(spec, format!("{key}.file"), spec.file_error(file, e)))?;
     if demo.dim() != 3 {
         return Err(invalid(
             spec,

@@ -182,7 +182,8 @@ fn build_dmp(
         ..
     } = term;
     let err = |e: eda::Error| invalid(spec, key.to_owned(), e);
-    let raw = Demonstration::from_csv(spec.resolve(demo)).map_err(err)?;
+    let raw = Demonstration::from_csv(spec.resolve(demo))
+        .map_err(|e| invalid(spec, format!("{key}.demo"), spec.file_error(demo, e)))?;
     if raw.dim() != 2 {
         return Err(invalid(
             spec,

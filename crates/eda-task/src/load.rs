@@ -172,6 +172,17 @@ impl TaskSpec {
         Ok(spec)
     }
 
+    /// The error `e` of reading the file the task names as `given`, in words; a relative path
+    /// that cannot be read says what it is relative to (the message shows it resolved).
+    pub fn file_error(&self, given: &str, e: eda::Error) -> String {
+        match e {
+            eda::Error::Io { .. } if Path::new(given).is_relative() => {
+                format!("{e} (\"{given}\" is relative to the task file's folder)")
+            }
+            e => e.to_string(),
+        }
+    }
+
     /// Resolve a path given in the file.
     pub fn resolve(&self, p: &str) -> PathBuf {
         let p = Path::new(p);

@@ -232,10 +232,12 @@ fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
         assert_eq!(check.to_string(), code, "{file}: {err}");
         // a task that runs says so on stdout; a refusal on stderr
         let said = if check == 0 { &stdout } else { &err };
-        assert!(
-            said.contains(says),
-            "{file}: check says\n{said}\nnot\n{says}"
-        );
+        for part in says.split(" && ") {
+            assert!(
+                said.contains(part),
+                "{file}: check says\n{said}\nnot\n{part}"
+            );
+        }
         let robot: Vec<&str> = extra
             .iter()
             .map(|a| if *a == "fri" { "fri-sim" } else { a })

@@ -473,7 +473,7 @@ fn every_starter_template_runs_clean_on_three_arms() {
     ];
     let dir = out_dir("new");
     std::fs::create_dir_all(&dir).unwrap();
-    for template in ["hold", "point-to-point", "circle", "joint-move"] {
+    for template in ["hold", "point-to-point", "circle", "joint-move", "draw"] {
         for (arm, extra) in &arms {
             let file = dir.join(format!("{arm}-{template}.toml"));
             let mut args = vec!["new", template, "-o", file.to_str().unwrap()];
