@@ -76,6 +76,26 @@ fn status(record: &RunRecord, log: &Log) -> String {
     }
 }
 
+/// "N of M checks pass." for a completed run; for one that did not complete, that its
+/// checks are judged on the part that ran (a check of a phase that did not run fails).
+fn checks_line(record: &RunRecord) -> String {
+    let checks = &record.outcome.checks;
+    let passed = checks.iter().filter(|c| c.passed).count();
+    match record.outcome.status {
+        eda_task::Status::Completed => format!("{passed} of {} checks pass.", checks.len()),
+        status => {
+            let how = serde_json::to_value(status)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default();
+            format!(
+                "The run did not complete ({how}): on the part that ran, {passed} of {} checks pass; they are not the task's verdict.",
+                checks.len()
+            )
+        }
+    }
+}
+
 /// The report page of a run: its record, its log, the replay frames and its figures.
 pub fn report(
     record: &RunRecord,
@@ -94,12 +114,7 @@ pub fn report(
         status(record, log)
     );
     if !record.outcome.checks.is_empty() {
-        let passed = record.outcome.checks.iter().filter(|c| c.passed).count();
-        let _ = writeln!(
-            h,
-            "<p><b>{passed} of {} checks pass.</b></p>",
-            record.outcome.checks.len()
-        );
+        let _ = writeln!(h, "<p><b>{}</b></p>", checks_line(record));
         check_rows(&record.outcome.checks, &mut h);
     }
     h.push_str("</div>\n<h2>Metrics by phase</h2>\n<div class=\"phases\">\n");
@@ -269,11 +284,25 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
             p + e.record.outcome.checks.iter().filter(|c| c.passed).count(),
         )
     });
+    let incomplete = entries
+        .iter()
+        .filter(|e| e.record.outcome.status != eda_task::Status::Completed)
+        .count();
     if all > 0 {
+        let note = match incomplete {
+            0 => String::new(),
+            k => format!(
+                " {k} run(s) did not complete: their checks are judged on the part that ran."
+            ),
+        };
         let _ = writeln!(
             h,
-            "<p class=\"{}\">{passed} of {all} checks pass.</p>",
-            if passed == all { "pass" } else { "fail" }
+            "<p class=\"{}\">{passed} of {all} checks pass.{note}</p>",
+            if passed == all && incomplete == 0 {
+                "pass"
+            } else {
+                "fail"
+            }
         );
     }
     h.push_str(

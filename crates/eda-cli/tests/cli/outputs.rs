@@ -111,7 +111,9 @@ fn signalled_run(signal: &str, after_s: f64) -> (Option<i32>, String, Option<ser
     let task = tmp(&format!("long-{signal}.toml"), &text);
     let out = out_dir(&format!("signal-{signal}"));
     let child = Command::new(env!("CARGO_BIN_EXE_eda"))
-        .args(["run", task.to_str().unwrap(), "--report", "none"])
+        // SIGINT's run writes its report too (what it says of an incomplete run is tested)
+        .args(["run", task.to_str().unwrap(), "--report"])
+        .arg(if signal == "-INT" { "full" } else { "none" })
         .args(["--out", out.to_str().unwrap()])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -171,6 +173,18 @@ fn signals_stop_a_run_and_keep_its_log() {
             (stop - rows as f64 * 0.001).abs() < 0.002,
             "{stop} s, {rows} rows"
         );
+        if signal == "-INT" {
+            // the report does not present the part that ran as the task's verdict
+            let page = std::env::temp_dir()
+                .join(format!("eda-cli-out-{}-signal--INT", std::process::id()))
+                .join("task2-rhythmic/report.html");
+            let page = std::fs::read_to_string(page).unwrap();
+            assert!(
+                page.contains("The run did not complete (interrupted)")
+                    && !page.contains("1 of 1 checks pass."),
+                "the report of an interrupted run"
+            );
+        }
     }
     let (code, log, metrics) = signalled_run("-KILL", 0.6);
     assert_eq!(code, None, "killed");
