@@ -81,11 +81,36 @@ pub struct SimRobot {
     /// both are left out, which is the same dynamics for less work.
     gravity_cancels: bool,
     config: SimConfig,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    time_s: f64,
+    /// The sum of the joint torques over a substep.
+    tau_total: Vec<f64>,
+    /// What the drives do with commands: friction, the torque loop's delay and lag, the
+    /// position servo's last command.
+    drives: Drives,
+    /// The tool, and the table's push on it.
+    contact: ToolContact,
+    /// The canvas on the table, when there is one.
+    canvas: Option<Canvas>,
+    /// The per-tick signals and the sensor noise's generator.
+    sensors: Sensors,
+    /// The q at which `plant_data`'s poses were last computed (NaN: none): the canvas computes
+    /// them at the end of a period, and the next substep, at the same q, reuses them.
+    kinematics_q: Vec<f64>,
+}
+
+/// The drives: friction per joint, the applied torque lagging the command, the commands of
+/// the last periods for a torque delay, and a position servo's previous command.
+#[derive(Debug)]
+struct Drives {
     /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
     viscous: Vec<f64>,
     coulomb: Vec<f64>,
     /// Stribeck friction per joint (N·m), when the task gives it.
     stribeck: Option<Vec<f64>>,
+    /// The last command, clamped when the drives clamp (N·m).
+    tau_command: Vec<f64>,
     /// The torque the drives apply, lagging the command (`torque_lag_s`).
     tau_applied: Vec<f64>,
     /// The commands of the last periods, a ring of `delay_slots` × n (`torque_delay_s`), and
@@ -95,26 +120,31 @@ pub struct SimRobot {
     commands: u64,
     /// The delayed command over the current substep.
     tau_delayed: Vec<f64>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    time_s: f64,
-    tau_command: Vec<f64>,
-    tau_total: Vec<f64>,
-    tau_contact: Vec<f64>,
-    tool_frame: Option<FrameId>,
-    tool: Tool,
-    tool_points: Vec<Vector3<f64>>,
-    jacobian: Jacobian,
-    contact_force: Vector3<f64>,
-    contact_moment: Vector3<f64>,
-    canvas: Option<Canvas>,
-    signals: [f64; 4],
-    rng: u64,
     /// The previous position command (the servo interpolates from it), once one was given.
     q_cmd_prev: Option<Vec<f64>>,
-    /// The q at which `plant_data`'s poses were last computed (NaN: none): the canvas computes
-    /// them at the end of a period, and the next substep, at the same q, reuses them.
-    kinematics_q: Vec<f64>,
+}
+
+/// The tool on its frame and the table's push on it over the last substep.
+#[derive(Debug)]
+struct ToolContact {
+    frame: Option<FrameId>,
+    tool: Tool,
+    /// The tool's contact points in its frame.
+    points: Vec<Vector3<f64>>,
+    jacobian: Jacobian,
+    /// The contact force and moment on the tool (world).
+    force: Vector3<f64>,
+    moment: Vector3<f64>,
+    /// Their joint torques.
+    tau: Vec<f64>,
+}
+
+/// The per-tick signals (the contact force and whether the tool touches) and the state of
+/// the joint sensors' noise.
+#[derive(Debug)]
+struct Sensors {
+    signals: [f64; 4],
+    rng: u64,
 }
 
 impl SimRobot {
@@ -158,27 +188,33 @@ impl SimRobot {
             q: q0.to_vec(),
             qd: vec![0.0; n],
             time_s: 0.0,
-            tau_command: vec![0.0; n],
             tau_total: vec![0.0; n],
-            tau_contact: vec![0.0; n],
-            tool_frame: None,
-            tool: Tool::None,
-            tool_points: Vec::new(),
-            jacobian: Jacobian::zeros(n),
-            contact_force: Vector3::zeros(),
-            contact_moment: Vector3::zeros(),
+            drives: Drives {
+                viscous,
+                coulomb,
+                stribeck,
+                tau_command: vec![0.0; n],
+                tau_applied: vec![0.0; n],
+                delay_ring: vec![0.0; delay_slots * n],
+                delay_slots,
+                commands: 0,
+                tau_delayed: vec![0.0; n],
+                q_cmd_prev: None,
+            },
+            contact: ToolContact {
+                frame: None,
+                tool: Tool::None,
+                points: Vec::new(),
+                jacobian: Jacobian::zeros(n),
+                force: Vector3::zeros(),
+                moment: Vector3::zeros(),
+                tau: vec![0.0; n],
+            },
             canvas: None,
-            signals: [0.0; 4],
-            rng: config.seed,
-            q_cmd_prev: None,
-            viscous,
-            coulomb,
-            tau_applied: vec![0.0; n],
-            stribeck,
-            delay_ring: vec![0.0; delay_slots * n],
-            delay_slots,
-            commands: 0,
-            tau_delayed: vec![0.0; n],
+            sensors: Sensors {
+                signals: [0.0; 4],
+                rng: config.seed,
+            },
             kinematics_q: vec![f64::NAN; n],
             config,
         })
@@ -187,9 +223,9 @@ impl SimRobot {
     /// Put `tool` on `frame` (a pen, an eraser; swapped between phases). Its values are the
     /// caller's to check ([`Tool::validate`]; the task runner does).
     pub fn set_tool(&mut self, frame: FrameId, tool: Tool) {
-        self.tool_points = tool.points();
-        self.tool = tool;
-        self.tool_frame = Some(frame);
+        self.contact.points = tool.points();
+        self.contact.tool = tool;
+        self.contact.frame = Some(frame);
     }
 
     /// Lay a canvas on the table.
@@ -251,11 +287,11 @@ impl SimRobot {
         }
         self.config.period_s = period_s;
         self.config.spec.substeps = substeps as usize;
-        if self.delay_slots > 0 {
+        if self.drives.delay_slots > 0 {
             // the delay in the new periods (the commands given so far are forgotten)
-            self.delay_slots = drives::delay_slots(self.config.torque_delay_s, period_s);
-            self.delay_ring = vec![0.0; self.delay_slots * self.q.len()];
-            self.commands = 0;
+            self.drives.delay_slots = drives::delay_slots(self.config.torque_delay_s, period_s);
+            self.drives.delay_ring = vec![0.0; self.drives.delay_slots * self.q.len()];
+            self.drives.commands = 0;
         }
         Ok(())
     }
@@ -265,7 +301,7 @@ impl SimRobot {
     /// plus the built-in gravity compensation at the current q — what ideal joint torque
     /// sensors at the drives measure.
     pub fn drive_torque(&mut self, out: &mut [f64]) {
-        out.copy_from_slice(&self.tau_applied);
+        out.copy_from_slice(&self.drives.tau_applied);
         if self.config.gravity_compensation {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
             for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
@@ -281,7 +317,7 @@ impl SimRobot {
 
     /// The contact force of the table on the tool at the last substep (N, world).
     pub fn contact_force(&self) -> Vector3<f64> {
-        self.contact_force
+        self.contact.force
     }
 
     /// The plant model.
@@ -297,8 +333,8 @@ impl SimRobot {
     fn noise(&mut self) -> f64 {
         // SplitMix64 → two uniforms → Box–Muller
         let mut next = || {
-            self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.rng;
+            self.sensors.rng = self.sensors.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.sensors.rng;
             z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
             z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
@@ -308,32 +344,38 @@ impl SimRobot {
     }
 
     /// Contact wrench on the tool and its joint torques J_pᵀ f + J_rᵀ m into `tau_contact`.
-    fn contact(&mut self) {
-        self.tau_contact.fill(0.0);
-        self.contact_force = Vector3::zeros();
-        self.contact_moment = Vector3::zeros();
-        let (Some(table), Some(frame)) = (self.config.table, self.tool_frame) else {
+    fn table_contact(&mut self) {
+        self.contact.tau.fill(0.0);
+        self.contact.force = Vector3::zeros();
+        self.contact.moment = Vector3::zeros();
+        let (Some(table), Some(frame)) = (self.config.table, self.contact.frame) else {
             return;
         };
-        if self.tool_points.is_empty() {
+        if self.contact.points.is_empty() {
             return;
         }
         let x = frame_pose(&self.plant, &self.plant_data, frame);
         // above the table no point feels a force: the Jacobian is not needed
         if self
-            .tool_points
+            .contact
+            .points
             .iter()
             .all(|pt| (x.translation + x.rotation * pt).z >= table.height_m)
         {
             return;
         }
-        frame_jacobian(&self.plant, &self.plant_data, frame, &mut self.jacobian);
-        let twist = frame_velocity(&self.jacobian, &self.qd);
+        frame_jacobian(
+            &self.plant,
+            &self.plant_data,
+            frame,
+            &mut self.contact.jacobian,
+        );
+        let twist = frame_velocity(&self.contact.jacobian, &self.qd);
         let (v, w) = (twist.linear, twist.angular);
         // the table's stiffness and damping are per tool: a pad's points share them
-        let share = 1.0 / self.tool_points.len() as f64;
+        let share = 1.0 / self.contact.points.len() as f64;
         let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
-        for pt in &self.tool_points {
+        for pt in &self.contact.points {
             let r = x.rotation * pt;
             let p = x.translation + r;
             let force = table_force(&table, &p, &(v + w.cross(&r))) * share;
@@ -344,11 +386,11 @@ impl SimRobot {
             return;
         }
         for j in 0..self.q.len() {
-            self.tau_contact[j] = self.jacobian.fixed_view::<3, 1>(0, j).dot(&f)
-                + self.jacobian.fixed_view::<3, 1>(3, j).dot(&m);
+            self.contact.tau[j] = self.contact.jacobian.fixed_view::<3, 1>(0, j).dot(&f)
+                + self.contact.jacobian.fixed_view::<3, 1>(3, j).dot(&m);
         }
-        self.contact_force = f;
-        self.contact_moment = m;
+        self.contact.force = f;
+        self.contact.moment = m;
     }
 
     /// The plant's poses at the current q, computed unless they already are.
@@ -363,34 +405,34 @@ impl SimRobot {
     fn substep(&mut self, h: f64) {
         let n = self.q.len();
         self.kinematics();
-        self.contact();
+        self.table_contact();
         if self.config.gravity_compensation && !self.gravity_cancels {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
         }
         let eps = self.config.coulomb_velocity_rad_s;
         // the drives' delay, then their first-order lag, exact over the substep (neither: the
         // command at once)
-        let command = if self.delay_slots > 0 {
-            &self.tau_delayed
+        let command = if self.drives.delay_slots > 0 {
+            &self.drives.tau_delayed
         } else {
-            &self.tau_command
+            &self.drives.tau_command
         };
         let lag = self.config.torque_lag_s;
         if lag > 0.0 {
             let follow = 1.0 - (-h / lag).exp();
             for i in 0..n {
-                self.tau_applied[i] += follow * (command[i] - self.tau_applied[i]);
+                self.drives.tau_applied[i] += follow * (command[i] - self.drives.tau_applied[i]);
             }
         } else {
-            self.tau_applied.copy_from_slice(command);
+            self.drives.tau_applied.copy_from_slice(command);
         }
         for i in 0..n {
             let qd = self.qd[i];
             let sign = qd / (qd * qd + eps * eps).sqrt();
-            let mut t = self.tau_applied[i] + self.tau_contact[i]
-                - self.viscous[i] * qd
-                - self.coulomb[i] * sign;
-            if let Some(st) = &self.stribeck {
+            let mut t = self.drives.tau_applied[i] + self.contact.tau[i]
+                - self.drives.viscous[i] * qd
+                - self.drives.coulomb[i] * sign;
+            if let Some(st) = &self.drives.stribeck {
                 let v = qd / self.config.stribeck_velocity_rad_s;
                 t -= st[i] * (-v * v).exp() * sign;
             }
@@ -413,7 +455,7 @@ impl SimRobot {
     }
 
     fn update_canvas(&mut self) {
-        let (true, Some(frame)) = (self.canvas.is_some(), self.tool_frame) else {
+        let (true, Some(frame)) = (self.canvas.is_some(), self.contact.frame) else {
             return;
         };
         self.kinematics();
@@ -421,8 +463,8 @@ impl SimRobot {
         let Some(canvas) = self.canvas.as_mut() else {
             return;
         };
-        let fz = self.contact_force.z;
-        match self.tool {
+        let fz = self.contact.force.z;
+        match self.contact.tool {
             Tool::Pen => canvas.pen(&x.translation, fz),
             Tool::Eraser {
                 length_m, width_m, ..
@@ -455,30 +497,31 @@ impl Robot for SimRobot {
             };
             state.q[i] = self.q[i] + noise;
             state.qd[i] = 0.0;
-            state.tau_measured[i] = self.tau_applied[i];
-            state.tau_external[i] = self.tau_contact[i];
+            state.tau_measured[i] = self.drives.tau_applied[i];
+            state.tau_external[i] = self.contact.tau[i];
         }
         Ok(())
     }
 
     fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
         for (i, t) in tau.iter().enumerate() {
-            self.tau_command[i] = self.limit(i, *t);
+            self.drives.tau_command[i] = self.limit(i, *t);
         }
         let n = self.q.len();
-        if self.delay_slots > 0 {
-            let slot = (self.commands % self.delay_slots as u64) as usize;
-            self.delay_ring[slot * n..(slot + 1) * n].copy_from_slice(&self.tau_command);
+        if self.drives.delay_slots > 0 {
+            let slot = (self.drives.commands % self.drives.delay_slots as u64) as usize;
+            self.drives.delay_ring[slot * n..(slot + 1) * n]
+                .copy_from_slice(&self.drives.tau_command);
         }
         let steps = self.config.substeps;
         let h = self.config.period_s / steps as f64;
         for s in 0..steps {
-            if self.delay_slots > 0 {
+            if self.drives.delay_slots > 0 {
                 self.delayed_command(s, steps);
             }
             self.substep(h);
         }
-        self.commands += 1;
+        self.drives.commands += 1;
         self.finish_period()
     }
     fn signal_quantities(&self) -> &[Quantity] {
@@ -486,7 +529,7 @@ impl Robot for SimRobot {
     }
 
     fn signals(&self) -> &[f64] {
-        &self.signals
+        &self.sensors.signals
     }
 }
 
@@ -504,8 +547,8 @@ impl SimRobot {
     fn finish_period(&mut self) -> Result<(), Fault> {
         self.time_s += self.config.period_s;
         self.update_canvas();
-        let f = self.contact_force;
-        self.signals = [f.x, f.y, f.z, if f.z > 0.0 { 1.0 } else { 0.0 }];
+        let f = self.contact.force;
+        self.sensors.signals = [f.x, f.y, f.z, if f.z > 0.0 { 1.0 } else { 0.0 }];
         if self.q.iter().chain(&self.qd).any(|x| !x.is_finite()) {
             return Err(Fault::NonFinite {
                 joint: self.q.iter().position(|x| !x.is_finite()).unwrap_or(0),

@@ -23,7 +23,11 @@ impl eda::robot::PositionRobot for SimRobot {
             return Ok(());
         };
         // the drives interpolate from the previous command to this one over the period
-        let mut from = self.q_cmd_prev.take().unwrap_or_else(|| self.q.clone());
+        let mut from = self
+            .drives
+            .q_cmd_prev
+            .take()
+            .unwrap_or_else(|| self.q.clone());
         let (k, d) = (servo.stiffness_nm_per_rad, servo.damping_nms_per_rad);
         let steps = self.config.substeps;
         let h = dt / steps as f64;
@@ -33,14 +37,16 @@ impl eda::robot::PositionRobot for SimRobot {
                 let q_ref = from[i] + s * (q_cmd[i] - from[i]);
                 let qd_ref = (q_cmd[i] - from[i]) / dt;
                 let t = k * (q_ref - self.q[i]) + d * (qd_ref - self.qd[i]);
-                self.tau_command[i] = self.limit(i, t);
+                self.drives.tau_command[i] = self.limit(i, t);
             }
             // the servo runs in the drives: no command delay
-            self.tau_delayed.copy_from_slice(&self.tau_command);
+            self.drives
+                .tau_delayed
+                .copy_from_slice(&self.drives.tau_command);
             self.substep(h);
         }
         from.copy_from_slice(q_cmd);
-        self.q_cmd_prev = Some(from);
+        self.drives.q_cmd_prev = Some(from);
         self.finish_period()
     }
 }
@@ -63,24 +69,24 @@ impl SimRobot {
     pub(super) fn delayed_command(&mut self, s: usize, steps: usize) {
         let n = self.q.len();
         let lag = self.config.torque_delay_s / self.config.period_s;
-        let from = self.commands as f64 + s as f64 / steps as f64 - lag;
+        let from = self.drives.commands as f64 + s as f64 / steps as f64 - lag;
         let width = 1.0 / steps as f64;
         let j = from.floor();
         // the share of the substep under command j; the rest is under j + 1
         let first = ((j + 1.0 - from) / width).min(1.0);
         let command = |k: f64, i: usize| -> f64 {
-            if k < 0.0 || k > self.commands as f64 {
+            if k < 0.0 || k > self.drives.commands as f64 {
                 return 0.0;
             }
-            let slot = (k as u64 % self.delay_slots as u64) as usize;
-            self.delay_ring[slot * n + i]
+            let slot = (k as u64 % self.drives.delay_slots as u64) as usize;
+            self.drives.delay_ring[slot * n + i]
         };
         for i in 0..n {
             let mut t = first * command(j, i);
             if first < 1.0 {
                 t += (1.0 - first) * command(j + 1.0, i);
             }
-            self.tau_delayed[i] = t;
+            self.drives.tau_delayed[i] = t;
         }
     }
 }
