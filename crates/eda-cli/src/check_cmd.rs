@@ -157,25 +157,12 @@ fn cause(spec: &TaskSpec, run: &TaskRun, t: f64) -> String {
 
 /// The keys of phase `i`'s terms that move at phase time `t`.
 fn moving_terms(spec: &TaskSpec, i: usize, t: f64) -> Vec<String> {
-    use eda_task::schema::TermSpec;
     let phase = &spec.phases[i];
     let during = |a: f64, b: f64| a <= t && t <= b;
     let mut keys = Vec::new();
     for (k, p) in phase.position.iter().enumerate() {
         for (j, term) in p.trajectory.iter().enumerate() {
-            let on = match term {
-                TermSpec::Constant { .. } => false,
-                TermSpec::Submovement {
-                    start_s,
-                    duration_s,
-                    ..
-                } => during(*start_s, start_s + duration_s),
-                TermSpec::Oscillation {
-                    start_s, stop_s, ..
-                } => during(*start_s, stop_s.unwrap_or(f64::INFINITY)),
-                TermSpec::Dmp(d) => during(d.start_s, d.start_s + d.duration_s),
-                TermSpec::Sampled { start_s, .. } => *start_s <= t,
-            };
+            let on = term.moving_s().is_some_and(|(a, b)| during(a, b));
             if on {
                 keys.push(format!("phases[{i}].position[{k}].trajectory[{j}]"));
             }

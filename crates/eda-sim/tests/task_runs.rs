@@ -375,3 +375,69 @@ joint_damping = 3.0
     eprintln!("torque step at the boundary {at:.2e} N·m, one tick before {before:.2e} N·m");
     assert!(at <= 2.0 * before + 1e-9, "{at} vs {before}");
 }
+
+/// `eda_task::reach::frame_bounds` is an upper bound, on the iiwa (with a tool 0.2 m out), the
+/// UR5 and the Panda: at random configurations the frame is never farther from the centre than
+/// the radius, and at random joint velocities within the limits it never moves faster than
+/// the speed bound (J q̇ against it); the radius is also not loose by more than the chain's
+/// offsets (the arm stretched reaches within 40 % of it).
+#[test]
+fn frame_bounds_hold_at_random_states_of_three_arms() {
+    use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
+    use eda_task::reach::frame_bounds;
+    let models = eda_testing::repository().join("models");
+    let mut iiwa = eda::Model::iiwa14();
+    let tip = iiwa.frame(iiwa.tip()).name.clone();
+    let pen = iiwa
+        .add_frame(
+            "pen",
+            &tip,
+            eda::Pose::from_xyz_rpy([0.0, 0.0, 0.2], [0.0; 3]),
+        )
+        .unwrap();
+    let ur5 = eda::Model::from_urdf_file(models.join("ur5.urdf"), &Default::default()).unwrap();
+    let panda = eda::Model::from_urdf_file(models.join("panda.urdf"), &Default::default()).unwrap();
+    let arms = [(iiwa, Some(pen)), (ur5, None), (panda, None)];
+    let mut rng = eda_testing::Rng(7);
+    for (model, frame) in &arms {
+        let frame = frame.unwrap_or(model.tip());
+        let b = frame_bounds(model, frame);
+        let mut data = eda::Data::new(model);
+        let mut jac = eda::Jacobian::zeros(model.dof());
+        let mut farthest: f64 = 0.0;
+        for _ in 0..2000 {
+            let q = rng.config(model);
+            forward_kinematics(model, &mut data, &q);
+            let d = (frame_pose(model, &data, frame).translation - b.centre_m).norm();
+            assert!(
+                d <= b.radius_m + 1e-12,
+                "{}: {d} > {}",
+                model.name,
+                b.radius_m
+            );
+            farthest = farthest.max(d);
+            frame_jacobian(model, &data, frame, &mut jac);
+            let qd: Vec<f64> = model
+                .joints()
+                .iter()
+                .map(|j| j.velocity_limit * rng.uniform(-1.0, 1.0))
+                .collect();
+            let v = (0..model.dof())
+                .map(|i| jac.fixed_view::<3, 1>(0, i) * qd[i])
+                .fold(nalgebra::Vector3::zeros(), |a, x| a + x)
+                .norm();
+            assert!(
+                v <= b.speed_m_s + 1e-12,
+                "{}: {v} > {}",
+                model.name,
+                b.speed_m_s
+            );
+        }
+        assert!(
+            farthest > 0.6 * b.radius_m,
+            "{}: {farthest} of {}",
+            model.name,
+            b.radius_m
+        );
+    }
+}

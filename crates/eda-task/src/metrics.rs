@@ -124,8 +124,8 @@ impl Needs {
 /// Whether a phase's position trajectory has a DMP term.
 fn has_dmp(phase: &PhaseSpec) -> bool {
     use crate::schema::TermSpec;
-    let terms = phase.position.iter().flat_map(|p| &p.trajectory);
-    terms.into_iter().any(|t| matches!(t, TermSpec::Dmp { .. }))
+    let mut terms = phase.position.iter().flat_map(|p| &p.trajectory);
+    terms.any(|t| matches!(t, TermSpec::Dmp { .. }))
 }
 
 /// A metric a phase can report.

@@ -255,24 +255,11 @@ fn extent_m(term: &TermSpec) -> f64 {
 /// "; the latest term started by then is …": the latest term that had started by phase time
 /// `t`.
 fn moving_at(terms: &[TermSpec], t: f64) -> String {
-    let started = |term: &TermSpec| match term {
-        TermSpec::Submovement { start_s, .. }
-        | TermSpec::Oscillation { start_s, .. }
-        | TermSpec::Sampled { start_s, .. } => *start_s <= t,
-        TermSpec::Dmp(d) => d.start_s <= t,
-        TermSpec::Constant { .. } => true,
-    };
-    let kind = |term: &TermSpec| match term {
-        TermSpec::Constant { .. } => "a constant",
-        TermSpec::Submovement { .. } => "a submovement",
-        TermSpec::Oscillation { .. } => "an oscillation",
-        TermSpec::Dmp(_) => "a DMP",
-        TermSpec::Sampled { .. } => "a sampled trajectory",
-    };
+    let started = |term: &TermSpec| term.moving_s().is_none_or(|(a, _)| a <= t);
     match terms.iter().rposition(started) {
         Some(j) => format!(
             "; the latest term started by then is trajectory[{j}] ({})",
-            kind(&terms[j])
+            terms[j].kind()
         ),
         None => String::new(),
     }

@@ -553,3 +553,34 @@ impl PlaneSpec {
         }
     }
 }
+
+impl TermSpec {
+    /// The span of phase time over which the term moves the virtual position (s): none for a
+    /// constant; a sampled term's end is its file's, taken as open here.
+    pub fn moving_s(&self) -> Option<(f64, f64)> {
+        match self {
+            TermSpec::Constant { .. } => None,
+            TermSpec::Submovement {
+                start_s,
+                duration_s,
+                ..
+            } => Some((*start_s, start_s + duration_s)),
+            TermSpec::Oscillation {
+                start_s, stop_s, ..
+            } => Some((*start_s, stop_s.unwrap_or(f64::INFINITY))),
+            TermSpec::Dmp(d) => Some((d.start_s, d.start_s + d.duration_s)),
+            TermSpec::Sampled { start_s, .. } => Some((*start_s, f64::INFINITY)),
+        }
+    }
+
+    /// What the term is, in words ("a submovement").
+    pub fn kind(&self) -> &'static str {
+        match self {
+            TermSpec::Constant { .. } => "a constant",
+            TermSpec::Submovement { .. } => "a submovement",
+            TermSpec::Oscillation { .. } => "an oscillation",
+            TermSpec::Dmp(_) => "a DMP",
+            TermSpec::Sampled { .. } => "a sampled trajectory",
+        }
+    }
+}
