@@ -197,11 +197,13 @@ fn builtin_iiwa_has_the_datasheet_limits() {
 
 /// A description laid out as common arm descriptions are: a massless `world` and `base`, a
 /// rotated fixed joint with `<axis xyz="0 0 0"/>`, a massless flange and tool frame, and a
-/// gripper with a finger on a prismatic joint and a second finger that mimics it.
+/// gripper with a finger on a prismatic joint and a second finger that mimics it. The fixed
+/// mounting joint carries `<limit effort="0" velocity="0"/>` and `<dynamics>` as real
+/// descriptions do (they mean nothing on a fixed joint).
 const WILD: &str = r#"<robot name="wild">
   <link name="world"/>
   <link name="base"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="world_base" type="fixed"><parent link="world"/><child link="base"/><origin rpy="0 0 1.5708"/><axis xyz="0 0 0"/></joint>
+  <joint name="world_base" type="fixed"><parent link="world"/><child link="base"/><origin rpy="0 0 1.5708"/><axis xyz="0 0 0"/><limit effort="0" velocity="0" lower="0" upper="0"/><dynamics damping="0" friction="-1"/></joint>
   <link name="l1"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01"/></inertial></link>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
   <link name="l2"><inertial><origin xyz="0 0 0.15"/><mass value="1.5"/><inertia ixx="0.02" iyy="0.02" izz="0.005"/></inertial></link>

@@ -288,7 +288,10 @@ fn parse_joint(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfJoint> {
         f64::INFINITY,
         f64::INFINITY,
     );
-    if let Some(l) = child(node, "limit") {
+    // a fixed joint's <limit> and <dynamics> mean nothing: real descriptions carry
+    // `<limit effort="0" velocity="0"/>` on a mounting joint, so they are not read at all
+    let moving = kind.is_some();
+    if let Some(l) = child(node, "limit").filter(|_| moving) {
         if !continuous {
             lower = ctx.number(l, "lower", Some(0.0))?;
             upper = ctx.number(l, "upper", Some(0.0))?;
@@ -309,7 +312,7 @@ fn parse_joint(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfJoint> {
         }
     }
     let (mut damping, mut friction) = (0.0, 0.0);
-    if let Some(d) = child(node, "dynamics") {
+    if let Some(d) = child(node, "dynamics").filter(|_| moving) {
         damping = ctx.number(d, "damping", Some(0.0))?;
         friction = ctx.number(d, "friction", Some(0.0))?;
     }
