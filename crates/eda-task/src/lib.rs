@@ -58,6 +58,7 @@ pub mod metrics;
 mod options;
 mod outcome;
 mod prepared;
+pub mod ranges;
 pub mod reach;
 pub mod record;
 pub mod run_dir;

@@ -19,6 +19,9 @@ pub const MAX_TICKS: f64 = 1e6;
 
 pub use crate::validate_gains::{MAX_DAMPING, MAX_STIFFNESS};
 
+/// The most phases a task may have (each is validated, built and checked for stability).
+pub const MAX_PHASES: usize = 1000;
+
 /// The longest task name (it names the output folder).
 pub const MAX_NAME_LEN: usize = 100;
 
@@ -57,8 +60,27 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     duration(spec, "robot.settle_s", spec.robot.settle_s)?;
     check_approach(spec)?;
     check_joint_limits(spec)?;
+    if spec.phases.len() > MAX_PHASES {
+        return Err(invalid(
+            spec,
+            "phases".into(),
+            format!(
+                "{} phases are more than the {MAX_PHASES} a task may have",
+                spec.phases.len()
+            ),
+        ));
+    }
     let mut ticks = spec.robot.settle_s / period;
+    let mut names = std::collections::HashMap::with_capacity(spec.phases.len());
     for (i, p) in spec.phases.iter().enumerate() {
+        // checks, reports and logs name phases: one name, one phase
+        if let Some(j) = names.insert(p.name.as_str(), i) {
+            return Err(invalid(
+                spec,
+                format!("phases[{i}].name"),
+                format!("{:?} is also phases[{j}]'s name: each phase needs a name of its own (checks and reports name phases)", p.name),
+            ));
+        }
         duration(spec, &format!("phases[{i}].duration_s"), p.duration_s)?;
         ticks += p.duration_s / period;
         check_phase(spec, i, p)?;
@@ -103,7 +125,8 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     for (i, c) in spec.checks.iter().enumerate() {
         check_bounds(spec, &format!("checks[{i}]"), c)?;
     }
-    Ok(())
+    // the envelope of every numeric key, after the checks that say what a key means
+    crate::ranges::check(spec)
 }
 
 /// The farthest a tool's point may sit from the frame it is mounted on (m).

@@ -77,11 +77,7 @@ fn corpus_files() -> Vec<std::path::PathBuf> {
 
 /// Corpus cases refused at the start of the run, where the arm stands: the simulated start
 /// (`initial_q_rad`, or the settle in the simulated world) or a robot's measured pose.
-const AT_THE_START: [&str; 3] = [
-    "approach-too-long.toml",
-    "friction-huge.toml",
-    "start-jump.toml",
-];
+const AT_THE_START: [&str; 2] = ["approach-too-long.toml", "start-jump.toml"];
 
 /// Corpus cases refused by the stability check, whose figures depend on the back end's loop
 /// delay (none in eda's simulator, a period over FRI).
@@ -93,8 +89,8 @@ fn file_and_key(line: &str) -> String {
 }
 
 /// Every bad task file of the corpus (sizes that would exhaust memory, NaN and out-of-range
-/// values, start configurations outside the limits, a start jump, a settle that faults, names
-/// that would write outside `--out`) is refused by `eda check` and by `eda run` in simulation
+/// values, values outside their key's physical range, two phases of one name, start
+/// configurations outside the limits, a start jump, names that would write outside `--out`) is refused by `eda check` and by `eda run` in simulation
 /// alike: exit 2, the same message naming the file and the key, nothing written.
 #[test]
 fn check_refuses_all_that_run_refuses_before_its_first_tick() {
@@ -130,8 +126,7 @@ fn check_refuses_all_that_run_refuses_before_its_first_tick() {
 /// (the stability case with the same file and key, its figures for a period of delay), exit
 /// 2, before a socket is bound: the robot side sees no client and records no command. The
 /// cases refused at the start are refused from the measured pose with check's message (the
-/// robot side standing where the file's simulated start is); a settle that faults in the
-/// simulated world is the simulator's, and a robot has none.
+/// robot side standing where the file's simulated start is).
 #[test]
 fn every_back_end_refuses_the_corpus_alike_before_the_first_command() {
     let out = out_dir("corpus-robots");
@@ -156,11 +151,6 @@ fn every_back_end_refuses_the_corpus_alike_before_the_first_command() {
         let file = f.to_str().unwrap();
         let (_, _, check_err) = eda(&["check", file]);
         let check = first(&check_err);
-        if name == "friction-huge.toml" {
-            // the simulated world's own fault: `check` names it; a real arm has no settle
-            assert!(check.contains("robot.settle_s"), "{name}: {check}");
-            continue;
-        }
         // where the arm stands matters: a robot side of its own, standing at the file's start
         let own = AT_THE_START
             .contains(&name.as_str())
