@@ -65,6 +65,22 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         .iter()
         .map(|(t, l)| measurement(t, l))
         .collect::<Result<Vec<_>, _>>()?;
+    // neither output is an input (a task, its files, a log), nor the other output: checked
+    // before the fit, which can take minutes
+    let report = a
+        .report
+        .clone()
+        .unwrap_or_else(|| a.output.with_extension("html"));
+    let mut inputs =
+        eda::output::Inputs::of(a.logs.iter().chain(a.validate.iter().map(|(_, l)| l)));
+    for m in ms.iter().chain(&held_out) {
+        inputs.extend(&m.spec.inputs());
+    }
+    let outputs = [("-o", a.output.as_path()), ("--report", report.as_path())];
+    for (flag, out) in outputs {
+        crate::output::not_an_input(&inputs, flag, out)?;
+    }
+    eda::output::distinct_outputs(&outputs).map_err(|e| Failure::Input(e.into()))?;
     let n = ms[0].n;
     if let Some(m) = ms.iter().find(|m| m.n != n) {
         return Err(Failure::Input(anyhow!(
@@ -131,16 +147,12 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             after,
         })
         .collect();
-    let report = a
-        .report
-        .clone()
-        .unwrap_or_else(|| a.output.with_extension("html"));
     let title = ms[0].spec.name.clone();
-    std::fs::write(&report, eda_calibrate::report::page(&title, &f, &pages))
-        .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", report.display())))?;
+    let page = eda_calibrate::report::page(&title, &f, &pages);
+    crate::output::write_file(&report, page.as_bytes())?;
     println!("report: {}", report.display());
-    std::fs::write(&a.output, to_toml(&f, &ms[0].spec.environment.sim, n))
-        .map_err(|e| Failure::Run(anyhow!("cannot write {}: {e}", a.output.display())))?;
+    let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
+    crate::output::write_file(&a.output, fitted.as_bytes())?;
     println!(
         "{} iterations; written to {}",
         f.iterations,

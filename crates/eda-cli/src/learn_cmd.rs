@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use eda::dmp::{
     Demonstration, Differences, Dmp, DmpConfig, Preprocess, Regression, RolloutOptions,
 };
@@ -49,14 +48,14 @@ pub struct LearnArgs {
 
 /// Run `eda learn`.
 pub fn run(a: &LearnArgs) -> Result<(), Failure> {
-    for (flag, out) in [("-o", Some(&a.output)), ("--rollout", a.rollout.as_ref())] {
-        if out.is_some_and(|o| same_file(o, &a.demo)) {
-            return Err(Failure::Input(anyhow::anyhow!(
-                "{flag} {} is the demonstration itself: it would be overwritten",
-                a.demo.display()
-            )));
-        }
+    // no output is the demonstration (by identity: a link to it counts), nor the other output
+    let inputs = eda::output::Inputs::of([&a.demo]);
+    let mut outputs = vec![("-o", a.output.as_path())];
+    outputs.extend(a.rollout.as_deref().map(|r| ("--rollout", r)));
+    for (flag, out) in &outputs {
+        crate::output::not_an_input(&inputs, flag, out)?;
     }
+    eda::output::distinct_outputs(&outputs).map_err(|e| Failure::Input(e.into()))?;
     let demo = Demonstration::from_csv(&a.demo)?;
     let pre = demo.preprocess(&Preprocess {
         smooth_window_s: a.smooth_window_s,
@@ -116,8 +115,7 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
     } else {
         println!("reproduction error: RMS {rms:.6} (the demonstration does not move)");
     }
-    std::fs::write(&a.output, dmp.to_json())
-        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    crate::output::write_file(&a.output, dmp.to_json().as_bytes())?;
     println!("model written to {}", a.output.display());
     if let Some(path) = &a.rollout {
         // one row per time stamp of the demonstration as given, the rollout interpolated there
@@ -129,7 +127,7 @@ pub fn run(a: &LearnArgs) -> Result<(), Failure> {
                 .collect();
             text.push_str(&format!("{t},{}\n", row.join(",")));
         }
-        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        crate::output::write_file(path, text.as_bytes())?;
         println!("rollout written to {}", path.display());
     }
     Ok(())
@@ -148,12 +146,4 @@ fn rollout_at(r: &eda::dmp::Rollout, t: f64) -> Vec<f64> {
         0.0
     };
     a.iter().zip(b).map(|(x, y)| x + w * (y - x)).collect()
-}
-
-/// Whether two paths name the same existing file.
-fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
 }

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::{anyhow, Context};
+use eda::output::Inputs;
 use eda_task::runner::Progress;
 use eda_task::{Actuation, RunDir, RunFile, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -140,14 +141,20 @@ impl RunProgress {
     }
 }
 
-/// The folder of run `name` in `out`, with no log of an earlier run left in it (created when
-/// the run writes its first file).
-pub fn run_dir(out: &Path, name: &str) -> Result<RunDir, Failure> {
-    RunDir::create(out, name).map_err(|e| {
-        Failure::Run(anyhow!(
-            "cannot create the run folder {}: {e}",
-            out.join(name).display()
-        ))
+/// The folder of `spec`'s run in `out`, with no log of an earlier run left in it (created when
+/// the run writes its first file). A folder that is a link, is not eda's and holds other
+/// files, or holds one of the task's inputs is bad input ([`RunDir::create`]).
+pub fn run_dir(out: &Path, spec: &TaskSpec) -> Result<RunDir, Failure> {
+    RunDir::create(out, &spec.name, &spec.inputs()).map_err(|e| {
+        let why = anyhow!(
+            "cannot use the run folder {}: {e}",
+            out.join(&spec.name).display()
+        );
+        if e.kind() == std::io::ErrorKind::InvalidInput {
+            Failure::Input(anyhow!("{e}"))
+        } else {
+            Failure::Run(why)
+        }
     })
 }
 
@@ -209,7 +216,7 @@ pub fn write_outputs(
         let (Some(log), false) = (log, path.exists()) else {
             continue;
         };
-        let handle = std::fs::File::create(&path)
+        let handle = eda::output::create_fresh(&path)
             .with_context(|| format!("cannot write {}", path.display()))?;
         log.write_csv(std::io::BufWriter::new(handle))
             .with_context(|| format!("writing {}", path.display()))?;
@@ -229,7 +236,7 @@ pub fn write_outputs(
     }
     let figures = eda_report::figures::task_figures(&record, &run.log);
     for (name, svg) in &figures {
-        std::fs::write(dir.figure(name), svg)
+        dir.write_file(name, svg.as_bytes())
             .with_context(|| format!("writing {}", dir.figure(name).display()))?;
     }
     if level == ReportLevel::Full {
@@ -269,4 +276,38 @@ pub fn summary(run: &TaskRun) -> String {
         );
     }
     s
+}
+
+/// Refuse `output` (given as option `what`) when it is one of `inputs`: bad input, exit 2.
+pub fn not_an_input(inputs: &Inputs, what: &str, output: &Path) -> Result<(), Failure> {
+    inputs
+        .check(what, output)
+        .map_err(|e| Failure::Input(anyhow!("{e}")))
+}
+
+/// Create the folder `dir` when it is not there, never through a link (a link there is bad
+/// input, exit 2).
+pub fn out_dir(dir: &Path) -> Result<(), Failure> {
+    eda::output::create_dir(dir).map_err(|e| {
+        let why = anyhow!("cannot create {}: {e}", dir.display());
+        match e.kind() {
+            std::io::ErrorKind::InvalidInput => Failure::Input(why),
+            _ => Failure::Run(why),
+        }
+    })
+}
+
+/// Write `bytes` as `path`, replacing what is there without following a link
+/// ([`eda::output::replace`]); its folder is created first.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        out_dir(dir)?;
+    }
+    eda::output::replace(path, bytes).map_err(|e| {
+        let why = anyhow!("cannot write {}: {e}", path.display());
+        match e.kind() {
+            std::io::ErrorKind::InvalidInput => Failure::Input(why),
+            _ => Failure::Run(why),
+        }
+    })
 }

@@ -32,7 +32,7 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| a.log.parent().map(Path::to_path_buf).unwrap_or_default());
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::output::out_dir(&dir)?;
     // with the run record beside the log (eda run writes it), every figure of the run
     let record_path = a.log.with_file_name("record.json");
     let figures = match std::fs::read_to_string(&record_path) {
@@ -49,8 +49,12 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
             a.log.display()
         )));
     }
+    let inputs = eda::output::Inputs::of([&a.log, &record_path]);
+    for (name, _) in &figures {
+        crate::output::not_an_input(&inputs, "a figure", &dir.join(name))?;
+    }
     for (name, svg) in &figures {
-        std::fs::write(dir.join(name), svg).with_context(|| format!("cannot write {name}"))?;
+        crate::output::write_file(&dir.join(name), svg.as_bytes())?;
         println!("{}", dir.join(name).display());
     }
     Ok(())

@@ -2,8 +2,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-
 use eda_report::html::IndexEntry;
 
 use crate::output::ReportLevel;
@@ -59,14 +57,9 @@ const BUILT_IN: [(&str, &str); 5] = [
 ];
 
 /// Write the built-in inputs under `dir`; returns the folder of the task files.
-fn write_built_in(dir: &std::path::Path) -> anyhow::Result<PathBuf> {
+fn write_built_in(dir: &std::path::Path) -> Result<PathBuf, Failure> {
     for (path, text) in BUILT_IN {
-        let file = dir.join(path);
-        if let Some(parent) = file.parent() {
-            std::fs::create_dir_all(parent)
-                .with_context(|| format!("cannot create {}", parent.display()))?;
-        }
-        std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
+        crate::output::write_file(&dir.join(path), text.as_bytes())?;
     }
     Ok(dir.join("tasks"))
 }
@@ -75,7 +68,7 @@ fn write_built_in(dir: &std::path::Path) -> anyhow::Result<PathBuf> {
 pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
     let tasks = match &a.tasks {
         Some(dir) => dir.clone(),
-        None => write_built_in(&a.out.join("inputs")).map_err(Failure::Run)?,
+        None => write_built_in(&a.out.join("inputs"))?,
     };
     let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
     let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0)?;
@@ -98,9 +91,13 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         "Each task with the paper's claims beside what this run measured, and the criterion each is held to (the task files' [[checks]]).",
         &entries,
     );
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create {}", a.out.display()))?;
-    std::fs::write(a.out.join("index.html"), page).context("writing index.html")?;
+    let index = a.out.join("index.html");
+    let mut inputs = eda::output::Inputs::new();
+    for f in &files {
+        inputs.add(f);
+    }
+    crate::output::not_an_input(&inputs, "the index", &index)?;
+    crate::output::write_file(&index, page.as_bytes())?;
     let (all, passed) = results.iter().fold((0, 0), |(n, p), w| {
         let c = &w.record.outcome.checks;
         (n + c.len(), p + c.iter().filter(|c| c.passed).count())

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use eda::robot::Fault;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, Backend, PreparedTask, RunFile, TaskOptions};
+use eda_task::{Actuation, Backend, PreparedTask, RunDir, RunFile, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
@@ -142,14 +142,18 @@ pub fn run_files_with(
         .into_iter()
         .map(|s| eda_sim::prepare(s).map_err(task_error))
         .collect::<Result<_, _>>()?;
+    // every run folder checked before the first runs
+    let dirs: Vec<RunDir> = tasks
+        .iter()
+        .map(|t| run_dir(out, t.spec()))
+        .collect::<Result<_, _>>()?;
     let bar = RunProgress::new();
     let mut results = Vec::new();
     let mut failed = Vec::new();
-    for (k, task) in tasks.iter().enumerate() {
+    for (k, (task, dir)) in tasks.iter().zip(dirs).enumerate() {
         let spec = task.spec();
         let start = Instant::now();
         let progress = Arc::new(Progress::default());
-        let dir = run_dir(out, &spec.name)?;
         let options = TaskOptions {
             progress: Some(progress.clone()),
             stop: Some(stop_flag()),
@@ -226,10 +230,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         .into_iter()
         .map(|s| PreparedTask::new(s, Backend::NETWORK).map_err(task_error))
         .collect::<Result<_, _>>()?;
-    for task in tasks {
+    let dirs: Vec<RunDir> = tasks
+        .iter()
+        .map(|t| run_dir(&a.out, t.spec()))
+        .collect::<Result<_, _>>()?;
+    for (task, dir) in tasks.into_iter().zip(dirs) {
         let start = Instant::now();
         let spec = task.spec().clone();
-        let dir = run_dir(&a.out, &spec.name)?;
         let log = dir.path(RunFile::Log);
         if let Some(line) = crate::check_cmd::run_stability_line(&task, 1)? {
             println!("{line}");

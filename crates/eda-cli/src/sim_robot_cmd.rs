@@ -72,6 +72,9 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         }
     };
     let mut task = eda_sim::prepare(load(&a.task, None)?).map_err(task_error)?;
+    // the session log goes where no input is (checked before the session, not after)
+    let path = a.out.join("session.csv");
+    crate::output::not_an_input(&task.spec().inputs(), "the session log", &path)?;
     let options = ServeOptions {
         client: a.client,
         bind: a.bind,
@@ -83,11 +86,9 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
     let report = serve_task(&mut task, &options)
         .map_err(task_error)?
         .map_err(|e| Failure::Run(anyhow!("simulated FRI robot on {}: {e}", a.bind)))?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create {}", a.out.display()))?;
-    let path = a.out.join("session.csv");
-    let file =
-        std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+    crate::output::out_dir(&a.out)?;
+    let file = eda::output::create_fresh(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     report
         .log
         .write_csv(std::io::BufWriter::new(file))

@@ -90,6 +90,12 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| Failure::Input(anyhow!(e)))?;
         let (setup, tuned) = eda_tune::merge(shards).map_err(|e| Failure::Input(anyhow!(e)))?;
+        let inputs = eda::output::Inputs::of(
+            a.merge
+                .iter()
+                .flat_map(|d| eda_tune::FILES.iter().map(move |f| d.join(f))),
+        );
+        refuse_inputs(&inputs, &a.out)?;
         eda_tune::write(&a.out, &setup, &tuned, None).map_err(|e| Failure::Run(e.into()))?;
         println!("{}", summary(&setup, &tuned, &a.out));
         println!("  (re-run the best candidate's values with --vary at a point, or from its row of evaluations.csv: --merge writes no best.toml, having no task file)");
@@ -107,6 +113,8 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             .map_err(task_error)?;
     }
     eda_sim::prepare(spec.clone()).map_err(task_error)?;
+    // no output over the task or its files, checked before the sweep
+    refuse_inputs(&spec.inputs(), &a.out)?;
     let (vary, objectives) = match &a.lowest {
         Some(v) => (vec![v.clone()], vec![]),
         None => (a.vary.clone(), a.objective.clone()),
@@ -186,6 +194,14 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
     let setup = eda_tune::setup(&problem, method, shard);
     eda_tune::write(&a.out, &setup, &tuned, Some(&problem)).map_err(|e| Failure::Run(e.into()))?;
     println!("{}", summary(&setup, &tuned, &a.out));
+    Ok(())
+}
+
+/// Refuse an output folder where one of the files tune writes is an input.
+fn refuse_inputs(inputs: &eda::output::Inputs, out: &std::path::Path) -> Result<(), Failure> {
+    for f in eda_tune::FILES {
+        crate::output::not_an_input(inputs, "--out", &out.join(f))?;
+    }
     Ok(())
 }
 

@@ -16,6 +16,8 @@ mod outputs;
 mod runs;
 #[path = "cli/tune.rs"]
 mod tune;
+#[path = "cli/untouchable.rs"]
+mod untouchable;
 
 fn eda(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_eda"))

@@ -183,6 +183,36 @@ impl TaskSpec {
         }
     }
 
+    /// Every file the task reads: the task file itself (when `origin` names one), the URDF,
+    /// the calibration file, the demonstrations and the sampled trajectories. No command may
+    /// write over one of them ([`eda::output::Inputs`]).
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut files = vec![PathBuf::from(&self.origin)];
+        if self.robot.model != "iiwa14" {
+            files.push(self.resolve(&self.robot.model));
+        }
+        files.extend(self.robot.calibration.iter().map(PathBuf::from));
+        for phase in &self.phases {
+            for element in &phase.position {
+                for term in &element.trajectory {
+                    match term {
+                        crate::schema::TermSpec::Dmp(d) => files.push(self.resolve(&d.demo)),
+                        crate::schema::TermSpec::Sampled { file, .. } => {
+                            files.push(self.resolve(file))
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        files
+    }
+
+    /// [`TaskSpec::input_files`] as identities.
+    pub fn inputs(&self) -> eda::output::Inputs {
+        eda::output::Inputs::of(self.input_files())
+    }
+
     /// Resolve a path given in the file.
     pub fn resolve(&self, p: &str) -> PathBuf {
         let p = Path::new(p);

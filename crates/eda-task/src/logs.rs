@@ -49,11 +49,15 @@ pub(crate) fn side_stream(
 }
 
 /// Remove an earlier run's approach and hold logs beside the task's log: this run writes its
-/// own, or none.
+/// own, or none. Only in a run folder of eda's ([`crate::run_dir::MARKER`]): eda never deletes
+/// a file it did not write.
 pub(crate) fn remove_side_logs(options: &TaskOptions) -> Result<(), TaskError> {
     let Some(log) = &options.log_path else {
         return Ok(());
     };
+    if !log.with_file_name(crate::run_dir::MARKER).is_file() {
+        return Ok(());
+    }
     for name in [APPROACH_LOG, HOLD_LOG] {
         let path = log.with_file_name(name);
         match std::fs::remove_file(&path) {
@@ -118,8 +122,12 @@ pub(crate) fn open_stream(
         path: path.display().to_string(),
         source,
     };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(io)?;
+    // a folder the stream makes is a run folder of eda's; one that is there stays as it is
+    if let Some(dir) = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty() && !d.exists())
+    {
+        crate::run_dir::ensure_marked(dir).map_err(io)?;
     }
     let every = (options.stream_every_s / spec.control_period_s).round() as usize;
     LogStream::create(path, every).map_err(io)

@@ -115,33 +115,52 @@ pub fn setup(problem: &Problem, method: String, shard: Shard) -> TuneSetup {
     }
 }
 
+/// The files [`write`] writes into its folder.
+pub const FILES: [&str; 6] = [
+    "setup.json",
+    "evaluations.json",
+    "evaluations.csv",
+    "front.csv",
+    "best.toml",
+    "tune.html",
+];
+
 /// Write `tuned` into `out`: `setup.json`, `evaluations.json` and `.csv`, `front.csv`, the
 /// best candidate's task file `best.toml` (file paths in it made absolute, so it runs from
-/// anywhere) when `problem` is given and there is a best, and `tune.html`.
+/// anywhere) when `problem` is given and there is a best, and `tune.html`. Each file replaces
+/// what is there without following a link ([`eda::output::replace`]); `out` may not be a link.
+/// The caller checks first that none of [`FILES`] in `out` is an input.
 pub fn write(
     out: &Path,
     setup: &TuneSetup,
     tuned: &Tuned,
     problem: Option<&Problem>,
 ) -> std::io::Result<()> {
-    std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("setup.json"), json(setup))?;
-    std::fs::write(out.join("evaluations.json"), json(&tuned.evaluations))?;
-    std::fs::write(
-        out.join("evaluations.csv"),
-        csv(setup, &tuned.evaluations, None),
+    use eda::output::replace;
+    eda::output::create_dir(out)?;
+    replace(&out.join("setup.json"), json(setup).as_bytes())?;
+    replace(
+        &out.join("evaluations.json"),
+        json(&tuned.evaluations).as_bytes(),
     )?;
-    std::fs::write(
-        out.join("front.csv"),
-        csv(setup, &tuned.evaluations, Some(&tuned.front)),
+    replace(
+        &out.join("evaluations.csv"),
+        csv(setup, &tuned.evaluations, None).as_bytes(),
+    )?;
+    replace(
+        &out.join("front.csv"),
+        csv(setup, &tuned.evaluations, Some(&tuned.front)).as_bytes(),
     )?;
     if let (Some(p), Some(b)) = (problem, tuned.best) {
         let spec = p
             .spec(&tuned.evaluations[b].values)
             .map_err(std::io::Error::other)?;
-        std::fs::write(out.join("best.toml"), best_file(&spec, &p.constraints)?)?;
+        replace(
+            &out.join("best.toml"),
+            best_file(&spec, &p.constraints)?.as_bytes(),
+        )?;
     }
-    std::fs::write(out.join("tune.html"), page::page(setup, tuned))
+    replace(&out.join("tune.html"), page::page(setup, tuned).as_bytes())
 }
 
 fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {

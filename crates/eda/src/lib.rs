@@ -69,6 +69,7 @@ pub mod io;
 pub mod kinematics;
 pub mod log;
 pub mod model;
+pub mod output;
 pub mod primitives;
 pub mod quantity;
 pub mod robot;

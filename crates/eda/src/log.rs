@@ -110,10 +110,11 @@ pub struct LogStream {
 }
 
 impl LogStream {
-    /// Create (or truncate) `path`, writing every `every` rows (at least 1).
+    /// Create `path` anew (the entry there removed first, a link not followed:
+    /// [`crate::output::create_fresh`]), writing every `every` rows (at least 1).
     pub fn create(path: &std::path::Path, every: usize) -> std::io::Result<Self> {
         Ok(Self {
-            writer: std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?),
+            writer: std::io::BufWriter::with_capacity(1 << 20, crate::output::create_fresh(path)?),
             written: 0,
             every: every.max(1),
             error: None,

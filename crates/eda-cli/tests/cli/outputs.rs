@@ -43,7 +43,7 @@ fn outputs_are_never_lost_overwritten_or_nan() {
         };
         let (code, _, err) = eda(&args);
         assert_eq!(code, 2, "{flag}");
-        assert!(err.contains("the demonstration itself"), "{err}");
+        assert!(err.contains("one of this command's inputs"), "{err}");
     }
     assert_eq!(
         std::fs::read(demo).unwrap(),

@@ -1,0 +1,194 @@
+//! No command overwrites its inputs or a file it did not write, and none writes through a
+//! link (the reliability issue's classes 1 and 2).
+
+use super::{eda, out_dir};
+
+const HOLD: &str = r#"
+name = "hold"
+[robot]
+initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
+[[phases]]
+name = "rest"
+duration_s = 0.3
+joint_damping = 1.0
+[[phases.position]]
+frame = "flange"
+stiffness = 800.0
+damping = 80.0
+trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.6] }]
+"#;
+
+/// A folder of its own with the hold task in it.
+fn scratch(name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = out_dir(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let task = dir.join("hold.toml");
+    std::fs::write(&task, HOLD).unwrap();
+    (dir, task)
+}
+
+fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Each output that is one of the command's inputs (by path, through a hard link or a
+/// symbolic link) is refused with exit 2 before any work, and the input is intact.
+#[test]
+fn no_command_overwrites_its_inputs() {
+    let (dir, task) = scratch("inputs");
+    let out = dir.join("out");
+    let (code, _, err) = eda(&["run", s(&task), "--out", s(&out), "--report", "none"]);
+    assert_eq!(code, 0, "{err}");
+    let log = out.join("hold/log.csv");
+    let kept = |p: &std::path::Path| std::fs::read(p).unwrap();
+    let (task_text, log_text) = (kept(&task), kept(&log));
+    let hard = dir.join("hard.csv");
+    std::fs::hard_link(&log, &hard).unwrap();
+    let soft = dir.join("soft.toml");
+    std::os::unix::fs::symlink(&task, &soft).unwrap();
+    let calibrate = |o: &std::path::Path, report: Option<&std::path::Path>| {
+        let mut args = vec![
+            "calibrate",
+            "--task",
+            s(&task),
+            "--log",
+            s(&log),
+            "-o",
+            s(o),
+        ];
+        args.extend(report.map(|r| ["--report", s(r)]).into_iter().flatten());
+        eda(&args)
+    };
+    let cases = [
+        ("-o LOG", calibrate(&log, None)),
+        ("-o TASK", calibrate(&task, None)),
+        ("-o a link to the task", calibrate(&soft, None)),
+        ("-o a hard link to the log", calibrate(&hard, None)),
+        ("--report LOG", calibrate(&dir.join("c.toml"), Some(&log))),
+        (
+            "-o equal to --report",
+            calibrate(&dir.join("c.toml"), Some(&dir.join("c.toml"))),
+        ),
+    ];
+    for (what, (code, _, err)) in cases {
+        assert_eq!(code, 2, "calibrate {what}: {err}");
+        assert!(
+            err.contains("one of this command's inputs") || err.contains("the same file as -o"),
+            "calibrate {what}: {err}"
+        );
+    }
+    assert!(!dir.join("c.toml").exists());
+    // tune into the task's folder when the task is named best.toml
+    let best = dir.join("best.toml");
+    std::fs::write(&best, HOLD).unwrap();
+    let (code, _, err) = eda(&[
+        "tune",
+        s(&best),
+        "--vary",
+        "phases[0].joint_damping=1..2",
+        "--objective",
+        "min:rest.tracking_rms_m",
+        "--budget",
+        "2",
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("best.toml") && err.contains("inputs"), "{err}");
+    assert_eq!(kept(&best), HOLD.as_bytes());
+    // learn through a hard link, and -o equal to --rollout
+    let demo = dir.join("demo.csv");
+    std::fs::write(&demo, "t,x,y\n0,0,0\n0.5,1,2\n1,2,2\n1.5,3,1\n2,3,0\n").unwrap();
+    let demo_link = dir.join("demo-link.json");
+    std::fs::hard_link(&demo, &demo_link).unwrap();
+    let (code, _, err) = eda(&["learn", s(&demo), "-o", s(&demo_link)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("the same file as"), "{err}");
+    let both = dir.join("both.out");
+    let (code, _, err) = eda(&["learn", s(&demo), "-o", s(&both), "--rollout", s(&both)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("the same file as -o"), "{err}");
+    assert!(!both.exists());
+    assert_eq!((kept(&task), kept(&log)), (task_text, log_text));
+}
+
+/// A run folder that eda did not make is used only when empty: a user's `log.csv`,
+/// `approach.csv` or `record.json` there is refused (exit 2, kept). A run folder that is a
+/// link is refused. In eda's own folder, a run replaces its files, and links in their place
+/// are replaced, not followed: the files they point to are intact.
+#[test]
+fn runs_write_only_into_their_own_folders_and_never_through_a_link() {
+    let (dir, task) = scratch("links");
+    let out = dir.join("out");
+    let theirs = out.join("hold");
+    std::fs::create_dir_all(&theirs).unwrap();
+    for f in ["log.csv", "approach.csv", "record.json"] {
+        std::fs::write(theirs.join(f), "mine\n").unwrap();
+    }
+    let (code, _, err) = eda(&["run", s(&task), "--out", s(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("holds files eda did not write"), "{err}");
+    for f in ["log.csv", "approach.csv", "record.json"] {
+        assert_eq!(std::fs::read_to_string(theirs.join(f)).unwrap(), "mine\n");
+    }
+    // a run folder that is a link to another folder
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let linked = dir.join("linked");
+    std::fs::create_dir_all(&linked).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, linked.join("hold")).unwrap();
+    let (code, _, err) = eda(&["run", s(&task), "--out", s(&linked)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("symbolic link"), "{err}");
+    assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
+    // eda's own folder: links where its files go are replaced, their targets kept
+    let own = dir.join("own");
+    let (code, _, err) = eda(&["run", s(&task), "--out", s(&own)]);
+    assert_eq!(code, 0, "{err}");
+    let folder = own.join("hold");
+    assert!(folder.join(eda_task::run_dir::MARKER).is_file());
+    let figures: Vec<_> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    assert!(!figures.is_empty());
+    let mut targets = Vec::new();
+    for name in ["report.html", "record.json", "log.csv", figures[0].as_str()] {
+        let target = elsewhere.join(format!("{name}.kept"));
+        std::fs::write(&target, "kept\n").unwrap();
+        std::fs::remove_file(folder.join(name)).unwrap();
+        std::os::unix::fs::symlink(&target, folder.join(name)).unwrap();
+        targets.push((name.to_owned(), target));
+    }
+    let (code, _, err) = eda(&["run", s(&task), "--out", s(&own)]);
+    assert_eq!(code, 0, "{err}");
+    for (name, target) in &targets {
+        assert_eq!(std::fs::read_to_string(target).unwrap(), "kept\n", "{name}");
+        let meta = std::fs::symlink_metadata(folder.join(name)).unwrap();
+        assert!(meta.is_file(), "{name} is the run's own file again");
+    }
+    // tune's and sim-robot's outputs through links: the targets are kept
+    let tune_out = dir.join("tune");
+    std::fs::create_dir_all(&tune_out).unwrap();
+    let target = elsewhere.join("evaluations.kept");
+    std::fs::write(&target, "kept\n").unwrap();
+    std::os::unix::fs::symlink(&target, tune_out.join("evaluations.csv")).unwrap();
+    let (code, _, err) = eda(&[
+        "tune",
+        s(&task),
+        "--vary",
+        "phases[0].joint_damping=1..2",
+        "--objective",
+        "min:rest.tracking_rms_m",
+        "--budget",
+        "2",
+        "--out",
+        s(&tune_out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "kept\n");
+    assert!(std::fs::symlink_metadata(tune_out.join("evaluations.csv"))
+        .unwrap()
+        .is_file());
+}
