@@ -4,8 +4,31 @@
 use eda_task::scene::SimSpec;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
+use std::sync::atomic::Ordering;
 
 use crate::{Measurement, Param};
+
+/// How a fit ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FitEnd {
+    /// A step no longer lowered the cost by a relative 1e-9, or no step lowered it.
+    Converged,
+    /// It ran its iterations without converging.
+    IterationLimit,
+    /// A signal stopped it: the values are the best so far, not converged.
+    Interrupted,
+}
+
+impl FitEnd {
+    /// Its name in the calibration file's `[fit]` table.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitEnd::Converged => "converged",
+            FitEnd::IterationLimit => "iteration_limit",
+            FitEnd::Interrupted => "interrupted",
+        }
+    }
+}
 
 /// What a fit found.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +47,9 @@ pub struct Fit {
     pub rms_after: Vec<f64>,
     /// Levenberg–Marquardt iterations run.
     pub iterations: usize,
+    /// How it ended. When interrupted, the uncertainties and `rms_after` are NaN (not
+    /// computed: the replays they need were stopped).
+    pub ended: FitEnd,
 }
 
 fn all_residuals(ms: &[Measurement], params: &[Param], x: &[f64]) -> Vec<f64> {
@@ -62,8 +88,17 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
     let mut c = cost(&r);
     let mut lambda = 1e-3;
     let mut iterations = 0;
+    let stopped = || {
+        ms.iter()
+            .any(|m| m.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)))
+    };
     let mut jac = jacobian(ms, params, &x, &r);
+    let mut ended = FitEnd::IterationLimit;
     while iterations < max_iterations {
+        if stopped() {
+            ended = FitEnd::Interrupted;
+            break;
+        }
         iterations += 1;
         let a = jac.transpose() * &jac;
         let g = jac.transpose() * DVector::from_column_slice(&r);
@@ -81,6 +116,10 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
             clamp(&mut trial);
             let rt = all_residuals(ms, params, &trial);
             let ct = cost(&rt);
+            // a replay stopped by a signal is no measure of the trial
+            if stopped() {
+                break;
+            }
             if ct < c {
                 let gain = (c - ct) / c.max(1e-300);
                 x = trial;
@@ -95,10 +134,28 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
             }
             lambda *= 4.0;
         }
+        if stopped() {
+            ended = FitEnd::Interrupted;
+            break;
+        }
         if !accepted || lambda >= 1e10 {
+            ended = FitEnd::Converged;
             break;
         }
         jac = jacobian(ms, params, &x, &r);
+    }
+    if ended == FitEnd::Interrupted {
+        let nan = vec![f64::NAN; params.len()];
+        return Ok(Fit {
+            params: params.to_vec(),
+            values: x,
+            std: nan,
+            excited: vec![false; params.len()],
+            rms_before,
+            rms_after: vec![f64::NAN; ms.len()],
+            iterations,
+            ended,
+        });
     }
     let (m, p) = (r.len(), params.len());
     let sigma2 = c / (m.saturating_sub(p)).max(1) as f64;
@@ -123,6 +180,7 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
         excited,
         rms_before,
         iterations,
+        ended,
     })
 }
 
@@ -171,6 +229,11 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
             }
         ));
     }
-    s.push_str(&eda_task::calibration::Calibrated::of(&sim).to_toml());
+    let record = eda_task::calibration::FitRecord {
+        ended: fit.ended.name().to_owned(),
+        iterations: fit.iterations,
+        accept: false,
+    };
+    s.push_str(&eda_task::calibration::Calibrated::of(&sim).to_toml(Some(&record)));
     s
 }

@@ -24,6 +24,6 @@ mod param;
 pub mod report;
 pub mod study;
 
-pub use fit::{fit, to_toml, Fit};
+pub use fit::{fit, to_toml, Fit, FitEnd};
 pub use measurement::{Measurement, Replay, VIRTUAL_TOLERANCE_M};
 pub use param::Param;

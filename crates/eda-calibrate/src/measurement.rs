@@ -27,6 +27,9 @@ pub struct Measurement {
     pub x0: Option<Vec<[f64; 3]>>,
     /// The task's DMP terms, learned once for every replay (a changed `spec` learns anew).
     cache: TaskCache,
+    /// When set, a replay stops before its next tick (SIGINT, SIGTERM): the fit ends with
+    /// what it had ([`crate::FitEnd::Interrupted`]).
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// The task prepared for the simulator (refused here when invalid, not at every replay), for
@@ -78,6 +81,7 @@ impl Measurement {
         });
         Ok(Self {
             cache: learned(&spec).map_err(|e| e.to_string())?,
+            stop: None,
             spec,
             times,
             q,
@@ -166,6 +170,7 @@ impl Measurement {
         within_phases(&spec, &times, origin)?;
         Ok(Self {
             cache: learned(&spec).map_err(|e| format!("{origin}: {e}"))?,
+            stop: None,
             spec,
             times,
             q,
@@ -187,7 +192,11 @@ impl Measurement {
         }
         let mut task =
             PreparedTask::with_cache(spec, Backend::Simulator, self.cache.clone()).ok()?;
-        eda_sim::task::run_task_cached(&mut task, &TaskOptions::default()).ok()
+        let options = TaskOptions {
+            stop: self.stop.clone(),
+            ..TaskOptions::default()
+        };
+        eda_sim::task::run_task_cached(&mut task, &options).ok()
     }
 
     /// Each logged time within `run`'s log, both from phase 0's first tick (the simulated run's

@@ -54,7 +54,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             a.logs.len()
         )));
     }
-    let ms = a
+    let mut ms = a
         .tasks
         .iter()
         .zip(&a.logs)
@@ -89,12 +89,33 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         )));
     }
     let mut params = Vec::new();
-    for g in &a.params {
+    for (k, g) in a.params.iter().enumerate() {
+        // a group given twice fits one parameter twice: a degenerate problem
+        if a.params[..k].iter().any(|h| h.trim() == g.trim()) {
+            return Err(Failure::Input(anyhow!(
+                "--params: `{}` is given twice; give each group once",
+                g.trim()
+            )));
+        }
         params.extend(
             Param::group(g.trim(), n).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?,
         );
     }
+    // a signal stops the replays; the fit keeps its best values so far, marked as interrupted
+    for m in &mut ms {
+        m.stop = Some(crate::output::stop_flag());
+    }
     let f = fit(&ms, &params, a.iterations as usize).map_err(|e| Failure::Run(anyhow!(e)))?;
+    if f.ended == eda_calibrate::FitEnd::Interrupted {
+        let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
+        crate::output::write_file(&a.output, fitted.as_bytes())?;
+        return Err(Failure::Interrupted(anyhow!(
+            "stopped by {} after {} iterations: the best values so far are written to {}, marked as not converged ([fit] ended = \"interrupted\"; eda refuses the file unless you set accept = true there); no report",
+            crate::signals::name(),
+            f.iterations,
+            a.output.display()
+        )));
+    }
     for (k, l) in a.logs.iter().enumerate() {
         println!(
             "{}: RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
@@ -153,8 +174,15 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
     println!("report: {}", report.display());
     let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
     crate::output::write_file(&a.output, fitted.as_bytes())?;
+    let ended = match f.ended {
+        eda_calibrate::FitEnd::Converged => "converged".to_owned(),
+        _ => format!(
+            "NOT converged (the iteration limit): the file is marked so ([fit] ended = \"iteration_limit\"), and eda refuses it unless you set accept = true there; raise --iterations (now {})",
+            a.iterations
+        ),
+    };
     println!(
-        "{} iterations; written to {}",
+        "{} iterations, {ended}; written to {}",
         f.iterations,
         a.output.display()
     );

@@ -39,12 +39,17 @@ pub struct CheckArgs {
     /// phase's start are still simulated).
     #[arg(long = "static")]
     static_only: bool,
+    /// A calibration file (`eda calibrate -o`) applied to every task's simulated arm, as
+    /// `eda run --calibration` applies it.
+    #[arg(long)]
+    calibration: Option<PathBuf>,
 }
 
 /// `eda check`.
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     for f in &a.tasks {
-        let spec = load(f, None)?;
+        let mut spec = load(f, None)?;
+        crate::run_cmd::calibrate_all(std::slice::from_mut(&mut spec), a.calibration.as_deref())?;
         let mut task = eda_sim::prepare(spec.clone()).map_err(task_error)?;
         if a.robot == CheckRobot::Fri {
             // prepared as a run over FRI prepares it: refused where its loop diverges with a

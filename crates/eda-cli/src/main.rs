@@ -1,7 +1,8 @@
 //! The `eda` command-line tool.
 //!
-//! Exit codes: 0 success, 1 a failed run (fault, NaN, limit), 2 bad input, 130 a run stopped
-//! by SIGINT or SIGTERM (its log and metrics written).
+//! Exit codes: 0 success, 1 a failed run (fault, NaN, limit) or an output that could not be
+//! written, 2 bad input, 128 + the signal's number for a command stopped by a signal (130
+//! SIGINT, 143 SIGTERM; what it finished written: [`signals`]).
 
 use std::process::ExitCode;
 
@@ -19,6 +20,7 @@ mod plot_cmd;
 mod reproduce_cmd;
 mod run_cmd;
 mod sensitivity_cmd;
+mod signals;
 mod sim_robot_cmd;
 mod tune_cmd;
 
@@ -96,20 +98,21 @@ fn main() -> ExitCode {
     #[cfg(target_os = "linux")]
     default_sigpipe();
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Model(args) => model_cmd::run(&args),
-        Command::Run(args) => run_cmd::run(&args),
-        Command::Check(args) => check_cmd::check(&args),
-        Command::Plot(args) => plot_cmd::plot(&args),
-        Command::Reproduce(args) => reproduce_cmd::reproduce(&args),
-        Command::Learn(args) => learn_cmd::run(&args),
-        Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
-        Command::Tune(args) => tune_cmd::tune(&args),
-        Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
-        Command::Sensitivity(args) => sensitivity_cmd::sensitivity(&args),
-        Command::Metrics(args) => metrics_cmd::metrics(&args),
-        Command::New(args) => new_cmd::new(&args),
-    };
+    signals::install();
+    let cooperative = matches!(
+        cli.command,
+        Command::Run(_)
+            | Command::Reproduce(_)
+            | Command::Tune(_)
+            | Command::Calibrate(_)
+            | Command::SimRobot(_)
+    );
+    let result = signals::watch(cooperative, move || dispatch(cli.command)).unwrap_or_else(|| {
+        Err(Failure::Interrupted(anyhow::anyhow!(
+            "stopped by {}; nothing was written",
+            signals::name()
+        )))
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
@@ -122,7 +125,25 @@ fn main() -> ExitCode {
         }
         Err(Failure::Interrupted(e)) => {
             eprintln!("interrupted: {e:#}");
-            ExitCode::from(130)
+            ExitCode::from(signals::exit_code())
         }
+    }
+}
+
+/// Run the command.
+fn dispatch(command: Command) -> Result<(), Failure> {
+    match command {
+        Command::Model(args) => model_cmd::run(&args),
+        Command::Run(args) => run_cmd::run(&args),
+        Command::Check(args) => check_cmd::check(&args),
+        Command::Plot(args) => plot_cmd::plot(&args),
+        Command::Reproduce(args) => reproduce_cmd::reproduce(&args),
+        Command::Learn(args) => learn_cmd::run(&args),
+        Command::SimRobot(args) => sim_robot_cmd::sim_robot(&args),
+        Command::Tune(args) => tune_cmd::tune(&args),
+        Command::Calibrate(args) => calibrate_cmd::calibrate(&args),
+        Command::Sensitivity(args) => sensitivity_cmd::sensitivity(&args),
+        Command::Metrics(args) => metrics_cmd::metrics(&args),
+        Command::New(args) => new_cmd::new(&args),
     }
 }

@@ -158,18 +158,10 @@ pub fn run_dir(out: &Path, spec: &TaskSpec) -> Result<RunDir, Failure> {
     })
 }
 
-/// The stop flag that SIGINT and SIGTERM set (the handler is installed on first use): a run
-/// that sees it stops before its next tick, keeps its log and exits 130.
+/// The stop flag that SIGINT and SIGTERM set ([`crate::signals`]): a run that sees it stops
+/// before its next tick, keeps its log and exits 130 (143 for SIGTERM).
 pub fn stop_flag() -> Arc<AtomicBool> {
-    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
-    FLAG.get_or_init(|| {
-        let flag = Arc::new(AtomicBool::new(false));
-        let set = flag.clone();
-        // without a handler a signal ends the process as before; the log is streamed anyway
-        let _ = ctrlc::set_handler(move || set.store(true, Ordering::SeqCst));
-        flag
-    })
-    .clone()
+    crate::signals::flag()
 }
 
 /// What a run writes beside its log, record and metrics (`--report`).

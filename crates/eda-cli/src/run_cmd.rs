@@ -107,7 +107,7 @@ pub fn run_files(
 }
 
 /// Apply the calibration file (when given) to every task's simulated arm.
-fn calibrate_all(
+pub fn calibrate_all(
     specs: &mut [eda_task::TaskSpec],
     calibration: Option<&Path>,
 ) -> Result<(), Failure> {
@@ -183,7 +183,7 @@ pub fn run_files_with(
             summary(&run)
         ));
         if let (Some((f, _)), Some(line)) = (run.fault, run.fault_line()) {
-            let why = format!("{}: {line} (log kept in {})", run.name, dir.display());
+            let why = format!("{}: {line} ({})", run.name, kept(&run, dir));
             if f == Fault::Interrupted {
                 bar.finish();
                 return Err(Failure::Interrupted(anyhow!("{why}")));
@@ -250,7 +250,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         print!("{}", summary(run));
         println!("{}", session_line(&fri, robot_side.as_ref()));
         if let (Some((f, _)), Some(line)) = (run.fault, run.fault_line()) {
-            let why = format!("{}: {line} (log kept in {})", run.name, dir.display());
+            let why = format!("{}: {line} ({})", run.name, kept(run, dir));
             return Err(if f == Fault::Interrupted {
                 Failure::Interrupted(anyhow!("{why}"))
             } else {
@@ -259,4 +259,16 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// What a stopped or faulted run kept: its log, or none when it stopped before its first row.
+fn kept(run: &eda_task::TaskRun, dir: &Path) -> String {
+    if run.log.rows() == 0 {
+        format!(
+            "it stopped before its first tick: no log rows; its record is in {}",
+            dir.display()
+        )
+    } else {
+        format!("log kept in {}", dir.display())
+    }
 }

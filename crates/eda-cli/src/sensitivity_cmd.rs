@@ -57,14 +57,28 @@ pub fn sensitivity(a: &SensitivityArgs) -> Result<(), Failure> {
         .model()
         .dof();
     let bad = |e: String| Failure::Input(anyhow!(e));
+    // the study is of the first phase's tracking error, which a position element defines
+    let first = &spec.phases[0];
+    if first.position.is_empty() {
+        return Err(bad(format!(
+            "{}: phase '{}' has no position element, so no tracking error to study (a joint-space phase): eda sensitivity studies the first phase's task-space tracking",
+            a.task.display(),
+            first.name
+        )));
+    }
     for (g, _) in &a.set {
         if !a.params.iter().any(|p| p.trim() == g) {
             return Err(bad(format!("--set {g}: not among --params")));
         }
     }
     let mut factors = Vec::new();
-    for g in &a.params {
+    for (k, g) in a.params.iter().enumerate() {
         let g = g.trim();
+        if a.params[..k].iter().any(|h| h.trim() == g) {
+            return Err(bad(format!(
+                "--params: `{g}` is given twice; give each group once"
+            )));
+        }
         let params = Param::group(g, n).map_err(|e| bad(format!("--params: {e}")))?;
         let given = a.set.iter().rev().find(|(k, _)| k == g).map(|(_, x)| *x);
         // each entry about its own value in the task, unless --set gives one for all
@@ -104,6 +118,12 @@ pub fn sensitivity(a: &SensitivityArgs) -> Result<(), Failure> {
         return Ok(());
     };
     let e0 = first.tracking_nominal_m;
+    if !(e0.is_finite() && e0 > 0.0) {
+        return Err(Failure::Run(anyhow!(
+            "{}: the nominal run's tracking error is {e0} m, not a positive number to compare with (did the run fault?)",
+            a.task.display()
+        )));
+    }
     println!(
         "{}: predicted tracking error {:.3} mm (RMS, phase {}) with every group nominal; at −{s} % / +{s} %:",
         spec.name,

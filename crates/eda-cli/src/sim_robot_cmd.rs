@@ -82,6 +82,7 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         active_s: a.active_s,
         mode,
         start_q: a.start_q.clone(),
+        stop: eda_fri_sim::Stop(Some(crate::output::stop_flag())),
     };
     let report = serve_task(&mut task, &options)
         .map_err(task_error)?
@@ -100,6 +101,13 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
     let q: Vec<String> = report.final_q.iter().map(|q| format!("{q:.4}")).collect();
     println!("final joint positions (rad): [{}]", q.join(", "));
     println!("session log: {}", path.display());
+    if crate::signals::received() {
+        return Err(Failure::Interrupted(anyhow!(
+            "stopped by {}; the session log is in {}",
+            crate::signals::name(),
+            path.display()
+        )));
+    }
     if let Some(limit) = &report.limit {
         return Err(Failure::Run(anyhow!("the robot stopped: {limit}")));
     }

@@ -134,8 +134,11 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
             "--lowest needs at least one --constraint"
         )));
     }
-    let problem = Problem::new(spec, vary, objectives, a.constraint.clone())
+    let mut problem = Problem::new(spec, vary, objectives, a.constraint.clone())
         .map_err(|e| Failure::Input(anyhow!("{}: {e}", task.display())))?;
+    // a signal skips the candidates not yet run and stops the running ones; what finished is
+    // written
+    problem.stop = Some(crate::output::stop_flag());
     let shard = a.shard.unwrap_or(Shard::ALL);
     let budget = a.budget as usize;
     let bar = indicatif::ProgressBar::new(budget as u64);
@@ -194,6 +197,14 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
     let setup = eda_tune::setup(&problem, method, shard);
     eda_tune::write(&a.out, &setup, &tuned, Some(&problem)).map_err(|e| Failure::Run(e.into()))?;
     println!("{}", summary(&setup, &tuned, &a.out));
+    if problem.stopped() {
+        return Err(Failure::Interrupted(anyhow!(
+            "stopped by {} after {} evaluations, written with their front to {}",
+            crate::signals::name(),
+            tuned.evaluations.len(),
+            a.out.display()
+        )));
+    }
     Ok(())
 }
 

@@ -14,6 +14,8 @@ mod model;
 mod outputs;
 #[path = "cli/runs.rs"]
 mod runs;
+#[path = "cli/signals.rs"]
+mod signals;
 #[path = "cli/tune.rs"]
 mod tune;
 #[path = "cli/untouchable.rs"]

@@ -54,6 +54,32 @@ pub struct SimFriConfig {
     pub min_commanding_quality: ConnectionQuality,
     /// Injected faults.
     pub inject: Injection,
+    /// When set, the session ends at the next cycle as at its end (one IDLE message), and
+    /// the report says so: SIGINT or SIGTERM to `eda sim-robot`.
+    pub stop: Stop,
+}
+
+/// A flag that ends a session when set (compared by identity).
+#[derive(Clone, Debug, Default)]
+pub struct Stop(pub Option<Arc<std::sync::atomic::AtomicBool>>);
+
+impl Stop {
+    /// Whether it is set.
+    pub fn is_set(&self) -> bool {
+        self.0
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for Stop {
+    fn eq(&self, other: &Self) -> bool {
+        match (&self.0, &other.0) {
+            (None, None) => true,
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
 }
 
 impl SimFriConfig {
@@ -72,6 +98,7 @@ impl SimFriConfig {
             client_command_mode: ClientCommandMode::Torque,
             min_commanding_quality: ConnectionQuality::Good,
             inject: Injection::default(),
+            stop: Stop::default(),
         }
     }
 }

@@ -17,4 +17,5 @@ pub mod robot;
 mod session;
 pub mod task;
 
+pub use config::Stop;
 pub use robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};

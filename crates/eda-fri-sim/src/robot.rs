@@ -103,6 +103,11 @@ pub fn serve_linked(
             break;
         }
         s.advance();
+        if config.stop.is_set() {
+            s.report.ended = "stopped by a signal".into();
+            s.close(&socket, msg, false);
+            break;
+        }
         if let Some(silent) = s.finished() {
             s.close(&socket, msg, silent);
             break;

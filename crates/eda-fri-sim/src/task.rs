@@ -188,6 +188,8 @@ pub struct ServeOptions {
     pub mode: Option<eda_fri::ClientCommandMode>,
     /// Start here instead of the task's settled start (rad).
     pub start_q: Option<Vec<f64>>,
+    /// When set, the session ends at the next cycle ([`crate::config::Stop`]).
+    pub stop: crate::config::Stop,
 }
 
 /// Serve a task's simulated world (at its settled start, or `options.start_q`, the first
@@ -209,6 +211,7 @@ pub fn serve_task(
     let config = SimFriConfig {
         bind: options.bind,
         client_command_mode: options.mode.unwrap_or(command_mode(spec.actuation)),
+        stop: options.stop.clone(),
         ..SimFriConfig::loopback(options.client, options.period_ms, options.active_s)
     };
     Ok(serve(sim, &config))

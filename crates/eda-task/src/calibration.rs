@@ -42,9 +42,26 @@ pub struct Calibrated {
     pub payload: Option<Payload>,
 }
 
+/// How the fit that wrote a calibration file ended (its `[fit]` table; a hand-written file
+/// need not have one).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitRecord {
+    /// `"converged"`, `"iteration_limit"` or `"interrupted"`.
+    pub ended: String,
+    /// Levenberg–Marquardt iterations run.
+    pub iterations: usize,
+    /// Use the file although its fit did not converge (the user's choice: a file whose fit
+    /// did not converge is refused otherwise).
+    #[serde(default)]
+    pub accept: bool,
+}
+
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct File {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fit: Option<FitRecord>,
     environment: Environment,
 }
 
@@ -105,7 +122,9 @@ impl Calibrated {
     }
 
     /// Parse a calibration file's text (`shown` names the file in errors, with the line
-    /// and the key).
+    /// and the key). Refused: a value outside its key's physical range
+    /// ([`crate::ranges`]), and a file whose fit did not converge (its `[fit]` table's
+    /// `ended`) unless that table says `accept = true`.
     pub fn parse(text: &str, shown: &str) -> Result<Self, TaskError> {
         let file: File = toml::from_str(text).map_err(|e| TaskError::Parse {
             path: shown.to_owned(),
@@ -113,12 +132,60 @@ impl Calibrated {
             column: 1,
             message: e.message().to_owned(),
         })?;
-        Ok(file.environment.sim)
+        let invalid = |key: String, message: String| TaskError::Invalid {
+            path: shown.to_owned(),
+            key,
+            message,
+        };
+        if let Some(fit) = &file.fit {
+            let known = ["converged", "iteration_limit", "interrupted"];
+            if !known.contains(&fit.ended.as_str()) {
+                return Err(invalid(
+                    "fit.ended".into(),
+                    format!("{:?} is not one of {known:?}", fit.ended),
+                ));
+            }
+            if fit.ended != "converged" && !fit.accept {
+                return Err(invalid(
+                    "fit.ended".into(),
+                    format!(
+                        "the fit that wrote this file did not converge (it ended: {}, after {} iterations): its values are not a calibration; fit again (more --iterations), or set `accept = true` in its [fit] table to use it anyway",
+                        fit.ended.replace('_', " "),
+                        fit.iterations
+                    ),
+                ));
+            }
+        }
+        let value = toml::Value::try_from(&file.environment.sim)
+            .map_err(|e| invalid("environment.sim".into(), e.to_string()))?;
+        let mut out = None;
+        let mut key = String::from("environment.sim");
+        let mut pattern = key.clone();
+        crate::ranges::walk(&value, &mut key, &mut pattern, &mut |k, p, v| {
+            let range = crate::ranges::lookup(p);
+            if out.is_none() {
+                if let Some(r) = range.filter(|r| !(r.min..=r.max).contains(&v)) {
+                    out = Some(invalid(
+                        k.to_owned(),
+                        format!(
+                            "{v} is outside its physical range, {}",
+                            crate::ranges::describe(r)
+                        ),
+                    ));
+                }
+            }
+        });
+        match out {
+            Some(e) => Err(e),
+            None => Ok(file.environment.sim),
+        }
     }
 
-    /// The file's text: `[environment.sim]` with every key this gives.
-    pub fn to_toml(&self) -> String {
+    /// The file's text: `[fit]` when `fit` is given, and `[environment.sim]` with every key
+    /// this gives.
+    pub fn to_toml(&self, fit: Option<&FitRecord>) -> String {
         let file = File {
+            fit: fit.cloned(),
             environment: Environment { sim: self.clone() },
         };
         toml::to_string(&file).expect("plain numbers and lists serialise")

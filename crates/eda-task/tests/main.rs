@@ -516,7 +516,7 @@ fn a_calibration_file_written_from_a_sim_section_merges_back_into_it() {
         }),
         ..SimSpec::default()
     };
-    let text = Calibrated::of(&fitted).to_toml();
+    let text = Calibrated::of(&fitted).to_toml(None);
     assert!(text.starts_with("[environment.sim]"), "{text}");
     let mut sim = SimSpec::default();
     Calibrated::parse(&text, "cal.toml")

@@ -21,6 +21,9 @@ pub enum Status {
     Unstable(String),
     /// It ran and faulted (a joint limit, a velocity limit, …).
     Fault(String),
+    /// It was stopped (SIGINT, SIGTERM: [`Problem::stop`]) before its end: no evaluation, and
+    /// the searches leave it out.
+    Interrupted,
 }
 
 /// One evaluated candidate.
@@ -61,6 +64,9 @@ pub struct Problem {
     /// or settle inputs are the base's reuses them (one that changes a term's shape learns it
     /// anew; one that changes the first phase, the robot or the world settles anew).
     pub cache: eda_task::TaskCache,
+    /// When set, candidates not yet run are skipped and a running one stops before its next
+    /// tick ([`Status::Interrupted`]): a stopped sweep keeps what it finished.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Problem {
@@ -89,6 +95,7 @@ impl Problem {
             constraints,
             time_scale: 1.0,
             cache,
+            stop: None,
         };
         let lows: Vec<f64> = p.vary.iter().map(|v| v.lo).collect();
         p.prepare(&lows)?;
@@ -121,6 +128,13 @@ impl Problem {
             || self.constraints.iter().any(|c| m(&c.metric))
     }
 
+    /// Whether [`Problem::stop`] was set.
+    pub fn stopped(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
     /// Run candidate `index` at `values`.
     pub fn evaluate(&self, index: usize, values: &[f64]) -> Evaluation {
         let mut metrics = BTreeMap::new();
@@ -128,6 +142,7 @@ impl Problem {
             metrics.insert(v.key.to_string(), *x);
         }
         let status = match self.prepare(values) {
+            _ if self.stopped() => Status::Interrupted,
             Err(e) => Status::Invalid(e),
             Ok(mut task) => self.run(&mut task, &mut metrics),
         };
@@ -161,7 +176,10 @@ impl Problem {
                 Err(e) => return Status::Invalid(e),
             }
         }
-        let options = TaskOptions::scaled(self.time_scale);
+        let options = TaskOptions {
+            stop: self.stop.clone(),
+            ..TaskOptions::scaled(self.time_scale)
+        };
         match eda_sim::task::run_task_cached(task, &options) {
             Err(e) => {
                 let e = e.to_string();
@@ -177,9 +195,10 @@ impl Problem {
                         metrics.insert(format!("{}.{k}", p.name), *v);
                     }
                 }
-                match run.fault_line() {
-                    Some(line) => Status::Fault(line),
-                    None => Status::Ok,
+                match (run.fault, run.fault_line()) {
+                    (Some((eda::robot::Fault::Interrupted, _)), _) => Status::Interrupted,
+                    (_, Some(line)) => Status::Fault(line),
+                    (_, None) => Status::Ok,
                 }
             }
         }

@@ -93,8 +93,14 @@ pub fn cmaes(
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
         for (_, mut e) in batch {
+            if e.status == Status::Interrupted {
+                continue;
+            }
             e.index = evaluations.len();
             evaluations.push(e);
+        }
+        if problem.stopped() {
+            break "interrupted (SIGINT or SIGTERM)".to_owned();
         }
         if let Some(end) = end {
             break format!("{:?}", end.reasons);

@@ -186,6 +186,7 @@ fn csv(setup: &TuneSetup, evals: &[Evaluation], only: Option<&[usize]>) -> Strin
             Status::Invalid(w) => ("invalid", w.as_str()),
             Status::Unstable(w) => ("unstable", w.as_str()),
             Status::Fault(w) => ("fault", w.as_str()),
+            Status::Interrupted => ("interrupted", ""),
         };
         s.push_str(&format!("{},{status}", e.index));
         for x in e.values.iter().chain(&e.objectives) {

@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use crate::evaluate::{Evaluation, Problem};
+use crate::evaluate::{Evaluation, Problem, Status};
 
 /// How to choose candidates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -83,7 +83,8 @@ pub fn candidates(method: Method, keys: usize, budget: usize, seed: u64) -> Vec<
 }
 
 /// Evaluate the candidates of `shard` (unit-cube points mapped onto the ranges) in parallel;
-/// `done` is called after each (for a progress bar).
+/// `done` is called after each (for a progress bar). A stopped sweep ([`Problem::stop`])
+/// returns the candidates it finished.
 pub fn sweep(
     problem: &Problem,
     points: &[Vec<f64>],
@@ -103,6 +104,7 @@ pub fn sweep(
             done();
             e
         })
+        .filter(|e| e.status != Status::Interrupted)
         .collect()
 }
 
@@ -131,6 +133,9 @@ pub fn lowest(
             let mid = 0.5 * (lo + hi);
             let e = problem.evaluate(evals.len(), &[problem.vary[0].at(mid)]);
             done();
+            if e.status == Status::Interrupted {
+                break;
+            }
             if e.feasible {
                 hi = mid;
                 best = evals.len();
