@@ -8,6 +8,24 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that does not panic when standard output cannot be written (a full disk,
+/// `/dev/full`): the first error is kept, later output dropped, and `main` exits 1 naming it.
+macro_rules! println {
+    () => {
+        $crate::output::print_out(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::output::print_out(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` as [`println!`] does it.
+macro_rules! print {
+    ($($arg:tt)*) => {
+        $crate::output::print_out(format_args!($($arg)*))
+    };
+}
+
 mod calibrate_cmd;
 mod check_cmd;
 mod fri_cmd;
@@ -113,20 +131,27 @@ fn main() -> ExitCode {
             signals::name()
         )))
     });
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match result {
+        Ok(()) => 0,
         Err(Failure::Input(e)) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            2
         }
         Err(Failure::Run(e)) => {
             eprintln!("run failed: {e:#}");
-            ExitCode::from(1)
+            1
         }
         Err(Failure::Interrupted(e)) => {
             eprintln!("interrupted: {e:#}");
-            ExitCode::from(signals::exit_code())
+            signals::exit_code()
         }
+    };
+    match output::stdout_error() {
+        Some(e) => {
+            eprintln!("error: cannot write to standard output: {e}");
+            ExitCode::from(if code == 0 { 1 } else { code })
+        }
+        None => ExitCode::from(code),
     }
 }
 

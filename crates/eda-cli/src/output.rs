@@ -303,3 +303,25 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         }
     })
 }
+
+/// The first error writing standard output, when there was one.
+static STDOUT_ERROR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Write `args` to standard output and flush (the crate's `println!` and `print!`). The first
+/// error is kept for [`stdout_error`] and later output is dropped: a full disk is an error
+/// (exit 1), never a panic.
+pub fn print_out(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    if STDOUT_ERROR.get().is_some() {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
+        let _ = STDOUT_ERROR.set(e.to_string());
+    }
+}
+
+/// The first error writing standard output, if any.
+pub fn stdout_error() -> Option<&'static str> {
+    STDOUT_ERROR.get().map(String::as_str)
+}

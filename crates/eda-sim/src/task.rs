@@ -39,7 +39,7 @@ fn arm_and_table(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> 
         table: spec.environment.table,
         spec: spec.environment.sim.clone(),
     };
-    SimRobot::new(task.model().clone(), q, config).map_err(|e| spec.invalid("environment.sim", e))
+    SimRobot::new(task.model().clone(), q, config).map_err(|e| spec.sim_invalid(e))
 }
 
 /// Refuse the drive settings a position-actuated simulated arm would not apply: its drives

@@ -123,9 +123,34 @@ impl TaskSpec {
         let shown = full.display().to_string();
         let text = eda::io::read_text(&full, MAX_TASK_BYTES)
             .map_err(|e| invalid(self, "robot.calibration".into(), e))?;
-        crate::calibration::Calibrated::parse(&text, &shown)?.apply(&mut self.environment.sim);
+        let calibrated = crate::calibration::Calibrated::parse(&text, &shown)?;
+        if let Ok(toml::Value::Table(t)) = toml::Value::try_from(&calibrated) {
+            self.calibrated_keys.extend(t.keys().cloned());
+        }
+        calibrated.apply(&mut self.environment.sim);
         self.robot.calibration = Some(shown);
         Ok(())
+    }
+
+    /// An error in `[environment.sim]`: blamed on the calibration file and its key when it
+    /// names a key the calibration file gave, else on this task's `environment.sim`.
+    pub fn sim_invalid(&self, e: impl std::fmt::Display) -> TaskError {
+        let message = e.to_string();
+        let from_file = self.robot.calibration.as_ref().and_then(|file| {
+            let key = self
+                .calibrated_keys
+                .iter()
+                .find(|k| message.contains(k.as_str()))?;
+            Some(TaskError::Invalid {
+                path: file.clone(),
+                key: format!("environment.sim.{key}"),
+                message: format!(
+                    "{message} (from this calibration file, applied to {})",
+                    self.origin
+                ),
+            })
+        });
+        from_file.unwrap_or_else(|| invalid(self, "environment.sim".into(), message))
     }
 
     /// Parse TOML text; `origin` names it in errors.

@@ -82,7 +82,7 @@ impl PreparedTask {
         spec.environment
             .sim
             .check_joints(model.dof())
-            .map_err(|e| spec.invalid("environment.sim", e))?;
+            .map_err(|e| spec.sim_invalid(e))?;
         cache.learn(&spec)?;
         let q = start_guess(&spec, &model)?;
         for i in 0..spec.phases.len() {

@@ -157,6 +157,10 @@ pub struct TaskSpec {
     /// Where the task came from (the file, or the origin given to `from_toml`), for errors.
     #[serde(skip)]
     pub origin: String,
+    /// The `[environment.sim]` keys a calibration file gave (set by
+    /// [`TaskSpec::apply_calibration`]): an error in one of them names that file.
+    #[serde(skip)]
+    pub calibrated_keys: Vec<String>,
 }
 
 impl TaskSpec {

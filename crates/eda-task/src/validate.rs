@@ -119,9 +119,7 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
         c.validate()
             .map_err(|e| invalid(spec, "environment.canvas".into(), e))?;
     }
-    env.sim
-        .validate()
-        .map_err(|e| invalid(spec, "environment.sim".into(), e))?;
+    env.sim.validate().map_err(|e| spec.sim_invalid(e))?;
     for (i, c) in spec.checks.iter().enumerate() {
         check_bounds(spec, &format!("checks[{i}]"), c)?;
     }

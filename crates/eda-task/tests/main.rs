@@ -528,3 +528,56 @@ fn a_calibration_file_written_from_a_sim_section_merges_back_into_it() {
     let e = Calibrated::parse(&bad, "cal.toml").unwrap_err().to_string();
     assert!(e.starts_with("cal.toml:") && e.contains("substeps"), "{e}");
 }
+
+/// A calibration file's own errors name it and its key: a value outside the key's physical
+/// range, a fit that did not converge (unless accepted), a per-joint list of the wrong length
+/// found when the model is built.
+#[test]
+fn a_calibration_files_errors_name_the_file_and_its_key() {
+    use eda_task::calibration::Calibrated;
+    let dir = std::env::temp_dir().join(format!("eda-task-cal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = Calibrated::parse(
+        "[environment.sim]\narmature_scale = [1, 1, 1, 20, 1, 1, 1]\n",
+        "cal.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("cal.toml: environment.sim.armature_scale[3]: 20 is outside its physical range, 0 to 10"),
+        "{e}"
+    );
+    let unconverged = "[fit]\nended = \"iteration_limit\"\niterations = 30\n[environment.sim]\ntorque_lag_s = 0.002\n";
+    let e = Calibrated::parse(unconverged, "cal.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("cal.toml: fit.ended:") && e.contains("did not converge"),
+        "{e}"
+    );
+    let accepted = unconverged.replace("iterations = 30", "iterations = 30\naccept = true");
+    Calibrated::parse(&accepted, "cal.toml").unwrap();
+    // six entries for a seven-joint arm: found when the model is built, blamed on the file
+    let cal = dir.join("six.toml");
+    std::fs::write(
+        &cal,
+        "[environment.sim]\narmature_scale = [1, 1, 1, 1, 1, 1]\n",
+    )
+    .unwrap();
+    let task = dir.join("t.toml");
+    std::fs::write(
+        &task,
+        "name = \"t\"\n[robot]\ninitial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]\ncalibration = \"six.toml\"\n[[phases]]\nname = \"rest\"\nduration_s = 1.0\njoint_damping = 1.0\n",
+    )
+    .unwrap();
+    let spec = TaskSpec::from_file(&task).unwrap();
+    let e = check(spec).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{}: environment.sim.armature_scale:",
+            cal.display()
+        )),
+        "{e}"
+    );
+    assert!(e.contains("t.toml"), "{e}");
+}

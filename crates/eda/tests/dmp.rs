@@ -340,6 +340,33 @@ fn bad_demonstration_csvs_name_the_file_line_and_column() {
     );
     check("0,0,0\n0.1,1,1\n", &["demo.csv:1", "header"]);
     check("", &["empty"]);
+    // columns are found by their names: no time column, or a name twice, is refused
+    check(
+        &format!("a,x,y\n{}", rows(6)),
+        &["demo.csv:1", "no time column"],
+    );
+    check(
+        &format!("t,x,x\n{}", rows(6)),
+        &["demo.csv:1", "named 'x' as an earlier one"],
+    );
+    check(
+        &format!("t,x,time\n{}", rows(6)),
+        &["more than one time column"],
+    );
+    // a header `x,y,t` is read by its names: the same demonstration as `t,x,y`
+    let by_name = |header: &str, order: [usize; 3]| {
+        let text: String = (0..6)
+            .map(|k| {
+                let v = [k as f64 * 0.1, k as f64, 2.0 * k as f64];
+                format!("{},{},{}\n", v[order[0]], v[order[1]], v[order[2]])
+            })
+            .collect();
+        Demonstration::from_csv_str(&format!("{header}\n{text}"), "demo.csv").unwrap()
+    };
+    let (a, b) = (by_name("t,x,y", [0, 1, 2]), by_name("x,y,t", [1, 2, 0]));
+    assert_eq!((&a.times, &a.positions), (&b.times, &b.positions));
+    let c = by_name("t,y,x", [0, 2, 1]);
+    assert_eq!((&a.positions, &a.names), (&c.positions, &c.names));
     let e = Demonstration::from_csv("/no/such/demo.csv")
         .unwrap_err()
         .to_string();

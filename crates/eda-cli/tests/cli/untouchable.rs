@@ -192,3 +192,26 @@ fn runs_write_only_into_their_own_folders_and_never_through_a_link() {
         .unwrap()
         .is_file());
 }
+
+/// Output that cannot be written (a full disk: `/dev/full`) is an error, exit 1 naming it,
+/// never a panic.
+#[test]
+fn a_full_disk_is_an_error_not_a_panic() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        eprintln!("NOTICE: no /dev/full here; the full-disk check is skipped");
+        return;
+    };
+    for args in [&["model", "--json"][..], &["metrics"][..]] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_eda"))
+            .args(args)
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("cannot write to standard output") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+}

@@ -64,8 +64,11 @@ pub struct Demonstration {
 }
 
 impl Demonstration {
-    /// Load a CSV with a header line: the first column is time (s), the others positions.
-    /// Lines starting with `#` and blank lines are skipped. Errors name the file, line and column.
+    /// Load a CSV with a header line. Columns are found by their names: time (s) is the one
+    /// named `t`, `time`, `t_s` or `time_s` (in any place), the others are positions, in the
+    /// order x, y, z when they are so named (else in the header's order). A header without a
+    /// time column, or with a name twice, is refused. Lines starting with `#` and blank lines
+    /// are skipped. Errors name the file, line and column.
     pub fn from_csv(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
@@ -99,6 +102,47 @@ impl Demonstration {
                 format!("the first line '{header}' must be a header of column names, not numbers"),
             ));
         }
+        if let Some((k, c)) = cols
+            .iter()
+            .enumerate()
+            .find(|(k, c)| cols[..*k].contains(c))
+        {
+            return Err(err(
+                hline + 1,
+                format!("column {} is named '{c}' as an earlier one: each column needs a name of its own", k + 1),
+            ));
+        }
+        let is_time = |c: &str| {
+            ["t", "time", "t_s", "time_s"]
+                .iter()
+                .any(|n| c.eq_ignore_ascii_case(n))
+        };
+        let timed: Vec<usize> = (0..cols.len()).filter(|&k| is_time(&cols[k])).collect();
+        let time = match timed.as_slice() {
+            [k] => *k,
+            [] => {
+                return Err(err(
+                    hline + 1,
+                    format!("header '{header}' has no time column: name it t (or time, t_s, time_s); columns are found by their names"),
+                ))
+            }
+            _ => {
+                return Err(err(
+                    hline + 1,
+                    format!("header '{header}' has more than one time column"),
+                ))
+            }
+        };
+        // the position columns: x, y, z in that order when so named, else as in the header
+        let mut order: Vec<usize> = (0..cols.len()).filter(|&k| k != time).collect();
+        let axis = |c: &str| {
+            ["x", "y", "z"]
+                .iter()
+                .position(|a| c.eq_ignore_ascii_case(a))
+        };
+        if order.iter().all(|&k| axis(&cols[k]).is_some()) {
+            order.sort_by_key(|&k| axis(&cols[k]));
+        }
         let mut times = Vec::new();
         let mut positions = Vec::new();
         for (i, line) in lines {
@@ -125,18 +169,18 @@ impl Demonstration {
                 row.push(v);
             }
             if let Some(&prev) = times.last() {
-                if row[0] <= prev {
+                if row[time] <= prev {
                     return Err(err(
                         i + 1,
                         format!(
                             "column '{}': time {} does not increase (previous {prev})",
-                            cols[0], row[0]
+                            cols[time], row[time]
                         ),
                     ));
                 }
             }
-            times.push(row[0]);
-            positions.push(row[1..].to_vec());
+            times.push(row[time]);
+            positions.push(order.iter().map(|&k| row[k]).collect());
         }
         if times.len() < MIN_SAMPLES {
             return Err(err(
@@ -148,7 +192,7 @@ impl Demonstration {
             ));
         }
         Ok(Self {
-            names: cols[1..].to_vec(),
+            names: order.iter().map(|&k| cols[k].clone()).collect(),
             times,
             positions,
             velocities: Vec::new(),
