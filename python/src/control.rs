@@ -99,7 +99,7 @@ impl Controller {
             }
             (Some(_), None, None) => return Err(err("p0 has NaN or infinite entries")),
             (None, Some(t), Some(x)) => {
-                let t: Vec<f64> = t.as_array().iter().copied().collect();
+                let t = crate::values(&t, "times")?;
                 let (rows, v) = matrix(&x, Some(t.len()), 3, "positions")?;
                 let pos = (0..rows)
                     .map(|r| Vector3::new(v[3 * r], v[3 * r + 1], v[3 * r + 2]))

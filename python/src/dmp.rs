@@ -14,7 +14,7 @@ fn demonstration(
     x: &PyArrayLike2<'_, f64, AllowTypeChange>,
     names: Option<Vec<String>>,
 ) -> PyResult<Demonstration> {
-    let times: Vec<f64> = t.as_array().iter().copied().collect();
+    let times = crate::values(t, "t")?;
     let d = x.as_array().dim().1;
     let (rows, flat) = matrix(x, Some(times.len()), d, "x")?;
     let names = names.unwrap_or_else(|| {
@@ -148,9 +148,10 @@ impl Dmp {
         self.dmp.to_json()
     }
 
-    /// Write the model to `path` (JSON, as `eda learn -o`).
+    /// Write the model to `path` (JSON, as `eda learn -o`): a new file renamed over what is
+    /// there, so that a link at `path` is replaced, never written through.
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
-        std::fs::write(&path, self.dmp.to_json())
+        eda::output::replace(&path, self.dmp.to_json().as_bytes())
             .map_err(|e| err(format!("cannot write {}: {e}", path.display())))
     }
 

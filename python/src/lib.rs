@@ -32,6 +32,37 @@ pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
     EdaError::new_err(e.to_string())
 }
 
+/// The most values (f64) one call copies in from an argument or returns in one array: 2^28,
+/// 2 GiB. Checked before anything is copied or allocated: a broadcast view of 10⁸ rows is
+/// refused, not copied.
+pub(crate) const MAX_VALUES: usize = 1 << 28;
+
+/// An empty vector with room for `len` values: more than [`MAX_VALUES`] is an [`EdaError`]
+/// naming `what`, an allocation the machine refuses a `MemoryError` (never an abort).
+pub(crate) fn reserve(len: usize, what: &str) -> PyResult<Vec<f64>> {
+    if len > MAX_VALUES {
+        return Err(err(format!(
+            "{what}: {len} values are more than the {MAX_VALUES} one call may take or return"
+        )));
+    }
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!("{what}: cannot allocate {len} values"))
+    })?;
+    Ok(v)
+}
+
+/// A 1-D argument's values, bounded ([`reserve`]) and finite.
+pub(crate) fn values(a: &PyArrayLike1<'_, f64, AllowTypeChange>, what: &str) -> PyResult<Vec<f64>> {
+    let view = a.as_array();
+    let mut v = reserve(view.len(), what)?;
+    v.extend(view.iter().copied());
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(err(format!("{what} has NaN or infinite entries")));
+    }
+    Ok(v)
+}
+
 /// A vector argument with exactly `n` finite entries.
 pub(crate) fn vector(
     a: &PyArrayLike1<'_, f64, AllowTypeChange>,
@@ -63,7 +94,8 @@ pub(crate) fn matrix(
         let want = rows.map_or(format!("(N, {cols})"), |n| format!("({n}, {cols})"));
         return Err(err(format!("{what} has shape ({r}, {c}), expected {want}")));
     }
-    let v: Vec<f64> = m.iter().copied().collect();
+    let mut v = reserve(r.saturating_mul(c), what)?;
+    v.extend(m.iter().copied());
     if v.iter().any(|x| !x.is_finite()) {
         return Err(err(format!("{what} has NaN or infinite entries")));
     }

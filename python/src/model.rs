@@ -410,7 +410,8 @@ impl Model {
     }
 }
 
-/// The most rows a batch takes (one call's inputs are copied once).
+/// The most rows a batch takes (one call's inputs are copied once; the result is bounded by
+/// [`crate::MAX_VALUES`] as well).
 const MAX_BATCH_ROWS: usize = 10_000_000;
 
 impl Model {
@@ -424,19 +425,25 @@ impl Model {
         let mut rows = None;
         let mut columns = Vec::new();
         for (k, a) in inputs.iter().enumerate() {
-            let (r, v) = matrix(a, rows, n, ["q", "qd", "third"][k.min(2)])?;
+            // bounded before the input is copied
+            let r = a.as_array().dim().0;
             if r > MAX_BATCH_ROWS {
                 return Err(err(format!("{r} rows: at most {MAX_BATCH_ROWS} per call")));
             }
+            let (r, v) = matrix(a, rows, n, ["q", "qd", "third"][k.min(2)])?;
             rows = Some(r);
             columns.push(v);
         }
         let rows = rows.unwrap_or(0);
         let model = &self.model;
-        let out = py.allow_threads(|| {
+        // the output bounded and reserved before any row is computed
+        let mut out = crate::reserve(
+            rows.saturating_mul(what.width(n)),
+            &format!("{}_batch's result", what.name()),
+        )?;
+        let out = py.allow_threads(move || {
             let mut data = Data::new(model);
             let mut jac = Jacobian::zeros(n);
-            let mut out = Vec::with_capacity(rows * what.width(n));
             for r in 0..rows {
                 let mut row: [&[f64]; 3] = [&[]; 3];
                 for (k, c) in columns.iter().enumerate() {

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::prelude::*;
 
-use crate::{array2, err, Samples};
+use crate::{array2, err, reserve, values, Samples};
 
 fn basis(name: &str) -> PyResult<Basis> {
     match name {
@@ -20,24 +20,23 @@ fn basis(name: &str) -> PyResult<Basis> {
 }
 
 fn times(t: &PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<Vec<f64>> {
-    let t: Vec<f64> = t.as_array().iter().copied().collect();
-    if t.iter().any(|x| !x.is_finite()) {
-        return Err(err("t has NaN or infinite entries"));
-    }
-    Ok(t)
+    // the outputs are 6 values a time: bounded before t is copied
+    let n = t.as_array().len();
+    reserve(n.saturating_mul(3), "positions at t")?;
+    values(t, "t")
 }
 
-fn sample<'py>(py: Python<'py>, p: &dyn Primitive<3>, t: &[f64]) -> Samples<'py> {
+fn sample<'py>(py: Python<'py>, p: &dyn Primitive<3>, t: &[f64]) -> PyResult<Samples<'py>> {
     let (mut x, mut v) = (
-        Vec::with_capacity(3 * t.len()),
-        Vec::with_capacity(3 * t.len()),
+        reserve(3 * t.len(), "positions at t")?,
+        reserve(3 * t.len(), "velocities at t")?,
     );
     for &ti in t {
         let s = p.eval(ti);
         x.extend_from_slice(s.position.as_slice());
         v.extend_from_slice(s.velocity.as_slice());
     }
-    (array2(py, t.len(), 3, x), array2(py, t.len(), 3, v))
+    Ok((array2(py, t.len(), 3, x), array2(py, t.len(), 3, v)))
 }
 
 /// A submovement from `start` to `goal` (m), starting at `t0` (s), lasting `duration` (s):
@@ -63,7 +62,7 @@ pub fn submovement<'py>(
         self::basis(basis)?,
     )
     .map_err(err)?;
-    Ok(sample(py, &s, &times(&t)?))
+    sample(py, &s, &times(&t)?)
 }
 
 /// A circle (or an ellipse with `radius2`) in `plane` ("xy", "yz", "xz") of `radius` (m) at
@@ -100,5 +99,5 @@ pub fn oscillation<'py>(
         ramp,
     )
     .map_err(err)?;
-    Ok(sample(py, &o, &times(&t)?))
+    sample(py, &o, &times(&t)?)
 }

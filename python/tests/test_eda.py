@@ -100,6 +100,13 @@ def test_bad_inputs_raise_and_never_crash():
         m.rnea_batch(np.zeros((3, 7)), huge, np.zeros((3, 7)))
     with pytest.raises(eda.EdaError):
         eda.Model.from_urdf("/no/such.urdf")
+    # sizes are bounded before anything is copied or allocated: an EdaError, never an abort
+    with pytest.raises(eda.EdaError, match="at most 10000000 per call"):
+        m.gravity_batch(np.broadcast_to(Q, (10**8, 7)))
+    with pytest.raises(eda.EdaError, match="crba_batch's result"):
+        m.crba_batch(np.broadcast_to(Q, (10**7, 7)))
+    with pytest.raises(eda.EdaError, match="more than the 268435456"):
+        eda.oscillation(np.broadcast_to(0.0, (10**8,)), 0.03, 6.0)
     with pytest.raises(eda.EdaError, match="duration"):
         eda.submovement(np.linspace(0, 1, 5), [0, 0, 0], [1, 0, 0], 0.0, -1.0)
     with pytest.raises(eda.EdaError, match="basis"):

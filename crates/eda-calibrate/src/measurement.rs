@@ -59,7 +59,37 @@ impl Measurement {
         if log.rows() < 2 || n == 0 {
             return Err("the log needs two rows of joint positions".into());
         }
+        let model = eda_task::build::build_model(&spec).map_err(|e| e.to_string())?;
+        if n != model.dof() {
+            return Err(format!(
+                "the log has {n} joints' columns, but {} has {} joints",
+                spec.origin,
+                model.dof()
+            ));
+        }
+        // each joint's q (and τ) in its own column, in order, as eda writes them
+        let in_order = |first: usize, of: fn(usize) -> Quantity| {
+            (0..n).all(|i| log.find(of(i)) == Some(first + i))
+        };
+        if !in_order(q0, Quantity::JointPosition) {
+            return Err(format!(
+                "the log's columns q1_rad … q{n}_rad are not in order"
+            ));
+        }
+        if let Some(c) = log.find(Quantity::JointTorque(0)) {
+            if !in_order(c, Quantity::JointTorque) {
+                return Err(format!(
+                    "the log's columns tau1_nm … tau{n}_nm are not in order"
+                ));
+            }
+        }
         let rows = 0..log.rows();
+        let t_at = |k: usize| log.row(k)[t];
+        if let Some(k) = (1..log.rows())
+            .find(|&k| t_at(k).partial_cmp(&t_at(k - 1)) != Some(std::cmp::Ordering::Greater))
+        {
+            return Err(format!("the log's time does not increase at row {}", k + 1));
+        }
         // from the first row, phase 0's first tick (any approach is in approach.csv, not in the task's log)
         let t0 = log.row(0)[t];
         let times = rows.clone().map(|k| log.row(k)[t] - t0).collect();

@@ -7,6 +7,7 @@
 #![allow(missing_docs)]
 
 pub mod alloc;
+pub mod mutate;
 
 pub use alloc::allocations_in;
 

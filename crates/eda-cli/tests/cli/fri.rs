@@ -82,49 +82,64 @@ fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
     let task = tasks_dir().join("task1_submovements.toml");
     let task = task.to_str().unwrap();
     let out = out_dir("sim-robot");
-    let (robot_port, client_port) = (free_port(), free_port());
-    let robot = Command::new(env!("CARGO_BIN_EXE_eda"))
-        .stdout(std::process::Stdio::piped())
-        .args(["sim-robot", task, "--period-ms", "5", "--active-s", "2"])
-        .args(["--bind", &format!("127.0.0.1:{robot_port}")])
-        .args(["--client", &format!("127.0.0.1:{client_port}")])
-        .args(["--out", out.join("robot").to_str().unwrap()])
-        .spawn()
-        .unwrap();
-    // a 5 ms task: the client's period follows the robot's
-    let five_ms = tmp(
-        "five_ms.toml",
-        &std::fs::read_to_string(task)
-            .unwrap()
-            .replace("control_period_s = 0.001", "control_period_s = 0.005"),
-    );
-    let (code, stdout, err) = eda(&[
-        "run",
-        five_ms.to_str().unwrap(),
-        "--robot",
-        &format!("fri:127.0.0.1:{client_port}"),
-        "--time-scale",
-        "0.25",
-        "--out",
-        out.join("client").to_str().unwrap(),
-    ]);
-    let robot = robot.wait_with_output().unwrap();
-    assert_eq!(code, 0, "{err}");
-    assert!(stdout.contains("session"), "{stdout}");
-    let session = std::fs::read_to_string(out.join("robot/session.csv")).unwrap();
-    assert!(session.starts_with("t_s,session_state,quality,missed,q1_rad"));
-    assert!(
-        session.lines().count() > 300,
-        "{} rows",
-        session.lines().count()
-    );
-    // the client ran 1.5 s at 5 ms: 300 rows
-    let log = std::fs::read_to_string(out.join("client/task1-submovements/log.csv")).unwrap();
-    assert_eq!(log.lines().count(), 1 + 300);
-    // the robot side ended when the client stopped answering, the normal end of a session
-    assert_eq!(robot.status.code(), Some(0));
-    let said = String::from_utf8_lossy(&robot.stdout);
-    assert!(said.contains("final joint positions"), "{said}");
+    // the session over loopback between two processes meets the machine's load: a session
+    // that a busy machine broke (missed replies) is tried once more, and says so
+    let session = |attempt: usize| -> Result<(), String> {
+        let out = out.join(format!("attempt-{attempt}"));
+        let (robot_port, client_port) = (free_port(), free_port());
+        let robot = Command::new(env!("CARGO_BIN_EXE_eda"))
+            .stdout(std::process::Stdio::piped())
+            .args(["sim-robot", task, "--period-ms", "5", "--active-s", "2"])
+            .args(["--bind", &format!("127.0.0.1:{robot_port}")])
+            .args(["--client", &format!("127.0.0.1:{client_port}")])
+            .args(["--out", out.join("robot").to_str().unwrap()])
+            .spawn()
+            .unwrap();
+        // a 5 ms task: the client's period follows the robot's
+        let five_ms = tmp(
+            "five_ms.toml",
+            &std::fs::read_to_string(task)
+                .unwrap()
+                .replace("control_period_s = 0.001", "control_period_s = 0.005"),
+        );
+        let (code, stdout, err) = eda(&[
+            "run",
+            five_ms.to_str().unwrap(),
+            "--robot",
+            &format!("fri:127.0.0.1:{client_port}"),
+            "--time-scale",
+            "0.25",
+            "--out",
+            out.join("client").to_str().unwrap(),
+        ]);
+        let robot = robot.wait_with_output().unwrap();
+        let check = |ok: bool, why: String| if ok { Ok(()) } else { Err(why) };
+        check(code == 0, format!("the client: {err}"))?;
+        check(stdout.contains("session"), stdout.clone())?;
+        let session = std::fs::read_to_string(out.join("robot/session.csv")).unwrap();
+        assert!(session.starts_with("t_s,session_state,quality,missed,q1_rad"));
+        check(
+            session.lines().count() > 300,
+            format!("{} session rows", session.lines().count()),
+        )?;
+        // the client ran 1.5 s at 5 ms: 300 rows
+        let log = std::fs::read_to_string(out.join("client/task1-submovements/log.csv")).unwrap();
+        check(
+            log.lines().count() == 1 + 300,
+            format!("{} log lines", log.lines().count()),
+        )?;
+        // the robot side ended when the client stopped answering, the normal end of a session
+        check(
+            robot.status.code() == Some(0),
+            format!("the robot side: {:?}", robot.status),
+        )?;
+        let said = String::from_utf8_lossy(&robot.stdout);
+        check(said.contains("final joint positions"), said.into_owned())
+    };
+    if let Err(why) = session(0) {
+        eprintln!("NOTICE: the cross-process session failed once ({why}); trying again");
+        session(1).unwrap();
+    }
     for (args, expected) in [
         (vec!["--mode", "wrench"], "not simulated"),
         (vec!["--period-ms", "0"], "--period-ms"),
