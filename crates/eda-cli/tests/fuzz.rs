@@ -54,7 +54,10 @@ fn mutated_calibration_logs_are_refused_or_replayed_never_a_panic() {
     let renamed = own.replacen("q7_rad", "q8_rad", 1);
     let log = eda::log::Log::from_csv_str(&renamed, "renamed.csv").unwrap();
     let e = eda_calibrate::Measurement::from_log(spec.clone(), &log).unwrap_err();
-    assert!(e.contains("joints' columns") || e.contains("not in order"), "{e}");
+    assert!(
+        e.contains("joints' columns") || e.contains("not in order"),
+        "{e}"
+    );
     // and the libFuzzer target's seeds (`fuzz/seeds/`), which must stay valid logs of the task
     let seeds = concat!(
         env!("CARGO_MANIFEST_DIR"),
