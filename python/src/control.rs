@@ -35,6 +35,34 @@ fn matrix3(a: &PyArrayLike2<'_, f64, AllowTypeChange>, what: &str) -> PyResult<M
     Ok(Matrix3::from_row_slice(&v))
 }
 
+/// A gain as task files take it: a number (× identity), a list of `n` (a diagonal) or an
+/// `n`×`n` matrix; anything else is a `TypeError` naming the argument.
+fn gain(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<DMatrix<f64>> {
+    if let Ok(x) = obj.extract::<f64>() {
+        if !x.is_finite() {
+            return Err(err(format!("{what} is not finite")));
+        }
+        return Ok(DMatrix::identity(n, n) * x);
+    }
+    if let Ok(d) = obj.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+        let d = vector(&d, n, what)?;
+        return Ok(DMatrix::from_diagonal(&nalgebra::DVector::from_vec(d)));
+    }
+    match obj.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
+        Ok(m) => square(&m, n, what),
+        Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: give a number (× identity), a list of {n} (a diagonal) or an {n}×{n} matrix, not {}",
+            obj.get_type().name().map_or_else(|_| "this".into(), |t| t.to_string())
+        ))),
+    }
+}
+
+/// A 3×3 gain ([`gain`]).
+fn gain3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Matrix3<f64>> {
+    let m = gain(obj, 3, what)?;
+    Ok(Matrix3::from_iterator(m.iter().copied()))
+}
+
 /// Refuse a gain with an entry above the task files' maximum for its kind (`eda_task::validate`:
 /// MAX_STIFFNESS, MAX_DAMPING), as a task file's would be.
 fn bounded(entries: &[f64], max: f64, unit: &str, what: &str) -> PyResult<()> {
@@ -67,16 +95,17 @@ impl Controller {
         }
     }
 
-    /// Joint damping −B q̇ (B n×n, N·m·s/rad).
-    fn add_joint_damping(&mut self, b: PyArrayLike2<'_, f64, AllowTypeChange>) -> PyResult<()> {
+    /// Joint damping −B q̇ (N·m·s/rad): a number, a list of n (a diagonal) or an n×n matrix.
+    fn add_joint_damping(&mut self, b: &Bound<'_, PyAny>) -> PyResult<()> {
         let n = self.c.model().dof();
-        let b = square(&b, n, "B")?;
+        let b = gain(b, n, "B")?;
         bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c.add_joint_damping(b).map_err(err)?;
         Ok(())
     }
 
-    /// Jᵀ [K (p0 − p) + B (ṗ0 − ṗ)] on `frame`; K (N/m), B (N·s/m) 3×3; the virtual
+    /// Jᵀ [K (p0 − p) + B (ṗ0 − ṗ)] on `frame`; K (N/m), B (N·s/m), each a number, a list
+    /// of 3 (a diagonal) or a 3×3 matrix; the virtual
     /// trajectory p0(t) is held at `p0` (m, world), or follows the samples `times` (s,
     /// increasing) × `positions` (len(times) × 3, m) through a C² cubic spline (velocities
     /// from it; held at its ends outside them) — a sum of primitives computed in numpy, say;
@@ -85,8 +114,8 @@ impl Controller {
     fn add_position(
         &mut self,
         frame: &str,
-        k: PyArrayLike2<'_, f64, AllowTypeChange>,
-        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        k: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
         p0: Option<[f64; 3]>,
         damping_mode: &str,
         times: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
@@ -115,7 +144,7 @@ impl Controller {
                 ))
             }
         };
-        let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
+        let (k, b) = (gain3(k, "K")?, gain3(b, "B")?);
         bounded(k.as_slice(), MAX_STIFFNESS.0, "N/m", "K")?;
         bounded(b.as_slice(), MAX_DAMPING.0, "N·s/m", "B")?;
         self.c
@@ -125,13 +154,13 @@ impl Controller {
     }
 
     /// J_rᵀ [K R Log(Rᵀ R0) − B ω] on `frame`, R0 (3×3, a rotation) held; K (N·m/rad),
-    /// B (N·m·s/rad) 3×3.
+    /// B (N·m·s/rad), each a number, a list of 3 (a diagonal) or a 3×3 matrix.
     #[pyo3(signature = (frame, k, b, r0, damping_mode = "absolute"))]
     fn add_orientation(
         &mut self,
         frame: &str,
-        k: PyArrayLike2<'_, f64, AllowTypeChange>,
-        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        k: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
         r0: PyArrayLike2<'_, f64, AllowTypeChange>,
         damping_mode: &str,
     ) -> PyResult<()> {
@@ -141,7 +170,7 @@ impl Controller {
             return Err(err("R0 is not a rotation (orthonormal, determinant +1)"));
         }
         let r0 = Rotation3::from_matrix_unchecked(r);
-        let (k, b) = (matrix3(&k, "K")?, matrix3(&b, "B")?);
+        let (k, b) = (gain3(k, "K")?, gain3(b, "B")?);
         bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
         bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c
@@ -156,12 +185,13 @@ impl Controller {
         Ok(())
     }
 
-    /// A posture impedance Nᵀ [K (q_n − q) − B q̇] in the null space of `frame`'s pose.
+    /// A posture impedance Nᵀ [K (q_n − q) − B q̇] in the null space of `frame`'s pose; K
+    /// (N·m/rad) and B (N·m·s/rad) each a number, a list of n or an n×n matrix.
     fn add_null_space_posture(
         &mut self,
         frame: &str,
-        k: PyArrayLike2<'_, f64, AllowTypeChange>,
-        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        k: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
         posture: PyArrayLike1<'_, f64, AllowTypeChange>,
     ) -> PyResult<()> {
         let n = self.c.model().dof();
@@ -178,7 +208,7 @@ impl Controller {
                 q[i]
             )));
         }
-        let (k, b) = (square(&k, n, "K")?, square(&b, n, "B")?);
+        let (k, b) = (gain(k, n, "K")?, gain(b, n, "B")?);
         bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
         bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
         self.c

@@ -18,6 +18,7 @@ mod control;
 mod dmp;
 mod model;
 mod primitives;
+mod sim;
 mod task;
 
 pyo3::create_exception!(
@@ -143,6 +144,8 @@ fn _eda(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Controller>()?;
     m.add_class::<task::Task>()?;
     m.add_class::<task::Run>()?;
+    m.add_class::<sim::Sim>()?;
+    m.add_class::<sim::SimState>()?;
     m.add_function(wrap_pyfunction!(primitives::submovement, m)?)?;
     m.add_function(wrap_pyfunction!(primitives::oscillation, m)?)?;
     Ok(())

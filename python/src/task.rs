@@ -25,8 +25,21 @@ impl Task {
     }
 }
 
+impl Task {
+    /// The prepared task, to build a simulator of its world from.
+    pub(crate) fn prepared_mut(&mut self) -> &mut PreparedTask {
+        &mut self.task
+    }
+}
+
 #[pymethods]
 impl Task {
+    /// The task's model, with its tool frames (what its controllers are built on).
+    #[getter]
+    fn model(&self) -> crate::model::Model {
+        crate::model::Model::new(self.task.model().clone())
+    }
+
     /// Read a task file; raises when it is invalid.
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {

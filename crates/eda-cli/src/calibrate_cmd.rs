@@ -105,6 +105,12 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
     for m in &mut ms {
         m.stop = Some(crate::output::stop_flag());
     }
+    println!(
+        "fitting {} parameters to {} log(s), at most {} iterations…",
+        params.len(),
+        ms.len(),
+        a.iterations
+    );
     let f = fit(&ms, &params, a.iterations as usize).map_err(|e| Failure::Run(anyhow!(e)))?;
     if f.ended == eda_calibrate::FitEnd::Interrupted {
         let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);

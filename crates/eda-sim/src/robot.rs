@@ -271,6 +271,18 @@ impl SimRobot {
         self.qd.copy_from_slice(qd);
     }
 
+    /// Forget the drives' history: the last command, the lagging torque, the delayed commands
+    /// and the servo's previous position command (a simulation started anew).
+    pub fn reset_drives(&mut self) {
+        let d = &mut self.drives;
+        d.tau_command.fill(0.0);
+        d.tau_applied.fill(0.0);
+        d.delay_ring.fill(0.0);
+        d.tau_delayed.fill(0.0);
+        d.commands = 0;
+        d.q_cmd_prev = None;
+    }
+
     /// Change the control period (a robot controller's own send period, say), keeping the
     /// physics step no longer than it was: the substeps grow with the period.
     pub fn set_period(&mut self, period_s: f64) -> eda::Result<()> {

@@ -122,12 +122,13 @@ class RhythmicDmp:
 
 class Controller:
     def __init__(self, model: Model) -> None: ...
-    def add_joint_damping(self, b: ArrayLike) -> None: ...
+    # a gain is a number (× identity), a list (a diagonal) or a matrix, as in task files
+    def add_joint_damping(self, b: Union[float, ArrayLike]) -> None: ...
     def add_position(
         self,
         frame: str,
-        k: ArrayLike,
-        b: ArrayLike,
+        k: Union[float, ArrayLike],
+        b: Union[float, ArrayLike],
         p0: Optional[Sequence[float]] = None,
         damping_mode: str = "velocity_error",
         times: Optional[ArrayLike] = None,
@@ -135,9 +136,16 @@ class Controller:
     ) -> None:
         """A position impedance held at p0, or following sampled positions (a C² spline)."""
     def add_orientation(
-        self, frame: str, k: ArrayLike, b: ArrayLike, r0: ArrayLike, damping_mode: str = "absolute"
+        self,
+        frame: str,
+        k: Union[float, ArrayLike],
+        b: Union[float, ArrayLike],
+        r0: ArrayLike,
+        damping_mode: str = "absolute",
     ) -> None: ...
-    def add_null_space_posture(self, frame: str, k: ArrayLike, b: ArrayLike, posture: ArrayLike) -> None: ...
+    def add_null_space_posture(
+        self, frame: str, k: Union[float, ArrayLike], b: Union[float, ArrayLike], posture: ArrayLike
+    ) -> None: ...
     def step(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         """The torque (N·m)."""
 
@@ -150,6 +158,8 @@ class Task:
     def from_toml(text: str, origin: str = "task.toml", base_dir: Path = ".") -> "Task": ...
     name: str
     phases: list[str]
+    model: Model
+    """The task's model with its tool frames."""
     def check(self) -> None: ...
     def run(self, time_scale: float = 1.0) -> "Run": ...
 
@@ -158,3 +168,33 @@ class Run:
     metrics: dict[str, dict[str, float]]
     fault: Optional[str]
     start_q: Array
+
+class SimState:
+    """The simulated arm after a step: exact q and q̇ (no sensor noise)."""
+    t: float
+    q: Array
+    qd: Array
+    tool_position: Array
+    contact_force: Array
+
+class Sim:
+    """eda's simulated arm, stepped by the caller as eda's run loop steps it.
+
+    ``Sim(task)`` is the task's world (tool frames, table, canvas, drives and friction, the
+    calibration file applied, the first phase's tool mounted) at its start; ``Sim(model)`` a bare
+    arm. A loop ``t, q, qd = sim.read(); sim.step(controller.step(t, q, qd))`` is ``eda run``'s."""
+    def __init__(
+        self,
+        source: Union[Task, Model],
+        q: Optional[ArrayLike] = None,
+        period_s: float = 0.001,
+        velocity_filter_alpha: float = 1.0,
+    ) -> None: ...
+    def reset(self, q: Optional[ArrayLike] = None, qd: Optional[ArrayLike] = None) -> None: ...
+    def read(self) -> tuple[float, Array, Array]:
+        """(t since reset, measured q, q̇ estimated as the run loop estimates it)."""
+    def step(self, tau: ArrayLike) -> SimState:
+        """Command tau (N·m, without gravity) for one period; raises EdaError on a fault."""
+    state: SimState
+    period_s: float
+    dof: int

@@ -52,6 +52,45 @@ fn signalled(args: &[&str], signal: &str, after_s: f64) -> (Option<i32>, f64, St
     )
 }
 
+/// Run `eda ARGS`, send `signal` `after_s` after it printed a line starting with `marker`:
+/// (exit code, seconds from the signal to the exit, stderr).
+fn signalled_after(
+    args: &[&str],
+    signal: &str,
+    marker: &str,
+    after_s: f64,
+) -> (Option<i32>, f64, String) {
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert!(
+        lines.any(|l| l.is_ok_and(|l| l.starts_with(marker))),
+        "no line starting with {marker:?}"
+    );
+    std::thread::sleep(Duration::from_secs_f64(after_s));
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    let at = Instant::now();
+    assert!(sent.success());
+    // the rest of its output is read (not dropped: a closed pipe would end it by SIGPIPE)
+    let drain = std::thread::spawn(move || lines.count());
+    let done = child.wait_with_output().unwrap();
+    let took = at.elapsed().as_secs_f64();
+    drain.join().unwrap();
+    (
+        done.status.code(),
+        took,
+        String::from_utf8_lossy(&done.stderr).into_owned(),
+    )
+}
+
 /// Within this of the signal a command has exited: half a second, with slack for a loaded
 /// two-core machine (what the README quotes is measured on an idle one: see the notice).
 const SLACK_S: f64 = 5.0;
@@ -108,11 +147,16 @@ fn calibrate_keeps_its_best_values_marked_as_not_converged() {
     let dir = out_dir("signal-calibrate");
     std::fs::create_dir_all(&dir).unwrap();
     let task = dir.join("hold.toml");
-    std::fs::write(&task, hold(20.0)).unwrap();
+    std::fs::write(&task, hold(120.0)).unwrap();
+    // the log of an arm unlike the task's (rotors ×1.5, more friction): a fit that must work
+    // for seconds (a 120 s log: 2.8 s here)
+    let other = dir.join("other.toml");
+    let unlike = "[environment.sim]\narmature_scale = [1.5, 1.5, 1.5, 1.5, 1.5, 1.5, 1.5]\nviscous_friction = 2.0\n[[phases]]";
+    std::fs::write(&other, hold(120.0).replacen("[[phases]]", unlike, 1)).unwrap();
     let runs = dir.join("runs");
     let (code, _, err) = eda(&[
         "run",
-        task.to_str().unwrap(),
+        other.to_str().unwrap(),
         "--out",
         runs.to_str().unwrap(),
         "--report",
@@ -134,7 +178,8 @@ fn calibrate_keeps_its_best_values_marked_as_not_converged() {
         "-o",
         cal.to_str().unwrap(),
     ];
-    let (code, took, err) = signalled(&args, "-TERM", 2.0);
+    // the signal 0.3 s into the fit (calibrate says when it starts fitting)
+    let (code, took, err) = signalled_after(&args, "-TERM", "fitting", 0.3);
     eprintln!("NOTICE: calibrate stopped {took:.3} s after SIGTERM");
     assert_eq!(code, Some(143), "{err}");
     assert!(took < SLACK_S, "{took} s");

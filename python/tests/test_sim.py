@@ -1,0 +1,115 @@
+"""eda.Sim stepped from Python, and gains given as task files give them."""
+
+import numpy as np
+import pytest
+
+import eda
+
+# one phase: joint damping, a position element 1 cm from where the flange starts, an
+# orientation element (the pen down, as in task 3); the simulated arm with friction and a
+# table far below
+Q0 = [0.0, 0.6, 0.0, -1.4, 0.0, 1.14, 0.0]
+P0 = (eda.Model.iiwa14().frame_pose(Q0, "flange")[:3, 3] + [0.01, 0.0, 0.0]).tolist()
+R0 = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+TASK = """
+name = "stepped"
+control_period_s = 0.001
+velocity_filter_alpha = 0.5
+[robot]
+initial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 1.14, 0.0]
+[environment.sim]
+viscous_friction = 0.5
+coulomb_friction = 0.3
+[environment.table]
+height_m = -0.5
+[[phases]]
+name = "move"
+duration_s = 0.8
+joint_damping = [1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5]
+[[phases.position]]
+frame = "flange"
+stiffness = [800.0, 800.0, 400.0]
+damping = 80.0
+trajectory = [{ type = "constant", position_m = [P0] }]
+[[phases.orientation]]
+frame = "flange"
+stiffness = 50.0
+damping = 5.0
+matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
+""".replace("[P0]", repr(P0))
+
+
+def controller(task):
+    c = eda.Controller(task.model)
+    c.add_joint_damping([1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
+    c.add_position("flange", [800.0, 800.0, 400.0], 80.0, p0=P0)
+    c.add_orientation("flange", 50.0, 5.0, R0)
+    return c
+
+
+def test_a_python_loop_of_controller_and_sim_is_the_task_run():
+    task = eda.Task.from_toml(TASK)
+    run = task.run()
+    sim, c = eda.Sim(task), controller(task)
+    qs = []
+    for _ in range(len(run.log["t_s"])):
+        t, q, qd = sim.read()
+        qs.append(q)
+        state = sim.step(c.step(t, q, qd))
+    qs = np.array(qs)
+    logged = np.column_stack([run.log[f"q{i}_rad"] for i in range(1, 8)])
+    assert qs.shape == logged.shape == (800, 7)
+    np.testing.assert_allclose(qs, logged, rtol=0, atol=1e-12)
+    assert state.t == pytest.approx(0.8)
+    # the state is the arm's: its tool where the run's log has it at the next tick's read
+    assert state.tool_position.shape == (3,) and np.all(state.contact_force == 0.0)
+    # reset starts again where the simulator started: the same first steps
+    sim.reset()
+    t, q, qd = sim.read()
+    assert t == 0.0 and np.array_equal(q, qs[0]) and np.all(qd == 0.0)
+
+
+def test_a_bare_model_steps_and_faults_are_raised():
+    m = eda.Model.iiwa14()
+    sim = eda.Sim(m, q=[0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0], period_s=0.001)
+    assert sim.dof == 7 and sim.period_s == 0.001
+    # gravity is compensated: with no torque the arm stays (no friction, no table)
+    for _ in range(100):
+        sim.read()
+        state = sim.step(np.zeros(7))
+    np.testing.assert_allclose(state.q, [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0], atol=1e-9)
+    # a torque that drives joint 1 to its velocity limit: the fault is named
+    with pytest.raises(eda.EdaError, match="stopped"):
+        for _ in range(5000):
+            sim.read()
+            sim.step([300.0, 0, 0, 0, 0, 0, 0])
+    with pytest.raises(eda.EdaError, match="tau has 6 entries"):
+        sim.step(np.zeros(6))
+    with pytest.raises(eda.EdaError, match="outside its limits"):
+        sim.reset(q=[0.0, 0.5, 0.0, 9.0, 0.0, 1.0, 0.0])
+    with pytest.raises(eda.EdaError, match="NaN"):
+        sim.step([float("nan")] * 7)
+
+
+def test_gains_are_a_number_a_diagonal_or_a_matrix():
+    m = eda.Model.iiwa14()
+    q, qd = np.array([0.1, 0.5, -0.3, -1.2, 0.4, 0.8, -0.2]), np.full(7, 0.1)
+    forms = [800.0, [800.0, 800.0, 800.0], np.eye(3) * 800.0, 800]
+    taus = []
+    for k in forms:
+        c = eda.Controller(m)
+        c.add_joint_damping(2.0)
+        c.add_position("iiwa_link_7", k, [80.0, 80.0, 80.0], p0=[0.5, 0.0, 0.5])
+        c.add_orientation("iiwa_link_7", 50, np.eye(3) * 5.0, np.eye(3))
+        taus.append(c.step(0.0, q, qd))
+    for tau in taus[1:]:
+        np.testing.assert_array_equal(tau, taus[0])
+    c = eda.Controller(m)
+    with pytest.raises(TypeError, match="K: give a number"):
+        c.add_position("iiwa_link_7", "stiff", 80.0, p0=[0.5, 0.0, 0.5])
+    with pytest.raises(eda.EdaError, match="K has 2 entries, expected 3"):
+        c.add_position("iiwa_link_7", [1.0, 2.0], 80.0, p0=[0.5, 0.0, 0.5])
+    with pytest.raises(eda.EdaError, match="B has 6 entries, expected 7"):
+        c.add_joint_damping([1.0] * 6)
+    with pytest.raises(eda.EdaError, match="not finite"):
+        c.add_joint_damping(float("inf"))
