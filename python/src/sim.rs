@@ -1,7 +1,7 @@
 //! `eda.Sim`: eda's simulated arm, stepped one control period at a time from Python, as eda's
 //! run loop steps it: read what the robot measures, compute a torque, command it.
 
-use eda::control::VelocityEstimator;
+use eda::control::{Guarded, Limits, VelocityEstimator};
 use eda::robot::{Robot, RobotState};
 use eda::{Data, FrameId};
 use eda_sim::{SimConfig, SimRobot};
@@ -21,6 +21,9 @@ pub enum Source<'py> {
     /// A model alone: no table, ideal drives, no friction.
     Model(PyRef<'py, Model>),
 }
+
+/// What `Sim.read` returns: (t, q, q̇).
+type Measured<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// The arm's state after a step.
 #[pyclass(module = "eda", frozen)]
@@ -74,11 +77,14 @@ impl SimState {
 /// differences with the task's velocity filter), `step(tau)` commands a torque (N·m, without
 /// gravity: the simulated robot compensates it, as KUKA's and Franka's do) for one control
 /// period and returns the new state. A loop of `read`, `Controller.step` and `step` is the
-/// run loop of `eda run`. Raises `EdaError` when the arm faults (a joint or velocity limit, a
-/// torque that is not finite); `reset` starts again.
+/// run loop of `eda run`, with its guard: torques saturated at the effort limits, a joint past
+/// its position or velocity limit or a torque that is not finite raises `EdaError` naming the
+/// fault; `reset` starts again.
 #[pyclass(module = "eda", unsendable)]
 pub struct Sim {
-    sim: SimRobot,
+    /// The arm inside the run loop's guard (`None` only while `reset` rebuilds it).
+    robot: Option<Guarded<SimRobot>>,
+    limits: Limits,
     start: (Vec<f64>, Vec<f64>),
     estimator: VelocityEstimator,
     alpha: f64,
@@ -89,7 +95,7 @@ pub struct Sim {
 }
 
 impl Sim {
-    fn build(sim: SimRobot, alpha: f64, tool: FrameId) -> PyResult<Self> {
+    fn build(sim: SimRobot, limits: Limits, alpha: f64, tool: FrameId) -> PyResult<Self> {
         let n = sim.dof();
         let estimator = VelocityEstimator::new(n, sim.period_s(), alpha).map_err(err)?;
         let data = Data::new(sim.model());
@@ -101,19 +107,38 @@ impl Sim {
             state: RobotState::new(n),
             tool,
             data,
-            sim,
+            robot: Some(Guarded::new(sim, limits.clone()).map_err(err)?),
+            limits,
         })
     }
 
+    fn guarded(&mut self) -> &mut Guarded<SimRobot> {
+        self.robot
+            .as_mut()
+            .expect("the simulator is rebuilt within reset")
+    }
+
+    fn sim(&self) -> &SimRobot {
+        self.robot
+            .as_ref()
+            .expect("the simulator is rebuilt within reset")
+            .inner()
+    }
+
     fn snapshot(&mut self) -> SimState {
-        let model = self.sim.model();
-        eda::kinematics::forward_kinematics(model, &mut self.data, self.sim.q());
+        let sim = self
+            .robot
+            .as_ref()
+            .expect("the simulator is rebuilt within reset")
+            .inner();
+        let model = sim.model();
+        eda::kinematics::forward_kinematics(model, &mut self.data, sim.q());
         let p = eda::kinematics::frame_pose(model, &self.data, self.tool).translation;
-        let f = self.sim.contact_force();
+        let f = sim.contact_force();
         SimState {
-            t: self.sim.time_s() - self.t0,
-            q: self.sim.q().to_vec(),
-            qd: self.sim.qd().to_vec(),
+            t: sim.time_s() - self.t0,
+            q: sim.q().to_vec(),
+            qd: sim.qd().to_vec(),
             tool: [p.x, p.y, p.z],
             force: [f.x, f.y, f.z],
         }
@@ -155,12 +180,16 @@ impl Sim {
                 };
                 let sim = eda_sim::task::simulator(prepared, &start).map_err(err)?;
                 let spec = prepared.spec();
+                let limits = Limits {
+                    position_policy: spec.robot.joint_limits.policy,
+                    ..Limits::from_model(prepared.model())
+                };
                 let tool = spec.phases[0]
                     .position
                     .first()
                     .and_then(|p| prepared.model().frame_id(&p.frame).ok())
                     .unwrap_or_else(|| prepared.model().tip());
-                Self::build(sim, spec.velocity_filter_alpha, tool)
+                Self::build(sim, limits, spec.velocity_filter_alpha, tool)
             }
             Source::Model(model) => {
                 let model = model.model.clone();
@@ -168,10 +197,10 @@ impl Sim {
                     Some(q) => vector(&q, model.dof(), "q")?,
                     None => vec![0.0; model.dof()],
                 };
-                let tip = model.tip();
+                let (tip, limits) = (model.tip(), Limits::from_model(&model));
                 let config = SimConfig::with_period(period_s);
                 let sim = SimRobot::new(model, &q, config).map_err(err)?;
-                Self::build(sim, velocity_filter_alpha, tip)
+                Self::build(sim, limits, velocity_filter_alpha, tip)
             }
         }
     }
@@ -184,7 +213,7 @@ impl Sim {
         q: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
         qd: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
     ) -> PyResult<()> {
-        let n = self.sim.dof();
+        let n = self.sim().dof();
         let q = match q {
             Some(q) => vector(&q, n, "q")?,
             None => self.start.0.clone(),
@@ -195,7 +224,7 @@ impl Sim {
         };
         let outside = q
             .iter()
-            .zip(self.sim.model().joints())
+            .zip(self.sim().model().joints())
             .position(|(x, j)| *x < j.lower || *x > j.upper);
         if let Some(i) = outside {
             return Err(err(format!(
@@ -204,22 +233,31 @@ impl Sim {
                 q[i]
             )));
         }
-        self.sim.set_state(&q, &qd);
-        self.sim.reset_drives();
-        self.estimator =
-            VelocityEstimator::new(n, self.sim.period_s(), self.alpha).map_err(err)?;
-        self.t0 = self.sim.time_s();
+        // a new guard (no fault, no last torque) around the arm at its new state
+        let mut sim = self
+            .robot
+            .take()
+            .expect("the simulator is rebuilt within reset")
+            .into_inner();
+        sim.set_state(&q, &qd);
+        sim.reset_drives();
+        self.t0 = sim.time_s();
+        self.estimator = VelocityEstimator::new(n, sim.period_s(), self.alpha).map_err(err)?;
+        self.robot = Some(Guarded::new(sim, self.limits.clone()).map_err(err)?);
         Ok(())
     }
 
     /// What eda's run loop gives its controller at this tick: (t since reset in s, measured q
     /// in rad, q̇ estimated in rad/s). Call it once per tick, before `step`: each call advances
     /// the velocity estimate.
-    fn read<'py>(
-        &mut self,
-        py: Python<'py>,
-    ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-        self.sim.read(&mut self.state).map_err(|f| err(f.to_string()))?;
+    fn read<'py>(&mut self, py: Python<'py>) -> PyResult<Measured<'py>> {
+        let robot = self
+            .robot
+            .as_mut()
+            .expect("the simulator is rebuilt within reset");
+        robot
+            .read(&mut self.state)
+            .map_err(|f| err(format!("the simulated arm stopped: {f}")))?;
         let qd = self.estimator.update(&self.state.q).to_vec();
         Ok((
             self.state.time_s - self.t0,
@@ -231,8 +269,8 @@ impl Sim {
     /// Command `tau` (N·m, without gravity) for one control period; the new state. Raises
     /// `EdaError` naming the fault when the arm faults.
     fn step(&mut self, tau: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<SimState> {
-        let tau = vector(&tau, self.sim.dof(), "tau")?;
-        self.sim
+        let tau = vector(&tau, self.sim().dof(), "tau")?;
+        self.guarded()
             .command(&tau)
             .map_err(|f| err(format!("the simulated arm stopped: {f}")))?;
         Ok(self.snapshot())
@@ -247,21 +285,21 @@ impl Sim {
     /// The control period (s).
     #[getter]
     fn period_s(&self) -> f64 {
-        self.sim.period_s()
+        self.sim().period_s()
     }
 
     /// The arm's joints.
     #[getter]
     fn dof(&self) -> usize {
-        self.sim.dof()
+        self.sim().dof()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Sim('{}', {} joints, {} s period)",
-            self.sim.model().name,
-            self.sim.dof(),
-            self.sim.period_s()
+            self.sim().model().name,
+            self.sim().dof(),
+            self.sim().period_s()
         )
     }
 }

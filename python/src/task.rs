@@ -18,10 +18,16 @@ pub struct Task {
 }
 
 impl Task {
+    /// Prepared and checked as `eda check --static` checks (the settle and the first phase's
+    /// start simulated): a task that loads is one that `run` starts.
     fn prepared(py: Python<'_>, spec: TaskSpec) -> PyResult<Self> {
-        py.allow_threads(|| eda_sim::prepare(spec))
-            .map(|task| Self { task })
-            .map_err(err)
+        py.allow_threads(|| {
+            let mut task = eda_sim::prepare(spec)?;
+            eda_sim::check_task(&mut task)?;
+            Ok(task)
+        })
+        .map(|task| Self { task })
+        .map_err(|e: eda_task::TaskError| err(e))
     }
 }
 
@@ -40,7 +46,8 @@ impl Task {
         crate::model::Model::new(self.task.model().clone())
     }
 
-    /// Read a task file; raises when it is invalid.
+    /// Read a task file; raises when it is invalid or when its run would be refused before
+    /// its first tick (as `eda check --static`).
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         Self::prepared(py, TaskSpec::from_file(&path).map_err(err)?)
