@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use eda_task::{PreparedTask, TaskOptions, TaskSpec};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use crate::{array1, err};
@@ -104,10 +104,12 @@ impl Task {
             return Err(err(format!("time_scale {time_scale} must be in (0, 1]")));
         }
         let task = &self.task;
+        let start = std::time::Instant::now();
         let run = py
             .allow_threads(|| eda_sim::run_task(task, &TaskOptions::scaled(time_scale)))
             .map_err(err)?;
-        Ok(Run { run })
+        let record = run.record(task.spec(), start.elapsed().as_secs_f64());
+        Ok(Run { run, record })
     }
 }
 
@@ -115,6 +117,51 @@ impl Task {
 #[pyclass(module = "eda")]
 pub struct Run {
     run: eda_task::TaskRun,
+    record: eda_task::RunRecord,
+}
+
+impl Run {
+    /// The log's columns of `names` (all present) as an (N, len) array, or None.
+    fn columns<'py>(&self, py: Python<'py>, names: &[String]) -> Option<Bound<'py, PyArray2<f64>>> {
+        let log = &self.run.log;
+        let all = log.layout.names();
+        let at: Vec<usize> = names
+            .iter()
+            .map(|n| all.iter().position(|c| c == n))
+            .collect::<Option<_>>()?;
+        let w = all.len();
+        let mut v = Vec::with_capacity(log.rows() * at.len());
+        for r in 0..log.rows() {
+            v.extend(at.iter().map(|&c| log.data[r * w + c]));
+        }
+        Some(crate::array2(py, log.rows(), at.len(), v))
+    }
+
+    /// Per joint `prefix{i}{suffix}`, i from 1.
+    fn joints<'py>(
+        &self,
+        py: Python<'py>,
+        prefix: &str,
+        suffix: &str,
+    ) -> Option<Bound<'py, PyArray2<f64>>> {
+        let n = self.run.start_q.len();
+        let names: Vec<String> = (1..=n).map(|i| format!("{prefix}{i}{suffix}")).collect();
+        self.columns(py, &names)
+    }
+
+    /// `prefix_x…`, `_y…`, `_z…` with `suffix`.
+    fn xyz<'py>(
+        &self,
+        py: Python<'py>,
+        prefix: &str,
+        suffix: &str,
+    ) -> Option<Bound<'py, PyArray2<f64>>> {
+        let names: Vec<String> = ["x", "y", "z"]
+            .iter()
+            .map(|a| format!("{prefix}_{a}{suffix}"))
+            .collect();
+        self.columns(py, &names)
+    }
 }
 
 #[pymethods]
@@ -156,4 +203,66 @@ impl Run {
     fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         array1(py, self.run.start_q.clone())
     }
+
+    /// How the run ended: "completed", "interrupted", "fault" or "refused" (as `metrics.json`).
+    #[getter]
+    fn status(&self) -> PyResult<String> {
+        let v = serde_json::to_value(self.record.outcome.status).map_err(err)?;
+        Ok(v.as_str().unwrap_or_default().to_owned())
+    }
+
+    /// The task's checks with their verdicts: dicts of claim, phase, metric, min, max, value
+    /// and passed.
+    #[getter]
+    fn checks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json(py, &self.record.outcome.checks)
+    }
+
+    /// The run record (`record.json` of `eda run`) as a dict.
+    #[getter]
+    fn record<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json(py, &self.record)
+    }
+
+    /// The time of every tick (s), (N,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.run.log.values(eda::log::Quantity::Time))
+    }
+
+    /// Measured joint positions (rad), (N, n).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.joints(py, "q", "_rad")
+    }
+
+    /// The joint velocities the controller saw (rad/s), (N, n).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.joints(py, "qd", "_rad_s")
+    }
+
+    /// The commanded torques (N·m, without gravity), (N, n).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.joints(py, "tau", "_nm")
+    }
+
+    /// The first position element's frame position (m), (N, 3), or None without one.
+    #[getter]
+    fn p<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.xyz(py, "p", "_m")
+    }
+
+    /// Its virtual position p0 (m), (N, 3), or None.
+    #[getter]
+    fn p0<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.xyz(py, "p0", "_m")
+    }
+}
+
+/// `value` as Python objects (through JSON: dicts, lists, numbers, strings).
+fn json<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(err)?;
+    py.import("json")?.call_method1("loads", (text,))
 }

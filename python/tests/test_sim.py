@@ -113,3 +113,36 @@ def test_gains_are_a_number_a_diagonal_or_a_matrix():
         c.add_joint_damping([1.0] * 6)
     with pytest.raises(eda.EdaError, match="not finite"):
         c.add_joint_damping(float("inf"))
+
+
+def test_a_run_offers_its_status_checks_record_and_named_arrays():
+    text = TASK + """
+[[checks]]
+claim = "the flange stays near its target"
+phase = "move"
+metric = "tracking_rms_m"
+max = 0.05
+"""
+    run = eda.Task.from_toml(text).run()
+    assert run.status == "completed" and run.fault is None
+    [check] = run.checks
+    assert check["claim"] == "the flange stays near its target" and check["phase"] == "move"
+    assert check["metric"] == "tracking_rms_m" and check["max"] == 0.05
+    assert check["value"] == run.metrics["move"]["tracking_rms_m"] and check["passed"] is True
+    assert run.record["outcome"]["status"] == "completed"
+    assert run.record["phases"][0]["name"] == "move"
+    n = len(run.log["t_s"])
+    assert run.t.shape == (n,) and run.q.shape == run.qd.shape == run.tau.shape == (n, 7)
+    assert run.p.shape == run.p0.shape == (n, 3)
+    np.testing.assert_array_equal(run.q[:, 3], run.log["q4_rad"])
+    np.testing.assert_array_equal(run.p[:, 2], run.log["p_z_m"])
+    np.testing.assert_array_equal(run.t, run.log["t_s"])
+
+
+def test_load_refuses_what_check_static_refuses():
+    # the virtual position 10 cm from where the flange starts, no approach: refused at the
+    # first phase's start, which load now simulates (as `eda check --static`)
+    far = TASK.replace(repr(P0), repr([P0[0] + 0.1, P0[1], P0[2]]))
+    far = far.replace("[robot]", '[robot]\napproach = "refuse"')
+    with pytest.raises(eda.EdaError, match="max_start_jump_m"):
+        eda.Task.from_toml(far)

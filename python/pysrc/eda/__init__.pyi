@@ -168,6 +168,20 @@ class Run:
     metrics: dict[str, dict[str, float]]
     fault: Optional[str]
     start_q: Array
+    status: str
+    """"completed", "interrupted", "fault" or "refused"."""
+    checks: list[dict]
+    """The task's [[checks]] with their values and verdicts."""
+    record: dict
+    """The run record (record.json of eda run)."""
+    t: Array
+    q: Array
+    """(N, n) measured joint positions; qd, tau likewise."""
+    qd: Array
+    tau: Array
+    p: Optional[Array]
+    """(N, 3) the first position element's frame position; p0 its virtual position."""
+    p0: Optional[Array]
 
 class SimState:
     """The simulated arm after a step: exact q and q̇ (no sensor noise)."""
