@@ -37,9 +37,11 @@ const fn r(key: &'static str, min: f64, max: f64, unit: &'static str) -> KeyRang
 
 /// The longest span of time a key may name (s): a phase's or a settle's longest.
 const T: f64 = MAX_PHASE_S;
-/// The farthest a point may be from the robot's base (m), and the largest displacement: a
+/// The farthest a canvas may be from the robot's base, and the largest start jump (m).
+const L: f64 = 10.0;
+/// The farthest a trajectory term's point may be, and its largest displacement or size (m): a
 /// kilometre, so that a figure in millimetres meets the reach check, which names the unit slip.
-const L: f64 = 1000.0;
+const P: f64 = 1000.0;
 /// The largest joint angle (rad), continuous joints included.
 const Q: f64 = 100.0;
 /// The largest angle of a rotation's parameters (rad).
@@ -168,14 +170,14 @@ pub const RANGES: &[KeyRange] = &[
     r("phases[].position[].stiffness", -KT, KT, "N/m"),
     r("phases[].position[].damping", -BT, BT, "N·s/m"),
     r("phases[].position[].damping_ratio", 0.0, 10.0, ""),
-    r("phases[].position[].trajectory[].position_m[]", -L, L, "m"),
-    r("phases[].position[].trajectory[].from_m[]", -L, L, "m"),
-    r("phases[].position[].trajectory[].to_m[]", -L, L, "m"),
-    r("phases[].position[].trajectory[].amplitude_m[]", -L, L, "m"),
+    r("phases[].position[].trajectory[].position_m[]", -P, P, "m"),
+    r("phases[].position[].trajectory[].from_m[]", -P, P, "m"),
+    r("phases[].position[].trajectory[].to_m[]", -P, P, "m"),
+    r("phases[].position[].trajectory[].amplitude_m[]", -P, P, "m"),
     r("phases[].position[].trajectory[].start_s", -T, T, "s"),
     r("phases[].position[].trajectory[].duration_s", 0.0, T, "s"),
-    r("phases[].position[].trajectory[].radius_m", 0.0, L, "m"),
-    r("phases[].position[].trajectory[].radius2_m", 0.0, L, "m"),
+    r("phases[].position[].trajectory[].radius_m", 0.0, P, "m"),
+    r("phases[].position[].trajectory[].radius2_m", 0.0, P, "m"),
     r(
         "phases[].position[].trajectory[].omega_rad_s",
         -1e3,
@@ -191,8 +193,8 @@ pub const RANGES: &[KeyRange] = &[
     r("phases[].position[].trajectory[].stop_s", -T, T, "s"),
     r("phases[].position[].trajectory[].ramp_s", 0.0, T, "s"),
     r("phases[].position[].trajectory[].speed", 0.0, 100.0, ""),
-    r("phases[].position[].trajectory[].size_m", 0.0, L, "m"),
-    r("phases[].position[].trajectory[].centre_m[]", -L, L, "m"),
+    r("phases[].position[].trajectory[].size_m", 0.0, P, "m"),
+    r("phases[].position[].trajectory[].centre_m[]", -P, P, "m"),
     r(
         "phases[].position[].trajectory[].samples",
         2.0,

@@ -74,15 +74,6 @@ fn model_frame_world(model: &Model, frame: FrameId) -> Vector3<f64> {
     model.frame(frame).placement.translation
 }
 
-/// Whether a term places the trajectory somewhere (rather than adding a displacement from 0).
-fn places(term: &TermSpec) -> bool {
-    match term {
-        TermSpec::Constant { .. } | TermSpec::Dmp(_) | TermSpec::Sampled { .. } => true,
-        TermSpec::Submovement { from_m, .. } => from_m.is_some(),
-        TermSpec::Oscillation { .. } => false,
-    }
-}
-
 /// How many times a phase's trajectories are sampled (at most).
 const SAMPLES: usize = 4000;
 
@@ -109,7 +100,7 @@ pub(crate) fn check_phase(
             continue;
         }
         let key = format!("phases[{i}].position[{k}]");
-        if !p.trajectory.iter().any(places) {
+        if !p.trajectory.iter().any(TermSpec::places) {
             return Err(invalid(
                 spec,
                 format!("{key}.trajectory"),

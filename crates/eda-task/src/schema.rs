@@ -559,6 +559,16 @@ impl PlaneSpec {
 }
 
 impl TermSpec {
+    /// Whether the term places the trajectory somewhere (rather than adding a displacement
+    /// from 0).
+    pub fn places(&self) -> bool {
+        match self {
+            TermSpec::Constant { .. } | TermSpec::Dmp(_) | TermSpec::Sampled { .. } => true,
+            TermSpec::Submovement { from_m, .. } => from_m.is_some(),
+            TermSpec::Oscillation { .. } => false,
+        }
+    }
+
     /// The span of phase time over which the term moves the virtual position (s): none for a
     /// constant; a sampled term's end is its file's, taken as open here.
     pub fn moving_s(&self) -> Option<(f64, f64)> {

@@ -304,7 +304,8 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
 }
 
 /// A trajectory term's numbers: finite; a DMP's sizes bounded before anything is allocated.
-fn check_term(spec: &TaskSpec, key: &str, term: &TermSpec) -> Result<(), TaskError> {
+/// A term's own numbers: finite, and bounded where they size something.
+pub(crate) fn check_term(spec: &TaskSpec, key: &str, term: &TermSpec) -> Result<(), TaskError> {
     match term {
         TermSpec::Constant { position_m } => finite(spec, &format!("{key}.position_m"), position_m),
         TermSpec::Submovement {

@@ -193,7 +193,7 @@ trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.6] }, { type = "osc
             "radius_m = 0.0",
             "radius_m = 1e300",
             "phases[0].position[0].trajectory[1].radius_m",
-            "0 to 10 m",
+            "0 to 1000 m",
         ),
         (
             "omega_rad_s = 1.0",
