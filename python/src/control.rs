@@ -57,6 +57,35 @@ fn gain(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<DMatrix<f64>> 
     }
 }
 
+/// Trajectory terms from Python: a list of dicts (or one dict), or TOML text of the list as a
+/// task file's `trajectory = …` gives it. Errors name the argument and the term.
+fn terms_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<eda_task::schema::TermSpec>> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Terms {
+        trajectory: Vec<eda_task::schema::TermSpec>,
+    }
+    if let Ok(text) = obj.extract::<String>() {
+        let doc = format!("trajectory = {text}");
+        return toml::from_str::<Terms>(&doc)
+            .map(|t| t.trajectory)
+            .map_err(|e| err(format!("trajectory: {}", e.message())));
+    }
+    let json = obj.py().import("json")?;
+    let text: String = json
+        .call_method1("dumps", (obj,))
+        .map_err(|e| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "trajectory: give a list of terms (dicts) or TOML text: {e}"
+            ))
+        })?
+        .extract()?;
+    let one = obj.is_instance_of::<pyo3::types::PyDict>();
+    let text = if one { format!("[{text}]") } else { text };
+    serde_json::from_str::<Vec<eda_task::schema::TermSpec>>(&text)
+        .map_err(|e| err(format!("trajectory: {e}")))
+}
+
 /// A 3×3 gain ([`gain`]).
 fn gain3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Matrix3<f64>> {
     let m = gain(obj, 3, what)?;
@@ -108,9 +137,13 @@ impl Controller {
     /// of 3 (a diagonal) or a 3×3 matrix; the virtual
     /// trajectory p0(t) is held at `p0` (m, world), or follows the samples `times` (s,
     /// increasing) × `positions` (len(times) × 3, m) through a C² cubic spline (velocities
-    /// from it; held at its ends outside them) — a sum of primitives computed in numpy, say;
-    /// `damping_mode` "velocity_error" (the paper's) or "absolute" (−B ṗ).
-    #[pyo3(signature = (frame, k, b, p0 = None, damping_mode = "velocity_error", times = None, positions = None))]
+    /// from it; held at its ends outside them) — a sum of primitives computed in numpy, say —
+    /// or is the sum of `trajectory`'s terms as a task file gives them: a list of dicts
+    /// (`{"type": "submovement", "from_m": …, "to_m": …, "start_s": …, "duration_s": …}`,
+    /// oscillations, DMPs of a demonstration relative to `base_dir`, sampled files) or the
+    /// same as TOML text, checked as a task file's terms are, DMP terms rolled out at
+    /// `period_s`; `damping_mode` "velocity_error" (the paper's) or "absolute" (−B ṗ).
+    #[pyo3(signature = (frame, k, b, p0 = None, damping_mode = "velocity_error", times = None, positions = None, trajectory = None, period_s = 0.001, base_dir = None))]
     fn add_position(
         &mut self,
         frame: &str,
@@ -120,14 +153,24 @@ impl Controller {
         damping_mode: &str,
         times: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
         positions: Option<PyArrayLike2<'_, f64, AllowTypeChange>>,
+        trajectory: Option<&Bound<'_, PyAny>>,
+        period_s: f64,
+        base_dir: Option<std::path::PathBuf>,
     ) -> PyResult<()> {
         let f = self.c.model().frame_id(frame).map_err(err)?;
-        let x0 = match (p0, times, positions) {
-            (Some(p), None, None) if p.iter().all(|x| x.is_finite()) => {
+        let given = (p0, times, positions, trajectory);
+        let x0 = match given {
+            (None, None, None, Some(terms)) => {
+                let terms = terms_of(terms)?;
+                let dir = base_dir.unwrap_or_else(|| ".".into());
+                eda_task::build::trajectory_from_terms(terms, "trajectory", &dir, period_s)
+                    .map_err(err)?
+            }
+            (Some(p), None, None, None) if p.iter().all(|x| x.is_finite()) => {
                 VirtualTrajectory::starting_at(Vector3::from(p))
             }
-            (Some(_), None, None) => return Err(err("p0 has NaN or infinite entries")),
-            (None, Some(t), Some(x)) => {
+            (Some(_), None, None, None) => return Err(err("p0 has NaN or infinite entries")),
+            (None, Some(t), Some(x), None) => {
                 let t = crate::values(&t, "times")?;
                 let (rows, v) = matrix(&x, Some(t.len()), 3, "positions")?;
                 let pos = (0..rows)
@@ -140,7 +183,7 @@ impl Controller {
             }
             _ => {
                 return Err(err(
-                    "give p0 (a constant), or times and positions (samples)",
+                    "give one of p0 (a constant), times and positions (samples), or trajectory (terms as a task file gives them)",
                 ))
             }
         };

@@ -146,3 +146,45 @@ def test_load_refuses_what_check_static_refuses():
     far = far.replace("[robot]", '[robot]\napproach = "refuse"')
     with pytest.raises(eda.EdaError, match="max_start_jump_m"):
         eda.Task.from_toml(far)
+
+
+TERMS = [
+    {"type": "constant", "position_m": P0},
+    {"type": "submovement", "amplitude_m": [0.0, 0.04, -0.02], "start_s": 0.1, "duration_s": 0.4},
+    {"type": "oscillation", "plane": "xy", "radius_m": 0.01, "omega_rad_s": 6.0, "ramp_s": 0.2},
+]
+TERMS_TOML = (
+    "[{ type = \"constant\", position_m = " + repr(P0) + " }, "
+    "{ type = \"submovement\", amplitude_m = [0.0, 0.04, -0.02], start_s = 0.1, duration_s = 0.4 }, "
+    "{ type = \"oscillation\", plane = \"xy\", radius_m = 0.01, omega_rad_s = 6.0, ramp_s = 0.2 }]"
+)
+
+
+def test_trajectory_terms_from_python_are_the_task_files():
+    # the same terms in the task file, as dicts and as TOML text: the same run to 1e-12
+    text = TASK.replace("trajectory = [{ type = \"constant\", position_m = " + repr(P0) + " }]",
+                        "trajectory = " + TERMS_TOML)
+    assert text != TASK
+    task = eda.Task.from_toml(text)
+    logged = np.column_stack([task.run().log[f"q{i}_rad"] for i in range(1, 8)])
+    for terms in (TERMS, TERMS_TOML):
+        sim, c = eda.Sim(task), eda.Controller(task.model)
+        c.add_joint_damping([1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
+        c.add_position("flange", [800.0, 800.0, 400.0], 80.0, trajectory=terms)
+        c.add_orientation("flange", 50.0, 5.0, R0)
+        qs = []
+        for _ in range(len(logged)):
+            t, q, qd = sim.read()
+            qs.append(q)
+            sim.step(c.step(t, q, qd))
+        np.testing.assert_allclose(np.array(qs), logged, rtol=0, atol=1e-12)
+    # errors name the argument and the term, as a task file's name the key
+    c = eda.Controller(task.model)
+    with pytest.raises(eda.EdaError, match="unknown field `radius`"):
+        c.add_position("flange", 800.0, 80.0, trajectory=[{"type": "oscillation", "radius": 0.01}])
+    with pytest.raises(eda.EdaError, match="no term places"):
+        c.add_position("flange", 800.0, 80.0, trajectory=TERMS[2:])
+    with pytest.raises(eda.EdaError, match=r"trajectory\[1\].duration_s: 1e300 is outside"):
+        c.add_position("flange", 800.0, 80.0, trajectory=[TERMS[0], dict(TERMS[1], duration_s=1e300)])
+    with pytest.raises(eda.EdaError, match="give one of"):
+        c.add_position("flange", 800.0, 80.0, p0=P0, trajectory=TERMS)

@@ -133,8 +133,12 @@ class Controller:
         damping_mode: str = "velocity_error",
         times: Optional[ArrayLike] = None,
         positions: Optional[ArrayLike] = None,
+        trajectory: Optional[Union[str, dict, list[dict]]] = None,
+        period_s: float = 0.001,
+        base_dir: Optional[Path] = None,
     ) -> None:
-        """A position impedance held at p0, or following sampled positions (a C² spline)."""
+        """A position impedance held at p0, following sampled positions (a C² spline), or the
+        sum of `trajectory`'s terms as a task file gives them (dicts or TOML text)."""
     def add_orientation(
         self,
         frame: str,
