@@ -4,7 +4,8 @@ use super::fri::free_port;
 use super::{eda, out_dir, tasks_dir, tmp};
 use std::process::Command;
 
-const GOOD: &str = r#"
+/// A good task: one phase holding the flange (the corpus edits it into bad ones).
+pub(crate) const GOOD: &str = r#"
 name = "t"
 [robot]
 initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]

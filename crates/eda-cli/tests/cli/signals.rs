@@ -30,34 +30,15 @@ trajectory = [{{ type = "constant", position_m = [0.5, 0.0, 0.6] }}, {{ type = "
 /// Run `eda ARGS`, send `signal` after `after_s`: (exit code, seconds from the signal to the
 /// exit, stderr).
 fn signalled(args: &[&str], signal: &str, after_s: f64) -> (Option<i32>, f64, String) {
-    let child = Command::new(env!("CARGO_BIN_EXE_eda"))
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_secs_f64(after_s));
-    let sent = Command::new("kill")
-        .args([signal, &child.id().to_string()])
-        .status()
-        .unwrap();
-    let at = Instant::now();
-    assert!(sent.success());
-    let done = child.wait_with_output().unwrap();
-    let took = at.elapsed().as_secs_f64();
-    (
-        done.status.code(),
-        took,
-        String::from_utf8_lossy(&done.stderr).into_owned(),
-    )
+    signalled_after(args, signal, None, after_s)
 }
 
-/// Run `eda ARGS`, send `signal` `after_s` after it printed a line starting with `marker`:
-/// (exit code, seconds from the signal to the exit, stderr).
+/// Run `eda ARGS`, send `signal` `after_s` after it printed a line starting with `marker`
+/// (after its start without one): (exit code, seconds from the signal to the exit, stderr).
 fn signalled_after(
     args: &[&str],
     signal: &str,
-    marker: &str,
+    marker: Option<&str>,
     after_s: f64,
 ) -> (Option<i32>, f64, String) {
     use std::io::BufRead;
@@ -68,10 +49,14 @@ fn signalled_after(
         .spawn()
         .unwrap();
     let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
-    assert!(
-        lines.any(|l| l.is_ok_and(|l| l.starts_with(marker))),
-        "no line starting with {marker:?}"
-    );
+    if let Some(marker) = marker {
+        assert!(
+            lines.any(|l| l.is_ok_and(|l| l.starts_with(marker))),
+            "no line starting with {marker:?}"
+        );
+    }
+    // the rest of its output is read (not dropped: a closed pipe would end it by SIGPIPE)
+    let drain = std::thread::spawn(move || lines.count());
     std::thread::sleep(Duration::from_secs_f64(after_s));
     let sent = Command::new("kill")
         .args([signal, &child.id().to_string()])
@@ -79,8 +64,6 @@ fn signalled_after(
         .unwrap();
     let at = Instant::now();
     assert!(sent.success());
-    // the rest of its output is read (not dropped: a closed pipe would end it by SIGPIPE)
-    let drain = std::thread::spawn(move || lines.count());
     let done = child.wait_with_output().unwrap();
     let took = at.elapsed().as_secs_f64();
     drain.join().unwrap();
@@ -179,33 +162,25 @@ fn calibrate_keeps_its_best_values_marked_as_not_converged() {
         cal.to_str().unwrap(),
     ];
     // the signal 0.3 s into the fit (calibrate says when it starts fitting)
-    let (code, took, err) = signalled_after(&args, "-TERM", "fitting", 0.3);
+    let (code, took, err) = signalled_after(&args, "-TERM", Some("fitting"), 0.3);
     eprintln!("NOTICE: calibrate stopped {took:.3} s after SIGTERM");
     assert_eq!(code, Some(143), "{err}");
     assert!(took < SLACK_S, "{took} s");
     let text = std::fs::read_to_string(&cal).unwrap();
     assert!(text.contains("ended = \"interrupted\""), "{text}");
     // the file is refused where it would be used, and accepted when the user says so
-    let (code, _, err) = eda(&[
-        "check",
-        "--static",
-        task.to_str().unwrap(),
-        "--calibration",
-        cal.to_str().unwrap(),
-    ]);
+    let check = || {
+        let (task, cal) = (task.to_str().unwrap(), cal.to_str().unwrap());
+        eda(&["check", "--static", task, "--calibration", cal])
+    };
+    let (code, _, err) = check();
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("cal.toml: fit.ended") && err.contains("did not converge"),
         "{err}"
     );
     std::fs::write(&cal, text.replace("accept = false", "accept = true")).unwrap();
-    let (code, _, err) = eda(&[
-        "check",
-        "--static",
-        task.to_str().unwrap(),
-        "--calibration",
-        cal.to_str().unwrap(),
-    ]);
+    let (code, _, err) = check();
     assert_eq!(code, 0, "{err}");
 }
 

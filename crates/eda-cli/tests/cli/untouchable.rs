@@ -3,32 +3,37 @@
 
 use super::{eda, out_dir};
 
-const HOLD: &str = r#"
-name = "hold"
-[robot]
-initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
-[[phases]]
-name = "rest"
-duration_s = 0.3
-joint_damping = 1.0
-[[phases.position]]
-frame = "flange"
-stiffness = 800.0
-damping = 80.0
-trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.6] }]
-"#;
+/// The corpus's good task, named "hold", its phase 0.3 s.
+fn hold() -> String {
+    super::corpus::GOOD
+        .replacen("name = \"t\"", "name = \"hold\"", 1)
+        .replacen("duration_s = 1.0", "duration_s = 0.3", 1)
+}
 
 /// A folder of its own with the hold task in it.
 fn scratch(name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
     let dir = out_dir(name);
     std::fs::create_dir_all(&dir).unwrap();
     let task = dir.join("hold.toml");
-    std::fs::write(&task, HOLD).unwrap();
+    std::fs::write(&task, hold()).unwrap();
     (dir, task)
 }
 
 fn s(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// `eda tune TASK` of two candidates into `out`.
+fn tune(task: &std::path::Path, out: &std::path::Path) -> (i32, String, String) {
+    let vary = ["--vary", "phases[0].joint_damping=1..2"];
+    let objective = ["--objective", "min:hold.tracking_rms_m", "--budget", "2"];
+    eda(&[
+        &["tune", s(task)][..],
+        &vary,
+        &objective,
+        &["--out", s(out)],
+    ]
+    .concat())
 }
 
 /// Each output that is one of the command's inputs (by path, through a hard link or a
@@ -80,22 +85,11 @@ fn no_command_overwrites_its_inputs() {
     assert!(!dir.join("c.toml").exists());
     // tune into the task's folder when the task is named best.toml
     let best = dir.join("best.toml");
-    std::fs::write(&best, HOLD).unwrap();
-    let (code, _, err) = eda(&[
-        "tune",
-        s(&best),
-        "--vary",
-        "phases[0].joint_damping=1..2",
-        "--objective",
-        "min:rest.tracking_rms_m",
-        "--budget",
-        "2",
-        "--out",
-        s(&dir),
-    ]);
+    std::fs::write(&best, hold()).unwrap();
+    let (code, _, err) = tune(&best, &dir);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("best.toml") && err.contains("inputs"), "{err}");
-    assert_eq!(kept(&best), HOLD.as_bytes());
+    assert_eq!(kept(&best), hold().as_bytes());
     // learn through a hard link, and -o equal to --rollout
     let demo = dir.join("demo.csv");
     std::fs::write(&demo, "t,x,y\n0,0,0\n0.5,1,2\n1,2,2\n1.5,3,1\n2,3,0\n").unwrap();
@@ -174,18 +168,7 @@ fn runs_write_only_into_their_own_folders_and_never_through_a_link() {
     let target = elsewhere.join("evaluations.kept");
     std::fs::write(&target, "kept\n").unwrap();
     std::os::unix::fs::symlink(&target, tune_out.join("evaluations.csv")).unwrap();
-    let (code, _, err) = eda(&[
-        "tune",
-        s(&task),
-        "--vary",
-        "phases[0].joint_damping=1..2",
-        "--objective",
-        "min:rest.tracking_rms_m",
-        "--budget",
-        "2",
-        "--out",
-        s(&tune_out),
-    ]);
+    let (code, _, err) = tune(&task, &tune_out);
     assert_eq!(code, 0, "{err}");
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "kept\n");
     assert!(std::fs::symlink_metadata(tune_out.join("evaluations.csv"))
