@@ -243,8 +243,8 @@ fn series(log: &Log, x: Quantity, y: Quantity, name: &str, color: usize) -> Seri
 }
 
 /// Figures from a log alone (what `eda plot` redraws): the joints, the path in the task's
-/// plane, the coordinates and speeds over time, the contact force; x-intervals in `shaded`
-/// (the submovements) are shaded. (file name, SVG) pairs.
+/// plane, the coordinates and speeds over time, the contact force when the tool touched
+/// something; x-intervals in `shaded` (the submovements) are shaded. (file name, SVG) pairs.
 pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     let mut out = Vec::new();
     let joints: Vec<Series> = (0..log.layout.joints())
@@ -271,7 +271,13 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     out.push(("path.svg".into(), path_figure(log, plane)));
     out.push(("position.svg".into(), position_figure(log, plane, shaded)));
     out.push(("velocity.svg".into(), velocity_figure(log, plane, shaded)));
-    if log.find(Quantity::ContactForce(Axis::Z)).is_some() {
+    // a flat zero line shows nothing: the force only when there was contact
+    let touched = log.find(Quantity::ContactForce(Axis::Z)).is_some_and(|_| {
+        log.values(Quantity::ContactForce(Axis::Z))
+            .iter()
+            .any(|f| *f != 0.0)
+    });
+    if touched {
         let fz = series(
             log,
             Quantity::Time,
@@ -361,14 +367,12 @@ fn velocity_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> St
         let name = format!("ṗ {}", axis.name());
         vel.push(series(log, Quantity::Time, v, &name, 2 + k));
     }
-    chart(
-        "Tool velocity (shaded: submovements)",
-        "t (s)",
-        "velocity (m/s)",
-        &vel,
-        shaded,
-        false,
-    )
+    let title = if shaded.is_empty() {
+        "Tool velocity"
+    } else {
+        "Tool velocity (shaded: submovements)"
+    };
+    chart(title, "t (s)", "velocity (m/s)", &vel, shaded, false)
 }
 
 /// All figures of a run from its log and record: the log's, with the submovements shaded,
@@ -381,6 +385,10 @@ pub fn task_figures(record: &RunRecord, log: &Log) -> Vec<(String, String)> {
         .flat_map(|p| p.submovements_s.iter().copied())
         .collect();
     let mut out = log_figures(log, &shaded);
+    // a task without a table has no contact to show
+    if record.table_height_m.is_none() {
+        out.retain(|(name, _)| name != "force.svg");
+    }
     if !record.demonstrations.is_empty() || !record.ink_after_phase.is_empty() {
         out.push(("drawing.svg".into(), drawing_figure(record)));
     }

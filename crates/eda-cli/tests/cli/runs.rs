@@ -49,6 +49,13 @@ fn run_writes_log_metrics_figures_and_report() {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(text.len() > 1000, "{f}");
     }
+    // figures fit the task: no table, no contact figure; its submovements are shaded and said
+    assert!(
+        !dir.join("force.svg").exists(),
+        "a contact figure without a table"
+    );
+    let velocity = std::fs::read_to_string(dir.join("velocity.svg")).unwrap();
+    assert!(velocity.contains("shaded: submovements"));
     // redraw from the log
     let (code, stdout, err) = eda(&[
         "plot",

@@ -157,6 +157,9 @@ fn runs_write_only_into_their_own_folders_and_never_through_a_link() {
     }
     let (code, _, err) = eda(&["run", s(&task), "--out", s(&own)]);
     assert_eq!(code, 0, "{err}");
+    // a task without submovements: its velocity figure does not speak of them
+    let velocity = std::fs::read_to_string(folder.join("velocity.svg")).unwrap();
+    assert!(velocity.contains("Tool velocity") && !velocity.contains("shaded"));
     for (name, target) in &targets {
         assert_eq!(std::fs::read_to_string(target).unwrap(), "kept\n", "{name}");
         let meta = std::fs::symlink_metadata(folder.join(name)).unwrap();
