@@ -142,6 +142,8 @@ pub fn chart(
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
+            .x_label_formatter(&|v| tick(*v, x1 - x0))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
             .light_line_style(RGBColor(235, 235, 235))
             .draw();
         for &(a, b) in shaded {
@@ -165,6 +167,24 @@ pub fn chart(
         let _ = root.present();
     }
     svg
+}
+
+/// An axis tick's label on an axis of `span`: at most nine decimals, trailing zeros dropped,
+/// never "-0" (a tick within 1e-9 of the span of zero, such as a zero computed as −1e-17, is
+/// 0); a tiny value in scientific notation.
+pub fn tick(v: f64, span: f64) -> String {
+    if v.abs() <= 1e-9 * span.abs() {
+        return "0".to_owned();
+    }
+    if v.abs() < 1e-6 {
+        return format!("{v:.2e}");
+    }
+    let s = format!("{v:.9}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    match s {
+        "-0" | "" => "0".to_owned(),
+        s => s.to_owned(),
+    }
 }
 
 /// The series that name a legend entry: the first of each name.
@@ -428,4 +448,49 @@ fn drawing_figure(record: &RunRecord) -> String {
         &[],
         true,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{chart, tick, Series};
+
+    /// Axes across zero, as task 3's path and velocity figures have them: no tick reads "-0"
+    /// or "-0.0" (plotters' own labels did).
+    #[test]
+    fn charts_across_zero_have_no_negative_zero_tick() {
+        for (lo, hi) in [(-0.05, 0.05), (-0.3, 0.1), (-1.0, 1.0), (-0.12, 0.37)] {
+            let points: Vec<(f64, f64)> = (0..=100)
+                .map(|k| {
+                    let u = f64::from(k) / 100.0;
+                    (lo + u * (hi - lo), hi - u * (hi - lo))
+                })
+                .collect();
+            let svg = chart("t", "x", "y", &[Series::line("s", points, 0)], &[], true);
+            let texts: Vec<&str> = svg
+                .split("</text>")
+                .filter_map(|t| t.rsplit('>').next())
+                .map(str::trim)
+                .collect();
+            assert!(
+                texts.iter().any(|t| *t == "0" || *t == "0.0"),
+                "a zero tick: {texts:?}"
+            );
+            assert!(
+                !texts.iter().any(|t| *t == "-0" || *t == "-0.0"),
+                "{lo}..{hi}: {texts:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn tick_labels_are_short_and_never_negative_zero() {
+        assert_eq!(tick(-0.0, 0.1), "0");
+        assert_eq!(tick(-1e-17, 0.1), "0");
+        assert_eq!(tick(-4e-10, 1e-9), "-4.00e-10");
+        assert_eq!(tick(0.1 + 0.2, 1.0), "0.3");
+        assert_eq!(tick(-0.05, 0.1), "-0.05");
+        assert_eq!(tick(20.0, 40.0), "20");
+        assert_eq!(tick(1500.0, 3000.0), "1500");
+        assert_eq!(tick(-0.0000000001, 1e-9), "-1.00e-10");
+    }
 }
