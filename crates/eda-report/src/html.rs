@@ -25,7 +25,7 @@ table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:
 th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}\
 .bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
 .fig{display:inline-block;margin:6px;vertical-align:top}.phases{display:flex;flex-wrap:wrap;gap:16px}\
-#replay{border:1px solid #bbb;background:#fff}img.thumb{width:220px;border:1px solid #ddd;background:#fff}";
+#replay{border:1px solid #bbb;background:#fff}img.thumb{width:360px;border:1px solid #ddd;background:#fff}";
 
 /// A value with four significant figures, without exponent noise for ordinary sizes.
 fn number(v: f64) -> String {
@@ -316,12 +316,16 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
         } else {
             name
         };
+        // the key figure links to the run's report (or, without one, to the figure itself)
         let thumb = e.thumbnail.as_ref().map_or(String::new(), |t| {
+            let (dir, t) = (escape(&e.dir), escape(t));
+            let target = if e.report {
+                format!("{dir}/report.html")
+            } else {
+                format!("{dir}/{t}")
+            };
             format!(
-                "<img class=\"thumb\" src=\"{}/{}\" alt=\"{}\">",
-                escape(&e.dir),
-                escape(t),
-                escape(t)
+                "<a href=\"{target}\"><img class=\"thumb\" src=\"{dir}/{t}\" alt=\"{t}: open\"></a>"
             )
         });
         let status = match &r.outcome.fault {

@@ -123,6 +123,13 @@ fn reports_stay_small_and_reproduce_indexes_the_claims() {
             index.contains(&format!("href=\"{task}/report.html\"")),
             "{task}"
         );
+        // its key figure is a link to its report
+        assert!(
+            index.contains(&format!(
+                "<a href=\"{task}/report.html\"><img class=\"thumb\" src=\"{task}/"
+            )),
+            "{task}"
+        );
     }
     assert!(
         index.contains("task3-draw-erase/drawing.svg")
