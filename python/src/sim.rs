@@ -82,9 +82,8 @@ impl SimState {
 /// fault; `reset` starts again.
 #[pyclass(module = "eda", unsendable)]
 pub struct Sim {
-    /// The arm inside the run loop's guard (`None` only while `reset` rebuilds it).
-    robot: Option<Guarded<SimRobot>>,
-    limits: Limits,
+    /// The arm inside the run loop's guard.
+    robot: Guarded<SimRobot>,
     start: (Vec<f64>, Vec<f64>),
     estimator: VelocityEstimator,
     alpha: f64,
@@ -107,30 +106,16 @@ impl Sim {
             state: RobotState::new(n),
             tool,
             data,
-            robot: Some(Guarded::new(sim, limits.clone()).map_err(err)?),
-            limits,
+            robot: Guarded::new(sim, limits).map_err(err)?,
         })
     }
 
-    fn guarded(&mut self) -> &mut Guarded<SimRobot> {
-        self.robot
-            .as_mut()
-            .expect("the simulator is rebuilt within reset")
-    }
-
     fn sim(&self) -> &SimRobot {
-        self.robot
-            .as_ref()
-            .expect("the simulator is rebuilt within reset")
-            .inner()
+        self.robot.inner()
     }
 
     fn snapshot(&mut self) -> SimState {
-        let sim = self
-            .robot
-            .as_ref()
-            .expect("the simulator is rebuilt within reset")
-            .inner();
+        let sim = self.robot.inner();
         let model = sim.model();
         eda::kinematics::forward_kinematics(model, &mut self.data, sim.q());
         let p = eda::kinematics::frame_pose(model, &self.data, self.tool).translation;
@@ -233,17 +218,13 @@ impl Sim {
                 q[i]
             )));
         }
-        // a new guard (no fault, no last torque) around the arm at its new state
-        let mut sim = self
-            .robot
-            .take()
-            .expect("the simulator is rebuilt within reset")
-            .into_inner();
+        // the guard anew (no fault, no last torque) around the arm at its new state
+        self.robot.restart();
+        let sim = self.robot.inner_mut();
         sim.set_state(&q, &qd);
         sim.reset_drives();
         self.t0 = sim.time_s();
         self.estimator = VelocityEstimator::new(n, sim.period_s(), self.alpha).map_err(err)?;
-        self.robot = Some(Guarded::new(sim, self.limits.clone()).map_err(err)?);
         Ok(())
     }
 
@@ -251,11 +232,7 @@ impl Sim {
     /// in rad, q̇ estimated in rad/s). Call it once per tick, before `step`: each call advances
     /// the velocity estimate.
     fn read<'py>(&mut self, py: Python<'py>) -> PyResult<Measured<'py>> {
-        let robot = self
-            .robot
-            .as_mut()
-            .expect("the simulator is rebuilt within reset");
-        robot
+        self.robot
             .read(&mut self.state)
             .map_err(|f| err(format!("the simulated arm stopped: {f}")))?;
         let qd = self.estimator.update(&self.state.q).to_vec();
@@ -270,7 +247,7 @@ impl Sim {
     /// `EdaError` naming the fault when the arm faults.
     fn step(&mut self, tau: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<SimState> {
         let tau = vector(&tau, self.sim().dof(), "tau")?;
-        self.guarded()
+        self.robot
             .command(&tau)
             .map_err(|f| err(format!("the simulated arm stopped: {f}")))?;
         Ok(self.snapshot())

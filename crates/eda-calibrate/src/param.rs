@@ -113,6 +113,20 @@ impl Param {
         }
     }
 
+    /// Refuse a group named twice in `names` (it would fit one parameter twice: a degenerate
+    /// problem).
+    pub fn once_each(names: &[String]) -> Result<(), String> {
+        for (k, g) in names.iter().enumerate() {
+            if names[..k].iter().any(|h| h.trim() == g.trim()) {
+                return Err(format!(
+                    "`{}` is given twice; give each group once",
+                    g.trim()
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
     /// joint), `payload` (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`.
     pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {

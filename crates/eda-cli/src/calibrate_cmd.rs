@@ -89,14 +89,8 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         )));
     }
     let mut params = Vec::new();
-    for (k, g) in a.params.iter().enumerate() {
-        // a group given twice fits one parameter twice: a degenerate problem
-        if a.params[..k].iter().any(|h| h.trim() == g.trim()) {
-            return Err(Failure::Input(anyhow!(
-                "--params: `{}` is given twice; give each group once",
-                g.trim()
-            )));
-        }
+    Param::once_each(&a.params).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?;
+    for g in &a.params {
         params.extend(
             Param::group(g.trim(), n).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?,
         );

@@ -145,16 +145,14 @@ impl RunProgress {
 /// the run writes its first file). A folder that is a link, is not eda's and holds other
 /// files, or holds one of the task's inputs is bad input ([`RunDir::create`]).
 pub fn run_dir(out: &Path, spec: &TaskSpec) -> Result<RunDir, Failure> {
+    // a refusal names the folder already
     RunDir::create(out, &spec.name, &spec.inputs()).map_err(|e| {
-        let why = anyhow!(
-            "cannot use the run folder {}: {e}",
-            out.join(&spec.name).display()
-        );
-        if e.kind() == std::io::ErrorKind::InvalidInput {
-            Failure::Input(anyhow!("{e}"))
-        } else {
-            Failure::Run(why)
-        }
+        let shown = out.join(&spec.name);
+        let why = match e.kind() {
+            std::io::ErrorKind::InvalidInput => anyhow!("{e}"),
+            _ => anyhow!("cannot use the run folder {}: {e}", shown.display()),
+        };
+        io_failure(&e, why)
     })
 }
 
@@ -280,13 +278,17 @@ pub fn not_an_input(inputs: &Inputs, what: &str, output: &Path) -> Result<(), Fa
 /// Create the folder `dir` when it is not there, never through a link (a link there is bad
 /// input, exit 2).
 pub fn out_dir(dir: &Path) -> Result<(), Failure> {
-    eda::output::create_dir(dir).map_err(|e| {
-        let why = anyhow!("cannot create {}: {e}", dir.display());
-        match e.kind() {
-            std::io::ErrorKind::InvalidInput => Failure::Input(why),
-            _ => Failure::Run(why),
-        }
-    })
+    eda::output::create_dir(dir)
+        .map_err(|e| io_failure(&e, anyhow!("cannot create {}: {e}", dir.display())))
+}
+
+/// An output's I/O error: bad input (exit 2) when eda refused the path (a link, a folder in
+/// the way), a failed run (exit 1) otherwise (a full disk, no permission).
+fn io_failure(e: &std::io::Error, why: anyhow::Error) -> Failure {
+    match e.kind() {
+        std::io::ErrorKind::InvalidInput => Failure::Input(why),
+        _ => Failure::Run(why),
+    }
 }
 
 /// Write `bytes` as `path`, replacing what is there without following a link
@@ -295,13 +297,8 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         out_dir(dir)?;
     }
-    eda::output::replace(path, bytes).map_err(|e| {
-        let why = anyhow!("cannot write {}: {e}", path.display());
-        match e.kind() {
-            std::io::ErrorKind::InvalidInput => Failure::Input(why),
-            _ => Failure::Run(why),
-        }
-    })
+    eda::output::replace(path, bytes)
+        .map_err(|e| io_failure(&e, anyhow!("cannot write {}: {e}", path.display())))
 }
 
 /// The first error writing standard output, when there was one.

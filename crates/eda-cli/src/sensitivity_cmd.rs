@@ -72,13 +72,9 @@ pub fn sensitivity(a: &SensitivityArgs) -> Result<(), Failure> {
         }
     }
     let mut factors = Vec::new();
-    for (k, g) in a.params.iter().enumerate() {
+    Param::once_each(&a.params).map_err(|e| bad(format!("--params: {e}")))?;
+    for g in &a.params {
         let g = g.trim();
-        if a.params[..k].iter().any(|h| h.trim() == g) {
-            return Err(bad(format!(
-                "--params: `{g}` is given twice; give each group once"
-            )));
-        }
         let params = Param::group(g, n).map_err(|e| bad(format!("--params: {e}")))?;
         let given = a.set.iter().rev().find(|(k, _)| k == g).map(|(_, x)| *x);
         // each entry about its own value in the task, unless --set gives one for all

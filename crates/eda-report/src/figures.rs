@@ -292,11 +292,10 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     out.push(("position.svg".into(), position_figure(log, plane, shaded)));
     out.push(("velocity.svg".into(), velocity_figure(log, plane, shaded)));
     // a flat zero line shows nothing: the force only when there was contact
-    let touched = log.find(Quantity::ContactForce(Axis::Z)).is_some_and(|_| {
-        log.values(Quantity::ContactForce(Axis::Z))
-            .iter()
-            .any(|f| *f != 0.0)
-    });
+    let touched = log
+        .values(Quantity::ContactForce(Axis::Z))
+        .iter()
+        .any(|f| *f != 0.0);
     if touched {
         let fz = series(
             log,
@@ -405,10 +404,6 @@ pub fn task_figures(record: &RunRecord, log: &Log) -> Vec<(String, String)> {
         .flat_map(|p| p.submovements_s.iter().copied())
         .collect();
     let mut out = log_figures(log, &shaded);
-    // a task without a table has no contact to show
-    if record.table_height_m.is_none() {
-        out.retain(|(name, _)| name != "force.svg");
-    }
     if !record.demonstrations.is_empty() || !record.ink_after_phase.is_empty() {
         out.push(("drawing.svg".into(), drawing_figure(record)));
     }

@@ -158,25 +158,8 @@ impl Calibrated {
         }
         let value = toml::Value::try_from(&file.environment.sim)
             .map_err(|e| invalid("environment.sim".into(), e.to_string()))?;
-        let mut out = None;
-        let mut key = String::from("environment.sim");
-        let mut pattern = key.clone();
-        crate::ranges::walk(&value, &mut key, &mut pattern, &mut |k, p, v| {
-            let range = crate::ranges::lookup(p);
-            if out.is_none() {
-                if let Some(r) = range.filter(|r| !(r.min..=r.max).contains(&v)) {
-                    out = Some(invalid(
-                        k.to_owned(),
-                        format!(
-                            "{v} is outside its physical range, {}",
-                            crate::ranges::describe(r)
-                        ),
-                    ));
-                }
-            }
-        });
-        match out {
-            Some(e) => Err(e),
+        match crate::ranges::outside(&value, "environment.sim") {
+            Some((key, why)) => Err(invalid(key, why)),
             None => Ok(file.environment.sim),
         }
     }

@@ -270,32 +270,31 @@ pub fn check(spec: &TaskSpec) -> Result<(), TaskError> {
     let Ok(value) = toml::Value::try_from(spec) else {
         return Ok(());
     };
-    let mut found = None;
-    walk(
-        &value,
-        &mut String::new(),
-        &mut String::new(),
-        &mut |key, pattern, v| {
-            if found.is_some() {
-                return;
-            }
-            if let Some(range) = lookup(pattern).filter(|r| !(r.min..=r.max).contains(&v)) {
-                found = Some((key.to_owned(), *range, v));
-            }
-        },
-    );
-    match found {
+    match outside(&value, "") {
         None => Ok(()),
-        Some((key, range, v)) => Err(invalid(
-            spec,
-            key,
-            format!(
+        Some((key, message)) => Err(invalid(spec, key, message)),
+    }
+}
+
+/// The first numeric leaf of `value` (its keys under `root`, "" for a whole task) outside its
+/// key's range: the key with its indices, and why.
+pub fn outside(value: &toml::Value, root: &str) -> Option<(String, String)> {
+    let mut found = None;
+    let (mut key, mut pattern) = (root.to_owned(), root.to_owned());
+    walk(value, &mut key, &mut pattern, &mut |key, pattern, v| {
+        if found.is_some() {
+            return;
+        }
+        if let Some(range) = lookup(pattern).filter(|r| !(r.min..=r.max).contains(&v)) {
+            let why = format!(
                 "{} is outside its range, {} (docs/task-files.md, \"Ranges\")",
                 num(v),
-                describe(&range)
-            ),
-        )),
-    }
+                describe(range)
+            );
+            found = Some((key.to_owned(), why));
+        }
+    });
+    found
 }
 
 /// "0 to 600 s".

@@ -544,7 +544,9 @@ fn a_calibration_files_errors_name_the_file_and_its_key() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.starts_with("cal.toml: environment.sim.armature_scale[3]: 20 is outside its physical range, 0 to 10"),
+        e.starts_with(
+            "cal.toml: environment.sim.armature_scale[3]: 20 is outside its range, 0 to 10"
+        ),
         "{e}"
     );
     let unconverged = "[fit]\nended = \"iteration_limit\"\niterations = 30\n[environment.sim]\ntorque_lag_s = 0.002\n";

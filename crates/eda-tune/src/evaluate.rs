@@ -141,10 +141,14 @@ impl Problem {
         for (v, x) in self.vary.iter().zip(values) {
             metrics.insert(v.key.to_string(), *x);
         }
-        let status = match self.prepare(values) {
-            _ if self.stopped() => Status::Interrupted,
-            Err(e) => Status::Invalid(e),
-            Ok(mut task) => self.run(&mut task, &mut metrics),
+        // a stopped sweep skips the candidate before preparing it (parsed, validated, built)
+        let status = if self.stopped() {
+            Status::Interrupted
+        } else {
+            match self.prepare(values) {
+                Err(e) => Status::Invalid(e),
+                Ok(mut task) => self.run(&mut task, &mut metrics),
+            }
         };
         let objectives = self
             .objectives

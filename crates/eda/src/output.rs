@@ -29,7 +29,6 @@ impl FileId {
         #[cfg(unix)]
         {
             use std::os::unix::fs::MetadataExt;
-            let _ = &meta;
             Some(Self {
                 dev_ino: (meta.dev(), meta.ino()),
             })
@@ -68,18 +67,21 @@ impl Inputs {
     /// Add the file at `path`, when there is one.
     pub fn add(&mut self, path: &Path) {
         if let Some(id) = FileId::of(path) {
-            if !self.files.iter().any(|(f, _)| *f == id) {
-                self.files.push((id, path.to_owned()));
-            }
+            self.insert(id, path);
         }
     }
 
     /// Add every input of `other`.
     pub fn extend(&mut self, other: &Inputs) {
         for (id, path) in &other.files {
-            if !self.files.iter().any(|(f, _)| f == id) {
-                self.files.push((id.clone(), path.clone()));
-            }
+            self.insert(id.clone(), path);
+        }
+    }
+
+    /// Keep `id` (named `path`) unless a file of that identity is kept already.
+    fn insert(&mut self, id: FileId, path: &Path) {
+        if !self.files.iter().any(|(f, _)| *f == id) {
+            self.files.push((id, path.to_owned()));
         }
     }
 

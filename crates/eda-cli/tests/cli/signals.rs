@@ -102,10 +102,11 @@ fn tune_keeps_its_evaluations_and_front_when_stopped() {
             "--objective",
             "min:rest.tracking_rms_m",
             "--budget",
-            "400",
+            "4000",
             "--out",
             out.to_str().unwrap(),
         ];
+        // 4 000 candidates take some 30 s here: the signal comes in the middle of the sweep
         let (code, took, err) = signalled(&args, signal, 2.5);
         eprintln!("NOTICE: tune stopped {took:.3} s after {signal}");
         assert_eq!(code, Some(code_of(signal)), "{signal}: {err}");
@@ -116,7 +117,7 @@ fn tune_keeps_its_evaluations_and_front_when_stopped() {
         );
         let rows = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
         let n = rows.lines().count() - 1;
-        assert!((1..400).contains(&n), "{signal}: {n} evaluations");
+        assert!((1..4000).contains(&n), "{signal}: {n} evaluations");
         assert!(
             !rows.contains("interrupted"),
             "no stopped candidate is kept"
@@ -224,7 +225,9 @@ fn sim_robot_check_and_sensitivity_stop_at_once() {
             "-INT",
         ),
     ] {
-        let (code, took, err) = signalled(&args, signal, 1.0);
+        // 0.3 s in: the check of a 500 s task takes about 1 s here, and a command with
+        // nothing to keep ends at once at any stage
+        let (code, took, err) = signalled(&args, signal, 0.3);
         eprintln!("NOTICE: {} stopped {took:.3} s after {signal}", args[0]);
         assert_eq!(code, Some(code_of(signal)), "{args:?} {signal}: {err}");
         assert!(took < SLACK_S, "{args:?}: {took} s");

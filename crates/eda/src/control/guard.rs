@@ -107,6 +107,18 @@ impl<R: Robot> Guarded<R> {
         })
     }
 
+    /// Start anew around the same robot (its state set by the caller): no fault, no torque
+    /// sent, no previous reading, the counters at zero.
+    pub fn restart(&mut self) {
+        self.last_sent.fill(0.0);
+        self.previous_q.fill(0.0);
+        self.previous_time = 0.0;
+        self.has_previous = false;
+        self.fault = None;
+        self.saturations = 0;
+        self.excursions = 0;
+    }
+
     /// The wrapped robot.
     pub fn inner(&self) -> &R {
         &self.inner
