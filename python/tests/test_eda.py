@@ -289,3 +289,20 @@ def test_a_controller_follows_a_trajectory_summed_in_numpy():
     np.testing.assert_allclose(tau, J[:3].T @ (800 * ((x1 + xc)[100] - pose[:3, 3])), atol=1e-6)
     with pytest.raises(eda.EdaError, match="p0"):
         c.add_position("flange", np.eye(3), np.eye(3))
+
+
+def test_the_extension_is_built_for_the_stable_abi():
+    """One wheel serves every CPython from 3.9 (pyo3's abi3-py39): the extension is named for the
+    stable ABI, not for this interpreter."""
+    import sys
+    import sysconfig
+
+    import eda._eda as ext
+
+    name = pathlib.Path(ext.__file__).name
+    if sys.platform.startswith("win"):
+        assert name.endswith(".pyd"), name
+    else:
+        assert name.endswith(".abi3.so"), name
+        # not the interpreter's own suffix (cpython-311-x86_64-linux-gnu.so here)
+        assert not name.endswith(sysconfig.get_config_var("EXT_SUFFIX")), name
