@@ -108,8 +108,14 @@ impl Task {
         let run = py
             .allow_threads(|| eda_sim::run_task(task, &TaskOptions::scaled(time_scale)))
             .map_err(err)?;
-        let record = run.record(task.spec(), start.elapsed().as_secs_f64());
-        Ok(Run { run, record })
+        let wall_s = start.elapsed().as_secs_f64();
+        let record = run.record(task.spec(), wall_s);
+        Ok(Run {
+            run,
+            record,
+            spec: task.spec().clone(),
+            wall_s,
+        })
     }
 }
 
@@ -118,6 +124,10 @@ impl Task {
 pub struct Run {
     run: eda_task::TaskRun,
     record: eda_task::RunRecord,
+    /// The task it ran (its name, its inputs, what its record and figures read).
+    spec: TaskSpec,
+    /// Its wall-clock time (s).
+    wall_s: f64,
 }
 
 impl Run {
@@ -252,6 +262,44 @@ impl Run {
     #[getter]
     fn p<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
         self.xyz(py, "p", "_m")
+    }
+
+    /// Write the run's files into `dir`/<task name>, as `eda run TASK --out dir --report
+    /// REPORT` does: `log.csv`, `record.json`, `metrics.json`, and by `report` ("none",
+    /// "figures" or "full") the figures (SVG) and `report.html`. Returns the run's folder.
+    /// Refused: a folder there that eda did not make and that is not empty, a link, or one that
+    /// holds the task's own files; a folder of an earlier run is replaced.
+    #[pyo3(signature = (dir, report = "full"))]
+    fn save(
+        &self,
+        py: Python<'_>,
+        dir: std::path::PathBuf,
+        report: &str,
+    ) -> PyResult<std::path::PathBuf> {
+        use eda_report::files::Level;
+        let level = match report {
+            "none" => Level::None,
+            "figures" => Level::Figures,
+            "full" => Level::Full,
+            other => {
+                return Err(err(format!(
+                    "report '{other}' is not none, figures or full"
+                )))
+            }
+        };
+        let spec = &self.spec;
+        py.allow_threads(|| {
+            let at = eda_task::RunDir::create(&dir, &spec.name, &spec.inputs()).map_err(err)?;
+            eda_report::files::save(spec, &self.run, &at, self.wall_s, level)
+                .map(|saved| saved.dir)
+                .map_err(err)
+        })
+    }
+
+    /// The summary, the checks, the metrics and the key figures, for Jupyter.
+    fn _repr_html_(&self) -> String {
+        let figures = eda_report::figures::task_figures(&self.record, &self.run.log);
+        eda_report::html::notebook(&self.record, &self.run.log, &figures)
     }
 
     /// Its virtual position p0 (m), (N, 3), or None.

@@ -306,3 +306,52 @@ def test_the_extension_is_built_for_the_stable_abi():
         assert name.endswith(".abi3.so"), name
         # not the interpreter's own suffix (cpython-311-x86_64-linux-gnu.so here)
         assert not name.endswith(sysconfig.get_config_var("EXT_SUFFIX")), name
+
+
+def test_a_saved_run_has_the_files_of_eda_run(tmp_path):
+    task = REPO / "tasks/task1_submovements.toml"
+    run = eda.Task.load(task).run(time_scale=0.2)
+    folder = run.save(tmp_path / "py")
+    assert pathlib.Path(folder) == tmp_path / "py" / "task1-submovements"
+    subprocess.run([eda_cli(), "run", str(task), "--time-scale", "0.2", "--out", str(tmp_path / "cli")], check=True, capture_output=True)
+    cli = tmp_path / "cli" / "task1-submovements"
+    names = sorted(p.name for p in cli.iterdir())
+    assert sorted(p.name for p in pathlib.Path(folder).iterdir()) == names
+    assert {"log.csv", "record.json", "metrics.json", "report.html", "path.svg", ".eda-run"} <= set(names)
+    # the same run: the same log to the byte, the same outcome
+    assert (cli / "log.csv").read_bytes() == (pathlib.Path(folder) / "log.csv").read_bytes()
+    outcomes = [json.loads((f / "metrics.json").read_text()) for f in (cli, pathlib.Path(folder))]
+    for o in outcomes:  # the wall-clock time is each run's own
+        assert o.pop("wall_time_s") > 0 and o.pop("faster_than_real_time") > 0
+    assert outcomes[0] == outcomes[1]
+    page = (pathlib.Path(folder) / "report.html").read_text()
+    assert "task1-submovements" in page and "checks pass" in page
+    # saved again: replaced; with less: the figures of the earlier save stay, the log is new
+    assert run.save(tmp_path / "py", report="none") == folder
+    # refusals: a folder that is not eda's, one that holds the task, a report level unknown
+    theirs = tmp_path / "theirs" / "task1-submovements"
+    theirs.mkdir(parents=True)
+    (theirs / "notes.txt").write_text("mine")
+    with pytest.raises(eda.EdaError, match="not a run folder of eda's"):
+        run.save(tmp_path / "theirs")
+    assert (theirs / "notes.txt").read_text() == "mine" and not (theirs / "log.csv").exists()
+    home = tmp_path / "home" / "task1-submovements"
+    home.mkdir(parents=True)
+    (home / ".eda-run").write_text("")
+    shutil.copy(task, home / "task.toml")
+    inside = eda.Task.load(home / "task.toml").run(time_scale=0.05)
+    with pytest.raises(eda.EdaError, match="which this run reads"):
+        inside.save(tmp_path / "home")
+    with pytest.raises(eda.EdaError, match="report 'all' is not none, figures or full"):
+        run.save(tmp_path / "py", report="all")
+
+
+def test_a_run_shows_its_summary_and_key_figures_in_a_notebook():
+    run = eda.Task.load(REPO / "tasks/task3_draw_erase.toml").run(time_scale=0.05)
+    html = run._repr_html_()
+    assert html.startswith('<div class="eda-run"><style>.eda-run{')
+    assert "<h3>task3-draw-erase</h3>" in html
+    assert "checks pass" in html and "Metrics" not in html.split("<h3>")[0]
+    # the drawing (the key figure) and the position's time course, not every figure
+    assert html.count("<svg") == 2
+    assert 'title="drawing.svg"' in html and 'title="position.svg"' in html

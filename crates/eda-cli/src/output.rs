@@ -3,14 +3,14 @@
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use eda::output::Inputs;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, RunDir, RunFile, TaskError, TaskRun, TaskSpec};
+use eda_task::{Actuation, RunDir, TaskError, TaskRun, TaskSpec};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::Failure;
@@ -175,18 +175,21 @@ pub enum ReportLevel {
 }
 
 /// What [`write_outputs`] wrote.
-pub struct Written {
-    /// The run's folder.
-    pub dir: PathBuf,
-    /// The run record.
-    pub record: eda_task::RunRecord,
-    /// The key figure's file name, when figures were written.
-    pub thumbnail: Option<String>,
+pub type Written = eda_report::files::Saved;
+
+impl From<ReportLevel> for eda_report::files::Level {
+    fn from(level: ReportLevel) -> Self {
+        match level {
+            ReportLevel::None => Self::None,
+            ReportLevel::Figures => Self::Figures,
+            ReportLevel::Full => Self::Full,
+        }
+    }
 }
 
-/// Write what a run produced into its folder `dir`: the log (first, so that it exists even if
-/// a figure fails; a streamed run wrote its logs as it went), the run record, the outcome
-/// (`metrics.json`), then as `level` says the figures and the report.
+/// Write what a run produced into its folder `dir` ([`eda_report::files::save`]): the logs,
+/// the run record, the outcome (`metrics.json`), then as `level` says the figures and the
+/// report.
 pub fn write_outputs(
     spec: &TaskSpec,
     run: &TaskRun,
@@ -194,47 +197,13 @@ pub fn write_outputs(
     wall_s: f64,
     level: ReportLevel,
 ) -> anyhow::Result<Written> {
-    dir.ensure()
-        .with_context(|| format!("cannot create {}", dir.dir().display()))?;
-    let logs = [
-        (RunFile::Log, Some(&run.log)),
-        (RunFile::ApproachLog, run.approach_log.as_ref()),
-        (RunFile::HoldLog, run.hold_log.as_ref()),
-    ];
-    for (file, log) in logs {
-        let path = dir.path(file);
-        let (Some(log), false) = (log, path.exists()) else {
-            continue;
-        };
-        let handle = eda::output::create_fresh(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        log.write_csv(std::io::BufWriter::new(handle))
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    let record = run.record(spec, wall_s);
-    dir.write_json(RunFile::Record, &record, false)
-        .context("writing record.json")?;
-    dir.write_json(RunFile::Metrics, &record.outcome, true)
-        .context("writing metrics.json")?;
-    let written = |thumbnail| Written {
-        dir: dir.dir().to_path_buf(),
-        record: record.clone(),
-        thumbnail,
-    };
-    if level == ReportLevel::None {
-        return Ok(written(None));
-    }
-    let figures = eda_report::figures::task_figures(&record, &run.log);
-    for (name, svg) in &figures {
-        dir.write_file(name, svg.as_bytes())
-            .with_context(|| format!("writing {}", dir.figure(name).display()))?;
-    }
-    if level == ReportLevel::Full {
-        let page = eda_report::html::report(&record, &run.log, &run.replay, &figures);
-        dir.write(RunFile::Report, page.as_bytes())
-            .context("writing report.html")?;
-    }
-    Ok(written(eda_report::html::key_figure(&figures)))
+    Ok(eda_report::files::save(
+        spec,
+        run,
+        dir,
+        wall_s,
+        level.into(),
+    )?)
 }
 
 /// The headline figures of each phase, one line each.

@@ -96,28 +96,29 @@ fn checks_line(record: &RunRecord) -> String {
     }
 }
 
-/// The report page of a run: its record, its log, the replay frames and its figures.
-pub fn report(
-    record: &RunRecord,
-    log: &Log,
-    replay: &Replay,
-    figures: &[(String, String)],
-) -> String {
-    let mut h = String::new();
-    let title = escape(&record.outcome.task);
+/// The summary box of a run: what the task is, how the run ended, its checks.
+fn summary(record: &RunRecord, log: &Log, h: &mut String) {
     let _ = write!(
         h,
-        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>{STYLE}</style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n<div class=\"summary\"><p>{}</p>\n<p>Robot {}, {} actuation; {}.</p>\n",
+        "<div class=\"summary\"><p>{}</p>\n<p>Robot {}, {} actuation; {}.</p>\n",
         escape(&record.description),
         escape(&record.robot),
-        serde_json::to_value(record.outcome.actuation).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+        serde_json::to_value(record.outcome.actuation)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default(),
         status(record, log)
     );
     if !record.outcome.checks.is_empty() {
         let _ = writeln!(h, "<p><b>{}</b></p>", checks_line(record));
-        check_rows(&record.outcome.checks, &mut h);
+        check_rows(&record.outcome.checks, h);
     }
-    h.push_str("</div>\n<h2>Metrics by phase</h2>\n<div class=\"phases\">\n");
+    h.push_str("</div>\n");
+}
+
+/// Each phase's metrics with their labels and units, the phases side by side.
+fn metrics(record: &RunRecord, h: &mut String) {
+    h.push_str("<div class=\"phases\">\n");
     for (p, outcome) in record.phases.iter().zip(&record.outcome.phases) {
         let tool = p
             .tool
@@ -145,7 +146,26 @@ pub fn report(
         }
         h.push_str("</table></div>\n");
     }
-    h.push_str("</div>\n<h2>Figures</h2>\n");
+    h.push_str("</div>\n");
+}
+
+/// The report page of a run: its record, its log, the replay frames and its figures.
+pub fn report(
+    record: &RunRecord,
+    log: &Log,
+    replay: &Replay,
+    figures: &[(String, String)],
+) -> String {
+    let mut h = String::new();
+    let title = escape(&record.outcome.task);
+    let _ = write!(
+        h,
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>eda: {title}</title>\n<style>{STYLE}</style></head>\n<body data-status=\"loading\" data-errors=\"0\">\n<h1>{title}</h1>\n"
+    );
+    summary(record, log, &mut h);
+    h.push_str("<h2>Metrics by phase</h2>\n");
+    metrics(record, &mut h);
+    h.push_str("<h2>Figures</h2>\n");
     for (name, svg) in figures {
         let _ = writeln!(
             h,
@@ -170,6 +190,51 @@ pub fn report(
         "<script>\nconst REPLAY = {};\n{REPLAY_JS}</script>\n</body></html>\n",
         replay_json(record, log, replay)
     );
+    h
+}
+
+/// The report's style with every rule inside `.eda-run` (`body` becomes the element itself),
+/// so that a page embedding the fragment keeps its own style.
+fn scoped_style() -> String {
+    STYLE
+        .split_inclusive('}')
+        .map(|rule| {
+            let (selectors, declarations) = rule.split_once('{').unwrap_or((rule, ""));
+            let scoped: Vec<String> = selectors
+                .split(',')
+                .map(|sel| match sel.trim() {
+                    "body" => ".eda-run".to_owned(),
+                    sel => format!(".eda-run {sel}"),
+                })
+                .collect();
+            format!("{}{{{declarations}", scoped.join(","))
+        })
+        .collect()
+}
+
+/// A run as a fragment for a notebook (Jupyter's `_repr_html_` of `eda.Run`): its title, the
+/// summary with its checks, the metrics by phase, and the key figures (the key figure of
+/// [`key_figure`] and the position's time course), styled within its own element.
+pub fn notebook(record: &RunRecord, log: &Log, figures: &[(String, String)]) -> String {
+    let mut h = format!(
+        "<div class=\"eda-run\"><style>{}</style>\n<h3>{}</h3>\n",
+        scoped_style(),
+        escape(&record.outcome.task)
+    );
+    summary(record, log, &mut h);
+    metrics(record, &mut h);
+    let key = key_figure(figures);
+    let shown = figures
+        .iter()
+        .filter(|(name, _)| Some(name) == key.as_ref() || name == "position.svg");
+    for (name, svg) in shown {
+        let _ = writeln!(
+            h,
+            "<div class=\"fig\" title=\"{}\">{svg}</div>",
+            escape(name)
+        );
+    }
+    h.push_str("</div>\n");
     h
 }
 
@@ -447,3 +512,23 @@ window.addEventListener('error', () => { document.body.dataset.errors = String(N
   requestAnimationFrame(tick);
 })();
 "#;
+
+#[cfg(test)]
+mod tests {
+    /// Every rule of the notebook's style applies inside `.eda-run` only: a notebook's own
+    /// tables, bodies and figures keep their look.
+    #[test]
+    fn the_notebook_style_is_scoped_to_its_element() {
+        let style = super::scoped_style();
+        let rules: Vec<&str> = style.split_inclusive('}').collect();
+        assert_eq!(rules.len(), super::STYLE.matches('}').count());
+        for rule in rules {
+            let selectors = rule.split_once('{').expect("a rule").0;
+            for sel in selectors.split(',') {
+                assert!(sel.starts_with(".eda-run"), "{sel} in {rule}");
+            }
+        }
+        assert!(style.contains(".eda-run{font-family"));
+        assert!(style.contains(".eda-run td.k{"));
+    }
+}

@@ -186,6 +186,14 @@ class Run:
     p: Optional[Array]
     """(N, 3) the first position element's frame position; p0 its virtual position."""
     p0: Optional[Array]
+    def save(self, dir: Path, report: str = "full") -> PathLike:
+        """Write log.csv, record.json, metrics.json and, by ``report`` ("none", "figures",
+        "full"), the figures and report.html into ``dir/<task name>``, as ``eda run --out dir``;
+        returns that folder."""
+        ...
+    def _repr_html_(self) -> str:
+        """The summary, checks, metrics and key figures (Jupyter)."""
+        ...
 
 class SimState:
     """The simulated arm after a step: exact q and q̇ (no sensor noise)."""
