@@ -57,33 +57,34 @@ fn gain(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<DMatrix<f64>> 
     }
 }
 
-/// Trajectory terms from Python: a list of dicts (or one dict), or TOML text of the list as a
-/// task file's `trajectory = …` gives it. Errors name the argument and the term.
-fn terms_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<eda_task::schema::TermSpec>> {
+/// A task-file fragment from Python, for the argument `name`: a dict (a list of them when
+/// `list`; one dict is then a list of one), or TOML text of the value as a task file gives
+/// it after `name = `. Errors name the argument and the key.
+fn fragment<T: serde::de::DeserializeOwned>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    list: bool,
+) -> PyResult<T> {
     #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Terms {
-        trajectory: Vec<eda_task::schema::TermSpec>,
+    struct Doc<T> {
+        value: T,
     }
     if let Ok(text) = obj.extract::<String>() {
-        let doc = format!("trajectory = {text}");
-        return toml::from_str::<Terms>(&doc)
-            .map(|t| t.trajectory)
-            .map_err(|e| err(format!("trajectory: {}", e.message())));
+        return toml::from_str::<Doc<T>>(&format!("value = {text}"))
+            .map(|d| d.value)
+            .map_err(|e| err(format!("{name}: {}", e.message())));
     }
+    let what = if list { "a list of dicts" } else { "a dict" };
     let json = obj.py().import("json")?;
     let text: String = json
         .call_method1("dumps", (obj,))
         .map_err(|e| {
-            pyo3::exceptions::PyTypeError::new_err(format!(
-                "trajectory: give a list of terms (dicts) or TOML text: {e}"
-            ))
+            pyo3::exceptions::PyTypeError::new_err(format!("{name}: give {what} or TOML text: {e}"))
         })?
         .extract()?;
-    let one = obj.is_instance_of::<pyo3::types::PyDict>();
+    let one = list && obj.is_instance_of::<pyo3::types::PyDict>();
     let text = if one { format!("[{text}]") } else { text };
-    serde_json::from_str::<Vec<eda_task::schema::TermSpec>>(&text)
-        .map_err(|e| err(format!("trajectory: {e}")))
+    serde_json::from_str::<T>(&text).map_err(|e| err(format!("{name}: {e}")))
 }
 
 /// A 3×3 gain ([`gain`]).
@@ -161,9 +162,9 @@ impl Controller {
         let given = (p0, times, positions, trajectory);
         let x0 = match given {
             (None, None, None, Some(terms)) => {
-                let terms = terms_of(terms)?;
+                let terms = fragment(terms, "trajectory", true)?;
                 let dir = base_dir.unwrap_or_else(|| ".".into());
-                eda_task::build::trajectory_from_terms(terms, "trajectory", &dir, period_s)
+                eda_task::fragments::trajectory_from_terms(terms, "trajectory", &dir, period_s)
                     .map_err(err)?
             }
             (Some(p), None, None, None) if p.iter().all(|x| x.is_finite()) => {
@@ -196,9 +197,12 @@ impl Controller {
         Ok(())
     }
 
-    /// J_rᵀ [K R Log(Rᵀ R0) − B ω] on `frame`, R0 (3×3, a rotation) held; K (N·m/rad),
-    /// B (N·m·s/rad), each a number, a list of 3 (a diagonal) or a 3×3 matrix.
-    #[pyo3(signature = (frame, k, b, r0, damping_mode = "absolute"))]
+    /// J_rᵀ [K R Log(Rᵀ R0) − B ω] on `frame`, R0 (3×3, a rotation) held, or turning from it
+    /// as a task file's `turn` gives it (a dict or TOML text: `{"to_rpy_rad": [r, p, y],
+    /// "start_s": …, "duration_s": …}`, or `to_matrix`, `to_quaternion`; a minimum-jerk turn
+    /// on SO(3)); K (N·m/rad), B (N·m·s/rad), each a number, a list of 3 (a diagonal) or a
+    /// 3×3 matrix.
+    #[pyo3(signature = (frame, k, b, r0, damping_mode = "absolute", turn = None))]
     fn add_orientation(
         &mut self,
         frame: &str,
@@ -206,6 +210,7 @@ impl Controller {
         b: &Bound<'_, PyAny>,
         r0: PyArrayLike2<'_, f64, AllowTypeChange>,
         damping_mode: &str,
+        turn: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let f = self.c.model().frame_id(frame).map_err(err)?;
         let r = matrix3(&r0, "R0")?;
@@ -216,15 +221,45 @@ impl Controller {
         let (k, b) = (gain3(k, "K")?, gain3(b, "B")?);
         bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
         bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        let reference = match turn {
+            None => OrientationReference::Constant(r0),
+            Some(t) => {
+                let t = fragment(t, "turn", false)?;
+                eda_task::fragments::orientation_from_turn(r0, t, "turn").map_err(err)?
+            }
+        };
         self.c
-            .add_orientation(
-                f,
-                k,
-                b,
-                mode(damping_mode)?,
-                OrientationReference::Constant(r0),
-            )
+            .add_orientation(f, k, b, mode(damping_mode)?, reference)
             .map_err(err)?;
+        Ok(())
+    }
+
+    /// A joint impedance K (q0 − q) + B (q̇0 − q̇), K (N·m/rad) and B (N·m·s/rad) each a
+    /// number, a list of n or an n×n matrix; q0 starts at `q0` (rad) and follows a task file's
+    /// joint submovements `moves` (a list of dicts or TOML text: `{"start_s": …, "duration_s":
+    /// …, "amplitude_rad": [...]}` a displacement, or `"to_rad"` a goal), each checked within
+    /// the joint limits.
+    #[pyo3(signature = (k, b, q0, moves = None))]
+    fn add_joint_impedance(
+        &mut self,
+        k: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        q0: PyArrayLike1<'_, f64, AllowTypeChange>,
+        moves: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let n = self.c.model().dof();
+        let q0 = vector(&q0, n, "q0")?;
+        let moves = match moves {
+            Some(m) => fragment(m, "moves", true)?,
+            None => Vec::new(),
+        };
+        let refs =
+            eda_task::fragments::joint_references_from_moves(self.c.model(), &q0, moves, "moves")
+                .map_err(err)?;
+        let (k, b) = (gain(k, n, "K")?, gain(b, n, "B")?);
+        bounded(k.as_slice(), MAX_STIFFNESS.1, "N·m/rad", "K")?;
+        bounded(b.as_slice(), MAX_DAMPING.1, "N·m·s/rad", "B")?;
+        self.c.add_joint_impedance(k, b, refs).map_err(err)?;
         Ok(())
     }
 

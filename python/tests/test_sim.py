@@ -188,3 +188,59 @@ def test_trajectory_terms_from_python_are_the_task_files():
         c.add_position("flange", 800.0, 80.0, trajectory=[TERMS[0], dict(TERMS[1], duration_s=1e300)])
     with pytest.raises(eda.EdaError, match="give one of"):
         c.add_position("flange", 800.0, 80.0, p0=P0, trajectory=TERMS)
+
+
+TURN = {"to_rpy_rad": [0.15, 3.0, 0.1], "start_s": 0.1, "duration_s": 0.5}
+MOVES = [{"start_s": 0.05, "duration_s": 0.4, "amplitude_rad": [0.0, 0.0, 0.1, 0.0, -0.1, 0.0, 0.05]},
+         {"start_s": 0.5, "duration_s": 0.3, "to_rad": [0.0, 0.6, 0.05, -1.4, -0.05, 1.14, 0.1]}]
+
+
+def test_a_turn_and_joint_moves_from_python_are_the_task_files():
+    # the task file's orientation turn and joint-impedance moves, given to add_orientation and
+    # add_joint_impedance as dicts and as TOML text: the same run to 1e-12
+    text = TASK.replace('matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]',
+                        'matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]\n'
+                        'turn = { to_rpy_rad = [0.15, 3.0, 0.1], start_s = 0.1, duration_s = 0.5 }\n'
+                        '[[phases.joint_impedance]]\nstiffness = 20.0\ndamping = 2.0\nmoves = ['
+                        '{ start_s = 0.05, duration_s = 0.4, amplitude_rad = [0.0, 0.0, 0.1, 0.0, -0.1, 0.0, 0.05] }, '
+                        '{ start_s = 0.5, duration_s = 0.3, to_rad = [0.0, 0.6, 0.05, -1.4, -0.05, 1.14, 0.1] }]')
+    assert "turn" in text and "joint_impedance" in text
+    task = eda.Task.from_toml(text)
+    run = task.run()
+    assert run.status == "completed", run.fault
+    logged = np.column_stack([run.log[f"q{i}_rad"] for i in range(1, 8)])
+    turn_toml = "{ to_rpy_rad = [0.15, 3.0, 0.1], start_s = 0.1, duration_s = 0.5 }"
+    moves_toml = text.split("moves = ")[1].split("\n")[0]
+    for turn, moves in ((TURN, MOVES), (turn_toml, moves_toml)):
+        sim, c = eda.Sim(task), eda.Controller(task.model)
+        c.add_joint_damping([1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
+        c.add_position("flange", [800.0, 800.0, 400.0], 80.0, p0=P0)
+        c.add_orientation("flange", 50.0, 5.0, R0, turn=turn)
+        c.add_joint_impedance(20.0, 2.0, sim.read()[1], moves=moves)
+        qs = []
+        for _ in range(len(logged)):
+            t, q, qd = sim.read()
+            qs.append(q)
+            sim.step(c.step(t, q, qd))
+        np.testing.assert_allclose(np.array(qs), logged, rtol=0, atol=1e-12)
+    # the turn and the moves moved the arm: not the run without them
+    plain = np.column_stack([eda.Task.from_toml(TASK).run().log[f"q{i}_rad"] for i in range(1, 8)])
+    assert np.abs(plain - logged).max() > 0.01
+    # errors name the argument and the key, as a task file's name the key
+    c = eda.Controller(task.model)
+    with pytest.raises(eda.EdaError, match=r"turn.duration_s: 1e300 is outside"):
+        c.add_orientation("flange", 50.0, 5.0, R0, turn=dict(TURN, duration_s=1e300))
+    with pytest.raises(eda.EdaError, match="turn: unknown field `to_rpy`"):
+        c.add_orientation("flange", 50.0, 5.0, R0, turn={"to_rpy": [0, 0, 0], "start_s": 0, "duration_s": 1})
+    with pytest.raises(eda.EdaError, match="give the goal"):
+        c.add_orientation("flange", 50.0, 5.0, R0, turn={"start_s": 0.0, "duration_s": 1.0})
+    with pytest.raises(eda.EdaError, match=r"moves\[1\].to_rad: joint 4 at -3"):
+        c.add_joint_impedance(20.0, 2.0, Q0, moves=[MOVES[0], dict(MOVES[1], to_rad=[0, 0, 0, -3.0, 0, 0, 0])])
+    with pytest.raises(eda.EdaError, match=r"moves\[0\].amplitude_rad.*outside its limits"):
+        c.add_joint_impedance(20.0, 2.0, Q0, moves=[dict(MOVES[0], amplitude_rad=[0, 0, 0, 0, 0, 0, 4.0])])
+    with pytest.raises(eda.EdaError, match=r"moves\[0\].amplitude_rad: has 3 entries, expected 7"):
+        c.add_joint_impedance(20.0, 2.0, Q0, moves=[dict(MOVES[0], amplitude_rad=[0, 0, 0])])
+    with pytest.raises(eda.EdaError, match="q0: joint 2 at 3"):
+        c.add_joint_impedance(20.0, 2.0, [0, 3.0, 0, 0, 0, 0, 0])
+    with pytest.raises(TypeError, match="moves: give a list of dicts or TOML text"):
+        c.add_joint_impedance(20.0, 2.0, Q0, moves=[object()])

@@ -406,7 +406,7 @@ fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskErr
 /// Each displacement move (`amplitude_rad`) of a joint impedance ends inside the joint limits,
 /// from where the phase starts (a `to_rad` goal is checked as it is given), unless a barrier
 /// or policy `warn` handles a joint at its limit.
-fn moves_within_limits(
+pub(crate) fn moves_within_limits(
     spec: &TaskSpec,
     model: &Model,
     key: &str,
@@ -442,54 +442,4 @@ fn moves_within_limits(
         }
     }
     Ok(())
-}
-
-/// A virtual trajectory from terms as a task file gives them (a library's or Python's
-/// `add_position(…, trajectory=…)`): checked as a task file's terms are (every number finite
-/// and within its key's range, a trajectory that places p0, a DMP's sizes), relative paths
-/// against `base_dir`, DMP terms learned and rolled out at `period_s`. Errors name `origin`
-/// and the term (`trajectory[1].duration_s`).
-pub fn trajectory_from_terms(
-    terms: Vec<TermSpec>,
-    origin: &str,
-    base_dir: &std::path::Path,
-    period_s: f64,
-) -> Result<VirtualTrajectory<3>, TaskError> {
-    // the terms inside a one-phase task, so that every check of a task file applies
-    let template = "name = \"terms\"\n[robot]\ninitial_q_rad = []\n[[phases]]\nname = \"terms\"\nduration_s = 1.0\n[[phases.position]]\nframe = \"tip\"\nstiffness = 0.0\ndamping = 0.0\n";
-    let mut spec = TaskSpec::from_toml(template, origin)?;
-    spec.base_dir = base_dir.to_path_buf();
-    spec.control_period_s = period_s;
-    spec.phases[0].position[0].trajectory = terms;
-    let renamed = |e: TaskError| match e {
-        TaskError::Invalid { path, key, message } => TaskError::Invalid {
-            path,
-            key: key.replace("phases[0].position[0].", ""),
-            message,
-        },
-        other => other,
-    };
-    let terms = &spec.phases[0].position[0].trajectory;
-    for (k, term) in terms.iter().enumerate() {
-        let key = format!("phases[0].position[0].trajectory[{k}]");
-        crate::validate::check_term(&spec, &key, term).map_err(renamed)?;
-    }
-    crate::ranges::check(&spec).map_err(renamed)?;
-    if !terms.iter().any(TermSpec::places) {
-        return Err(TaskError::Invalid {
-            path: origin.to_owned(),
-            key: "trajectory".into(),
-            message: "no term places the virtual position (a constant, a submovement with from_m, a dmp or a sampled file): of displacements alone it would start at the world origin".into(),
-        });
-    }
-    let mut cache = TaskCache::default();
-    build_trajectory(
-        &spec,
-        "trajectory",
-        terms,
-        period_s,
-        &mut Vec::new(),
-        &mut cache,
-    )
-    .map_err(renamed)
 }

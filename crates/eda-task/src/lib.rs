@@ -50,6 +50,7 @@
 pub mod build;
 pub mod calibration;
 mod dmp_term;
+pub mod fragments;
 pub mod goals;
 pub mod load;
 pub mod log_metrics;

@@ -146,7 +146,19 @@ class Controller:
         b: Union[float, ArrayLike],
         r0: ArrayLike,
         damping_mode: str = "absolute",
-    ) -> None: ...
+        turn: Optional[Union[str, dict]] = None,
+    ) -> None:
+        """An orientation impedance held at R0, or turning from it as a task file's `turn`
+        (a dict or TOML text: to_rpy_rad / to_matrix / to_quaternion, start_s, duration_s)."""
+    def add_joint_impedance(
+        self,
+        k: Union[float, ArrayLike],
+        b: Union[float, ArrayLike],
+        q0: ArrayLike,
+        moves: Optional[Union[str, dict, list[dict]]] = None,
+    ) -> None:
+        """A joint impedance from q0 with a task file's joint submovements (amplitude_rad or
+        to_rad, start_s, duration_s), each checked within the joint limits."""
     def add_null_space_posture(
         self, frame: str, k: Union[float, ArrayLike], b: Union[float, ArrayLike], posture: ArrayLike
     ) -> None: ...
