@@ -91,10 +91,25 @@ pub struct Sim {
     t0: f64,
     tool: FrameId,
     data: Data,
+    /// A task's tools and phases, to mount a phase's tool; None for a bare arm.
+    scene: Option<Scene>,
+}
+
+/// What `Sim.mount` needs of a task: its world (tools and their contact geometry), and per
+/// phase its name, its spec and the frame whose position the state reports.
+struct Scene {
+    world: eda_sim::SimWorld,
+    phases: Vec<(eda_task::schema::PhaseSpec, FrameId)>,
 }
 
 impl Sim {
-    fn build(sim: SimRobot, limits: Limits, alpha: f64, tool: FrameId) -> PyResult<Self> {
+    fn build(
+        sim: SimRobot,
+        limits: Limits,
+        alpha: f64,
+        tool: FrameId,
+        scene: Option<Scene>,
+    ) -> PyResult<Self> {
         let n = sim.dof();
         let estimator = VelocityEstimator::new(n, sim.period_s(), alpha).map_err(err)?;
         let data = Data::new(sim.model());
@@ -106,6 +121,7 @@ impl Sim {
             state: RobotState::new(n),
             tool,
             data,
+            scene,
             robot: Guarded::new(sim, limits).map_err(err)?,
         })
     }
@@ -169,12 +185,24 @@ impl Sim {
                     position_policy: spec.robot.joint_limits.policy,
                     ..Limits::from_model(prepared.model())
                 };
-                let tool = spec.phases[0]
-                    .position
-                    .first()
-                    .and_then(|p| prepared.model().frame_id(&p.frame).ok())
-                    .unwrap_or_else(|| prepared.model().tip());
-                Self::build(sim, limits, spec.velocity_filter_alpha, tool)
+                let model = prepared.model();
+                let phases: Vec<_> = spec
+                    .phases
+                    .iter()
+                    .map(|p| {
+                        let frame = p
+                            .position
+                            .first()
+                            .and_then(|e| model.frame_id(&e.frame).ok());
+                        (p.clone(), frame.unwrap_or_else(|| model.tip()))
+                    })
+                    .collect();
+                let scene = Scene {
+                    world: eda_sim::SimWorld::new(spec, model),
+                    phases,
+                };
+                let tool = scene.phases[0].1;
+                Self::build(sim, limits, spec.velocity_filter_alpha, tool, Some(scene))
             }
             Source::Model(model) => {
                 let model = model.model.clone();
@@ -185,13 +213,14 @@ impl Sim {
                 let (tip, limits) = (model.tip(), Limits::from_model(&model));
                 let config = SimConfig::with_period(period_s);
                 let sim = SimRobot::new(model, &q, config).map_err(err)?;
-                Self::build(sim, limits, velocity_filter_alpha, tip)
+                Self::build(sim, limits, velocity_filter_alpha, tip, None)
             }
         }
     }
 
     /// Start again at `q` and `qd` (default: where the simulator started; rad, rad/s): the
-    /// time since reset, the velocity estimate and the drives' history start anew.
+    /// time since reset, the velocity estimate and the drives' history start anew, the canvas
+    /// is blank and the first phase's tool mounted.
     #[pyo3(signature = (q = None, qd = None))]
     fn reset(
         &mut self,
@@ -224,6 +253,15 @@ impl Sim {
         sim.set_state(&q, &qd);
         sim.reset_drives();
         self.t0 = sim.time_s();
+        // the canvas blank and the first phase's tool mounted, as at the start
+        if let Some(config) = sim.canvas().map(|c| c.config().clone()) {
+            sim.set_canvas(config).map_err(err)?;
+        }
+        if let Some(scene) = &self.scene {
+            let (spec, frame) = &scene.phases[0];
+            scene.world.mount(sim, spec);
+            self.tool = *frame;
+        }
         self.estimator = VelocityEstimator::new(n, sim.period_s(), self.alpha).map_err(err)?;
         Ok(())
     }
@@ -251,6 +289,62 @@ impl Sim {
             .command(&tau)
             .map_err(|f| err(format!("the simulated arm stopped: {f}")))?;
         Ok(self.snapshot())
+    }
+
+    /// Mount the tool of the task's phase `phase` (its name or index), as eda's run loop does
+    /// when the phase begins: its contact geometry touches the table (a pen inks, an eraser
+    /// erases), and the state reports the phase's first position element's frame. A phase
+    /// without a tool leaves the flange bare.
+    fn mount(&mut self, phase: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Some(scene) = &self.scene else {
+            return Err(err(
+                "mount: a Sim of a bare model has no tools (build it from a Task)",
+            ));
+        };
+        let names = || {
+            scene
+                .phases
+                .iter()
+                .map(|(p, _)| format!("'{}'", p.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let index = if let Ok(i) = phase.extract::<usize>() {
+            (i < scene.phases.len()).then_some(i).ok_or_else(|| {
+                err(format!(
+                    "mount: phase {i} is not one of the task's {} phases",
+                    scene.phases.len()
+                ))
+            })?
+        } else if let Ok(name) = phase.extract::<String>() {
+            scene
+                .phases
+                .iter()
+                .position(|(p, _)| p.name == name)
+                .ok_or_else(|| {
+                    err(format!(
+                        "mount: the task has no phase '{name}' (its phases: {})",
+                        names()
+                    ))
+                })?
+        } else {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "mount: give a phase's name (str) or index (int)",
+            ));
+        };
+        let (spec, frame) = &scene.phases[index];
+        scene.world.mount(self.robot.inner_mut(), spec);
+        self.tool = *frame;
+        Ok(())
+    }
+
+    /// The ink on the task's canvas (m, world x and y), (N, 2): one point per inked cell;
+    /// None without a canvas.
+    #[getter]
+    fn ink<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+        let points = self.sim().canvas()?.ink_points();
+        let flat: Vec<f64> = points.iter().flatten().copied().collect();
+        Some(crate::array2(py, points.len(), 2, flat))
     }
 
     /// The state now.

@@ -244,3 +244,120 @@ def test_a_turn_and_joint_moves_from_python_are_the_task_files():
         c.add_joint_impedance(20.0, 2.0, [0, 3.0, 0, 0, 0, 0, 0])
     with pytest.raises(TypeError, match="moves: give a list of dicts or TOML text"):
         c.add_joint_impedance(20.0, 2.0, Q0, moves=[object()])
+
+
+# a pen on the table draws a 6 cm line, then an eraser sweeps back over it; the pen tip
+# starts 2 mm above the table and its virtual position runs 1 cm below it
+DRAW = """
+name = "line"
+control_period_s = 0.001
+[robot]
+initial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 1.14, 0.0]
+[[robot.tools]]
+name = "pen"
+parent = "flange"
+offset_m = [0.0, 0.0, 0.2]
+contact = { kind = "pen" }
+[[robot.tools]]
+name = "eraser"
+parent = "flange"
+offset_m = [0.005, 0.0, 0.2]
+contact = { kind = "eraser", length_m = 0.06, width_m = 0.04, points_x = 5, points_y = 3 }
+[environment.table]
+height_m = 0.212
+[environment.canvas]
+origin_m = [0.45, -0.1]
+size_m = [0.3, 0.2]
+resolution_m = 0.001
+[[phases]]
+name = "draw"
+duration_s = 0.8
+tool = "pen"
+joint_damping = 1.0
+max_start_jump_m = 0.04
+[[phases.position]]
+frame = "pen"
+stiffness = 600.0
+damping = 60.0
+trajectory = [{ type = "constant", position_m = [0.6, 0.0, 0.202] },
+              { type = "submovement", amplitude_m = [-0.06, 0.0, 0.0], start_s = 0.1, duration_s = 0.6 }]
+[[phases.orientation]]
+frame = "pen"
+stiffness = 50.0
+damping = 5.0
+matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
+[[phases]]
+name = "erase"
+duration_s = 0.8
+tool = "eraser"
+joint_damping = 1.0
+max_start_jump_m = 0.04
+[[phases.position]]
+frame = "eraser"
+stiffness = 600.0
+damping = 60.0
+trajectory = [{ type = "constant", position_m = [0.54, 0.0, 0.202] },
+              { type = "submovement", amplitude_m = [0.06, 0.0, 0.0], start_s = 0.1, duration_s = 0.6 }]
+[[phases.orientation]]
+frame = "eraser"
+stiffness = 50.0
+damping = 5.0
+matrix = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
+"""
+
+
+def phase_controller(task, frame, terms):
+    c = eda.Controller(task.model)
+    c.add_joint_damping(1.0)
+    c.add_position(frame, 600.0, 60.0, trajectory=terms)
+    c.add_orientation(frame, 50.0, 5.0, R0)
+    return c
+
+
+def test_a_stepped_pen_inks_the_canvas_as_the_task_run_and_an_eraser_erases_it():
+    task = eda.Task.from_toml(DRAW)
+    run = task.run()
+    assert run.status == "completed", run.fault
+    rows = 800  # the draw phase's ticks
+    logged = np.column_stack([run.log[f"q{i}_rad"] for i in range(1, 8)])[:rows]
+    ink_after_draw = np.array(run.record["ink_after_phase"][0])
+    assert len(ink_after_draw) > 40  # a line of cells of 1 mm
+    sim = eda.Sim(task)
+    assert sim.ink.shape == (0, 2)
+    c = phase_controller(task, "pen", [{"type": "constant", "position_m": [0.6, 0.0, 0.202]},
+                                       {"type": "submovement", "amplitude_m": [-0.06, 0.0, 0.0], "start_s": 0.1, "duration_s": 0.6}])
+    qs = []
+    for _ in range(rows):
+        t, q, qd = sim.read()
+        qs.append(q)
+        state = sim.step(c.step(t, q, qd))
+    np.testing.assert_allclose(np.array(qs), logged, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(sim.ink, ink_after_draw)
+    assert state.contact_force[2] > 1.0
+    # the eraser mounted: the state reports its frame, 5 mm along the flange's x from the pen
+    pen = state.tool_position
+    sim.mount("erase")
+    eraser = task.model.frame_pose(sim.state.q, "eraser")[:3, 3]
+    np.testing.assert_allclose(sim.state.tool_position, eraser, rtol=0, atol=1e-12)
+    assert np.linalg.norm(eraser - pen) == pytest.approx(0.005, abs=1e-9)
+    c = phase_controller(task, "eraser", [{"type": "constant", "position_m": [0.54, 0.0, 0.202]},
+                                          {"type": "submovement", "amplitude_m": [0.06, 0.0, 0.0], "start_s": 0.1, "duration_s": 0.6}])
+    t0 = sim.read()[0]
+    for _ in range(rows):
+        t, q, qd = sim.read()
+        sim.step(c.step(t - t0, q, qd))
+    left = len(sim.ink)
+    assert left < len(ink_after_draw) / 4, (left, len(ink_after_draw))
+    # reset: a blank canvas and the pen again
+    sim.reset()
+    assert sim.ink.shape == (0, 2)
+    np.testing.assert_array_equal(sim.state.tool_position, eda.Sim(task).state.tool_position)
+    with pytest.raises(eda.EdaError, match=r"no phase 'wipe' \(its phases: 'draw', 'erase'\)"):
+        sim.mount("wipe")
+    with pytest.raises(eda.EdaError, match="phase 2 is not one of the task's 2 phases"):
+        sim.mount(2)
+    with pytest.raises(TypeError, match="a phase's name"):
+        sim.mount(1.5)
+    with pytest.raises(eda.EdaError, match="bare model has no tools"):
+        eda.Sim(task.model).mount(0)
+    assert eda.Sim(task.model).ink is None

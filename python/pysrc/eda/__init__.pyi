@@ -228,7 +228,12 @@ class Sim:
         period_s: float = 0.001,
         velocity_filter_alpha: float = 1.0,
     ) -> None: ...
-    def reset(self, q: Optional[ArrayLike] = None, qd: Optional[ArrayLike] = None) -> None: ...
+    def reset(self, q: Optional[ArrayLike] = None, qd: Optional[ArrayLike] = None) -> None:
+        """Start again (the canvas blank, the first phase's tool mounted)."""
+    def mount(self, phase: Union[str, int]) -> None:
+        """Mount the tool of a task's phase (by name or index), as the run loop does."""
+    ink: Optional[Array]
+    """(N, 2) inked points of the task's canvas (m, world x, y); None without a canvas."""
     def read(self) -> tuple[float, Array, Array]:
         """(t since reset, measured q, q̇ estimated as the run loop estimates it)."""
     def step(self, tau: ArrayLike) -> SimState:
