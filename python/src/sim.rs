@@ -254,7 +254,7 @@ impl Sim {
         sim.reset_drives();
         self.t0 = sim.time_s();
         // the canvas blank and the first phase's tool mounted, as at the start
-        if let Some(config) = sim.canvas().map(|c| c.config().clone()) {
+        if let Some(config) = sim.canvas().map(|c| *c.config()) {
             sim.set_canvas(config).map_err(err)?;
         }
         if let Some(scene) = &self.scene {
