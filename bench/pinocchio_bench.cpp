@@ -1,6 +1,7 @@
 // Side-by-side reference: Pinocchio's C++ on eda's iiwa14 URDF (same state set, same work as
 // crates/eda/benches/dynamics.rs). Built and run by bench/compare_pinocchio.sh; not part of the
-// product. Prints one line per row: "<name> <median µs>", then a value check at one state.
+// product. Prints one line per row and form: "<row>/<form> <median µs>", then a value check at
+// one state.
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -9,6 +10,7 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
+#include <pinocchio/spatial.hpp>
 
 #include <algorithm>
 #include <fstream>
@@ -77,17 +79,64 @@ int main(int argc, char** argv) {
   }
   Data::Matrix6x J(6, 7);
   double sink = 0;
-  printf("fk_tool_pose_jacobian %.4f\n", median_us([&](int i) {
+  // Each row in every correct form Pinocchio offers; compare_pinocchio.sh takes the fastest.
+  // FK + tool pose + tool Jacobian: the forward pass and computeFrameJacobian (which runs the
+  // forward pass again), or one computeJointJacobians (placements and joint Jacobians in one
+  // pass), then the frame's placement and getFrameJacobian.
+  printf("fk_tool_pose_jacobian/computeFrameJacobian %.4f\n", median_us([&](int i) {
     const auto& qq = q[i & 63];
     forwardKinematics(model, data, qq);
     updateFramePlacement(model, data, pen);
     J.setZero();
     computeFrameJacobian(model, data, qq, pen, LOCAL_WORLD_ALIGNED, J);
-    sink += J(0, 0);
+    sink += J(0, 0) + data.oMf[pen].translation()[0];
   }));
-  printf("rnea %.4f\n", median_us([&](int i) { sink += rnea(model, data, q[i & 63], v[i & 63], a[i & 63])[0]; }));
-  printf("crba %.4f\n", median_us([&](int i) { sink += crba(model, data, q[i & 63], Convention::WORLD)(0, 0); }));
-  printf("aba %.4f\n", median_us([&](int i) { sink += aba(model, data, q[i & 63], v[i & 63], a[i & 63], Convention::WORLD)[0]; }));
+  printf("fk_tool_pose_jacobian/computeJointJacobians+getFrameJacobian %.4f\n", median_us([&](int i) {
+    computeJointJacobians(model, data, q[i & 63]);
+    updateFramePlacement(model, data, pen);
+    J.setZero();
+    getFrameJacobian(model, data, pen, LOCAL_WORLD_ALIGNED, J);
+    sink += J(0, 0) + data.oMf[pen].translation()[0];
+  }));
+  printf("rnea/rnea %.4f\n", median_us([&](int i) { sink += rnea(model, data, q[i & 63], v[i & 63], a[i & 63])[0]; }));
+  printf("crba/WORLD %.4f\n", median_us([&](int i) { sink += crba(model, data, q[i & 63], Convention::WORLD)(0, 0); }));
+  printf("crba/LOCAL %.4f\n", median_us([&](int i) { sink += crba(model, data, q[i & 63], Convention::LOCAL)(0, 0); }));
+  printf("aba/WORLD %.4f\n", median_us([&](int i) { sink += aba(model, data, q[i & 63], v[i & 63], a[i & 63], Convention::WORLD)[0]; }));
+  printf("aba/LOCAL %.4f\n", median_us([&](int i) { sink += aba(model, data, q[i & 63], v[i & 63], a[i & 63], Convention::LOCAL)[0]; }));
+  // The controller tick of eda's sim bench (control_step_iiwa14_joint_position_orientation) with
+  // Pinocchio + Eigen: at q0, q̇ fixed and t advancing, a minimum-jerk submovement for p0(t)
+  // and ṗ0(t), FK + the pen's pose and Jacobian, then joint damping −B q̇, a position impedance
+  // Jvᵀ [K (p0 − p) + B (ṗ0 − ṗ)] and an orientation impedance Jωᵀ [K R log(Rᵀ R0) − B ω].
+  {
+    Eigen::VectorXd q0(7), qd(7), tau(7);
+    q0 << 0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0;
+    qd << 0.1, -0.2, 0.1, 0.05, -0.1, 0.2, 0.3;
+    forwardKinematics(model, data, q0);
+    updateFramePlacement(model, data, pen);
+    const Eigen::Vector3d start = data.oMf[pen].translation() - Eigen::Vector3d(0, 0, 0.02);
+    const Eigen::Matrix3d R0 = data.oMf[pen].rotation();
+    const Eigen::Vector3d amp(0.05, 0.02, 0.0);
+    const double T = 1e6, Kp = 400, Bp = 40, Kr = 50, Br = 5, Bq = 1;
+    long k = 0;
+    printf("control_tick/pinocchio+eigen %.4f\n", median_us([&](int) {
+      const double t = ++k * 1e-6, s = t / T;
+      const double sh = s * s * s * (10 - 15 * s + 6 * s * s);
+      const double sdh = s * s * (30 - 60 * s + 30 * s * s) / T;
+      const Eigen::Vector3d p0 = start + amp * sh, pd0 = amp * sdh;
+      computeJointJacobians(model, data, q0);
+      updateFramePlacement(model, data, pen);
+      J.setZero();
+      getFrameJacobian(model, data, pen, LOCAL_WORLD_ALIGNED, J);
+      const auto& X = data.oMf[pen];
+      const Eigen::Matrix<double, 6, 1> twist = J * qd;
+      const Eigen::Vector3d f = Kp * (p0 - X.translation()) + Bp * (pd0 - twist.head<3>());
+      const Eigen::Vector3d m = Kr * (X.rotation() * log3(X.rotation().transpose() * R0)) - Br * twist.tail<3>();
+      tau.noalias() = -Bq * qd;
+      tau.noalias() += J.topRows<3>().transpose() * f;
+      tau.noalias() += J.bottomRows<3>().transpose() * m;
+      sink += tau[0];
+    }));
+  }
   // Value check at one state, for eda's `model --json` to be compared against.
   Eigen::VectorXd qc(7), vc(7), tc(7);
   qc << 0.1, 0.5, -0.3, -1.2, 0.4, 0.8, -0.2;

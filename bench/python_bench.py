@@ -42,10 +42,15 @@ def main():
     rows.append(("FK + tool pose + tool Jacobian", median_us(fk_jac), None))
     rows.append(("RNEA", median_us(lambda: m.rnea(Q, QD, QD)), None))
     rows.append(("ABA", median_us(lambda: m.aba(Q, QD, TAU)), None))
-    Qs = np.tile(Q, (1000, 1))
+    # 1000 distinct states: configurations uniform inside 90 % of the joint limits, velocities
+    # and accelerations (or torques) uniform in [−1, 1]
+    rng = np.random.default_rng(7)
+    lo, hi = m.lower, m.upper
+    Qs = 0.9 * (lo + (hi - lo) * rng.random((1000, 7)))
+    Vs, As = rng.uniform(-1, 1, (1000, 7)), rng.uniform(-1, 1, (1000, 7))
     batch = [
-        ("RNEA, batch of 1000 (per configuration)", median_us(lambda: m.rnea_batch(Qs, Qs, Qs), calls=20) / 1000),
-        ("ABA, batch of 1000 (per configuration)", median_us(lambda: m.aba_batch(Qs, Qs, Qs), calls=20) / 1000),
+        ("RNEA, batch of 1000 (per configuration)", median_us(lambda: m.rnea_batch(Qs, Vs, As), calls=20) / 1000),
+        ("ABA, batch of 1000 (per configuration)", median_us(lambda: m.aba_batch(Qs, Vs, As), calls=20) / 1000),
         ("Jacobian, batch of 1000 (per configuration)", median_us(lambda: m.frame_jacobian_batch(Qs, "flange"), calls=20) / 1000),
     ]
     try:
@@ -55,12 +60,25 @@ def main():
         data = model.createData()
         fid = model.getFrameId("iiwa_link_7")
 
-        def pin_fk_jac():
+        # each row in both of Pinocchio's correct forms, the faster the baseline
+        def pin_fk_jac_frame():
             pin.forwardKinematics(model, data, Q)
             pin.updateFramePlacement(model, data, fid)
             pin.computeFrameJacobian(model, data, Q, fid, pin.LOCAL_WORLD_ALIGNED)
 
-        pin_rows = [median_us(pin_fk_jac), median_us(lambda: pin.rnea(model, data, Q, QD, QD)), median_us(lambda: pin.aba(model, data, Q, QD, TAU))]
+        def pin_fk_jac_joints():
+            pin.computeJointJacobians(model, data, Q)
+            pin.updateFramePlacement(model, data, fid)
+            pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+        def aba(convention):
+            return lambda: pin.aba(model, data, Q, QD, TAU, convention)
+
+        pin_rows = [
+            min(median_us(pin_fk_jac_frame), median_us(pin_fk_jac_joints)),
+            median_us(lambda: pin.rnea(model, data, Q, QD, QD)),
+            min(median_us(aba(pin.Convention.WORLD)), median_us(aba(pin.Convention.LOCAL))),
+        ]
         rows = [(name, t, p) for (name, t, _), p in zip(rows, pin_rows)]
     except ImportError:
         print("Pinocchio's Python bindings are not installed (pip install pin): eda alone")
@@ -85,7 +103,8 @@ def main():
         mp = DMP(n_dims=2, execution_time=7.0, dt=7.0 / 2330, n_weights_per_dim=100)
         mp_learn = median_us(lambda: mp.imitate(t, x), calls=5) / 1000
         mp.imitate(t, x)
-        mp_roll = median_us(lambda: mp.open_loop(), calls=5) / 1000
+        # the fastest of its step functions (its compiled Euler step on a standard install)
+        mp_roll = min(median_us(lambda: mp.open_loop(step_function=f), calls=5) for f in ("euler-cython", "rk4-cython")) / 1000
         line += f" {mp_learn:.2f} ms | {learn / mp_learn:.2f} |"
         line2 += f" {mp_roll:.2f} ms | {roll / mp_roll:.2f} |"
     except ImportError:
