@@ -3,16 +3,17 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::model::{Data, FrameId, Jacobian, JointKind, Model};
+use crate::spatial::trig::{sin_cos_lanes, LANES};
 use crate::spatial::{Pose, Twist};
 
-/// The pose of body i in its parent (`X_λi`) for joint position `q` (rad or m).
+/// The pose of body i in its parent (`X_λi`) for joint position `q` (rad or m), with `sc` its
+/// (sin q, cos q) for a revolute joint.
 #[inline(always)]
-pub(crate) fn joint_pose(model: &Model, i: usize, q: f64) -> Pose {
+pub(crate) fn joint_pose(model: &Model, i: usize, q: f64, (s, c): (f64, f64)) -> Pose {
     let j = &model.joints()[i];
     match j.kind {
         JointKind::Revolute => {
             // R0 · Rz(q), written out by columns.
-            let (s, c) = q.sin_cos();
             let m = j.placement.rotation.matrix();
             let (c0, c1) = (m.column(0), m.column(1));
             let x = c0 * c + c1 * s;
@@ -29,16 +30,22 @@ pub(crate) fn joint_pose(model: &Model, i: usize, q: f64) -> Pose {
 
 /// Compute the pose of every body: fills `data.local_pose` and `data.body_pose` (world).
 ///
-/// `q` has n entries (rad for revolute, m for prismatic joints).
+/// `q` has n entries (rad for revolute, m for prismatic joints). The joints' sines and cosines
+/// are evaluated [`LANES`] at a time ([`crate::spatial::trig`]).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     debug_assert_eq!(q.len(), model.dof());
-    for i in 0..model.dof() {
-        let local = joint_pose(model, i, q[i]);
-        data.local_pose[i] = local;
-        data.body_pose[i] = match model.joints()[i].parent {
-            None => local,
-            Some(p) => data.body_pose[p] * local,
-        };
+    let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+    for (chunk, angles) in q.chunks(LANES).enumerate() {
+        sin_cos_lanes(angles, &mut s, &mut c);
+        for k in 0..angles.len() {
+            let i = chunk * LANES + k;
+            let local = joint_pose(model, i, q[i], (s[k], c[k]));
+            data.local_pose[i] = local;
+            data.body_pose[i] = match model.joints()[i].parent {
+                None => local,
+                Some(p) => data.body_pose[p] * local,
+            };
+        }
     }
 }
 

@@ -8,6 +8,7 @@
 mod motion;
 mod pose;
 pub mod so3;
+pub mod trig;
 
 pub use motion::{Twist, Wrench};
 pub use pose::Pose;
