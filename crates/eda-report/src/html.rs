@@ -509,6 +509,8 @@ window.addEventListener('error', () => { document.body.dataset.errors = String(N
   for (let i = 0; i < img.length; i += 4) if (img[i] < 250 || img[i + 1] < 250 || img[i + 2] < 250) ink++;
   document.body.dataset.nonblank = String(ink);
   document.body.dataset.status = 'drawn';
+  // report.html#t=S shows the replay itself, not the page's top
+  if (at) { canvas.scrollIntoView({ block: 'center' }); document.body.dataset.scrolled = String(Math.round(window.scrollY)); }
   requestAnimationFrame(tick);
 })();
 "#;

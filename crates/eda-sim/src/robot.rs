@@ -83,7 +83,11 @@ pub struct SimRobot {
     config: SimConfig,
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// The time (s): `time_base_s + ticks · period`, exact at every tick (a sum of periods
+    /// drifts: 2.4999999999998357 s after 2 500 ms).
     time_s: f64,
+    time_base_s: f64,
+    ticks: u64,
     /// The sum of the joint torques over a substep.
     tau_total: Vec<f64>,
     /// What the drives do with commands: friction, the torque loop's delay and lag, the
@@ -188,6 +192,8 @@ impl SimRobot {
             q: q0.to_vec(),
             qd: vec![0.0; n],
             time_s: 0.0,
+            time_base_s: 0.0,
+            ticks: 0,
             tau_total: vec![0.0; n],
             drives: Drives {
                 viscous,
@@ -299,6 +305,9 @@ impl SimRobot {
         }
         self.config.period_s = period_s;
         self.config.spec.substeps = substeps as usize;
+        // the ticks of the new period count from now
+        self.time_base_s = self.time_s;
+        self.ticks = 0;
         if self.drives.delay_slots > 0 {
             // the delay in the new periods (the commands given so far are forgotten)
             self.drives.delay_slots = drives::delay_slots(self.config.torque_delay_s, period_s);
@@ -557,7 +566,8 @@ impl SimRobot {
 
     /// After a period's substeps: time, canvas, signals, and the finiteness check.
     fn finish_period(&mut self) -> Result<(), Fault> {
-        self.time_s += self.config.period_s;
+        self.ticks += 1;
+        self.time_s = self.time_base_s + self.ticks as f64 * self.config.period_s;
         self.update_canvas();
         let f = self.contact.force;
         self.sensors.signals = [f.x, f.y, f.z, if f.z > 0.0 { 1.0 } else { 0.0 }];

@@ -407,3 +407,32 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
         "sag {dz} m vs {expect} m"
     );
 }
+
+/// The robot time is the tick index times the period at every tick (a running sum of 1 ms
+/// periods read 2.4999999999998357 s at 2.5 s), also after the period changes; the task log's
+/// time column is then exact.
+#[test]
+fn the_time_is_exact_at_every_tick() {
+    let model = Model::iiwa14();
+    let q = [0.0, 0.6, 0.0, -1.4, 0.0, 1.14, 0.0];
+    let mut sim = SimRobot::new(model, &q, SimConfig::default()).unwrap();
+    let mut state = RobotState::new(7);
+    for k in 1..=2500u32 {
+        sim.read(&mut state).unwrap();
+        sim.command(&[0.0; 7]).unwrap();
+        assert_eq!(sim.time_s(), f64::from(k) * 0.001, "tick {k}");
+    }
+    sim.set_period(0.004).unwrap();
+    for k in 1..=250u32 {
+        sim.command(&[0.0; 7]).unwrap();
+        assert_eq!(sim.time_s(), 2.5 + f64::from(k) * 0.004, "tick {k} at 4 ms");
+    }
+    // the task's log: row k at (k0 + k) · 1 ms exactly, where k0 is its first tick
+    let run = run_file("task1_submovements.toml", 0.5);
+    let t = run.log.values(Quantity::Time);
+    let k0 = (t[0] / 0.001).round();
+    for (k, &tk) in t.iter().enumerate() {
+        assert_eq!(tk, (k0 + k as f64) * 0.001, "row {k}");
+    }
+    assert!(t.contains(&2.5), "2.5 s reads 2.5");
+}

@@ -379,6 +379,14 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         .unwrap();
     let dom = String::from_utf8_lossy(&dom.stdout);
     assert!(dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""));
+    // and scrolled down to the replay, thousands of pixels below the summary
+    let scrolled: f64 = dom
+        .split("data-scrolled=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.0);
+    assert!(scrolled > 1000.0, "the page stayed at its top: scrolled {scrolled} px");
     // the index of the paper's tasks, as a picture: its size and that it is not blank (four
     // thumbnails and the tables: a blank page of this size compresses to a few kB)
     let repro = out.join("reproduce");
