@@ -41,7 +41,7 @@ pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
                 .with_context(|| format!("{}: not a run record", record_path.display()))?;
             eda_report::figures::task_figures(&record, &log)
         }
-        Err(_) => eda_report::figures::log_figures(&log, &[]),
+        Err(_) => eda_report::figures::log_figures(&log, &[], &[]),
     };
     if figures.is_empty() {
         return Err(Failure::Input(anyhow!(

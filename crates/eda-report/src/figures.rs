@@ -120,6 +120,29 @@ pub fn chart(
     shaded: &[(f64, f64)],
     equal: bool,
 ) -> String {
+    chart_with(title, x_label, y_label, series, shaded, &[], equal)
+}
+
+/// Where a phase begins on a time axis, and its name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhaseMark {
+    /// Its first tick's time (s).
+    pub t: f64,
+    /// Its name.
+    pub name: String,
+}
+
+/// [`chart`] with the phases' boundaries marked on its x axis (time): a grey line at each
+/// phase's start after the first, its name at the top.
+pub fn chart_with(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    shaded: &[(f64, f64)],
+    phases: &[PhaseMark],
+    equal: bool,
+) -> String {
     let mut svg = String::new();
     let rows = legend_entries(series).len().div_ceil(LEGEND_PER_ROW) as u32;
     let (w, h) = if equal { (560, 560) } else { (760, 420) };
@@ -151,6 +174,20 @@ pub fn chart(
                 [(a, y0), (b, y1)],
                 RGBColor(255, 200, 120).mix(0.25).filled(),
             )));
+        }
+        let grey = RGBColor(120, 120, 120);
+        for m in phases.iter().skip(1).filter(|m| m.t > x0 && m.t < x1) {
+            let line = [(m.t, y0), (m.t, y1)];
+            let _ = c.draw_series(std::iter::once(PathElement::new(
+                line,
+                grey.stroke_width(1),
+            )));
+            let label = Text::new(
+                format!(" {}", m.name),
+                (m.t, y1),
+                ("sans-serif", 12).into_font().color(&grey),
+            );
+            let _ = c.draw_series(std::iter::once(label));
         }
         for s in series {
             let color = PALETTE[s.color % PALETTE.len()];
@@ -262,10 +299,35 @@ fn series(log: &Log, x: Quantity, y: Quantity, name: &str, color: usize) -> Seri
     Series::line(name, xs.into_iter().zip(ys).collect(), color)
 }
 
+/// Where each phase of `log` begins (its phase column), named from `names` by index ("phase
+/// k" beyond them).
+pub fn phase_marks(log: &Log, names: &[String]) -> Vec<PhaseMark> {
+    let (t, phase) = (log.values(Quantity::Time), log.values(Quantity::Phase));
+    let mut marks: Vec<PhaseMark> = Vec::new();
+    for (k, (&tk, &p)) in t.iter().zip(&phase).enumerate() {
+        if k == 0 || p != phase[k - 1] {
+            let i = p.max(0.0) as usize;
+            let name = names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("phase {}", i + 1));
+            marks.push(PhaseMark { t: tk, name });
+        }
+    }
+    marks
+}
+
 /// Figures from a log alone (what `eda plot` redraws): the joints, the path in the task's
-/// plane, the coordinates and speeds over time, the contact force when the tool touched
-/// something; x-intervals in `shaded` (the submovements) are shaded. (file name, SVG) pairs.
-pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
+/// plane (each phase in its own colours when there are several: drawing and erasing apart),
+/// the coordinates and speeds over time, the contact force when the tool touched something.
+/// x-intervals in `shaded` (the submovements) are shaded, and every time plot marks where each
+/// phase begins (its name from `phase_names`, by index). (file name, SVG) pairs.
+pub fn log_figures(
+    log: &Log,
+    shaded: &[(f64, f64)],
+    phase_names: &[String],
+) -> Vec<(String, String)> {
+    let marks = phase_marks(log, phase_names);
     let mut out = Vec::new();
     let joints: Vec<Series> = (0..log.layout.joints())
         .map(|i| {
@@ -274,12 +336,13 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
         })
         .collect();
     if !joints.is_empty() {
-        let svg = chart(
+        let svg = chart_with(
             "Joint positions",
             "t (s)",
             "q (rad)",
             &joints,
             shaded,
+            &marks,
             false,
         );
         out.push(("joints.svg".into(), svg));
@@ -288,9 +351,15 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
         return out;
     }
     let plane = plane_axes(log);
-    out.push(("path.svg".into(), path_figure(log, plane)));
-    out.push(("position.svg".into(), position_figure(log, plane, shaded)));
-    out.push(("velocity.svg".into(), velocity_figure(log, plane, shaded)));
+    out.push(("path.svg".into(), path_figure(log, plane, &marks)));
+    out.push((
+        "position.svg".into(),
+        position_figure(log, plane, shaded, &marks),
+    ));
+    out.push((
+        "velocity.svg".into(),
+        velocity_figure(log, plane, shaded, &marks),
+    ));
     // a flat zero line shows nothing: the force only when there was contact
     let touched = log
         .values(Quantity::ContactForce(Axis::Z))
@@ -306,12 +375,13 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
         );
         out.push((
             "force.svg".into(),
-            chart(
+            chart_with(
                 "Contact force of the table on the tool",
                 "t (s)",
                 "normal force (N)",
                 &[fz],
                 shaded,
+                &marks,
                 false,
             ),
         ));
@@ -319,11 +389,41 @@ pub fn log_figures(log: &Log, shaded: &[(f64, f64)]) -> Vec<(String, String)> {
     out
 }
 
-/// The virtual and the actual path in the task's plane, to scale.
-fn path_figure(log: &Log, (a, b): (Axis, Axis)) -> String {
-    let path = |signal: Spatial, name: &str, color: usize| {
-        series(log, spatial(signal, a), spatial(signal, b), name, color)
+/// The virtual and the actual path in the task's plane, to scale; with several phases, each
+/// phase's pair in colours of its own, named after it.
+fn path_figure(log: &Log, (a, b): (Axis, Axis), marks: &[PhaseMark]) -> String {
+    let t = log.values(Quantity::Time);
+    let path = |signal: Spatial, name: &str, color: usize, (from, to): (f64, f64)| {
+        let (xs, ys) = (
+            log.values(spatial(signal, a)),
+            log.values(spatial(signal, b)),
+        );
+        let points = (0..t.len())
+            .filter(|&k| t[k] >= from && t[k] < to)
+            .map(|k| (xs[k], ys[k]))
+            .collect();
+        Series::line(name, points, color)
     };
+    let mut series = Vec::new();
+    if marks.len() <= 1 {
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        series.push(path(Spatial::VirtualPosition, "virtual p0", 1, all));
+        series.push(path(Spatial::Position, "actual p", 0, all));
+    } else {
+        for (k, m) in marks.iter().enumerate() {
+            let span = (m.t, marks.get(k + 1).map_or(f64::INFINITY, |n| n.t));
+            // phase k: its actual path in colour 2k, its virtual one in the next colour
+            let (actual, virt) = ((2 * k) % 6, (2 * k + 1) % 6);
+            let p0 = format!("p0, {}", m.name);
+            series.push(path(Spatial::VirtualPosition, &p0, virt, span));
+            series.push(path(
+                Spatial::Position,
+                &format!("p, {}", m.name),
+                actual,
+                span,
+            ));
+        }
+    }
     chart(
         &format!(
             "Tool path in the {}{} plane",
@@ -332,17 +432,19 @@ fn path_figure(log: &Log, (a, b): (Axis, Axis)) -> String {
         ),
         &format!("{} (m)", a.name()),
         &format!("{} (m)", b.name()),
-        &[
-            path(Spatial::VirtualPosition, "virtual p0", 1),
-            path(Spatial::Position, "actual p", 0),
-        ],
+        &series,
         &[],
         true,
     )
 }
 
 /// The plane's two coordinates of p0 and p over time.
-fn position_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> String {
+fn position_figure(
+    log: &Log,
+    (a, b): (Axis, Axis),
+    shaded: &[(f64, f64)],
+    marks: &[PhaseMark],
+) -> String {
     let mut pos = Vec::new();
     for (k, axis) in [a, b].into_iter().enumerate() {
         let name = axis.name();
@@ -352,18 +454,24 @@ fn position_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> St
         let p = spatial(Spatial::Position, axis);
         pos.push(series(log, t, p, &format!("p {name}"), 2 * k));
     }
-    chart(
+    chart_with(
         "Position over time",
         "t (s)",
         "position (m)",
         &pos,
         shaded,
+        marks,
         false,
     )
 }
 
 /// The speeds |ṗ0| and |ṗ| and the plane's two velocity coordinates over time.
-fn velocity_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> String {
+fn velocity_figure(
+    log: &Log,
+    (a, b): (Axis, Axis),
+    shaded: &[(f64, f64)],
+    marks: &[PhaseMark],
+) -> String {
     let t = log.values(Quantity::Time);
     let speed = |signal: Spatial| -> Vec<(f64, f64)> {
         let c = Axis::ALL.map(|axis| log.values(spatial(signal, axis)));
@@ -391,7 +499,8 @@ fn velocity_figure(log: &Log, (a, b): (Axis, Axis), shaded: &[(f64, f64)]) -> St
     } else {
         "Tool velocity (shaded: submovements)"
     };
-    chart(title, "t (s)", "velocity (m/s)", &vel, shaded, false)
+    let (x, y) = ("t (s)", "velocity (m/s)");
+    chart_with(title, x, y, &vel, shaded, marks, false)
 }
 
 /// All figures of a run from its log and record: the log's, with the submovements shaded,
@@ -403,7 +512,8 @@ pub fn task_figures(record: &RunRecord, log: &Log) -> Vec<(String, String)> {
         .iter()
         .flat_map(|p| p.submovements_s.iter().copied())
         .collect();
-    let mut out = log_figures(log, &shaded);
+    let names: Vec<String> = record.phases.iter().map(|p| p.name.clone()).collect();
+    let mut out = log_figures(log, &shaded, &names);
     if !record.demonstrations.is_empty() || !record.ink_after_phase.is_empty() {
         out.push(("drawing.svg".into(), drawing_figure(record)));
     }

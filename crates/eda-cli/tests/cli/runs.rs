@@ -105,6 +105,31 @@ fn reports_stay_small_and_reproduce_indexes_the_claims() {
         .map(|p| p.metadata().unwrap().len())
         .sum();
     assert!(size < 2_000_000, "report and figures of 18 s: {size} bytes");
+    // drawing and erasing told apart in the path, the erase phase's start marked in time
+    let figure = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let path = figure("path.svg");
+    assert!(
+        path.contains("p, draw") && path.contains("p0, erase"),
+        "the path's phases"
+    );
+    let labelled = |svg: &str, label: &str| {
+        svg.split("<text").skip(1).any(|t| {
+            let inner = t.split_once('>').map_or("", |(_, rest)| rest);
+            inner.split("</text>").next().unwrap_or("").trim() == label
+        })
+    };
+    for f in ["position.svg", "velocity.svg", "joints.svg", "force.svg"] {
+        assert!(
+            labelled(&figure(f), "erase"),
+            "{f} marks where erasing begins"
+        );
+        assert!(
+            !labelled(&figure(f), "draw"),
+            "{f}: the first phase needs no mark"
+        );
+    }
+    let one_phase = std::fs::read_to_string(out.join("task2-rhythmic/path.svg")).unwrap();
+    assert!(one_phase.contains("actual p") && !one_phase.contains("p, move"));
     let log = dir.join("log.csv").metadata().unwrap().len();
     assert!(log > 10_000_000, "the log keeps every row: {log} bytes");
     // the task files built into eda were written beside the outputs
@@ -386,7 +411,10 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         .and_then(|s| s.split('"').next())
         .and_then(|s| s.parse().ok())
         .unwrap_or(0.0);
-    assert!(scrolled > 1000.0, "the page stayed at its top: scrolled {scrolled} px");
+    assert!(
+        scrolled > 1000.0,
+        "the page stayed at its top: scrolled {scrolled} px"
+    );
     // the index of the paper's tasks, as a picture: its size and that it is not blank (four
     // thumbnails and the tables: a blank page of this size compresses to a few kB)
     let repro = out.join("reproduce");
