@@ -221,8 +221,8 @@ impl Run {
         Ok(v.as_str().unwrap_or_default().to_owned())
     }
 
-    /// The task's checks with their verdicts: dicts of claim, phase, metric, min, max, value
-    /// and passed.
+    /// The task's checks with their verdicts: dicts of claim, phase, metric, min, max, value,
+    /// evaluated (its phase ran to its end) and passed.
     #[getter]
     fn checks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json(py, &self.record.outcome.checks)

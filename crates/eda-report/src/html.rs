@@ -22,7 +22,7 @@ fn escape(s: &str) -> String {
 
 const STYLE: &str = "body{font-family:sans-serif;margin:24px;max-width:1150px;color:#222;line-height:1.4}\
 table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right;vertical-align:top}\
-th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}\
+th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}.unknown{color:#777;font-style:italic}\
 .bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
 .fig{display:inline-block;margin:6px;vertical-align:top}.phases{display:flex;flex-wrap:wrap;gap:16px}\
 #replay{border:1px solid #bbb;background:#fff}img.thumb{width:360px;border:1px solid #ddd;background:#fff}";
@@ -53,8 +53,16 @@ fn check_rows(checks: &[CheckRecord], h: &mut String) {
             escape(&c.claim),
             escape(&c.phase),
             escape(&c.criterion()),
-            if c.passed { "pass" } else { "fail" },
-            if c.passed { "✓ pass" } else { "✗ fail" },
+            match (c.evaluated, c.passed) {
+                (false, _) => "unknown",
+                (true, true) => "pass",
+                (true, false) => "fail",
+            },
+            match (c.evaluated, c.passed) {
+                (false, _) => "not evaluated: its phase did not run to its end",
+                (true, true) => "✓ pass",
+                (true, false) => "✗ fail",
+            },
         );
     }
     h.push_str("</table>\n");
@@ -88,8 +96,9 @@ fn checks_line(record: &RunRecord) -> String {
                 .ok()
                 .and_then(|v| v.as_str().map(str::to_owned))
                 .unwrap_or_default();
+            let unknown = checks.iter().filter(|c| !c.evaluated).count();
             format!(
-                "The run did not complete ({how}): on the part that ran, {passed} of {} checks pass; they are not the task's verdict.",
+                "The run did not complete ({how}): {passed} of {} checks pass, and {unknown} could not be evaluated (their phase did not run to its end); this is not the task's verdict.",
                 checks.len()
             )
         }

@@ -209,20 +209,29 @@ pub struct CheckRecord {
     pub max: Option<f64>,
     /// What the run measured (none: the phase did not run, or has no such metric).
     pub value: Option<f64>,
-    /// Whether the value is within the bounds.
+    /// Whether its phase ran to its end, so that the value is the phase's: a check of a phase
+    /// that a fault or a stop cut short, or that never began, is not evaluated (and does not
+    /// pass, whatever its partial value).
+    #[serde(default = "evaluated")]
+    pub evaluated: bool,
+    /// Whether the check was evaluated and its value is within the bounds.
     pub passed: bool,
 }
 
+fn evaluated() -> bool {
+    true
+}
+
 impl CheckRecord {
-    /// Evaluate `check` on the phases run.
-    pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult]) -> Self {
-        let value = phases
-            .iter()
-            .find(|p| p.name == check.phase)
-            .and_then(|p| p.metrics.get(&check.metric).copied());
-        let passed = value.is_some_and(|v| {
-            check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
-        });
+    /// Evaluate `check` on the phases run, of which the first `completed` ran to their end.
+    pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult], completed: usize) -> Self {
+        let at = phases.iter().position(|p| p.name == check.phase);
+        let value = at.and_then(|i| phases[i].metrics.get(&check.metric).copied());
+        let evaluated = at.is_some_and(|i| i < completed);
+        let passed = evaluated
+            && value.is_some_and(|v| {
+                check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)
+            });
         Self {
             claim: check.claim.clone(),
             phase: check.phase.clone(),
@@ -230,6 +239,7 @@ impl CheckRecord {
             min: check.min,
             max: check.max,
             value,
+            evaluated,
             passed,
         }
     }

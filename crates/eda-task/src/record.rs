@@ -204,6 +204,16 @@ impl TaskRun {
         })
     }
 
+    /// How many of its phases ran to their end: all that ran, unless a fault or a stop cut
+    /// the last of them short (a phase refused at its start never ran: the ones before it
+    /// ended).
+    pub fn completed_phases(&self) -> usize {
+        match self.fault {
+            None | Some((eda::robot::Fault::PhaseRefused { .. }, _)) => self.phases.len(),
+            Some(_) => self.phases.len().saturating_sub(1),
+        }
+    }
+
     /// How this run of `spec` went, `wall_s` of wall-clock time after it started
     /// (`metrics.json`).
     pub fn outcome(&self, spec: &TaskSpec, wall_s: f64) -> Outcome {
@@ -224,7 +234,7 @@ impl TaskRun {
             checks: spec
                 .checks
                 .iter()
-                .map(|c| CheckRecord::evaluate(c, &self.phases))
+                .map(|c| CheckRecord::evaluate(c, &self.phases, self.completed_phases()))
                 .collect(),
             approach: self.approach.map(|a| a.to_string()),
             hold: self

@@ -181,9 +181,20 @@ fn signals_stop_a_run_and_keep_its_log() {
                 .join("task2-rhythmic/report.html");
             let page = std::fs::read_to_string(page).unwrap();
             assert!(
-                page.contains("The run did not complete (interrupted)")
-                    && !page.contains("1 of 1 checks pass."),
+                page.contains("The run did not complete (interrupted): 0 of 1 checks pass, and 1 could not be evaluated")
+                    && page.contains("not evaluated: its phase did not run to its end")
+                    && !page.contains("✓ pass"),
                 "the report of an interrupted run"
+            );
+            // nor do its metrics: the check of the phase cut short is not evaluated
+            let check = &m["checks"][0];
+            assert!(
+                check["evaluated"] == false && check["passed"] == false,
+                "{check}"
+            );
+            assert!(
+                check["value"].as_f64().is_some(),
+                "the partial value is kept"
             );
         }
     }
