@@ -265,17 +265,24 @@ impl Run {
     }
 
     /// Write the run's files into `dir`/<task name>, as `eda run TASK --out dir --report
-    /// REPORT` does: `log.csv`, `record.json`, `metrics.json`, and by `report` ("none",
-    /// "figures" or "full") the figures (SVG) and `report.html`. Returns the run's folder.
+    /// REPORT --log-every N` does: `log.csv` (every `log_every`-th tick), `record.json`,
+    /// `metrics.json`, and by `report` ("none", "figures" or "full") the figures (SVG) and
+    /// `report.html`. Returns the run's folder.
     /// Refused: a folder there that eda did not make and that is not empty, a link, or one that
     /// holds the task's own files; a folder of an earlier run is replaced.
-    #[pyo3(signature = (dir, report = "full"))]
+    #[pyo3(signature = (dir, report = "full", log_every = 1))]
     fn save(
         &self,
         py: Python<'_>,
         dir: std::path::PathBuf,
         report: &str,
+        log_every: usize,
     ) -> PyResult<std::path::PathBuf> {
+        if !(1..=1000).contains(&log_every) {
+            return Err(err(format!(
+                "log_every {log_every} must be from 1 to 1000 ticks"
+            )));
+        }
         use eda_report::files::Level;
         let level = match report {
             "none" => Level::None,
@@ -290,7 +297,7 @@ impl Run {
         let spec = &self.spec;
         py.allow_threads(|| {
             let at = eda_task::RunDir::create(&dir, &spec.name, &spec.inputs()).map_err(err)?;
-            eda_report::files::save(spec, &self.run, &at, self.wall_s, level)
+            eda_report::files::save(spec, &self.run, &at, self.wall_s, level, log_every)
                 .map(|saved| saved.dir)
                 .map_err(err)
         })

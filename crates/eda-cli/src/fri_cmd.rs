@@ -91,12 +91,13 @@ pub fn run_over_fri(
     time_scale: f64,
     hold_s: f64,
     client: &ClientOptions,
-    log: std::path::PathBuf,
+    (log, log_every): (std::path::PathBuf, usize),
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
     let name = task.spec().name.clone();
     let options = TaskOptions {
         stop: Some(crate::output::stop_flag()),
         log_path: Some(log),
+        log_every,
         hold_s,
         notices: Some(eda_task::runner::Notices(std::sync::Arc::new(
             move |m: &str| println!("{name}: {m}"),

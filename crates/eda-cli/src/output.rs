@@ -196,14 +196,21 @@ pub fn write_outputs(
     dir: &RunDir,
     wall_s: f64,
     level: ReportLevel,
+    log_every: usize,
 ) -> anyhow::Result<Written> {
+    let level = level.into();
     Ok(eda_report::files::save(
-        spec,
-        run,
-        dir,
-        wall_s,
-        level.into(),
+        spec, run, dir, wall_s, level, log_every,
     )?)
+}
+
+/// `--log-every`: 1 to 1000 ticks.
+pub fn parse_log_every(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=1000).contains(&n) => Ok(n),
+        Ok(_) => Err(format!("{s} must be from 1 to 1000 ticks")),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// The headline figures of each phase, one line each.

@@ -21,6 +21,11 @@ pub struct ReproduceArgs {
     /// What to write beside each log, record and metrics: `none`, `figures` or `full`.
     #[arg(long, value_enum, default_value_t = ReportLevel::Full)]
     report: ReportLevel,
+    /// Write every N-th control tick's row to the logs (1 to 1000). The default, 20 (a row
+    /// every 20 ms), keeps the whole output under 10 MB (8.5 MB); 1 writes every tick (43 MB). The
+    /// metrics, checks and figures use every tick whatever N is.
+    #[arg(long, default_value_t = 20, value_parser = crate::output::parse_log_every)]
+    log_every: usize,
 }
 
 /// The paper's tasks, and the stiffened variant of task 3.
@@ -71,7 +76,7 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         None => write_built_in(&a.out.join("inputs"))?,
     };
     let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
-    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0)?;
+    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0, a.log_every)?;
     let entries: Vec<IndexEntry> = results
         .iter()
         .map(|w| IndexEntry {

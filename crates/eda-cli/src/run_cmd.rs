@@ -61,6 +61,10 @@ pub struct RunArgs {
     /// task (as `robot.calibration` in a task file does); the run record names it.
     #[arg(long)]
     calibration: Option<PathBuf>,
+    /// Write every N-th control tick's row to the logs (1 to 1000; 1: every tick). The
+    /// metrics, checks and figures use every tick whatever N is.
+    #[arg(long, default_value_t = 1, value_parser = crate::output::parse_log_every)]
+    log_every: usize,
 }
 
 fn parse_hold(s: &str) -> Result<f64, String> {
@@ -102,8 +106,11 @@ pub fn run_files(
     actuation: Option<Actuation>,
     level: ReportLevel,
     hold_s: f64,
+    log_every: usize,
 ) -> Result<Vec<Written>, Failure> {
-    run_files_with(files, out, time_scale, actuation, level, hold_s, None)
+    run_files_with(
+        files, out, time_scale, actuation, level, hold_s, None, log_every,
+    )
 }
 
 /// Apply the calibration file (when given) to every task's simulated arm.
@@ -122,6 +129,7 @@ pub fn calibrate_all(
 }
 
 /// [`run_files`] with a calibration file applied to every task's simulated arm.
+#[allow(clippy::too_many_arguments)]
 pub fn run_files_with(
     files: &[PathBuf],
     out: &Path,
@@ -130,6 +138,7 @@ pub fn run_files_with(
     level: ReportLevel,
     hold_s: f64,
     calibration: Option<&Path>,
+    log_every: usize,
 ) -> Result<Vec<Written>, Failure> {
     let mut specs: Vec<_> = files
         .iter()
@@ -158,6 +167,7 @@ pub fn run_files_with(
             progress: Some(progress.clone()),
             stop: Some(stop_flag()),
             log_path: Some(dir.path(RunFile::Log)),
+            log_every,
             hold_s,
             notices: Some(bar.notices(&spec.name)),
             ..TaskOptions::scaled(time_scale)
@@ -172,7 +182,8 @@ pub fn run_files_with(
             })
             .map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
-        let written = write_outputs(spec, &run, &dir, wall, level).map_err(Failure::Run)?;
+        let written =
+            write_outputs(spec, &run, &dir, wall, level, log_every).map_err(Failure::Run)?;
         let dir = &written.dir;
         bar.println(&format!(
             "{} → {} ({:.2} s of robot time in {:.3} s)\n{}",
@@ -210,6 +221,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             a.report,
             a.hold_s,
             a.calibration.as_deref(),
+            a.log_every,
         )
         .map(|_| ());
     }
@@ -241,10 +253,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         if let Some(line) = crate::check_cmd::run_stability_line(&task, 1)? {
             println!("{line}");
         }
-        let (fri, robot_side) = run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, log)?;
+        let logs = (log, a.log_every);
+        let (fri, robot_side) =
+            run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, logs)?;
         let run = &fri.run;
-        let written = write_outputs(&spec, run, &dir, start.elapsed().as_secs_f64(), a.report)
-            .map_err(Failure::Run)?;
+        let wall = start.elapsed().as_secs_f64();
+        let written =
+            write_outputs(&spec, run, &dir, wall, a.report, a.log_every).map_err(Failure::Run)?;
         let dir = &written.dir;
         println!("{} over {} → {}", run.name, a.robot, dir.display());
         print!("{}", summary(run));

@@ -53,13 +53,15 @@ impl std::error::Error for SaveError {
 /// refused a folder that holds its inputs): the logs first, so that they exist even if a
 /// figure fails (a log streamed during the run is there already and kept), the run record
 /// (`wall_s` its wall-clock time), the outcome, then as `level` says the figures and the
-/// report. No file is written through a link, and no log is overwritten.
+/// report. The logs hold every `log_every`-th tick (the figures and metrics every tick). No
+/// file is written through a link, and no log is overwritten.
 pub fn save(
     spec: &TaskSpec,
     run: &TaskRun,
     dir: &RunDir,
     wall_s: f64,
     level: Level,
+    log_every: usize,
 ) -> Result<Saved, SaveError> {
     let at = |path: PathBuf| move |source| SaveError { path, source };
     dir.ensure().map_err(at(dir.dir().to_path_buf()))?;
@@ -76,7 +78,7 @@ pub fn save(
         let handle = eda::output::create_fresh(&path).map_err(at(path.clone()))?;
         // flushed here: a buffer dropped unflushed would lose a full disk's error
         let mut w = std::io::BufWriter::new(handle);
-        log.write_csv(&mut w)
+        log.write_csv_every(&mut w, log_every)
             .and_then(|()| w.flush())
             .map_err(at(path))?;
     }

@@ -130,5 +130,7 @@ pub(crate) fn open_stream(
         crate::run_dir::ensure_marked(dir).map_err(io)?;
     }
     let every = (options.stream_every_s / spec.control_period_s).round() as usize;
-    LogStream::create(path, every).map_err(io)
+    Ok(LogStream::create(path, every)
+        .map_err(io)?
+        .with_stride(options.log_every))
 }

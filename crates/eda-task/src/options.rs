@@ -26,6 +26,9 @@ pub struct TaskOptions {
     pub log_path: Option<PathBuf>,
     /// Robot time between two flushes of the streamed log (s).
     pub stream_every_s: f64,
+    /// Write every this-many-th tick's row to the log files (1: every tick; the run's metrics
+    /// and figures use every tick whatever this is).
+    pub log_every: usize,
     /// After the last phase, keep commanding its final impedance (every reference held where it
     /// ended) for up to this long (s), until the robot ends the session or the run is stopped
     /// (0: end with the last phase).
@@ -63,6 +66,7 @@ impl TaskOptions {
             stop_ramp_s: 0.2,
             log_path: None,
             stream_every_s: 0.1,
+            log_every: 1,
             hold_s: 0.0,
             stop_before_phases: false,
             notices: None,

@@ -106,6 +106,8 @@ pub struct LogStream {
     writer: std::io::BufWriter<std::fs::File>,
     written: usize,
     every: usize,
+    /// Only rows 0, stride, 2·stride, … go to the file.
+    stride: usize,
     error: Option<std::io::Error>,
 }
 
@@ -117,8 +119,16 @@ impl LogStream {
             writer: std::io::BufWriter::with_capacity(1 << 20, crate::output::create_fresh(path)?),
             written: 0,
             every: every.max(1),
+            stride: 1,
             error: None,
         })
+    }
+
+    /// Write only every `stride`-th row (from the first; at least 1): a smaller file of the
+    /// same run, its time column saying which ticks it holds.
+    pub fn with_stride(mut self, stride: usize) -> Self {
+        self.stride = stride.max(1);
+        self
     }
 
     /// After a row was appended to `log`: write the pending rows when `every` have gathered.
@@ -145,7 +155,8 @@ impl LogStream {
             if self.written == 0 && !log.layout.is_empty() && log.rows() > 0 {
                 writeln!(self.writer, "{}", log.layout.names().join(","))?;
             }
-            for k in self.written..log.rows() {
+            let first = self.written.next_multiple_of(self.stride);
+            for k in (first..log.rows()).step_by(self.stride) {
                 write_row(&mut self.writer, log.row(k))?;
             }
             self.writer.flush()
@@ -220,9 +231,14 @@ impl Log {
     }
 
     /// Write as CSV with a header (units are in the column names).
-    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
+    pub fn write_csv(&self, w: impl Write) -> std::io::Result<()> {
+        self.write_csv_every(w, 1)
+    }
+
+    /// [`Log::write_csv`] of rows 0, `stride`, 2·`stride`, … only (at least every row).
+    pub fn write_csv_every(&self, mut w: impl Write, stride: usize) -> std::io::Result<()> {
         writeln!(w, "{}", self.layout.names().join(","))?;
-        for k in 0..self.rows() {
+        for k in (0..self.rows()).step_by(stride.max(1)) {
             write_row(&mut w, self.row(k))?;
         }
         w.flush()

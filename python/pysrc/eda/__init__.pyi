@@ -198,7 +198,7 @@ class Run:
     p: Optional[Array]
     """(N, 3) the first position element's frame position; p0 its virtual position."""
     p0: Optional[Array]
-    def save(self, dir: Path, report: str = "full") -> PathLike:
+    def save(self, dir: Path, report: str = "full", log_every: int = 1) -> PathLike:
         """Write log.csv, record.json, metrics.json and, by ``report`` ("none", "figures",
         "full"), the figures and report.html into ``dir/<task name>``, as ``eda run --out dir``;
         returns that folder."""

@@ -88,6 +88,35 @@ fn run_writes_log_metrics_figures_and_report() {
         assert_eq!(dir.join("path.svg").exists(), svg, "{level}");
         assert_eq!(dir.join("report.html").exists(), html, "{level}");
     }
+    // every 7th tick logged (the stream flushes every 100 rows: 7 does not divide them), the
+    // metrics of every tick: those of the full log
+    let out5 = out_dir("run-log-every");
+    let (code, _, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--time-scale",
+        "0.2",
+        "--log-every",
+        "7",
+        "--out",
+        out5.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let fifth = std::fs::read_to_string(out5.join("task2-rhythmic/log.csv")).unwrap();
+    let rows: Vec<&str> = log.lines().skip(1).step_by(7).collect();
+    assert_eq!(
+        fifth.lines().skip(1).collect::<Vec<_>>(),
+        rows,
+        "rows 0, 7, 14, … of the full log"
+    );
+    let m5: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out5.join("task2-rhythmic/metrics.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(m5["phases"], m["phases"], "the metrics use every tick");
+    let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--log-every", "0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("must be from 1 to 1000 ticks"), "{err}");
 }
 
 /// A whole 18 s run's report and figures stay under 2 MB (figures are decimated; the log
@@ -130,8 +159,21 @@ fn reports_stay_small_and_reproduce_indexes_the_claims() {
     }
     let one_phase = std::fs::read_to_string(out.join("task2-rhythmic/path.svg")).unwrap();
     assert!(one_phase.contains("actual p") && !one_phase.contains("p, move"));
-    let log = dir.join("log.csv").metadata().unwrap().len();
-    assert!(log > 10_000_000, "the log keeps every row: {log} bytes");
+    // the logs of every 20th tick (--log-every's default for reproduce): 18 s in 900 rows,
+    // 20 ms apart, and the whole output under 10 MB
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let t: Vec<f64> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(t.len(), 900, "rows of task 3's log");
+    assert!(
+        t.windows(2).all(|w| ((w[1] - w[0]) - 0.02).abs() < 1e-9),
+        "20 ms apart"
+    );
+    let total: u64 = walk(&out).iter().map(|p| p.metadata().unwrap().len()).sum();
+    assert!(total < 10_000_000, "eda reproduce wrote {total} bytes");
     // the task files built into eda were written beside the outputs
     assert!(out.join("inputs/tasks/task3_draw_erase.toml").exists());
     assert!(out.join("inputs/data/lasa/GShape_1.csv").exists());
@@ -539,4 +581,18 @@ fn every_starter_template_runs_clean_on_three_arms() {
             assert!(err.contains("not overwritten"), "{err}");
         }
     }
+}
+
+/// Every file under `dir`.
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(walk(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files
 }
