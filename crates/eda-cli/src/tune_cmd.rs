@@ -139,6 +139,8 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
     // a signal skips the candidates not yet run and stops the running ones; what finished is
     // written
     problem.stop = Some(crate::output::stop_flag());
+    // best.toml is this text with the varied keys changed (its comments kept)
+    problem.source = eda::io::read_text(task, eda_task::load::MAX_TASK_BYTES).ok();
     let shard = a.shard.unwrap_or(Shard::ALL);
     let budget = a.budget as usize;
     let bar = indicatif::ProgressBar::new(budget as u64);

@@ -52,6 +52,9 @@ pub struct Problem {
     pub base: TaskSpec,
     /// The base task as a TOML value (the varied keys are set on copies of it).
     pub value: Value,
+    /// The base task file's text, when it came from one: `best.toml` is then that text with
+    /// the varied keys changed, its comments kept ([`crate::best::best_file`]).
+    pub source: Option<String>,
     /// The varied keys.
     pub vary: Vec<Vary>,
     /// The objectives.
@@ -90,6 +93,7 @@ impl Problem {
         let p = Self {
             base,
             value,
+            source: None,
             vary,
             objectives,
             constraints,

@@ -180,6 +180,136 @@ impl KeyPath {
     }
 }
 
+/// A place in a format-preserving TOML document: a table's entry, an element of an inline
+/// array, or a table of an array of tables.
+enum Node<'a> {
+    Item(&'a mut toml_edit::Item),
+    Value(&'a mut toml_edit::Value),
+    Table(&'a mut toml_edit::Table),
+}
+
+impl<'a> Node<'a> {
+    fn table_like(self) -> Option<&'a mut dyn toml_edit::TableLike> {
+        match self {
+            Node::Item(i) => i.as_table_like_mut(),
+            Node::Value(v) => v
+                .as_inline_table_mut()
+                .map(|t| t as &mut dyn toml_edit::TableLike),
+            Node::Table(t) => Some(t as &mut dyn toml_edit::TableLike),
+        }
+    }
+
+    fn value(self) -> Option<&'a mut toml_edit::Value> {
+        match self {
+            Node::Item(i) => i.as_value_mut(),
+            Node::Value(v) => Some(v),
+            Node::Table(_) => None,
+        }
+    }
+}
+
+/// `v`'s number replaced by `x`, its comments and spacing kept.
+fn put(v: &mut toml_edit::Value, x: f64) {
+    let decor = v.decor().clone();
+    *v = toml_edit::Value::from(x);
+    *v.decor_mut() = decor;
+}
+
+fn is_number(v: &toml_edit::Value) -> bool {
+    v.as_float().is_some() || v.as_integer().is_some()
+}
+
+impl KeyPath {
+    /// [`KeyPath::set`] on the task file's text as a document that keeps its comments,
+    /// ordering and spacing: only the number at this path changes (a key the file left out is
+    /// added to its table, a table it left out is added too).
+    pub fn set_in(&self, doc: &mut toml_edit::DocumentMut, x: f64) -> Result<(), KeyError> {
+        if !x.is_finite() {
+            return Err(self.error(format!("{x} is not a finite number")));
+        }
+        let last = self.steps.len() - 1;
+        let mut node = Node::Item(doc.as_item_mut());
+        for (k, step) in self.steps.iter().enumerate() {
+            let table = node
+                .table_like()
+                .ok_or_else(|| self.error(format!("`{}` is not under a table", step.key)))?;
+            if k == last && step.selectors.is_empty() {
+                match table.get_mut(&step.key).map(|i| i.as_value_mut()) {
+                    Some(Some(v)) if is_number(v) => put(v, x),
+                    Some(_) => return Err(self.error("is not a number (a scalar gain or value)")),
+                    None => {
+                        table.insert(&step.key, toml_edit::value(x));
+                    }
+                }
+                return Ok(());
+            }
+            if table.get(&step.key).is_none() && step.selectors.is_empty() {
+                let mut t = toml_edit::Table::new();
+                t.set_implicit(true);
+                table.insert(&step.key, toml_edit::Item::Table(t));
+            }
+            node = Node::Item(
+                table
+                    .get_mut(&step.key)
+                    .ok_or_else(|| self.error(format!("no `{}` here", step.key)))?,
+            );
+            for s in &step.selectors {
+                node = self.select_in(node, s)?;
+            }
+        }
+        match node.value() {
+            Some(v) if is_number(v) => {
+                put(v, x);
+                Ok(())
+            }
+            _ => Err(self.error("is not a number")),
+        }
+    }
+
+    /// The element `s` selects in an array (inline, or of tables).
+    fn select_in<'a>(&self, node: Node<'a>, s: &Selector) -> Result<Node<'a>, KeyError> {
+        let named = |t: &dyn toml_edit::TableLike, n: &str| {
+            t.get("name").and_then(|i| i.as_str()) == Some(n)
+        };
+        match node {
+            Node::Item(toml_edit::Item::ArrayOfTables(a)) => {
+                let n = a.len();
+                let found = match s {
+                    Selector::Index(i) => a.get_mut(*i),
+                    Selector::Name(name) => a.iter_mut().find(|t| named(*t, name)),
+                };
+                found
+                    .map(Node::Table)
+                    .ok_or_else(|| self.error(format!("no entry {s:?} in a list of {n}")))
+            }
+            other => {
+                let v = other
+                    .value()
+                    .ok_or_else(|| self.error("a selector on something that is not a list"))?;
+                if is_number(v) {
+                    return Err(self.error(
+                        "a scalar here: write it as a list in the task file to vary one entry",
+                    ));
+                }
+                let a = v
+                    .as_array_mut()
+                    .ok_or_else(|| self.error("a selector on something that is not a list"))?;
+                let n = a.len();
+                let found = match s {
+                    Selector::Index(i) => a.get_mut(*i),
+                    Selector::Name(name) => a.iter_mut().find(|v| {
+                        v.as_inline_table()
+                            .is_some_and(|t| named(t as &dyn toml_edit::TableLike, name))
+                    }),
+                };
+                found
+                    .map(Node::Value)
+                    .ok_or_else(|| self.error(format!("no entry {s:?} in a list of {n}")))
+            }
+        }
+    }
+}
+
 fn number(v: &Value) -> Option<f64> {
     match v {
         Value::Float(x) => Some(*x),
@@ -220,6 +350,62 @@ damping = [40.0, 40.0, 40.0]
         let z = KeyPath::parse("phases[draw].position[0].damping_ratio").unwrap();
         z.set(&mut v, 0.7).unwrap();
         assert_eq!(z.get(&v).unwrap(), 0.7);
+    }
+
+    /// Set on the text as a document: the same values as on the TOML value, and every comment
+    /// and the order of the keys kept.
+    #[test]
+    fn paths_set_in_a_document_keep_its_comments() {
+        let text = r#"# a task
+name = "t"
+[[phases]]
+name = "draw"   # the first phase
+duration_s = 7.0
+[[phases.position]]
+stiffness = 400          # K_p
+damping = [40.0, 40.0, 40.0]
+trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.3] }]
+"#;
+        let mut edit: toml_edit::DocumentMut = text.parse().unwrap();
+        let mut v = doc();
+        for (path, x) in [
+            ("phases[draw].position[0].stiffness", 250.0),
+            ("phases[0].position[0].damping[2]", 12.0),
+            ("phases[draw].position[0].damping_ratio", 0.7),
+            ("phases[0].position[0].trajectory[0].position_m[1]", 0.05),
+            ("environment.table.height_m", 0.1),
+        ] {
+            let k = KeyPath::parse(path).unwrap();
+            k.set_in(&mut edit, x).unwrap();
+            let read: Value = toml::from_str(&edit.to_string()).unwrap();
+            assert_eq!(k.get(&read).unwrap(), x, "{path}");
+            if !path.contains("trajectory") && !path.starts_with("environment") {
+                k.set(&mut v, x).unwrap();
+            }
+        }
+        let out = edit.to_string();
+        for kept in [
+            "# a task",
+            "# the first phase",
+            "stiffness = 250.0          # K_p",
+        ] {
+            assert!(out.contains(kept), "{kept} in\n{out}");
+        }
+        assert!(
+            out.find("name = \"t\"") < out.find("[[phases]]"),
+            "the order kept"
+        );
+        for (path, what) in [
+            ("phases[erase].duration_s", "no entry"),
+            ("phases[0].position[0].stiffness[1]", "scalar"),
+            ("name", "not a number"),
+        ] {
+            let e = KeyPath::parse(path)
+                .unwrap()
+                .set_in(&mut edit, 1.0)
+                .unwrap_err();
+            assert!(e.to_string().contains(what), "{path}: {e}");
+        }
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! - [`search`]: grid, seeded random, the lowest feasible value of one key; shards;
 //! - [`pareto`]: the front; [`page`]: the HTML page.
 
+pub mod best;
 pub mod evaluate;
 pub mod evolve;
 pub mod keypath;
@@ -126,8 +127,9 @@ pub const FILES: [&str; 6] = [
 ];
 
 /// Write `tuned` into `out`: `setup.json`, `evaluations.json` and `.csv`, `front.csv`, the
-/// best candidate's task file `best.toml` (file paths in it made absolute, so it runs from
-/// anywhere) when `problem` is given and there is a best, and `tune.html`. Each file replaces
+/// best candidate's task file `best.toml` ([`best::best_file`]: the source with only the varied
+/// keys changed, file paths made absolute, so it runs from anywhere) when `problem` is given
+/// and there is a best, and `tune.html`. Each file replaces
 /// what is there without following a link ([`eda::output::replace`]); `out` may not be a link.
 /// The caller checks first that none of [`FILES`] in `out` is an input.
 pub fn write(
@@ -152,13 +154,8 @@ pub fn write(
         csv(setup, &tuned.evaluations, Some(&tuned.front)).as_bytes(),
     )?;
     if let (Some(p), Some(b)) = (problem, tuned.best) {
-        let spec = p
-            .spec(&tuned.evaluations[b].values)
-            .map_err(std::io::Error::other)?;
-        replace(
-            &out.join("best.toml"),
-            best_file(&spec, &p.constraints)?.as_bytes(),
-        )?;
+        let text = best::best_file(p, &tuned.evaluations[b].values)?;
+        replace(&out.join("best.toml"), text.as_bytes())?;
     }
     replace(&out.join("tune.html"), page::page(setup, tuned).as_bytes())
 }
@@ -167,6 +164,9 @@ fn json<T: serde::Serialize + ?Sized>(v: &T) -> String {
     serde_json::to_string_pretty(v).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
+/// The candidates as CSV: index, status, the varied keys, the objectives, every other metric
+/// any candidate reported (`PHASE.METRIC`, sorted; empty where a candidate has none), then
+/// feasible and why.
 fn csv(setup: &TuneSetup, evals: &[Evaluation], only: Option<&[usize]>) -> String {
     let mut s = String::from("index,status");
     for v in &setup.vary {
@@ -175,11 +175,22 @@ fn csv(setup: &TuneSetup, evals: &[Evaluation], only: Option<&[usize]>) -> Strin
     for o in &setup.objectives {
         s.push_str(&format!(",{}", quote(&o.metric.0)));
     }
-    s.push_str(",feasible,why\n");
     let rows: Vec<&Evaluation> = match only {
         Some(ix) => ix.iter().map(|&i| &evals[i]).collect(),
         None => evals.iter().collect(),
     };
+    let shown = |k: &String| {
+        setup.vary.iter().any(|v| &v.key == k) || setup.objectives.iter().any(|o| &o.metric.0 == k)
+    };
+    let others: std::collections::BTreeSet<&String> = rows
+        .iter()
+        .flat_map(|e| e.metrics.keys())
+        .filter(|k| !shown(k))
+        .collect();
+    for k in &others {
+        s.push_str(&format!(",{}", quote(k)));
+    }
+    s.push_str(",feasible,why\n");
     for e in rows {
         let (status, why) = match &e.status {
             Status::Ok => ("ok", ""),
@@ -192,6 +203,12 @@ fn csv(setup: &TuneSetup, evals: &[Evaluation], only: Option<&[usize]>) -> Strin
         for x in e.values.iter().chain(&e.objectives) {
             s.push_str(&format!(",{x}"));
         }
+        for k in &others {
+            match e.metrics.get(*k) {
+                Some(x) => s.push_str(&format!(",{x}")),
+                None => s.push(','),
+            }
+        }
         s.push_str(&format!(",{},{}\n", e.feasible, quote(why)));
     }
     s
@@ -203,55 +220,6 @@ fn quote(s: &str) -> String {
     } else {
         s.to_owned()
     }
-}
-
-/// A task file of `spec` whose file paths (the robot's URDF, demonstrations, sampled terms)
-/// are absolute, and whose `[[checks]]` are the tuning's constraints on phase metrics (the
-/// original file's claims were for its own values).
-pub fn best_file(spec: &eda_task::TaskSpec, constraints: &[Constraint]) -> std::io::Result<String> {
-    let mut spec = spec.clone();
-    spec.checks = constraints
-        .iter()
-        .filter_map(|c| {
-            let (phase, metric) = c.metric.0.split_once('.')?;
-            spec.phases
-                .iter()
-                .any(|p| p.name == phase)
-                .then(|| eda_task::schema::CheckSpec {
-                    claim: format!("eda tune's constraint on {}", c.metric.0),
-                    phase: phase.to_owned(),
-                    metric: metric.to_owned(),
-                    min: c.min,
-                    max: c.max,
-                })
-        })
-        .collect();
-    let abs = |p: &mut String, spec_dir: &Path| {
-        let path = spec_dir.join(p.as_str());
-        if let Ok(a) = std::path::absolute(&path) {
-            *p = a.display().to_string();
-        }
-    };
-    let dir = spec.base_dir.clone();
-    if spec.robot.model != "iiwa14" {
-        abs(&mut spec.robot.model, &dir);
-    }
-    for phase in &mut spec.phases {
-        for p in &mut phase.position {
-            for t in &mut p.trajectory {
-                match t {
-                    eda_task::schema::TermSpec::Dmp(d) => abs(&mut d.demo, &dir),
-                    eda_task::schema::TermSpec::Sampled { file, .. } => abs(file, &dir),
-                    _ => {}
-                }
-            }
-        }
-    }
-    let body = toml::to_string(&spec).map_err(std::io::Error::other)?;
-    Ok(format!(
-        "# Written by eda tune from {} (file paths made absolute).\n{body}",
-        spec.origin
-    ))
 }
 
 /// Read a shard's `setup.json` and `evaluations.json`.

@@ -35,6 +35,58 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("feasible"), "{stdout}");
     let best = tune.join("best.toml");
+    // best.toml is the source file with the two varied keys changed: its comments and keys
+    // as they were (the demonstration's path made absolute), its checks the constraints
+    let (source, text) = (
+        std::fs::read_to_string(&task).unwrap(),
+        std::fs::read_to_string(&best).unwrap(),
+    );
+    assert!(text.starts_with("# Written by eda tune from"), "{text}");
+    // the lines before the checks (the source's comment on them is part of its checks' block)
+    let body = |t: &str, skip: usize| -> Vec<String> {
+        let lines: Vec<&str> = t.lines().skip(skip).collect();
+        let end = lines
+            .iter()
+            .position(|l| l.starts_with("[[checks]]") || l.starts_with("# What the paper shows"))
+            .unwrap_or(lines.len());
+        lines[..end]
+            .iter()
+            .map(|l| l.trim_end().to_owned())
+            .filter(|l| !l.is_empty())
+            .collect()
+    };
+    let (before, after) = (body(&source, 0), body(&text, 2));
+    assert_eq!(before.len(), after.len(), "the same lines:\n{text}");
+    for (a, b) in before.iter().zip(&after) {
+        if a != b {
+            assert!(
+                a.starts_with("stiffness = 400.0") || a.contains("GShape_1.csv"),
+                "only the varied keys and the path change: {a:?} became {b:?}"
+            );
+        }
+    }
+    let demo = tasks_dir().join("../data/lasa/GShape_1.csv");
+    assert!(
+        text.contains(&format!(
+            "demo = \"{}\"",
+            std::path::absolute(&demo).unwrap().display()
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains("metric = \"ink_to_demo_mean_mm\"") && text.contains("max = 5.0"),
+        "{text}"
+    );
+    // every metric of every candidate in evaluations.csv, beside the varied keys
+    let csv = std::fs::read_to_string(tune.join("evaluations.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for column in [
+        "draw.ink_to_demo_mean_mm",
+        "erase.ink_erased_fraction",
+        "draw.tracking_rms_m",
+    ] {
+        assert!(header.contains(column), "{column} in {header}");
+    }
     let (code, _, err) = eda(&[
         "run",
         best.to_str().unwrap(),
