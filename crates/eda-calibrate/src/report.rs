@@ -75,8 +75,12 @@ fn figures(log: &LogPage) -> Vec<String> {
             .map(|p| (p[i], p[j]))
             .collect()
     };
-    let mut measured = Series::line("measured", path(&log.before.measured), 0);
-    measured.width = 5;
+    // the measured path wide and light at the bottom, the model's on it, the fitted one thin
+    // on top: where they coincide, each stays visible
+    let mut measured = Series::line("measured", path(&log.before.measured), 6);
+    measured.width = 7;
+    let mut fitted = Series::line("simulated, fitted", path(&log.after.simulated), 1);
+    fitted.width = 1;
     let mut virtual_ = Series::line("virtual", path(&tracked(log.before, log.after).virtual_), 2);
     virtual_.width = 1;
     // a series without points (no virtual path in a joint-space task) leaves the legend too
@@ -89,8 +93,8 @@ fn figures(log: &LogPage) -> Vec<String> {
         &format!("{} (m)", axis[j]),
         &drawn(vec![
             measured,
-            Series::line("simulated, model's", path(&log.before.simulated), 5),
-            Series::line("simulated, fitted", path(&log.after.simulated), 1),
+            Series::line("simulated, model's", path(&log.before.simulated), 0),
+            fitted,
             virtual_,
         ]),
         &[],

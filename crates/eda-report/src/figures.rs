@@ -105,9 +105,22 @@ fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
-/// Height (px) of the legend strip under the plot, one row per this many entries.
+/// Height (px) of the legend strip's rows under the plot.
 const LEGEND_ROW_PX: u32 = 22;
+/// At most this many legend entries to a row.
 const LEGEND_PER_ROW: usize = 4;
+
+/// How many legend entries fit in a row of a chart `width` px wide: as many cells as hold the
+/// longest label (its mark, and about 7 px a character at 13 px), at most [`LEGEND_PER_ROW`].
+fn legend_per_row(series: &[Series], width: u32) -> usize {
+    let longest = legend_entries(series)
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let cell = 26 + 7 * longest as i32 + 16;
+    ((width as i32 - 80) / cell.max(1)).clamp(1, LEGEND_PER_ROW as i32) as usize
+}
 
 /// A chart of curves with optional shaded x-intervals; `equal` keeps the axes' scales equal
 /// (paths in a plane). The legend sits in a strip under the plot, never over the data. Lines
@@ -144,8 +157,10 @@ pub fn chart_with(
     equal: bool,
 ) -> String {
     let mut svg = String::new();
-    let rows = legend_entries(series).len().div_ceil(LEGEND_PER_ROW) as u32;
     let (w, h) = if equal { (560, 560) } else { (760, 420) };
+    let rows = legend_entries(series)
+        .len()
+        .div_ceil(legend_per_row(series, w)) as u32;
     let size = (w, h + rows * LEGEND_ROW_PX + 6);
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -243,11 +258,12 @@ fn draw_legend<DB: DrawingBackend>(
     series: &[Series],
 ) {
     let (width, _) = area.dim_in_pixel();
-    let cell = (width as i32 - 80) / LEGEND_PER_ROW as i32;
+    let per_row = legend_per_row(series, width);
+    let cell = (width as i32 - 80) / per_row as i32;
     for (k, s) in legend_entries(series).into_iter().enumerate() {
         let color = PALETTE[s.color % PALETTE.len()];
-        let x = 70 + (k % LEGEND_PER_ROW) as i32 * cell;
-        let y = 10 + (k / LEGEND_PER_ROW) as i32 * LEGEND_ROW_PX as i32;
+        let x = 70 + (k % per_row) as i32 * cell;
+        let y = 10 + (k / per_row) as i32 * LEGEND_ROW_PX as i32;
         if s.dots {
             let _ = area.draw(&Circle::new((x + 10, y), 3, color.filled()));
         } else {
@@ -557,7 +573,37 @@ fn drawing_figure(record: &RunRecord) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{chart, tick, Series};
+    use super::{chart, legend_per_row, tick, Series};
+
+    /// Long legend labels take wider cells: no label runs into the next (CAL.html's four
+    /// entries of up to 18 characters on a 560 px chart did).
+    #[test]
+    fn legend_labels_do_not_run_into_each_other() {
+        let names = [
+            "measured",
+            "simulated, model's",
+            "simulated, fitted",
+            "virtual",
+        ];
+        let series: Vec<Series> = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| Series::line(n, vec![(0.0, 0.0), (1.0, 1.0)], k))
+            .collect();
+        let per_row = legend_per_row(&series, 560);
+        let cell = (560 - 80) / per_row as i32;
+        assert!(
+            26 + 7 * 18 + 16 <= cell,
+            "a cell of {cell} px for 18 characters"
+        );
+        assert_eq!(
+            legend_per_row(&series[..1], 760),
+            4,
+            "short labels: four to a row"
+        );
+        let svg = chart("t", "x", "y", &series, &[], true);
+        assert!(svg.contains("simulated, fitted"));
+    }
 
     /// Axes across zero, as task 3's path and velocity figures have them: no tick reads "-0"
     /// or "-0.0" (plotters' own labels did).

@@ -115,12 +115,22 @@ fn tune_finds_a_drawing_that_meets_its_ink_and_force_bounds() {
     let page = std::fs::read_to_string(tune.join("tune.html")).unwrap();
     assert!(page.matches("<svg").count() >= 4, "figures on the page");
     // axes by short labels with units, the bounds drawn, every point a link to its row
-    for label in ["draw: stiffness (N/m)", "draw: centre_m[2] (m)", "(bounds in red)"] {
+    for label in [
+        "draw: stiffness (N/m)",
+        "draw: centre_m[2] (m)",
+        "(bounds in red)",
+    ] {
         assert!(page.contains(label), "{label} on the page");
     }
     for i in 0..24 {
-        assert!(page.contains(&format!("<tr id=\"c{i}\"")), "candidate {i}'s row");
-        assert!(page.contains(&format!("href=\"#c{i}\"")), "a link to candidate {i}");
+        assert!(
+            page.contains(&format!("<tr id=\"c{i}\"")),
+            "candidate {i}'s row"
+        );
+        assert!(
+            page.contains(&format!("href=\"#c{i}\"")),
+            "a link to candidate {i}"
+        );
     }
     tune_page_in_a_browser(&out, &tune.join("tune.html"));
 }
