@@ -47,6 +47,16 @@ def controller(task):
     return c
 
 
+def stepped_q(sim, c, ticks):
+    """The measured q of `ticks` ticks of a loop of read, Controller.step and Sim.step."""
+    qs = []
+    for _ in range(ticks):
+        t, q, qd = sim.read()
+        qs.append(q)
+        sim.step(c.step(t, q, qd))
+    return np.array(qs)
+
+
 def test_a_python_loop_of_controller_and_sim_is_the_task_run():
     task = eda.Task.from_toml(TASK)
     run = task.run()
@@ -172,12 +182,7 @@ def test_trajectory_terms_from_python_are_the_task_files():
         c.add_joint_damping([1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
         c.add_position("flange", [800.0, 800.0, 400.0], 80.0, trajectory=terms)
         c.add_orientation("flange", 50.0, 5.0, R0)
-        qs = []
-        for _ in range(len(logged)):
-            t, q, qd = sim.read()
-            qs.append(q)
-            sim.step(c.step(t, q, qd))
-        np.testing.assert_allclose(np.array(qs), logged, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(stepped_q(sim, c, len(logged)), logged, rtol=0, atol=1e-12)
     # errors name the argument and the term, as a task file's name the key
     c = eda.Controller(task.model)
     with pytest.raises(eda.EdaError, match="unknown field `radius`"):
@@ -217,12 +222,7 @@ def test_a_turn_and_joint_moves_from_python_are_the_task_files():
         c.add_position("flange", [800.0, 800.0, 400.0], 80.0, p0=P0)
         c.add_orientation("flange", 50.0, 5.0, R0, turn=turn)
         c.add_joint_impedance(20.0, 2.0, sim.read()[1], moves=moves)
-        qs = []
-        for _ in range(len(logged)):
-            t, q, qd = sim.read()
-            qs.append(q)
-            sim.step(c.step(t, q, qd))
-        np.testing.assert_allclose(np.array(qs), logged, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(stepped_q(sim, c, len(logged)), logged, rtol=0, atol=1e-12)
     # the turn and the moves moved the arm: not the run without them
     plain = np.column_stack([eda.Task.from_toml(TASK).run().log[f"q{i}_rad"] for i in range(1, 8)])
     assert np.abs(plain - logged).max() > 0.01

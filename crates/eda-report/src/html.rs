@@ -1,8 +1,9 @@
 //! One self-contained HTML page per run, and an index of runs. A run's page opens with a
 //! summary (what the task is, whether it completed, its checks against the paper's claims),
-//! then the metrics by phase with their units, the figures, and a replay of the arm with its
-//! tool, the table and the ink as it is drawn and erased. No network access: everything is
-//! inlined.
+//! then the metrics by phase with their units, the figures, and a 3-D replay of the arm with
+//! its tool, the table, the ink as it is drawn and erased and the virtual position
+//! (`replay3d.js` on three.js, `assets/three/`; the 2-D replay without WebGL). No network
+//! access: everything is inlined.
 
 use std::fmt::Write as _;
 
@@ -25,7 +26,7 @@ table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:
 th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}.unknown{color:#777;font-style:italic}\
 .bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
 .fig{display:inline-block;margin:6px;vertical-align:top}.phases{display:flex;flex-wrap:wrap;gap:16px}\
-#replay{border:1px solid #bbb;background:#fff}img.thumb{width:360px;border:1px solid #ddd;background:#fff}";
+#replay,#replay3d canvas{border:1px solid #bbb;background:#fff}img.thumb{width:360px;border:1px solid #ddd;background:#fff}";
 
 /// A value with four significant figures, without exponent noise for ordinary sizes.
 fn number(v: f64) -> String {
@@ -182,7 +183,7 @@ pub fn report(
             escape(name)
         );
     }
-    h.push_str("<h2>Replay</h2>\n<canvas id=\"replay\" width=\"760\" height=\"560\"></canvas>\n<div><button id=\"play\">Pause</button> <input type=\"range\" id=\"slider\" min=\"0\" value=\"0\" style=\"width:520px\"> <span id=\"time\"></span></div>\n<p id=\"phases\"></p>\n");
+    h.push_str("<h2>Replay</h2>\n<div id=\"replay3d\"></div>\n<canvas id=\"replay\" width=\"760\" height=\"560\" style=\"display:none\"></canvas>\n<div><button id=\"play\">Pause</button> <input type=\"range\" id=\"slider\" min=\"0\" value=\"0\" style=\"width:520px\"> <span id=\"time\"></span></div>\n<p id=\"replay-note\">Drag to turn, the wheel zooms, a right or shift drag pans, a double click resets. The grid has 10 cm squares; the axes are x red, y green, z blue (0.3 m); the green ghost is the virtual position p0, the red line the tool's path in the phase.</p>\n<p id=\"phases\"></p>\n");
     let _ = writeln!(
         h,
         "<p>Start configuration q (rad): [{}]</p>",
@@ -196,7 +197,7 @@ pub fn report(
     );
     let _ = write!(
         h,
-        "<script>\nconst REPLAY = {};\n{REPLAY_JS}</script>\n</body></html>\n",
+        "<script>\n{THREE_JS}\n</script>\n<script>\nconst REPLAY = {};\n{REPLAY_JS}\n{REPLAY3D_JS}</script>\n</body></html>\n",
         replay_json(record, log, replay)
     );
     h
@@ -305,8 +306,27 @@ fn replay_json(record: &RunRecord, log: &Log, replay: &Replay) -> String {
             points_json(ink.iter().step_by(step).copied())
         })
         .collect();
+    // the first position element's virtual position p0 at each frame, when the log has it
+    let p0: Vec<Vec<f64>> = eda::log::Axis::ALL
+        .iter()
+        .map(|&axis| {
+            log.values(Quantity::Spatial {
+                signal: eda::log::Spatial::VirtualPosition,
+                element: 0,
+                axis,
+            })
+        })
+        .collect();
+    let virtual_ = if p0.iter().all(|c| c.len() == log.rows() && !c.is_empty()) {
+        let rows = (0..log.rows())
+            .step_by(stride)
+            .map(|k| [p0[0][k], p0[1][k], p0[2][k]]);
+        points_json(rows)
+    } else {
+        "null".to_owned()
+    };
     format!(
-        "{{\"frames\":[{}],\"tip\":{},\"dt\":{},\"table\":{},\"phases\":[{}],\"contact\":[{}],\"ink\":[{}]}}",
+        "{{\"frames\":[{}],\"tip\":{},\"dt\":{},\"table\":{},\"phases\":[{}],\"contact\":[{}],\"ink\":[{}],\"virtual\":{virtual_}}}",
         frames.join(","),
         replay.tip,
         record.control_period_s * stride as f64,
@@ -426,9 +446,17 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
     h
 }
 
+/// three.js 0.188.0 (MIT), only the classes the 3-D replay uses, bundled and minified once
+/// (`assets/three/build.sh`); the global `THREE`.
+const THREE_JS: &str = include_str!("../assets/three/three.min.js");
+
+/// The 3-D replay; without WebGL it calls `replay2d`.
+const REPLAY3D_JS: &str = include_str!("replay3d.js");
+
+/// The 2-D replay (an oblique view on a canvas), `replay2d()`: the 3-D replay's fallback.
 const REPLAY_JS: &str = r#"
 window.addEventListener('error', () => { document.body.dataset.errors = String(Number(document.body.dataset.errors) + 1); });
-(function () {
+function replay2d() {
   const R = REPLAY, FRAMES = R.frames;
   const canvas = document.getElementById('replay');
   const ctx = canvas.getContext('2d');
@@ -518,10 +546,11 @@ window.addEventListener('error', () => { document.body.dataset.errors = String(N
   for (let i = 0; i < img.length; i += 4) if (img[i] < 250 || img[i + 1] < 250 || img[i + 2] < 250) ink++;
   document.body.dataset.nonblank = String(ink);
   document.body.dataset.status = 'drawn';
+  document.body.dataset.frame = String(k);
   // report.html#t=S shows the replay itself, not the page's top
   if (at) { canvas.scrollIntoView({ block: 'center' }); document.body.dataset.scrolled = String(Math.round(window.scrollY)); }
   requestAnimationFrame(tick);
-})();
+}
 "#;
 
 #[cfg(test)]

@@ -1,9 +1,9 @@
 //! # eda-report: figures and reports of eda runs
 //!
 //! Paper-style SVG figures drawn with plotters ([`figures`]), one self-contained HTML report
-//! per run with the task, the metrics, the figures and a replay of the arm ([`html`]), and a
-//! run's files written as `eda run` writes them ([`files`]). Nothing here touches the network:
-//! the report inlines everything.
+//! per run with the task, the metrics, the figures and a 3-D replay of the arm ([`html`]:
+//! three.js inlined, a 2-D view without WebGL), and a run's files written as `eda run` writes
+//! them ([`files`]). Nothing here touches the network: the report inlines everything.
 
 pub mod figures;
 pub mod files;

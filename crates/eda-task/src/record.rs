@@ -159,9 +159,12 @@ pub struct RunRecord {
     pub table_height_m: Option<f64>,
     /// Per phase run: where it lies in the log, its submovements and its tool.
     pub phases: Vec<PhaseRecord>,
-    /// Demonstrated paths of the DMP terms (world x, y in m).
+    /// Demonstrated paths of the DMP terms (world x, y in m); `record.json` keeps at most
+    /// [`PATH_POINTS`] of each, at 1 µm ([`thinned`]).
+    #[serde(serialize_with = "thinned")]
     pub demonstrations: Vec<Vec<[f64; 2]>>,
-    /// The DMPs' reproductions of them (world x, y in m).
+    /// The DMPs' reproductions of them (world x, y in m), thinned in `record.json` likewise.
+    #[serde(serialize_with = "thinned")]
     pub reproductions: Vec<Vec<[f64; 2]>>,
     /// Ink on the canvas at the end of each phase (world x, y in m).
     pub ink_after_phase: Vec<Vec<[f64; 2]>>,
@@ -291,4 +294,28 @@ fn submovement_spans(phase: &PhaseSpec, t0: f64) -> Vec<(f64, f64)> {
         }
     }
     v
+}
+
+/// The most points of a demonstration or a reproduction that `record.json` keeps (a figure
+/// draws at most 1600; a DMP's rollout has one per control tick).
+pub const PATH_POINTS: usize = 2500;
+
+/// Paths as `record.json` keeps them: every k-th point so that at most [`PATH_POINTS`] remain
+/// (the last always kept), rounded to 1 µm.
+fn thinned<S: serde::Serializer>(paths: &[Vec<[f64; 2]>], s: S) -> Result<S::Ok, S::Error> {
+    let um = |x: f64| (x * 1e6).round() / 1e6;
+    let kept: Vec<Vec<[f64; 2]>> = paths
+        .iter()
+        .map(|p| {
+            let step = p.len().div_ceil(PATH_POINTS).max(1);
+            let mut out: Vec<[f64; 2]> = p.iter().step_by(step).copied().collect();
+            if let (Some(last), Some(kept)) = (p.last(), out.last()) {
+                if kept != last {
+                    out.push(*last);
+                }
+            }
+            out.into_iter().map(|[x, y]| [um(x), um(y)]).collect()
+        })
+        .collect();
+    serde::Serialize::serialize(&kept, s)
 }

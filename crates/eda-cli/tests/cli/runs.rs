@@ -119,8 +119,8 @@ fn run_writes_log_metrics_figures_and_report() {
     assert!(err.contains("must be from 1 to 1000 ticks"), "{err}");
 }
 
-/// A whole 18 s run's report and figures stay under 2 MB (figures are decimated; the log
-/// keeps every row), and the paper's claims all hold in the index of `eda reproduce`.
+/// A whole 18 s run's report and figures stay under 2 MB beside the inlined three.js (figures
+/// and paths are decimated), and the paper's claims all hold in the index of `eda reproduce`.
 #[test]
 fn reports_stay_small_and_reproduce_indexes_the_claims() {
     let out = out_dir("reproduce");
@@ -133,7 +133,17 @@ fn reports_stay_small_and_reproduce_indexes_the_claims() {
         .filter(|p| p.extension().is_some_and(|e| e == "svg" || e == "html"))
         .map(|p| p.metadata().unwrap().len())
         .sum();
-    assert!(size < 2_000_000, "report and figures of 18 s: {size} bytes");
+    // three.js (0.56 MB) is inlined in every report: the rest stays under 2 MB
+    let three = std::fs::metadata(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../eda-report/assets/three/three.min.js"
+    ))
+    .unwrap()
+    .len();
+    assert!(
+        size - three < 2_000_000,
+        "report and figures of 18 s: {size} bytes, {three} of them three.js"
+    );
     // drawing and erasing told apart in the path, the erase phase's start marked in time
     let figure = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
     let path = figure("path.svg");
@@ -382,10 +392,11 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
     let report = out.join("task3-draw-erase-stiff/report.html");
     let profile = out.join("chromium-profile");
     let shot = out.join("shot.png");
+    // WebGL in a headless browser comes from SwiftShader (software)
     let common = [
         "--headless",
         "--no-sandbox",
-        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
         "--disable-quic",
         "--no-first-run",
         "--disable-background-networking",
@@ -395,33 +406,76 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         "--virtual-time-budget=3000",
     ];
     let url = format!("file://{}", report.display());
-    let dom = Command::new(chromium)
-        .args(common)
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg("--dump-dom")
-        .arg(&url)
-        .output()
-        .unwrap();
-    let dom = String::from_utf8_lossy(&dom.stdout);
+    let dom_of = |url: &str, extra: &[&str]| -> String {
+        let out = Command::new(chromium)
+            .args(common)
+            .args(extra)
+            .arg(format!("--user-data-dir={}", profile.display()))
+            .arg("--dump-dom")
+            .arg(url)
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let data = |dom: &str, key: &str| -> Option<f64> {
+        dom.split(&format!("data-{key}=\""))
+            .nth(1)?
+            .split('"')
+            .next()?
+            .parse()
+            .ok()
+    };
+    // the 3-D replay renders: drawn, no errors, thousands of pixels painted
+    let dom = dom_of(&url, &[]);
     assert!(
-        dom.contains("data-status=\"drawn\""),
-        "the replay did not draw: {}",
+        dom.contains("data-status=\"drawn3d\""),
+        "the 3-D replay did not draw: {}",
         &dom[..dom.len().min(400)]
     );
     assert!(
         dom.contains("data-errors=\"0\""),
         "console errors on the page"
     );
-    let nonblank: usize = dom
-        .split("data-nonblank=\"")
-        .nth(1)
-        .and_then(|s| s.split('"').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
+    let painted = data(&dom, "nonblank").unwrap_or(0.0);
     assert!(
-        nonblank > 2000,
-        "the replay canvas is nearly blank: {nonblank} pixels"
+        painted > 20_000.0,
+        "the 3-D replay is nearly blank: {painted} pixels"
     );
+    // it seeks: #t=4 opens it at 4 s (frames 20 ms apart), scrolled down to it
+    let dom = dom_of(&format!("{url}#t=4"), &[]);
+    assert!(dom.contains("data-status=\"drawn3d\"") && dom.contains("data-errors=\"0\""));
+    assert_eq!(data(&dom, "frame"), Some(200.0), "the frame at 4 s");
+    let scrolled = data(&dom, "scrolled").unwrap_or(0.0);
+    assert!(
+        scrolled > 1000.0,
+        "the page stayed at its top: scrolled {scrolled} px"
+    );
+    // it turns: the same frame seen from two azimuths is two different pictures, each painted
+    let seen = |view: &str| {
+        let dom = dom_of(&format!("{url}#t=4&view={view}"), &[]);
+        (
+            data(&dom, "signature"),
+            data(&dom, "nonblank").unwrap_or(0.0),
+        )
+    };
+    let (a, b) = (seen("35,25"), seen("125,25"));
+    assert!(
+        a.0.is_some() && a.0 != b.0,
+        "turning the view changed nothing: {a:?} {b:?}"
+    );
+    assert!(a.1 > 20_000.0 && b.1 > 20_000.0, "{a:?} {b:?}");
+    // without WebGL, the 2-D replay takes its place
+    let dom = dom_of(&url, &["--disable-gpu", "--disable-software-rasterizer"]);
+    if !dom.contains("data-status=\"drawn3d\"") {
+        assert!(
+            dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""),
+            "no fallback"
+        );
+        assert!(
+            data(&dom, "nonblank").unwrap_or(0.0) > 2000.0,
+            "the 2-D replay is blank"
+        );
+    }
     let status = Command::new(chromium)
         .args(common)
         .arg(format!("--user-data-dir={}", profile.display()))
@@ -435,27 +489,6 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         png.starts_with(b"\x89PNG") && png.len() > 30_000,
         "screenshot of {} bytes",
         png.len()
-    );
-    // the replay opened at 4 s (report.html#t=4), in the erasing phase: drawn, no errors
-    let dom = Command::new(chromium)
-        .args(common)
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg("--dump-dom")
-        .arg(format!("{url}#t=4"))
-        .output()
-        .unwrap();
-    let dom = String::from_utf8_lossy(&dom.stdout);
-    assert!(dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""));
-    // and scrolled down to the replay, thousands of pixels below the summary
-    let scrolled: f64 = dom
-        .split("data-scrolled=\"")
-        .nth(1)
-        .and_then(|s| s.split('"').next())
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.0);
-    assert!(
-        scrolled > 1000.0,
-        "the page stayed at its top: scrolled {scrolled} px"
     );
     // the index of the paper's tasks, as a picture: its size and that it is not blank (four
     // thumbnails and the tables: a blank page of this size compresses to a few kB)

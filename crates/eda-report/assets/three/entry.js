@@ -1,0 +1,2 @@
+// The parts of three.js the report's 3-D replay uses; bundled by build.sh into three.min.js.
+export { WebGLRenderer, Scene, PerspectiveCamera, Color, Mesh, MeshLambertMaterial, MeshBasicMaterial, BoxGeometry, CylinderGeometry, SphereGeometry, CapsuleGeometry, LineBasicMaterial, LineSegments, Line, BufferGeometry, Float32BufferAttribute, Points, PointsMaterial, AmbientLight, DirectionalLight, AxesHelper, GridHelper, Group, Vector3, Quaternion, Matrix4, Spherical } from './package/build/three.module.js';
