@@ -71,6 +71,40 @@ moves = [
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("payload.mass_kg"), "{stdout}");
+    // a log of every 10th tick (--log-every 10) fits the same arm: the fit compares at the
+    // logged times
+    let sparse = out.join("real-sparse");
+    let (code, _, err) = eda(&[
+        "run",
+        &s(&out.join("truth.toml")),
+        "--report",
+        "none",
+        "--log-every",
+        "10",
+        "--out",
+        &s(&sparse),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, sparse_out, err) = eda(&[
+        "calibrate",
+        "--task",
+        &s(&out.join("nominal.toml")),
+        "--log",
+        &s(&sparse.join("excite/log.csv")),
+        "--params",
+        "armature,payload",
+        "-o",
+        &s(&out.join("cal-sparse.toml")),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (dense, thin) = (
+        fitted(&stdout, "payload.mass_kg"),
+        fitted(&sparse_out, "payload.mass_kg"),
+    );
+    assert!(
+        (thin - 2.0).abs() < 0.02 && (thin - dense).abs() < 0.02,
+        "payload {thin} kg from every 10th tick, {dense} kg from every tick"
+    );
     let text = std::fs::read_to_string(&cal).unwrap();
     assert!(
         text.contains("[environment.sim]") && text.contains("payload"),
