@@ -258,6 +258,12 @@ impl Run {
         self.joints(py, "tau", "_nm")
     }
 
+    /// The first joint impedance's reference q0 (rad), (N, n), or None without one.
+    #[getter]
+    fn q0<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.joints(py, "q0_", "_rad")
+    }
+
     /// The first position element's frame position (m), (N, 3), or None without one.
     #[getter]
     fn p<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {

@@ -213,6 +213,10 @@ def test_a_turn_and_joint_moves_from_python_are_the_task_files():
     task = eda.Task.from_toml(text)
     run = task.run()
     assert run.status == "completed", run.fault
+    # the joint reference is logged: its last tick (1 ms before the move ends) at the goal
+    assert run.q0.shape == run.q.shape
+    np.testing.assert_allclose(run.q0[-1], MOVES[1]["to_rad"], rtol=0, atol=1e-6)
+    assert run.metrics["move"]["joint_tracking_rms_rad"] > 0
     logged = np.column_stack([run.log[f"q{i}_rad"] for i in range(1, 8)])
     turn_toml = "{ to_rpy_rad = [0.15, 3.0, 0.1], start_s = 0.1, duration_s = 0.5 }"
     moves_toml = text.split("moves = ")[1].split("\n")[0]

@@ -220,6 +220,8 @@ pub fn summary(run: &TaskRun) -> String {
         let pick = [
             "tracking_rms_m",
             "tracking_final_m",
+            "joint_tracking_rms_rad",
+            "joint_tracking_final_rad",
             "contact_fraction",
             "contact_force_mean_n",
             "ink_to_demo_mean_mm",

@@ -345,22 +345,36 @@ pub fn log_figures(
 ) -> Vec<(String, String)> {
     let marks = phase_marks(log, phase_names);
     let mut out = Vec::new();
-    let joints: Vec<Series> = (0..log.layout.joints())
+    let mut joints: Vec<Series> = (0..log.layout.joints())
         .map(|i| {
             let name = format!("q{}", i + 1);
             series(log, Quantity::Time, Quantity::JointPosition(i), &name, i)
         })
         .collect();
+    // a joint impedance's reference q0, thin in each joint's colour
+    let reference = |joint| Quantity::JointReference { element: 0, joint };
+    let referenced = log.find(reference(0)).is_some();
+    if referenced {
+        for i in 0..log.layout.joints() {
+            joints.push(Series {
+                width: 1,
+                ..series(
+                    log,
+                    Quantity::Time,
+                    reference(i),
+                    "q0, the reference (thin)",
+                    i,
+                )
+            });
+        }
+    }
     if !joints.is_empty() {
-        let svg = chart_with(
-            "Joint positions",
-            "t (s)",
-            "q (rad)",
-            &joints,
-            shaded,
-            &marks,
-            false,
-        );
+        let title = if referenced {
+            "Joint positions and their reference"
+        } else {
+            "Joint positions"
+        };
+        let svg = chart_with(title, "t (s)", "q (rad)", &joints, shaded, &marks, false);
         out.push(("joints.svg".into(), svg));
     }
     if log.find(spatial(Spatial::Position, Axis::X)).is_none() {

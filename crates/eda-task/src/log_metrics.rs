@@ -11,8 +11,8 @@ use nalgebra::Vector3;
 #[cfg(doc)]
 use crate::metrics::Source;
 use crate::metrics::{
-    ORIENTATION_ERROR_MAX, P0_FINAL, P_FINAL, TORQUE_MAX, TORQUE_RATE_MAX, TRACKING_FINAL,
-    TRACKING_MAX, TRACKING_RMS, WORK,
+    JOINT_TRACKING_FINAL, JOINT_TRACKING_MAX, JOINT_TRACKING_RMS, ORIENTATION_ERROR_MAX, P0_FINAL,
+    P_FINAL, TORQUE_MAX, TORQUE_RATE_MAX, TRACKING_FINAL, TRACKING_MAX, TRACKING_RMS, WORK,
 };
 
 /// The column of the first position element's `signal` along x (y and z follow it).
@@ -41,6 +41,19 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
         .norm()
     };
     let turn = log.find(Quantity::OrientationError { element: 0 });
+    // the first joint impedance's reference and the measured q
+    let joint_ref = log.find(Quantity::JointReference {
+        element: 0,
+        joint: 0,
+    });
+    let q_col = log.find(Quantity::JointPosition(0));
+    let jtrack = joint_ref.zip(q_col);
+    let jerr = |r: &[f64], (r0, q0): (usize, usize)| {
+        (0..log.layout.joints())
+            .map(|i| (r[r0 + i] - r[q0 + i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
     let t0 = log.find(Quantity::JointTorque(0));
     let v0 = log.find(Quantity::JointVelocity(0));
     let n = log.layout.joints();
@@ -48,6 +61,7 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
     // order from −0 (as `Iterator::sum`)
     let (mut sq, mut e_max, mut o_max, mut t_max, mut rate, mut work) =
         (-0.0, 0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, -0.0);
+    let (mut jsq, mut j_max) = (-0.0, 0.0_f64);
     let mut prev: Option<&[f64]> = None;
     for k in a..b {
         let r = log.row(k);
@@ -58,6 +72,11 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
         }
         if let Some(c) = turn {
             o_max = o_max.max(r[c]);
+        }
+        if let Some(cols) = jtrack {
+            let e = jerr(r, cols);
+            jsq += e.powi(2);
+            j_max = j_max.max(e);
         }
         if let Some(t0) = t0 {
             for x in &r[t0..t0 + n] {
@@ -92,6 +111,11 @@ pub fn phase_metrics(log: &Log, a: usize, b: usize) -> BTreeMap<String, f64> {
             m.insert(P_FINAL[i].key(), last[px + i]);
             m.insert(P0_FINAL[i].key(), last[p0x + i]);
         }
+    }
+    if let Some(cols) = jtrack {
+        m.insert(JOINT_TRACKING_RMS.key(), (jsq / (b - a) as f64).sqrt());
+        m.insert(JOINT_TRACKING_MAX.key(), j_max);
+        m.insert(JOINT_TRACKING_FINAL.key(), jerr(log.row(b - 1), cols));
     }
     if turn.is_some() {
         m.insert(ORIENTATION_ERROR_MAX.key(), o_max);

@@ -71,6 +71,8 @@ pub enum Needs {
     PositionElement,
     /// An orientation element (the first one is measured).
     OrientationElement,
+    /// A joint impedance element (the first one is measured).
+    JointImpedanceElement,
     /// The task's joint-limit policy `warn`.
     WarnPolicy,
     /// A simulated table.
@@ -90,6 +92,7 @@ impl Needs {
             Needs::Nothing => "every phase",
             Needs::PositionElement => "a position element",
             Needs::OrientationElement => "an orientation element",
+            Needs::JointImpedanceElement => "a joint impedance element",
             Needs::WarnPolicy => "joint_limits.policy = \"warn\"",
             Needs::Table => "a table (simulation)",
             Needs::Canvas => "a canvas (simulation)",
@@ -109,6 +112,7 @@ impl Needs {
             Needs::Nothing => true,
             Needs::PositionElement => !phase.position.is_empty(),
             Needs::OrientationElement => !phase.orientation.is_empty(),
+            Needs::JointImpedanceElement => !phase.joint_impedance.is_empty(),
             Needs::WarnPolicy => spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn,
             Needs::Table => simulated && env.table.is_some(),
             Needs::Canvas => canvas,
@@ -220,6 +224,30 @@ pub const TRACKING_FINAL: Metric = log(
     Unit::Metre,
     Needs::PositionElement,
     "|p − p0| at the phase's last tick",
+);
+/// The RMS of |q0 − q| of the first joint impedance element.
+pub const JOINT_TRACKING_RMS: Metric = log(
+    "joint_tracking_rms_rad",
+    "joint tracking RMS",
+    Unit::Radian,
+    Needs::JointImpedanceElement,
+    "the RMS over the phase's ticks of |q0 − q|, the distance (over all joints) of the measured configuration from the first joint impedance's reference",
+);
+/// The largest |q0 − q|.
+pub const JOINT_TRACKING_MAX: Metric = log(
+    "joint_tracking_max_rad",
+    "joint tracking max",
+    Unit::Radian,
+    Needs::JointImpedanceElement,
+    "the largest |q0 − q|",
+);
+/// |q0 − q| at the phase's last tick.
+pub const JOINT_TRACKING_FINAL: Metric = log(
+    "joint_tracking_final_rad",
+    "joint tracking final",
+    Unit::Radian,
+    Needs::JointImpedanceElement,
+    "|q0 − q| at the phase's last tick",
 );
 /// The first position element's position at the last tick, x, y, z.
 pub const P_FINAL: [Metric; 3] = [
@@ -386,6 +414,9 @@ pub const METRICS: &[Metric] = &[
     P0_FINAL[0],
     P0_FINAL[1],
     P0_FINAL[2],
+    JOINT_TRACKING_RMS,
+    JOINT_TRACKING_MAX,
+    JOINT_TRACKING_FINAL,
     ORIENTATION_ERROR_MAX,
     TORQUE_MAX,
     TORQUE_RATE_MAX,

@@ -27,7 +27,7 @@ impl LogLayout {
         q.extend((0..n).map(Quantity::JointPosition));
         q.extend((0..n).map(Quantity::JointVelocity));
         q.extend((0..n).map(Quantity::JointTorque));
-        let (mut np, mut nr) = (0, 0);
+        let (mut np, mut nr, mut nj) = (0, 0, 0);
         for kind in controller.element_kinds() {
             match kind {
                 ElementKind::Position => {
@@ -44,8 +44,11 @@ impl LogLayout {
                     q.push(Quantity::OrientationError { element: nr });
                     nr += 1;
                 }
+                ElementKind::JointImpedance => {
+                    q.extend((0..n).map(|joint| Quantity::JointReference { element: nj, joint }));
+                    nj += 1;
+                }
                 ElementKind::JointDamping
-                | ElementKind::JointImpedance
                 | ElementKind::JointLimitBarrier
                 | ElementKind::NullSpacePosture => {}
             }

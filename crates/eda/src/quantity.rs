@@ -96,6 +96,14 @@ pub enum Quantity {
         /// The axis.
         axis: Axis,
     },
+    /// A joint impedance element's reference q0 of a joint (rad): `q0_1_rad`, the second
+    /// element's `q01_1_rad`.
+    JointReference {
+        /// The joint impedance element (0 for the first).
+        element: usize,
+        /// The joint (0 for the first).
+        joint: usize,
+    },
     /// An orientation element's error angle |Log(Rᵀ R0)| (rad): `rot_err_rad`.
     OrientationError {
         /// The orientation element (0 for the first).
@@ -137,6 +145,9 @@ impl fmt::Display for Quantity {
                 axis.name(),
                 signal.unit()
             ),
+            Quantity::JointReference { element, joint } => {
+                write!(f, "q0{}_{}_rad", tag(element), joint + 1)
+            }
             Quantity::OrientationError { element } => write!(f, "rot_err{}_rad", tag(element)),
             Quantity::ContactForce(a) => write!(f, "f{}_n", a.name()),
             Quantity::Contact => write!(f, "contact"),
@@ -172,6 +183,16 @@ impl Quantity {
             .and_then(Axis::parse)
         {
             return Some(Quantity::ContactForce(a));
+        }
+        if let Some((e, j)) = name
+            .strip_prefix("q0")
+            .and_then(|s| s.strip_suffix("_rad"))
+            .and_then(|s| s.split_once('_'))
+        {
+            return Some(Quantity::JointReference {
+                element: element(e)?,
+                joint: index(j)?,
+            });
         }
         if let Some(e) = name
             .strip_prefix("rot_err")

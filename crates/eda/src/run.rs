@@ -164,7 +164,11 @@ pub fn run(
         log.data.extend_from_slice(&state.q);
         log.data.extend_from_slice(qd);
         log.data.extend_from_slice(tau);
-        for (kind, r) in controller.element_kinds().zip(controller.readings()) {
+        for (e, (kind, r)) in controller
+            .element_kinds()
+            .zip(controller.readings())
+            .enumerate()
+        {
             match kind {
                 ElementKind::Position => {
                     for v in [
@@ -177,8 +181,11 @@ pub fn run(
                     }
                 }
                 ElementKind::Orientation => log.data.push(r.orientation_error_rad),
+                ElementKind::JointImpedance => {
+                    log.data
+                        .extend_from_slice(controller.joint_reference(e).unwrap_or(&[]));
+                }
                 ElementKind::JointDamping
-                | ElementKind::JointImpedance
                 | ElementKind::JointLimitBarrier
                 | ElementKind::NullSpacePosture => {}
             }

@@ -13,6 +13,7 @@ fn all_quantities() -> Vec<Quantity> {
     }
     for element in 0..12 {
         v.push(Quantity::OrientationError { element });
+        v.extend((0..12).map(|joint| Quantity::JointReference { element, joint }));
         for signal in [
             Spatial::Position,
             Spatial::VirtualPosition,
@@ -51,6 +52,20 @@ fn every_quantity_name_parses_back_to_it_and_names_are_unique() {
         ("fz_n", Quantity::ContactForce(Axis::Z)),
         ("rot_err_rad", Quantity::OrientationError { element: 0 }),
         ("rot_err1_rad", Quantity::OrientationError { element: 1 }),
+        (
+            "q0_3_rad",
+            Quantity::JointReference {
+                element: 0,
+                joint: 2,
+            },
+        ),
+        (
+            "q01_12_rad",
+            Quantity::JointReference {
+                element: 1,
+                joint: 11,
+            },
+        ),
     ] {
         assert_eq!(Quantity::parse(name), Some(q), "{name}");
     }
@@ -62,7 +77,17 @@ fn every_quantity_name_parses_back_to_it_and_names_are_unique() {
     assert_eq!(Quantity::parse("p0_x_m"), Some(p0(0)));
     assert_eq!(Quantity::parse("p01_x_m"), Some(p0(1)), "p0 of element 1");
     for unknown in [
-        "q0_rad", "qd1_rad", "p_w_m", "p_x_m_s", "v_x_m", "tau01_nm", "x", "",
+        "q0_rad",
+        "qd1_rad",
+        "p_w_m",
+        "p_x_m_s",
+        "v_x_m",
+        "tau01_nm",
+        "x",
+        "",
+        "q0_0_rad",
+        "q00_1_rad",
+        "q0__rad",
     ] {
         assert_eq!(Quantity::parse(unknown), None, "{unknown}");
     }

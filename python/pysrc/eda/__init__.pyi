@@ -195,6 +195,8 @@ class Run:
     """(N, n) measured joint positions; qd, tau likewise."""
     qd: Array
     tau: Array
+    q0: Optional[Array]
+    """(N, n) the first joint impedance's reference, or None."""
     p: Optional[Array]
     """(N, 3) the first position element's frame position; p0 its virtual position."""
     p0: Optional[Array]

@@ -629,3 +629,76 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     files
 }
+
+/// A joint-space task: its log holds the joint reference q0, its phase reports the joint
+/// tracking metrics (and the summary line shows them), and its joints figure draws the
+/// reference beside the measurement.
+#[test]
+fn a_joint_space_task_logs_its_reference_and_reports_its_joint_tracking() {
+    let out = out_dir("joint-space");
+    std::fs::create_dir_all(&out).unwrap();
+    let task = out.join("joint.toml");
+    let (code, _, err) = eda(&["new", "joint-move", "-o", task.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, stdout, err) = eda(&[
+        "run",
+        task.to_str().unwrap(),
+        "--report",
+        "figures",
+        "--out",
+        out.join("run").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("joint_tracking_rms_rad"),
+        "the summary line: {stdout}"
+    );
+    let dir = out.join("run/joint-move");
+    let log = eda::run::Log::from_csv_str(
+        &std::fs::read_to_string(dir.join("log.csv")).unwrap(),
+        "log",
+    )
+    .unwrap();
+    let q0 = |joint| log.values(eda::log::Quantity::JointReference { element: 0, joint });
+    let q = |joint| log.values(eda::log::Quantity::JointPosition(joint));
+    assert_eq!(q0(6).len(), log.rows(), "q0_1_rad … q0_7_rad");
+    // joint 2 moves by +0.3 rad and back: the reference's peak is 0.3 above its start, and it
+    // ends where it began; the arm follows within a few hundredths of a radian
+    let (r, first) = (q0(1), q0(1)[0]);
+    let peak = r.iter().fold(f64::MIN, |a, &b| a.max(b));
+    assert!((peak - first - 0.3).abs() < 1e-9 && (r[r.len() - 1] - first).abs() < 1e-9);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let metric = |k: &str| m["phases"][0]["metrics"][k].as_f64().unwrap();
+    let rms = metric("joint_tracking_rms_rad");
+    let (max, last) = (
+        metric("joint_tracking_max_rad"),
+        metric("joint_tracking_final_rad"),
+    );
+    assert!(
+        0.0 < rms && rms <= max && last <= max && max < 0.2,
+        "{rms} {max} {last}"
+    );
+    let worst = (0..7)
+        .flat_map(|j| {
+            q0(j)
+                .into_iter()
+                .zip(q(j))
+                .map(|(a, b)| (a - b).powi(2))
+                .collect::<Vec<_>>()
+        })
+        .collect::<Vec<_>>();
+    let rows = log.rows();
+    let largest = (0..rows)
+        .map(|k| (0..7).map(|j| worst[j * rows + k]).sum::<f64>().sqrt())
+        .fold(0.0f64, f64::max);
+    assert!(
+        (largest - max).abs() < 1e-12,
+        "the max from the log: {largest} vs {max}"
+    );
+    let joints = std::fs::read_to_string(dir.join("joints.svg")).unwrap();
+    assert!(
+        joints.contains("Joint positions and their reference")
+            && joints.contains("q0, the reference (thin)")
+    );
+}

@@ -67,6 +67,9 @@ pub(super) enum Element {
         k: DMatrix<f64>,
         b: DMatrix<f64>,
         reference: Vec<VirtualTrajectory<1>>,
+        /// q0 at the last step (rad), logged.
+        q_ref: DVector<f64>,
+        /// The errors q0 − q and q̇0 − q̇ at the last step.
         q0: DVector<f64>,
         qd0: DVector<f64>,
     },
@@ -201,6 +204,7 @@ impl Controller {
             k,
             b,
             reference,
+            q_ref: DVector::zeros(n),
             q0: DVector::zeros(n),
             qd0: DVector::zeros(n),
         });
@@ -277,6 +281,15 @@ impl Controller {
         &self.readings
     }
 
+    /// Element `e`'s joint reference q0 (rad) at the last [`Controller::step`], when it is a
+    /// joint impedance.
+    pub fn joint_reference(&self, e: usize) -> Option<&[f64]> {
+        match self.elements.get(e)? {
+            Element::JointImpedance { q_ref, .. } => Some(q_ref.as_slice()),
+            _ => None,
+        }
+    }
+
     /// The kind of each element, in the order they were added (allocation-free).
     pub fn element_kinds(&self) -> impl Iterator<Item = ElementKind> + '_ {
         self.elements.iter().map(|e| match e {
@@ -323,11 +336,13 @@ impl Controller {
                     k,
                     b,
                     reference,
+                    q_ref,
                     q0,
                     qd0,
                 } => {
                     for i in 0..n {
                         let s = reference[i].eval(t);
+                        q_ref[i] = s.position[0];
                         q0[i] = s.position[0] - q[i];
                         qd0[i] = s.velocity[0] - qd[i];
                     }
