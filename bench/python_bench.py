@@ -36,10 +36,9 @@ def main():
     rows = []
 
     def fk_jac():
-        m.frame_pose(Q, "flange")
-        m.frame_jacobian(Q, "flange")
+        m.frame_pose_and_jacobian(Q, "flange")
 
-    rows.append(("FK + tool pose + tool Jacobian", median_us(fk_jac), None))
+    rows.append(("FK + tool pose + tool Jacobian (one call)", median_us(fk_jac), None))
     rows.append(("RNEA", median_us(lambda: m.rnea(Q, QD, QD)), None))
     rows.append(("ABA", median_us(lambda: m.aba(Q, QD, TAU)), None))
     # 1000 distinct states: configurations uniform inside 90 % of the joint limits, velocities

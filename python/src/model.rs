@@ -86,11 +86,16 @@ fn homogeneous(p: &Pose) -> [f64; 16] {
     ]
 }
 
+/// Two matrices returned together (a pose and a Jacobian).
+type Matrices<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// What a method computes per configuration, one or a batch.
 #[derive(Clone, Copy)]
 enum Batch {
     Pose(FrameId),
     Jacobian(FrameId),
+    /// The pose and the Jacobian from one forward pass.
+    PoseJacobian(FrameId),
     Rnea,
     Aba,
     Gravity,
@@ -103,6 +108,7 @@ impl Batch {
         match self {
             Batch::Pose(_) => 16,
             Batch::Jacobian(_) => 6 * n,
+            Batch::PoseJacobian(_) => 16 + 6 * n,
             Batch::Crba => n * n,
             Batch::Rnea | Batch::Aba | Batch::Gravity => n,
         }
@@ -112,6 +118,7 @@ impl Batch {
         match self {
             Batch::Pose(_) => "frame_pose",
             Batch::Jacobian(_) => "frame_jacobian",
+            Batch::PoseJacobian(_) => "frame_pose_and_jacobian",
             Batch::Rnea => "rnea",
             Batch::Aba => "aba",
             Batch::Gravity => "gravity",
@@ -138,6 +145,14 @@ fn eval(
         }
         Batch::Jacobian(f) => {
             forward_kinematics(model, data, row[0]);
+            frame_jacobian(model, data, f, jac);
+            for r in 0..6 {
+                out.extend((0..n).map(|c| jac[(r, c)]));
+            }
+        }
+        Batch::PoseJacobian(f) => {
+            forward_kinematics(model, data, row[0]);
+            out.extend_from_slice(&homogeneous(&frame_pose(model, data, f)));
             frame_jacobian(model, data, f, jac);
             for r in 0..6 {
                 out.extend((0..n).map(|c| jac[(r, c)]));
@@ -287,6 +302,22 @@ impl Model {
         let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
         let n = self.model.dof();
         Ok(array2(py, 6, n, self.single(Batch::Jacobian(f), &[q])?))
+    }
+
+    /// `frame_pose` and `frame_jacobian` from one forward pass: (4×4 pose, 6×n Jacobian), as a
+    /// controller's tick needs them (one call instead of two, each with its own pass).
+    #[pyo3(signature = (q, frame = None))]
+    fn frame_pose_and_jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        frame: Option<&str>,
+    ) -> PyResult<Matrices<'py>> {
+        let (q, f) = (self.q(&q, "q")?, self.frame(frame)?);
+        let n = self.model.dof();
+        let mut both = self.single(Batch::PoseJacobian(f), &[q])?;
+        let jacobian = both.split_off(16);
+        Ok((array2(py, 4, 4, both), array2(py, 6, n, jacobian)))
     }
 
     /// Inverse dynamics τ = M(q) q̈ + c(q, q̇) + g(q) (RNEA), N·m.

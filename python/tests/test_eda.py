@@ -355,3 +355,13 @@ def test_a_run_shows_its_summary_and_key_figures_in_a_notebook():
     # the drawing (the key figure) and the position's time course, not every figure
     assert html.count("<svg") == 2
     assert 'title="drawing.svg"' in html and 'title="position.svg"' in html
+
+
+def test_pose_and_jacobian_in_one_call_equal_the_two_calls():
+    m = eda.Model.iiwa14()
+    for q in (Q, -0.5 * Q):
+        T, J = m.frame_pose_and_jacobian(q, "flange")
+        np.testing.assert_array_equal(T, m.frame_pose(q, "flange"))
+        np.testing.assert_array_equal(J, m.frame_jacobian(q, "flange"))
+    with pytest.raises(eda.EdaError, match="frame"):
+        m.frame_pose_and_jacobian(Q, "nowhere")

@@ -36,6 +36,8 @@ class Model:
         """4×4 homogeneous pose of `frame` (default: the tip) in the world."""
     def frame_jacobian(self, q: ArrayLike, frame: Optional[str] = None) -> Array:
         """6×n world-aligned Jacobian [linear; angular]."""
+    def frame_pose_and_jacobian(self, q: ArrayLike, frame: Optional[str] = None) -> Tuple[Array, Array]:
+        """(pose, Jacobian) from one forward pass."""
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
         """τ = M q̈ + c + g (N·m)."""
     def crba(self, q: ArrayLike) -> Array:
