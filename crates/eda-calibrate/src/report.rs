@@ -93,7 +93,7 @@ fn figures(log: &LogPage) -> Vec<String> {
         &format!("{} (m)", axis[j]),
         &drawn(vec![
             measured,
-            Series::line("simulated, model's", path(&log.before.simulated), 0),
+            Series::line("simulated, model's", path(&log.before.simulated), 5),
             fitted,
             virtual_,
         ]),
@@ -186,7 +186,7 @@ pub fn page(title: &str, fit: &Fit, logs: &[LogPage]) -> String {
         "<!doctype html><html><head><meta charset=\"utf-8\"><title>eda calibrate: {title}</title>\
 <style>body{{font-family:sans-serif;margin:2em;max-width:1500px}} .figs{{display:flex;flex-wrap:wrap;gap:8px}} table{{border-collapse:collapse;margin-bottom:1em}} td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}</style></head><body>\
 <h1>eda calibrate: {title}</h1>\
-<p>Each log replayed in closed loop under its task's controller, with the simulated arm's values from the task (the model's) and fitted ({iterations} Levenberg–Marquardt iterations). The tool is each phase's first position element's frame. Grey: simulated with the model's values; red: fitted; blue: measured; green: the virtual trajectory and the tracking error (measured − virtual). The prediction error (measured minus simulated tool position) is set against the arm's own tracking error (measured minus virtual position): a ratio well below 100 % means the simulator predicts the arm's deviations, not only its path (—: no phase of the task has a virtual tool position).</p>\
+<p>Each log replayed in closed loop under its task's controller, with the simulated arm's values from the task (the model's) and fitted ({iterations} Levenberg–Marquardt iterations). The tool is each phase's first position element's frame. Wide light grey: measured; dark grey: simulated with the model's values; thin red: fitted (where the fit is good, on the measured path); green: the virtual trajectory and the tracking error (measured − virtual). The prediction error (measured minus simulated tool position) is set against the arm's own tracking error (measured minus virtual position): a ratio well below 100 % means the simulator predicts the arm's deviations, not only its path (—: no phase of the task has a virtual tool position).</p>\
 <h2>Per log (mm)</h2><table><tr><th>log</th><th></th><th>RMS, model's values</th><th>max</th><th>RMS, fitted</th><th>max</th><th>measured tracking RMS</th><th>ratio, model's values</th><th>ratio, fitted</th><th>faults</th></tr>{rows}</table>\
 <h2>Fitted values</h2><table><tr><th>parameter</th><th>value</th><th>standard uncertainty</th><th>excited</th></tr>{params}</table>\
 <h2>Figures</h2>{figs}</body></html>\n",
