@@ -64,15 +64,20 @@ impl RigidInertia {
         let p = &pose.translation;
         let h = r * self.first_moment;
         // I_o' = R I_o Rᵀ − [h]×[p]× − [p]×[h]× − m [p]×², expanded with
-        // [a]×[b]× = b aᵀ − (a·b) I into outer products.
-        let hp = h * p.transpose();
+        // [a]×[b]× = b aᵀ − (a·b) I into outer products; symmetric, so the upper triangle is
+        // computed and mirrored (R I_o: 27 products, then 6 entries of (R I_o) Rᵀ: 18)
+        let ri = r * self.rotational;
         let diag = 2.0 * h.dot(p) + self.mass * p.norm_squared();
-        let mut rotational = r * self.rotational * r.transpose()
-            - hp
-            - hp.transpose()
-            - p * p.transpose() * self.mass;
-        for k in 0..3 {
-            rotational[(k, k)] += diag;
+        let mp = p * self.mass;
+        let mut rotational = Matrix3::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                let rir = ri[(a, 0)] * r[(b, 0)] + ri[(a, 1)] * r[(b, 1)] + ri[(a, 2)] * r[(b, 2)];
+                let x = rir - h[a] * p[b] - h[b] * p[a] - mp[a] * p[b];
+                rotational[(a, b)] = x;
+                rotational[(b, a)] = x;
+            }
+            rotational[(a, a)] += diag;
         }
         Self {
             mass: self.mass,
