@@ -139,23 +139,17 @@ fn eval(
 ) {
     let n = model.dof();
     match what {
-        Batch::Pose(f) => {
+        Batch::Pose(f) | Batch::Jacobian(f) | Batch::PoseJacobian(f) => {
+            // one forward pass for the pose, the Jacobian, or both
             forward_kinematics(model, data, row[0]);
-            out.extend_from_slice(&homogeneous(&frame_pose(model, data, f)));
-        }
-        Batch::Jacobian(f) => {
-            forward_kinematics(model, data, row[0]);
-            frame_jacobian(model, data, f, jac);
-            for r in 0..6 {
-                out.extend((0..n).map(|c| jac[(r, c)]));
+            if !matches!(what, Batch::Jacobian(_)) {
+                out.extend_from_slice(&homogeneous(&frame_pose(model, data, f)));
             }
-        }
-        Batch::PoseJacobian(f) => {
-            forward_kinematics(model, data, row[0]);
-            out.extend_from_slice(&homogeneous(&frame_pose(model, data, f)));
-            frame_jacobian(model, data, f, jac);
-            for r in 0..6 {
-                out.extend((0..n).map(|c| jac[(r, c)]));
+            if !matches!(what, Batch::Pose(_)) {
+                frame_jacobian(model, data, f, jac);
+                for r in 0..6 {
+                    out.extend((0..n).map(|c| jac[(r, c)]));
+                }
             }
         }
         Batch::Rnea => {

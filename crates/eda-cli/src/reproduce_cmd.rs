@@ -22,7 +22,7 @@ pub struct ReproduceArgs {
     #[arg(long, value_enum, default_value_t = ReportLevel::Full)]
     report: ReportLevel,
     /// Write every N-th control tick's row to the logs (1 to 1000). The default, 20 (a row
-    /// every 20 ms), keeps the whole output under 10 MB (9.7 MB); 1 writes every tick (44 MB). The
+    /// every 20 ms), keeps the whole output under 10 MB (9.6 MB); 1 writes every tick (44 MB). The
     /// metrics, checks and figures use every tick whatever N is.
     #[arg(long, default_value_t = 20, value_parser = crate::output::parse_log_every)]
     log_every: usize,

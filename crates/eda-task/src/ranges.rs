@@ -261,6 +261,25 @@ pub fn lookup(key: &str) -> Option<&'static KeyRange> {
     RANGES.iter().find(|r| r.key == key)
 }
 
+/// The range of a key path with its indices or names (`phases[draw].position[0].stiffness[2]`,
+/// as `eda tune --vary` names keys): its selectors read as `[]`, a gain's entry as the gain.
+pub fn for_key(key: &str) -> Option<&'static KeyRange> {
+    let mut pattern = String::new();
+    let mut inside = false;
+    for ch in key.chars() {
+        match ch {
+            '[' => {
+                inside = true;
+                pattern.push_str("[]");
+            }
+            ']' => inside = false,
+            c if !inside => pattern.push(c),
+            _ => {}
+        }
+    }
+    lookup(strip_gain(&pattern))
+}
+
 /// Refuse the first numeric value of `spec` outside its key's range, naming the key with its
 /// indices (`phases[2].position[0].trajectory[1].radius_m`). A key without an entry is left to
 /// its own checks (a test holds every key of a task file to an entry).

@@ -156,9 +156,7 @@ fn relocate(
 ) {
     if let Some(v) = table.get_mut(key).and_then(|i| i.as_value_mut()) {
         if let Some(s) = v.as_str().filter(|s| applies(s)).map(str::to_owned) {
-            let decor = v.decor().clone();
-            *v = toml_edit::Value::from(absolute(&s, dir));
-            *v.decor_mut() = decor;
+            crate::keypath::replace_kept(v, toml_edit::Value::from(absolute(&s, dir)));
         }
     }
 }

@@ -208,11 +208,15 @@ impl<'a> Node<'a> {
     }
 }
 
-/// `v`'s number replaced by `x`, its comments and spacing kept.
-fn put(v: &mut toml_edit::Value, x: f64) {
+/// `v` replaced by `new`, its comments and spacing kept.
+pub(crate) fn replace_kept(v: &mut toml_edit::Value, new: toml_edit::Value) {
     let decor = v.decor().clone();
-    *v = toml_edit::Value::from(x);
+    *v = new;
     *v.decor_mut() = decor;
+}
+
+fn put(v: &mut toml_edit::Value, x: f64) {
+    replace_kept(v, toml_edit::Value::from(x));
 }
 
 fn is_number(v: &toml_edit::Value) -> bool {

@@ -110,22 +110,7 @@ fn key_label(key: &str) -> String {
         .and_then(|r| r.split(']').next())
         .filter(|p| p.parse::<usize>().is_err());
     let last = key.rsplit('.').next().unwrap_or(key);
-    // the ranges table names keys without their indices
-    let mut general = String::new();
-    let mut inside = false;
-    for ch in key.chars() {
-        match ch {
-            '[' => {
-                inside = true;
-                general.push_str("[]");
-            }
-            ']' => inside = false,
-            c if !inside => general.push(c),
-            _ => {}
-        }
-    }
-    let range = eda_task::ranges::lookup(&general)
-        .or_else(|| eda_task::ranges::lookup(general.strip_suffix("[]").unwrap_or(&general)));
+    let range = eda_task::ranges::for_key(key);
     let unit = range.map_or("", |r| r.unit);
     let unit = if unit.is_empty() {
         String::new()

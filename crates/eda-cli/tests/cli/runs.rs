@@ -464,18 +464,17 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         "turning the view changed nothing: {a:?} {b:?}"
     );
     assert!(a.1 > 20_000.0 && b.1 > 20_000.0, "{a:?} {b:?}");
-    // without WebGL, the 2-D replay takes its place
+    // without WebGL (no GPU, no software rasteriser), the 2-D replay takes its place
     let dom = dom_of(&url, &["--disable-gpu", "--disable-software-rasterizer"]);
-    if !dom.contains("data-status=\"drawn3d\"") {
-        assert!(
-            dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""),
-            "no fallback"
-        );
-        assert!(
-            data(&dom, "nonblank").unwrap_or(0.0) > 2000.0,
-            "the 2-D replay is blank"
-        );
-    }
+    assert!(
+        dom.contains("data-status=\"drawn\"") && dom.contains("data-errors=\"0\""),
+        "no 2-D fallback: {}",
+        &dom[..dom.len().min(400)]
+    );
+    assert!(
+        data(&dom, "nonblank").unwrap_or(0.0) > 2000.0,
+        "the 2-D replay is blank"
+    );
     let status = Command::new(chromium)
         .args(common)
         .arg(format!("--user-data-dir={}", profile.display()))

@@ -1,7 +1,8 @@
 //! Sines and cosines of a chain's joint angles, several at once.
 //!
-//! Forward kinematics spends most of its time in `sin_cos`: seven libm calls for the iiwa, each
-//! a function call with its own range reduction and branches. Here the angles of up to
+//! Forward kinematics needs the sine and cosine of every revolute joint: seven libm calls for
+//! the iiwa, each a function call with its own range reduction and branches. Here the angles
+//! of up to
 //! [`LANES`] joints are reduced and evaluated together, in straight-line code the compiler
 //! turns into vector instructions: a reduction by π/2 in two parts (Cody and Waite), then the
 //! minimax polynomials of fdlibm's `__kernel_sin` and `__kernel_cos` on [−π/4, π/4] (their
@@ -9,7 +10,8 @@
 //! signs by bit operations. Over |x| ≤ 100 the results differ from libm's by at most 1.1e−16
 //! (the tests hold them to 2.3e−16, one unit in the last place near 1). On baseline x86-64
 //! (SSE2) the loop runs two lanes per instruction. An angle beyond ±10⁵ rad, or one that is not
-//! finite, sends the whole batch to libm.
+//! finite, sends the whole batch to libm. Measured against the libm calls (BENCHMARKS.md):
+//! forward kinematics with the tool's Jacobian 9.5 % faster, about 14 ns for the iiwa.
 
 // the coefficients written as fdlibm publishes them, with more digits than an f64 holds
 #![allow(clippy::excessive_precision)]
@@ -91,7 +93,7 @@ mod tests {
 
     /// Within 2.3e−16 of libm over |x| ≤ 100, at the quadrants' edges and inside them.
     #[test]
-    fn sines_and_cosines_equal_libms_to_two_ulps() {
+    fn sines_and_cosines_equal_libms_to_one_ulp_near_one() {
         let mut worst: f64 = 0.0;
         let mut x = -100.0;
         while x < 100.0 {
