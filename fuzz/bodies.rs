@@ -5,9 +5,9 @@
 #![allow(dead_code)]
 
 use eda_calibrate::{Measurement, Param};
-use eda_task::calibration::Calibrated;
-use eda_task::scene::SimSpec;
-use eda_task::TaskSpec;
+use eda_sim::calibration::Calibrated;
+use eda_sim::scene::SimSpec;
+use eda_sim::TaskSpec;
 use eda_tune::{Constraint, Objective, Vary};
 
 /// The task the calibration logs and tune's keys are of: 0.2 s, so that a replay is quick.

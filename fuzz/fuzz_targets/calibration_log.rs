@@ -8,7 +8,7 @@ mod bodies;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|bytes: &[u8]| {
-    static TASK: std::sync::OnceLock<eda_task::TaskSpec> = std::sync::OnceLock::new();
+    static TASK: std::sync::OnceLock<eda_sim::TaskSpec> = std::sync::OnceLock::new();
     let Ok(text) = std::str::from_utf8(bytes) else {
         return;
     };

@@ -1,5 +1,5 @@
 //! A task file through the parser and every check a back end makes before it runs
-//! (`eda_task::PreparedTask::new` for a network robot: validation, the model and tools, every
+//! (`eda_sim::PreparedTask::new` for a network robot: validation, the model and tools, every
 //! DMP term, every phase's controller and trajectories, every phase's loop). Errors are fine; a
 //! panic, an abort or unbounded memory is a bug.
 #![no_main]
@@ -10,7 +10,7 @@ fuzz_target!(|bytes: &[u8]| {
     let Ok(text) = std::str::from_utf8(bytes) else {
         return;
     };
-    if let Ok(spec) = eda_task::TaskSpec::from_toml(text, "fuzz.toml") {
-        let _ = eda_task::PreparedTask::new(spec, eda_task::Backend::NETWORK);
+    if let Ok(spec) = eda_sim::TaskSpec::from_toml(text, "fuzz.toml") {
+        let _ = eda_sim::PreparedTask::new(spec, eda_task::Backend::NETWORK);
     }
 });

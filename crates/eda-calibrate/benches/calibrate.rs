@@ -4,7 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use eda_calibrate::{fit, Measurement, Param};
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 fn task(k: usize) -> TaskSpec {
     let a = 0.2 + 0.01 * k as f64;

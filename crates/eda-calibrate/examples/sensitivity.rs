@@ -13,7 +13,7 @@
 
 use eda_calibrate::study::{sensitivity, Effect, Factor};
 use eda_calibrate::Param;
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 
 const N: usize = 7;
 

@@ -1,34 +1,14 @@
 //! Levenberg–Marquardt over the plant parameters, all logs at once, and the fitted values as
 //! a calibration file.
 
-use eda_task::scene::SimSpec;
+use eda_sim::scene::SimSpec;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
 use crate::{Measurement, Param};
 
-/// How a fit ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FitEnd {
-    /// A step no longer lowered the cost by a relative 1e-9, or no step lowered it.
-    Converged,
-    /// It ran its iterations without converging.
-    IterationLimit,
-    /// A signal stopped it: the values are the best so far, not converged.
-    Interrupted,
-}
-
-impl FitEnd {
-    /// Its name in the calibration file's `[fit]` table.
-    pub fn name(self) -> &'static str {
-        match self {
-            FitEnd::Converged => "converged",
-            FitEnd::IterationLimit => "iteration_limit",
-            FitEnd::Interrupted => "interrupted",
-        }
-    }
-}
+pub use eda_sim::calibration::FitEnd;
 
 /// What a fit found.
 #[derive(Clone, Debug, PartialEq)]
@@ -229,11 +209,11 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
             }
         ));
     }
-    let record = eda_task::calibration::FitRecord {
-        ended: fit.ended.name().to_owned(),
+    let record = eda_sim::calibration::FitRecord {
+        ended: fit.ended,
         iterations: fit.iterations,
         accept: false,
     };
-    s.push_str(&eda_task::calibration::Calibrated::of(&sim).to_toml(Some(&record)));
+    s.push_str(&eda_sim::calibration::Calibrated::of(&sim).to_toml(Some(&record)));
     s
 }

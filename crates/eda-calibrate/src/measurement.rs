@@ -3,7 +3,8 @@
 
 use eda::log::{Axis, Log, Quantity, Spatial};
 use eda::Model;
-use eda_task::{Backend, PreparedTask, TaskCache, TaskOptions, TaskRun, TaskSpec};
+use eda_sim::{PreparedTask, TaskSpec};
+use eda_task::{Backend, TaskCache, TaskOptions, TaskRun};
 use nalgebra::Vector3;
 
 use crate::Param;

@@ -1,6 +1,6 @@
 //! The plant parameters a fit can vary, by their `[environment.sim]` keys.
 
-use eda_task::scene::{Payload, SimSpec};
+use eda_sim::scene::{Payload, SimSpec};
 
 /// One fitted parameter of the simulated arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,7 +2,8 @@
 //! a nominal arm, and how much the predicted tracking error and the predicted tool path move.
 
 use eda::log::{Axis, Quantity, Spatial};
-use eda_task::{TaskOptions, TaskRun, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::{TaskOptions, TaskRun};
 use rayon::prelude::*;
 
 use crate::Param;

@@ -2,7 +2,7 @@
 //! refused with the file and the line.
 
 use eda_calibrate::Measurement;
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 
 /// A second of joint damping on the planar two-link arm (joint limits ±3.1 rad).
 fn spec() -> TaskSpec {

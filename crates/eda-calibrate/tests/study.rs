@@ -4,7 +4,7 @@
 
 use eda_calibrate::study::{sensitivity, Factor};
 use eda_calibrate::Param;
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 
 #[test]
 fn rotor_inertia_matters_and_a_short_lag_does_not() {

@@ -3,7 +3,8 @@
 //! recorded every 15 ms of a 3 ms loop with measurement noise; fitted from the model's values.
 
 use eda_calibrate::{fit, Measurement, Param};
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 /// A joint-space task that moves joints 1–4 (and 5–7 a little) out and back.
 fn task(period_s: f64) -> TaskSpec {
@@ -36,7 +37,7 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
     let sim = &mut truth.environment.sim;
     sim.armature_scale = Some(vec![0.6; n]);
     sim.joint_viscous_friction = Some(vec![2.0, 2.0, 2.0, 2.0, 0.0, 0.0, 0.0]);
-    sim.payload = Some(eda_task::scene::Payload {
+    sim.payload = Some(eda_sim::scene::Payload {
         mass_kg: 1.2,
         com_m: [0.0; 3],
     });
@@ -167,7 +168,7 @@ fn a_torque_loop_lag_is_recovered_within_10_percent() {
 fn a_payloads_mass_and_centre_of_mass_are_recovered() {
     let n = 7;
     let mut truth = task(0.003);
-    truth.environment.sim.payload = Some(eda_task::scene::Payload {
+    truth.environment.sim.payload = Some(eda_sim::scene::Payload {
         mass_kg: 1.5,
         com_m: [0.03, -0.02, 0.12],
     });

@@ -65,36 +65,8 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         .iter()
         .map(|(t, l)| measurement(t, l))
         .collect::<Result<Vec<_>, _>>()?;
-    // neither output is an input (a task, its files, a log), nor the other output: checked
-    // before the fit, which can take minutes
-    let report = a
-        .report
-        .clone()
-        .unwrap_or_else(|| a.output.with_extension("html"));
-    let mut inputs =
-        eda::output::Inputs::of(a.logs.iter().chain(a.validate.iter().map(|(_, l)| l)));
-    for m in ms.iter().chain(&held_out) {
-        inputs.extend(&m.spec.inputs());
-    }
-    let outputs = [("-o", a.output.as_path()), ("--report", report.as_path())];
-    for (flag, out) in outputs {
-        crate::output::not_an_input(&inputs, flag, out)?;
-    }
-    eda::output::distinct_outputs(&outputs).map_err(|e| Failure::Input(e.into()))?;
-    let n = ms[0].n;
-    if let Some(m) = ms.iter().find(|m| m.n != n) {
-        return Err(Failure::Input(anyhow!(
-            "the logs have {} and {n} joints",
-            m.n
-        )));
-    }
-    let mut params = Vec::new();
-    Param::once_each(&a.params).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?;
-    for g in &a.params {
-        params.extend(
-            Param::group(g.trim(), n).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?,
-        );
-    }
+    let report = checked_outputs(a, ms.iter().chain(&held_out))?;
+    let (n, params) = fitted_params(a, &ms)?;
     // a signal stops the replays; the fit keeps its best values so far, marked as interrupted
     for m in &mut ms {
         m.stop = Some(crate::output::stop_flag());
@@ -116,36 +88,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             a.output.display()
         )));
     }
-    for (k, l) in a.logs.iter().enumerate() {
-        println!(
-            "{}: RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
-            l.display(),
-            f.rms_before[k],
-            f.rms_after[k]
-        );
-    }
-    for (k, p) in f.params.iter().enumerate() {
-        println!(
-            "  {:28} {:10.5} ± {:.2e}{}",
-            p.name(),
-            f.values[k],
-            f.std[k],
-            if f.excited[k] {
-                ""
-            } else {
-                "   not excited by these logs"
-            }
-        );
-    }
-    let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
-    for ((_, l), m) in a.validate.iter().zip(&held_out) {
-        println!(
-            "{} (held out): RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
-            l.display(),
-            rms(m.residuals(&[], &[])),
-            rms(m.residuals(&f.params, &f.values))
-        );
-    }
+    print_fit(a, &f, &held_out);
     let named = ms.iter().zip(&a.logs).map(|(m, l)| (m, l, false)).chain(
         held_out
             .iter()
@@ -187,6 +130,82 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         a.output.display()
     );
     Ok(())
+}
+
+/// The report's path, once neither output is an input (a task, its files, a log) nor the
+/// other output: checked before the fit, which can take minutes.
+fn checked_outputs<'m>(
+    a: &CalibrateArgs,
+    measurements: impl Iterator<Item = &'m Measurement>,
+) -> Result<PathBuf, Failure> {
+    let report = a
+        .report
+        .clone()
+        .unwrap_or_else(|| a.output.with_extension("html"));
+    let mut inputs =
+        eda::output::Inputs::of(a.logs.iter().chain(a.validate.iter().map(|(_, l)| l)));
+    for m in measurements {
+        inputs.extend(&m.spec.inputs());
+    }
+    let outputs = [("-o", a.output.as_path()), ("--report", report.as_path())];
+    for (flag, out) in outputs {
+        crate::output::not_an_input(&inputs, flag, out)?;
+    }
+    eda::output::distinct_outputs(&outputs).map_err(|e| Failure::Input(e.into()))?;
+    Ok(report)
+}
+
+/// The logs' joint count and the parameters `--params` names for it.
+fn fitted_params(a: &CalibrateArgs, ms: &[Measurement]) -> Result<(usize, Vec<Param>), Failure> {
+    let n = ms[0].n;
+    if let Some(m) = ms.iter().find(|m| m.n != n) {
+        return Err(Failure::Input(anyhow!(
+            "the logs have {} and {n} joints",
+            m.n
+        )));
+    }
+    let mut params = Vec::new();
+    Param::once_each(&a.params).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?;
+    for g in &a.params {
+        params.extend(
+            Param::group(g.trim(), n).map_err(|e| Failure::Input(anyhow!("--params: {e}")))?,
+        );
+    }
+    Ok((n, params))
+}
+
+/// The fit's figures: each log's joint error before and after, each value, the held-out logs.
+fn print_fit(a: &CalibrateArgs, f: &eda_calibrate::Fit, held_out: &[Measurement]) {
+    for (k, l) in a.logs.iter().enumerate() {
+        println!(
+            "{}: RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
+            l.display(),
+            f.rms_before[k],
+            f.rms_after[k]
+        );
+    }
+    for (k, p) in f.params.iter().enumerate() {
+        println!(
+            "  {:28} {:10.5} ± {:.2e}{}",
+            p.name(),
+            f.values[k],
+            f.std[k],
+            if f.excited[k] {
+                ""
+            } else {
+                "   not excited by these logs"
+            }
+        );
+    }
+    let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    for ((_, l), m) in a.validate.iter().zip(held_out) {
+        println!(
+            "{} (held out): RMS joint error {:.3e} rad with the model's values, {:.3e} rad fitted",
+            l.display(),
+            rms(m.residuals(&[], &[])),
+            rms(m.residuals(&f.params, &f.values))
+        );
+    }
 }
 
 /// A log's tool error line: RMS and max before and after, as a share of the arm's measured

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::anyhow;
 use eda::robot::Fault;
-use eda_task::{Backend, PreparedTask, TaskOptions, TaskRun, TaskSpec};
+use eda_sim::{PreparedTask, TaskSpec};
+use eda_task::{Backend, TaskOptions, TaskRun};
 
 use crate::output::{load, stop_flag, task_error};
 use crate::Failure;
@@ -49,7 +50,7 @@ pub struct CheckArgs {
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     for f in &a.tasks {
         let mut spec = load(f, None)?;
-        crate::run_cmd::calibrate_all(std::slice::from_mut(&mut spec), a.calibration.as_deref())?;
+        crate::output::calibrate_all(std::slice::from_mut(&mut spec), a.calibration.as_deref())?;
         let mut task = eda_sim::prepare(spec.clone()).map_err(task_error)?;
         if a.robot == CheckRobot::Fri {
             // prepared as a run over FRI prepares it: refused where its loop diverges with a
@@ -194,15 +195,15 @@ fn moving_terms(spec: &TaskSpec, i: usize, t: f64) -> Vec<String> {
 /// configuration, in eda's simulator and with one period of delay (a robot over FRI); `None`
 /// when the check does not apply (position actuation).
 pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
-    use eda_task::stability::{applies, describe, report};
+    use eda_task::stability::{applies, describe};
     let spec = task.spec();
     if !applies(spec) {
         return Ok(None);
     }
     let q = task.start_guess();
     let period = spec.control_period_s;
-    let sim = report(task, q, 0).map_err(task_error)?;
-    let fri = report(task, q, 1).map_err(task_error)?;
+    let sim = task.stability(q, 0).map_err(task_error)?;
+    let fri = task.stability(q, 1).map_err(task_error)?;
     Ok(Some(format!(
         "{}
   {}",
@@ -217,12 +218,14 @@ pub fn run_stability_line(
     task: &PreparedTask,
     delay_periods: usize,
 ) -> Result<Option<String>, Failure> {
-    use eda_task::stability::{applies, describe, report};
+    use eda_task::stability::{applies, describe};
     let spec = task.spec();
     if !applies(spec) {
         return Ok(None);
     }
-    let phases = report(task, task.start_guess(), delay_periods).map_err(task_error)?;
+    let phases = task
+        .stability(task.start_guess(), delay_periods)
+        .map_err(task_error)?;
     Ok(Some(format!(
         "{}: {}",
         spec.name,
@@ -276,7 +279,7 @@ fn approach_from(task: &PreparedTask, q: &[f64]) -> Result<String, Failure> {
 
 /// The task's checks on a metric their phase will not report in simulation, each in a line
 /// naming what the metric needs (such a check fails as "not measured").
-pub fn unmeasured_checks(spec: &eda_task::TaskSpec) -> Vec<String> {
+pub fn unmeasured_checks(spec: &eda_sim::TaskSpec) -> Vec<String> {
     let mut lines = Vec::new();
     for (k, c) in spec.checks.iter().enumerate() {
         let Some(i) = spec.phases.iter().position(|p| p.name == c.phase) else {

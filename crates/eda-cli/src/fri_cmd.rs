@@ -8,7 +8,8 @@ use anyhow::anyhow;
 use eda_fri::task::{run_task_over_fri, ClientOptions, FriTaskError, FriTaskRun};
 use eda_fri_sim::task::run_task_over_fri_sim;
 use eda_fri_sim::{Injection, SimFriReport};
-use eda_task::{PreparedTask, TaskOptions};
+use eda_sim::PreparedTask;
+use eda_task::TaskOptions;
 
 use crate::output::task_error;
 use crate::Failure;
@@ -106,10 +107,19 @@ pub fn run_over_fri(
     };
     let result = match target {
         RobotTarget::Fri(addr) => {
+            let name = task.spec().name.clone();
+            let unused = eda_sim::Scene::keys_given(task.spec());
+            if !unused.is_empty() {
+                println!(
+                    "{name}: {} describe the simulated world: not used on a real robot",
+                    unused.join(", ")
+                );
+            }
+            // a real robot's task: no world's section
+            let task = task.without_world().map_err(task_error)?;
             // the robot sends first: say where this client listens while it waits
             println!(
-                "{}: waiting for the robot on {addr} (its FRI session must send here; Ctrl-C stops)",
-                task.spec().name
+                "{name}: waiting for the robot on {addr} (its FRI session must send here; Ctrl-C stops)"
             );
             run_task_over_fri(task, *addr, &options, client).map(|r| (r, None))
         }

@@ -9,8 +9,9 @@ use std::sync::Arc;
 
 use anyhow::anyhow;
 use eda::output::Inputs;
+use eda_sim::TaskSpec;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, RunDir, TaskError, TaskRun, TaskSpec};
+use eda_task::{Actuation, RunDir, TaskError, TaskRun};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::Failure;
@@ -190,8 +191,8 @@ impl From<ReportLevel> for eda_report::files::Level {
 /// Write what a run produced into its folder `dir` ([`eda_report::files::save`]): the logs,
 /// the run record, the outcome (`metrics.json`), then as `level` says the figures and the
 /// report.
-pub fn write_outputs(
-    spec: &TaskSpec,
+pub fn write_outputs<E: eda_task::Environment>(
+    spec: &eda_task::TaskSpec<E>,
     run: &TaskRun,
     dir: &RunDir,
     wall_s: f64,
@@ -202,6 +203,21 @@ pub fn write_outputs(
     Ok(eda_report::files::save(
         spec, run, dir, wall_s, level, log_every,
     )?)
+}
+
+/// Apply the calibration file (when given) to every task's simulated arm.
+pub fn calibrate_all(
+    specs: &mut [eda_sim::TaskSpec],
+    calibration: Option<&Path>,
+) -> Result<(), Failure> {
+    if let Some(c) = calibration {
+        let c = std::path::absolute(c).unwrap_or_else(|_| c.to_path_buf());
+        for s in specs {
+            s.apply_calibration(&c.display().to_string())
+                .map_err(task_error)?;
+        }
+    }
+    Ok(())
 }
 
 /// `--log-every`: 1 to 1000 ticks.

@@ -7,13 +7,14 @@ use anyhow::anyhow;
 use std::sync::Arc;
 
 use eda::robot::Fault;
+use eda_sim::PreparedTask;
 use eda_task::runner::Progress;
-use eda_task::{Actuation, Backend, PreparedTask, RunDir, RunFile, TaskOptions};
+use eda_task::{Actuation, Backend, RunDir, RunFile, TaskOptions};
 
 use crate::fri_cmd::{run_over_fri, session_line, RobotTarget};
 use crate::output::{
-    load, parse_actuation, run_dir, stop_flag, summary, task_error, write_outputs, ReportLevel,
-    RunProgress, Written,
+    calibrate_all, load, parse_actuation, run_dir, stop_flag, summary, task_error, write_outputs,
+    ReportLevel, RunProgress, Written,
 };
 use crate::Failure;
 
@@ -83,7 +84,7 @@ fn parse_time_scale(s: &str) -> Result<f64, String> {
 }
 
 /// Two task files of one call must not name their runs alike: each writes into OUT/<name>.
-pub fn refuse_shared_names(files: &[PathBuf], specs: &[eda_task::TaskSpec]) -> Result<(), Failure> {
+pub fn refuse_shared_names(files: &[PathBuf], specs: &[eda_sim::TaskSpec]) -> Result<(), Failure> {
     for (i, a) in specs.iter().enumerate() {
         if let Some(j) = specs[..i].iter().position(|b| b.name == a.name) {
             return Err(Failure::Input(anyhow!(
@@ -111,21 +112,6 @@ pub fn run_files(
     run_files_with(
         files, out, time_scale, actuation, level, hold_s, None, log_every,
     )
-}
-
-/// Apply the calibration file (when given) to every task's simulated arm.
-pub fn calibrate_all(
-    specs: &mut [eda_task::TaskSpec],
-    calibration: Option<&Path>,
-) -> Result<(), Failure> {
-    if let Some(c) = calibration {
-        let c = std::path::absolute(c).unwrap_or_else(|_| c.to_path_buf());
-        for s in specs {
-            s.apply_calibration(&c.display().to_string())
-                .map_err(task_error)?;
-        }
-    }
-    Ok(())
 }
 
 /// [`run_files`] with a calibration file applied to every task's simulated arm.
@@ -258,8 +244,15 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, logs)?;
         let run = &fri.run;
         let wall = start.elapsed().as_secs_f64();
-        let written =
-            write_outputs(&spec, run, &dir, wall, a.report, a.log_every).map_err(Failure::Run)?;
+        // a real robot ran the task without its world's section, and its record says so
+        let written = match a.robot {
+            RobotTarget::Fri(_) => {
+                let real = spec.in_world(eda_task::NoEnvironment);
+                write_outputs(&real, run, &dir, wall, a.report, a.log_every)
+            }
+            _ => write_outputs(&spec, run, &dir, wall, a.report, a.log_every),
+        }
+        .map_err(Failure::Run)?;
         let dir = &written.dir;
         println!("{} over {} → {}", run.name, a.robot, dir.display());
         print!("{}", summary(run));

@@ -83,23 +83,7 @@ fn parse_constraint(s: &str) -> Result<Constraint, String> {
 /// `eda tune`.
 pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
     if !a.merge.is_empty() {
-        let shards = a
-            .merge
-            .iter()
-            .map(|d| eda_tune::read_shard(d))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| Failure::Input(anyhow!(e)))?;
-        let (setup, tuned) = eda_tune::merge(shards).map_err(|e| Failure::Input(anyhow!(e)))?;
-        let inputs = eda::output::Inputs::of(
-            a.merge
-                .iter()
-                .flat_map(|d| eda_tune::FILES.iter().map(move |f| d.join(f))),
-        );
-        refuse_inputs(&inputs, &a.out)?;
-        eda_tune::write(&a.out, &setup, &tuned, None).map_err(|e| Failure::Run(e.into()))?;
-        println!("{}", summary(&setup, &tuned, &a.out));
-        println!("  (re-run the best candidate's values with --vary at a point, or from its row of evaluations.csv: --merge writes no best.toml, having no task file)");
-        return Ok(());
+        return merge(a);
     }
     let Some(task) = &a.task else {
         return Err(Failure::Input(anyhow!(
@@ -115,25 +99,7 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
     eda_sim::prepare(spec.clone()).map_err(task_error)?;
     // no output over the task or its files, checked before the sweep
     refuse_inputs(&spec.inputs(), &a.out)?;
-    let (vary, objectives) = match &a.lowest {
-        Some(v) => (vec![v.clone()], vec![]),
-        None => (a.vary.clone(), a.objective.clone()),
-    };
-    if vary.is_empty() {
-        return Err(Failure::Input(anyhow!(
-            "give --vary KEY=LO..HI (or --lowest KEY=LO..HI)"
-        )));
-    }
-    if a.lowest.is_none() && objectives.is_empty() {
-        return Err(Failure::Input(anyhow!(
-            "give at least one --objective (or --lowest)"
-        )));
-    }
-    if a.lowest.is_some() && a.constraint.is_empty() {
-        return Err(Failure::Input(anyhow!(
-            "--lowest needs at least one --constraint"
-        )));
-    }
+    let (vary, objectives) = searched(a)?;
     let mut problem = Problem::new(spec, vary, objectives, a.constraint.clone())
         .map_err(|e| Failure::Input(anyhow!("{}: {e}", task.display())))?;
     // a signal skips the candidates not yet run and stops the running ones; what finished is
@@ -208,6 +174,51 @@ pub fn tune(a: &TuneArgs) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+/// `eda tune --merge DIR…`: shards of one sweep into one result.
+fn merge(a: &TuneArgs) -> Result<(), Failure> {
+    let shards = a
+        .merge
+        .iter()
+        .map(|d| eda_tune::read_shard(d))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure::Input(anyhow!(e)))?;
+    let (setup, tuned) = eda_tune::merge(shards).map_err(|e| Failure::Input(anyhow!(e)))?;
+    let inputs = eda::output::Inputs::of(
+        a.merge
+            .iter()
+            .flat_map(|d| eda_tune::FILES.iter().map(move |f| d.join(f))),
+    );
+    refuse_inputs(&inputs, &a.out)?;
+    eda_tune::write(&a.out, &setup, &tuned, None).map_err(|e| Failure::Run(e.into()))?;
+    println!("{}", summary(&setup, &tuned, &a.out));
+    println!("  (re-run the best candidate's values with --vary at a point, or from its row of evaluations.csv: --merge writes no best.toml, having no task file)");
+    Ok(())
+}
+
+/// What `--vary` / `--lowest` and `--objective` ask for, refused when incomplete.
+fn searched(a: &TuneArgs) -> Result<(Vec<Vary>, Vec<Objective>), Failure> {
+    let (vary, objectives) = match &a.lowest {
+        Some(v) => (vec![v.clone()], vec![]),
+        None => (a.vary.clone(), a.objective.clone()),
+    };
+    if vary.is_empty() {
+        return Err(Failure::Input(anyhow!(
+            "give --vary KEY=LO..HI (or --lowest KEY=LO..HI)"
+        )));
+    }
+    if a.lowest.is_none() && objectives.is_empty() {
+        return Err(Failure::Input(anyhow!(
+            "give at least one --objective (or --lowest)"
+        )));
+    }
+    if a.lowest.is_some() && a.constraint.is_empty() {
+        return Err(Failure::Input(anyhow!(
+            "--lowest needs at least one --constraint"
+        )));
+    }
+    Ok((vary, objectives))
 }
 
 /// Refuse an output folder where one of the files tune writes is an input.

@@ -19,8 +19,9 @@ use eda_fri::realtime::make_current_thread_realtime;
 use eda_fri::{FriConfig, FriRobot};
 use eda_fri_sim::{serve, SimFriConfig};
 use eda_sim::task::simulator;
+use eda_sim::TaskSpec;
 use eda_task::build::phase_controller;
-use eda_task::{TaskCache, TaskSpec};
+use eda_task::TaskCache;
 
 fn session(seconds: f64, realtime: bool, busy_poll: bool) {
     let path = concat!(

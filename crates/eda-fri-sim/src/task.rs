@@ -10,9 +10,10 @@ use std::thread::JoinHandle;
 use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
 use eda_fri::SessionReport;
 use eda_sim::task::{simulator, start_configuration};
+use eda_sim::PreparedTask;
 use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
 use eda_task::runner::{PhasesRun, TaskOptions, World};
-use eda_task::{PreparedTask, TaskError, TaskRun};
+use eda_task::{TaskError, TaskRun};
 
 use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
 

@@ -6,8 +6,9 @@ use eda::robot::{Robot, RobotState};
 use eda_fri::{FriConfig, FriRobot};
 use eda_fri_sim::{serve, SimFriConfig};
 use eda_sim::task::simulator;
+use eda_sim::TaskSpec;
 use eda_task::build::phase_controller;
-use eda_task::{TaskCache, TaskSpec};
+use eda_task::TaskCache;
 
 use eda_testing::allocations_in;
 

@@ -8,7 +8,8 @@ use eda::robot::Fault;
 use eda_fri::task::ClientOptions;
 use eda_fri_sim::task::{run_task_over_fri_sim, FriSimTaskRun};
 use eda_fri_sim::Injection;
-use eda_task::{Actuation, TaskOptions, TaskRun, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::{Actuation, TaskOptions, TaskRun};
 
 fn spec(name: &str) -> TaskSpec {
     let mut s = TaskSpec::from_file(

@@ -7,7 +7,8 @@ use eda_fri::ConnectionQuality;
 use eda_fri::DROPOUT_RECOVERY_CYCLES;
 use eda_fri_sim::task::{run_task_over_fri_sim_with, FriSimTaskRun, RobotSide};
 use eda_fri_sim::Injection;
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 fn spec(name: &str) -> TaskSpec {
     TaskSpec::from_file(

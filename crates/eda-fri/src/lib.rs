@@ -13,6 +13,7 @@
 
 mod client;
 pub mod codec;
+mod config;
 mod dropout;
 mod link;
 pub mod protocol;

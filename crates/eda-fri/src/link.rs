@@ -7,10 +7,10 @@ use std::time::{Duration, Instant};
 
 use eda::robot::Fault;
 
-use crate::client::{FriConfig, SessionReport};
 use crate::codec::{
     decode_monitoring, encode_command, Command, FriError, Monitoring, MAX_DATAGRAM,
 };
+use crate::config::{FriConfig, SessionReport};
 
 /// Why the link failed: the words for the session's report, and the fault.
 pub(crate) type LinkError = (&'static str, Fault);

@@ -3,6 +3,7 @@
 //! in the same process, `eda-fri-sim`) is just another FRI peer, and what it adds to the run
 //! enters through a [`World`].
 
+use eda_task::Environment;
 use std::net::SocketAddr;
 
 use eda::robot::{Fault, Robot};
@@ -69,7 +70,7 @@ pub fn command_mode(actuation: Actuation) -> ClientCommandMode {
 }
 
 /// The FRI send period (whole ms, at least 1) closest to a task's control period.
-pub fn period_ms(spec: &TaskSpec) -> u32 {
+pub fn period_ms<E: Environment>(spec: &TaskSpec<E>) -> u32 {
     (spec.control_period_s * 1e3).round().max(1.0) as u32
 }
 
@@ -77,18 +78,18 @@ pub fn period_ms(spec: &TaskSpec) -> u32 {
 /// (validated, its model built, its DMP terms learned, every phase's loop checked, so that
 /// between two ticks a phase's controller is built in microseconds), the client bound.
 #[derive(Debug)]
-pub struct FriTask {
-    task: PreparedTask,
+pub struct FriTask<E: Environment> {
+    task: PreparedTask<E>,
     client: FriRobot,
     options: ClientOptions,
 }
 
-impl FriTask {
+impl<E: Environment> FriTask<E> {
     /// Bind the client to `addr` (the robot sends there) for `task`. A task prepared for the
     /// simulator is prepared again for a network robot ([`PreparedTask::for_robot`]): its
     /// loops checked with a period of delay, before any socket is opened.
     pub fn bind(
-        task: PreparedTask,
+        task: PreparedTask<E>,
         addr: SocketAddr,
         options: ClientOptions,
     ) -> Result<Self, FriTaskError> {
@@ -165,8 +166,8 @@ impl FriTask {
 
 /// The phases on `robot` (guarded by the model's limits); nothing here parses or learns, so
 /// it may start while the robot is already commanding.
-fn run_on<R: Robot, W: World<R>>(
-    task: &PreparedTask,
+fn run_on<R: Robot, E: Environment, W: World<R>>(
+    task: &PreparedTask<E>,
     robot: R,
     start_q: &[f64],
     options: &TaskOptions,
@@ -180,8 +181,8 @@ fn run_on<R: Robot, W: World<R>>(
 
 /// Run every phase of `task` over one FRI session with a robot that sends to `addr` (see
 /// [`FriTask::run`]; a real robot adds nothing to the run).
-pub fn run_task_over_fri(
-    task: PreparedTask,
+pub fn run_task_over_fri<E: Environment>(
+    task: PreparedTask<E>,
     addr: SocketAddr,
     options: &TaskOptions,
     client_options: &ClientOptions,

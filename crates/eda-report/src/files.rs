@@ -1,6 +1,7 @@
 //! A run's files, as `eda run` writes them and `eda.Run.save` from Python: the logs, the run
 //! record, the outcome (`metrics.json`), then by [`Level`] the figures and the HTML report.
 
+use eda_task::Environment;
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -55,8 +56,8 @@ impl std::error::Error for SaveError {
 /// (`wall_s` its wall-clock time), the outcome, then as `level` says the figures and the
 /// report. The logs hold every `log_every`-th tick (the figures and metrics every tick). No
 /// file is written through a link, and no log is overwritten.
-pub fn save(
-    spec: &TaskSpec,
+pub fn save<E: Environment>(
+    spec: &TaskSpec<E>,
     run: &TaskRun,
     dir: &RunDir,
     wall_s: f64,

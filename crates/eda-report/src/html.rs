@@ -11,7 +11,7 @@ use eda::log::Quantity;
 use eda::run::Log;
 use eda_task::metrics::{label_and_unit, lookup};
 use eda_task::record::Replay;
-use eda_task::scene::Tool;
+use eda_task::ToolShape;
 use eda_task::{CheckRecord, RunRecord};
 
 fn escape(s: &str) -> String {
@@ -282,9 +282,9 @@ fn replay_json(record: &RunRecord, log: &Log, replay: &Replay) -> String {
                 Some((name, tool)) => {
                     let point = replay.names.iter().position(|n| n == name);
                     let (kind, width) = match tool {
-                        Tool::Pen => ("pen", 0.0),
-                        Tool::Eraser { width_m, .. } => ("eraser", *width_m),
-                        Tool::None => ("none", 0.0),
+                        ToolShape::Pen => ("pen", 0.0),
+                        ToolShape::Eraser { width_m, .. } => ("eraser", *width_m),
+                        ToolShape::None => ("none", 0.0),
                     };
                     (point, kind, width)
                 }

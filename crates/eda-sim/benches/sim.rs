@@ -5,9 +5,10 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda::primitives::{Basis, Submovement, VirtualTrajectory};
 use eda::robot::{Robot, RobotState};
+use eda_sim::TaskSpec;
 use eda_sim::{SimConfig, SimRobot, Table, Tool};
 use eda_task::build::phase_controller;
-use eda_task::{TaskCache, TaskOptions, TaskSpec};
+use eda_task::{TaskCache, TaskOptions};
 use eda_testing::pen_rig;
 use nalgebra::Vector3;
 

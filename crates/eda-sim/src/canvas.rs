@@ -1,4 +1,4 @@
-use eda_task::scene::CanvasConfig;
+use crate::scene::CanvasConfig;
 use nalgebra::{Vector2, Vector3};
 
 /// A grid of cells on the table: 1 where there is ink.

@@ -1,6 +1,6 @@
 //! Compliant contact of the table with the tool's points.
 
-use eda_task::scene::Table;
+use crate::scene::Table;
 use nalgebra::Vector3;
 
 /// The force of `table` on a single contact point at `p` moving at `v` (world), zero above the

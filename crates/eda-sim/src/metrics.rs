@@ -3,13 +3,13 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use crate::scene::Tool;
 use eda::log::{Axis, Quantity};
 use eda::run::Log;
 use eda_task::metrics::{
     CONTACT_FORCE_MAX, CONTACT_FORCE_MEAN, CONTACT_FORCE_MIN, CONTACT_FRACTION, DEMO_COVERED,
     INK_CELLS, INK_ERASED, INK_TO_DEMO_MEAN,
 };
-use eda_task::scene::Tool;
 use eda_task::DrawnPath;
 use nalgebra::Vector2;
 

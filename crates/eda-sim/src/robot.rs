@@ -1,10 +1,10 @@
+use crate::scene::{CanvasConfig, SimSpec, Table, Tool};
 use eda::dynamics::{forward_dynamics_after_kinematics, gravity_torques, kinetic_energy};
 use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose, frame_velocity};
 use eda::log::{Axis, Quantity};
 use eda::model::RigidInertia;
 use eda::robot::{Fault, Robot, RobotState};
 use eda::{Data, FrameId, Jacobian, Model};
-use eda_task::scene::{CanvasConfig, SimSpec, Table, Tool};
 use nalgebra::Vector3;
 
 use crate::canvas::Canvas;
@@ -53,7 +53,7 @@ impl SimConfig {
 
     /// Check the values: a positive period, the settings' and the table's own.
     pub fn validate(&self) -> eda::Result<()> {
-        eda_task::scene::check_value("sim", "period_s", self.period_s, false)?;
+        crate::scene::check_value("sim", "period_s", self.period_s, false)?;
         self.spec.validate()?;
         if let Some(t) = &self.table {
             t.validate()?;
@@ -292,7 +292,7 @@ impl SimRobot {
     /// Change the control period (a robot controller's own send period, say), keeping the
     /// physics step no longer than it was: the substeps grow with the period.
     pub fn set_period(&mut self, period_s: f64) -> eda::Result<()> {
-        eda_task::scene::check_value("sim", "period_s", period_s, false)?;
+        crate::scene::check_value("sim", "period_s", period_s, false)?;
         let step = self.config.period_s / self.config.substeps as f64;
         let substeps = (period_s / step * (1.0 - 1e-9)).ceil().max(1.0);
         if substeps > 1000.0 {

@@ -8,8 +8,10 @@ use eda_task::runner::{
     guarded, plan_approach, position_actuated, run_phases, settle, start_phase, ApproachPlan,
     TaskOptions,
 };
-use eda_task::schema::{Actuation, TaskSpec};
-use eda_task::{Backend, PreparedTask, TaskCache, TaskRun};
+use eda_task::schema::Actuation;
+use eda_task::{Backend, TaskCache, TaskRun};
+
+use crate::{PreparedTask, TaskSpec};
 
 use crate::{SimConfig, SimRobot, SimWorld};
 
@@ -39,7 +41,8 @@ fn arm_and_table(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> 
         table: spec.environment.table,
         spec: spec.environment.sim.clone(),
     };
-    SimRobot::new(task.model().clone(), q, config).map_err(|e| spec.sim_invalid(e))
+    SimRobot::new(task.model().clone(), q, config)
+        .map_err(|e| spec.world_invalid("environment.sim", e))
 }
 
 /// Refuse the drive settings a position-actuated simulated arm would not apply: its drives

@@ -1,11 +1,13 @@
 //! The simulator's [`World`]: it mounts each phase's tool on the simulated arm, keeps the canvas
 //! at the end of each phase, and adds the contact and drawing figures after the run.
 
+use crate::scene::Tool;
 use eda::control::PositionActuated;
 use eda::{FrameId, Model};
 use eda_task::runner::{PhasesRun, World};
-use eda_task::scene::Tool;
-use eda_task::schema::{PhaseSpec, TaskSpec};
+use eda_task::schema::PhaseSpec;
+
+use crate::TaskSpec;
 
 use crate::metrics::{canvas_metrics, contact_metrics};
 use crate::SimRobot;

@@ -1,4 +1,5 @@
-use eda_task::{TaskOptions, TaskRun, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::{TaskOptions, TaskRun};
 pub use eda_testing::pen_rig;
 
 pub fn task_path(name: &str) -> std::path::PathBuf {

@@ -2,7 +2,8 @@
 //! position-actuated arm has no torque command to delay, and the ideal position source has
 //! no torque loop to lag.
 
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 fn hold(actuation: &str, sim: &str) -> TaskSpec {
     let text = format!(

@@ -1,7 +1,7 @@
 //! A few thousand random mutations of the task files through the parser and the checker: errors
 //! are fine, panics are not.
 
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 
 use eda_testing::mutate::lines as mutate;
 use eda_testing::Rng;

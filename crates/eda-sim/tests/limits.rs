@@ -2,7 +2,8 @@
 //! policy decides whether a joint past its limit stops the run.
 
 use eda::log::Quantity;
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 /// A joint impedance whose reference takes joint 4 0.3 rad past its lower limit (−2.0944 rad),
 /// with `limits` as the task's `[robot.joint_limits]`.

@@ -9,6 +9,8 @@ mod limits;
 mod nullspace;
 mod paper_tasks;
 mod plant;
+mod ranges;
+mod scene;
 mod session_logs;
 mod sim;
 mod stability;

@@ -1,8 +1,9 @@
 //! The redundant arm's elbow under a task that controls only the hand's pose.
 
 use eda::log::Quantity;
+use eda_sim::TaskSpec;
 use eda_task::schema::{Gain, NullSpaceSpec, TermSpec};
-use eda_task::{TaskOptions, TaskSpec};
+use eda_task::TaskOptions;
 
 /// How far the elbow (link 4's origin) moves over 10 s (five turns) of a circle the hand draws,
 /// from 3 s on (the virtual pose is the same at both times).

@@ -68,7 +68,7 @@ fn task1_goal_change_converges_to_p3_with_two_overlapping_bumps() {
 /// and the joint damping included through the dynamically consistent Λ = (J M⁻¹ Jᵀ)⁻¹).
 fn linear_circle(q: &[f64], omega: f64, r: f64) -> (f64, f64) {
     let model = eda_task::build::build_model(
-        &eda_task::TaskSpec::from_file(crate::common::task_path("task2_rhythmic.toml")).unwrap(),
+        &eda_sim::TaskSpec::from_file(crate::common::task_path("task2_rhythmic.toml")).unwrap(),
     )
     .unwrap();
     let mut data = Data::new(&model);
@@ -221,7 +221,7 @@ fn task3_draws_and_erases_every_lasa_shape_within_its_checks() {
             .map(|shape| {
                 let text = text.replace("GShape_1.csv", &format!("{shape}_1.csv"));
                 s.spawn(move || {
-                    let mut spec = eda_task::TaskSpec::from_toml(&text, "task3.toml").unwrap();
+                    let mut spec = eda_sim::TaskSpec::from_toml(&text, "task3.toml").unwrap();
                     spec.base_dir = crate::common::task_path("");
                     let run = eda_sim::prepare(spec.clone())
                         .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::default()))

@@ -2,7 +2,8 @@
 //! and friction (Stribeck too), an unmodelled payload, the torque loop's delay.
 
 use eda::log::{Axis, Quantity, Spatial};
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 fn hold(sim: &str) -> eda_task::TaskRun {
     let text = format!(
@@ -82,7 +83,7 @@ fn an_unmodelled_payload_makes_the_held_arm_sag_by_its_weight_over_the_stiffness
     );
 }
 
-fn robot(spec: eda_task::scene::SimSpec) -> eda_sim::SimRobot {
+fn robot(spec: eda_sim::scene::SimSpec) -> eda_sim::SimRobot {
     let config = eda_sim::SimConfig {
         period_s: 0.001,
         table: None,
@@ -102,7 +103,7 @@ fn command(k: usize) -> [f64; 7] {
 #[test]
 fn a_torque_delay_of_one_period_shifts_the_commands_by_one_period() {
     use eda::robot::Robot;
-    let spec = |delay: f64| eda_task::scene::SimSpec {
+    let spec = |delay: f64| eda_sim::scene::SimSpec {
         substeps: 2,
         torque_delay_s: delay,
         ..Default::default()
@@ -135,7 +136,7 @@ fn a_torque_delay_of_one_period_shifts_the_commands_by_one_period() {
 #[test]
 fn stribeck_friction_holds_a_joint_at_rest() {
     use eda::robot::Robot;
-    let spec = |stribeck: Option<Vec<f64>>| eda_task::scene::SimSpec {
+    let spec = |stribeck: Option<Vec<f64>>| eda_sim::scene::SimSpec {
         coulomb_friction: 0.5,
         joint_stribeck_friction: stribeck,
         ..Default::default()
@@ -187,7 +188,7 @@ fn absolute_rotor_inertias_equal_their_scales() {
 #[test]
 fn measured_torque_is_the_applied_one() {
     use eda::robot::{Robot, RobotState};
-    let spec = |lag: f64, delay: f64| eda_task::scene::SimSpec {
+    let spec = |lag: f64, delay: f64| eda_sim::scene::SimSpec {
         torque_lag_s: lag,
         torque_delay_s: delay,
         gravity_compensation: false,

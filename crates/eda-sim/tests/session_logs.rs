@@ -2,7 +2,8 @@
 //! the last phase are logged (the task log's columns) and streamed beside the task's log.
 
 use eda::robot::Fault;
-use eda_task::{TaskOptions, TaskSpec};
+use eda_sim::TaskSpec;
+use eda_task::TaskOptions;
 
 use crate::common;
 

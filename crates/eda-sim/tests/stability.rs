@@ -132,7 +132,7 @@ stiffness = 50.0
 damping = 5.0
 "#
     );
-    let mut spec = eda_task::TaskSpec::from_toml(&text, "step.toml").unwrap();
+    let mut spec = eda_sim::TaskSpec::from_toml(&text, "step.toml").unwrap();
     // the constant is the flange's start: read it from the model
     let model = eda_task::build::build_model(&spec).unwrap();
     let mut data = eda::Data::new(&model);

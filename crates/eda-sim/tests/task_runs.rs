@@ -18,7 +18,7 @@ fn every_task_file_runs() {
     files.sort();
     assert!(files.len() >= 4);
     for f in files {
-        let spec = eda_task::TaskSpec::from_file(&f).unwrap();
+        let spec = eda_sim::TaskSpec::from_file(&f).unwrap();
         let r = eda_sim::prepare(spec.clone())
             .and_then(|t| eda_sim::run_task(&t, &eda_task::TaskOptions::scaled(0.2)))
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
@@ -63,7 +63,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
     use eda_task::build::phase_controller;
     use eda_task::log_metrics::phase_metrics;
     use eda_task::{Actuation, TaskCache, TaskOptions};
-    let spec = eda_task::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
+    let spec = eda_sim::TaskSpec::from_file(task_path("task1_submovements.toml")).unwrap();
     let direct = eda_sim::prepare(spec.clone())
         .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
         .unwrap();
@@ -168,7 +168,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
 #[test]
 fn position_admittance_restores_the_pen_force_on_a_stiff_servo() {
     use eda_task::{Actuation, TaskOptions};
-    let mut spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    let mut spec = eda_sim::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     spec.phases.truncate(1);
     spec.checks.clear();
     spec.phases[0].duration_s = 2.0;
@@ -265,7 +265,7 @@ fn ink_to_path_distances_equal_brute_force() {
 #[test]
 fn a_task_cache_learns_each_dmp_once() {
     use eda_task::build::phase_controller;
-    let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    let spec = eda_sim::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     let mut task = eda_sim::prepare(spec.clone()).unwrap();
     assert_eq!(task.cache().len(), 1);
     let q0 = eda_sim::task::start_configuration(&mut task).unwrap();
@@ -274,8 +274,8 @@ fn a_task_cache_learns_each_dmp_once() {
         phase_controller(&spec, task.model(), phase, &q0, &mut cache).unwrap();
     }
     assert_eq!(cache.len(), 1);
-    let mut word = eda_task::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
-    let learned = |s: &eda_task::TaskSpec| eda_sim::prepare(s.clone()).unwrap().cache().len();
+    let mut word = eda_sim::TaskSpec::from_file(task_path("word_jpg.toml")).unwrap();
+    let learned = |s: &eda_sim::TaskSpec| eda_sim::prepare(s.clone()).unwrap().cache().len();
     assert_eq!(learned(&word), 3, "three letters");
     word.control_period_s *= 2.0;
     assert_eq!(learned(&word), 3);
@@ -295,8 +295,9 @@ fn a_task_cache_learns_each_dmp_once() {
 /// settles anew.
 #[test]
 fn a_settle_is_shared_only_by_tasks_with_its_inputs() {
-    use eda_task::{Backend, PreparedTask};
-    let spec = eda_task::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
+    use eda_sim::PreparedTask;
+    use eda_task::Backend;
+    let spec = eda_sim::TaskSpec::from_file(task_path("task3_draw_erase.toml")).unwrap();
     let mut task = eda_sim::prepare(spec.clone()).unwrap();
     let q = eda_sim::task::start_configuration(&mut task).unwrap();
     let cache = task.cache().clone();
@@ -352,7 +353,7 @@ name = "two"
 duration_s = 0.2
 joint_damping = 3.0
 "#;
-    let spec = eda_task::TaskSpec::from_toml(text, "coast.toml").unwrap();
+    let spec = eda_sim::TaskSpec::from_toml(text, "coast.toml").unwrap();
     let task = eda_sim::prepare(spec.clone()).unwrap();
     let mut sim = eda_sim::task::make_sim(&task, &HOME).unwrap();
     // the arm coasts: joint 1 turns at 1 rad/s, damped by 3 N·m·s/rad

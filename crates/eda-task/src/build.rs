@@ -14,12 +14,13 @@ use eda::{Data, Model, Pose};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::dmp_term::{DrawnPath, TaskCache};
+use crate::environment::Environment;
+use crate::error::{invalid, TaskError};
 use crate::goals::{joint_references, orientation_reference};
-use crate::load::{invalid, TaskError};
 use crate::schema::{Gain, NullSpaceSpec, PhaseSpec, SampledTimes, TaskSpec, TermSpec};
 
 /// The task's model with its tool frames.
-pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
+pub fn build_model<E: Environment>(spec: &TaskSpec<E>) -> Result<Model, TaskError> {
     let mut model = if spec.robot.model == "iiwa14" {
         Model::from_urdf_str(
             eda::model::IIWA14_URDF,
@@ -60,8 +61,8 @@ pub fn build_model(spec: &TaskSpec) -> Result<Model, TaskError> {
 }
 
 /// The virtual trajectory of a position element, plus the DMP terms' paths.
-pub(crate) fn build_trajectory(
-    spec: &TaskSpec,
+pub(crate) fn build_trajectory<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     terms: &[TermSpec],
     period: f64,
@@ -163,8 +164,8 @@ pub(crate) fn build_trajectory(
 
 /// A `sampled` term: the CSV's (t, x, y, z) as a C² spline, played from `start_s` at `speed`,
 /// from its first row or on its own clock.
-fn sampled(
-    spec: &TaskSpec,
+fn sampled<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     file: &str,
     speed: f64,
@@ -204,8 +205,8 @@ fn sampled(
 /// The controller of phase `index` of `spec` for the robot at `q` (an orientation "hold" and
 /// joint targets start from the measured pose), its DMP terms from `cache` (learned there on
 /// first use).
-pub fn phase_controller(
-    spec: &TaskSpec,
+pub fn phase_controller<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     index: usize,
     q: &[f64],
@@ -220,8 +221,8 @@ pub fn phase_controller(
 
 /// [`phase_controller`] for a phase given by value (the settle's frozen copy of phase 0), the
 /// DMP terms' paths appended to `paths`.
-pub(crate) fn build_controller(
-    spec: &TaskSpec,
+pub(crate) fn build_controller<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     index: usize,
     phase: &PhaseSpec,
@@ -323,8 +324,8 @@ pub(crate) fn build_controller(
 
 /// A phase's null-space posture element (`kk` its key) on `c`, the posture checked within the
 /// joint limits (q when the file gives none).
-fn add_null_space(
-    spec: &TaskSpec,
+fn add_null_space<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     kk: &str,
     ns: &NullSpaceSpec,
@@ -359,8 +360,8 @@ fn add_null_space(
 
 /// An element's damping: its gain, or the one for `damping_ratio` ζ from its stiffness and
 /// the inertia at the phase's start configuration (computed once, when the phase starts).
-fn damping(
-    spec: &TaskSpec,
+fn damping<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     gain: &Option<Gain>,
     ratio: Option<f64>,
@@ -381,8 +382,8 @@ fn damping(
 }
 
 /// [`damping`] for a task-space element (3×3).
-fn damping3(
-    spec: &TaskSpec,
+fn damping3<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     gain: &Option<Gain>,
     ratio: Option<f64>,
@@ -396,7 +397,11 @@ fn damping3(
     Ok(Matrix3::from_fn(|i, j| b[(i, j)]))
 }
 
-fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskError> {
+fn matrix3<E: Environment>(
+    spec: &TaskSpec<E>,
+    g: &Gain,
+    key: &str,
+) -> Result<Matrix3<f64>, TaskError> {
     let m = g
         .matrix(3, key)
         .map_err(|e| invalid(spec, key.to_owned(), e))?;
@@ -406,8 +411,8 @@ fn matrix3(spec: &TaskSpec, g: &Gain, key: &str) -> Result<Matrix3<f64>, TaskErr
 /// Each displacement move (`amplitude_rad`) of a joint impedance ends inside the joint limits,
 /// from where the phase starts (a `to_rad` goal is checked as it is given), unless a barrier
 /// or policy `warn` handles a joint at its limit.
-pub(crate) fn moves_within_limits(
-    spec: &TaskSpec,
+pub(crate) fn moves_within_limits<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     key: &str,
     j: &crate::schema::JointImpedanceSpec,

@@ -9,9 +9,10 @@ use eda::dmp::{Demonstration, Dmp, Preprocess, Regression, RolloutOptions};
 use eda::primitives::{InPlane, SampledTrajectory};
 use nalgebra::Vector3;
 
-use crate::load::{invalid, TaskError};
+use crate::environment::Environment;
+use crate::error::{invalid, TaskError};
+use crate::limits::MAX_PHASE_S;
 use crate::schema::{DmpTermSpec, TaskSpec, TermSpec};
-use crate::validate::MAX_PHASE_S;
 
 /// A DMP term's demonstration and its reproduction (world x, y in m).
 pub type DrawnPath = (Vec<[f64; 2]>, Vec<[f64; 2]>);
@@ -34,9 +35,9 @@ pub(crate) struct DmpTerm {
 #[derive(Clone, Debug, Default)]
 pub struct TaskCache {
     dmps: HashMap<DmpKey, DmpTerm>,
-    /// Settled start configurations by [`settle_key`], the latest last (at most
+    /// Settled start configurations by their settle's inputs, the latest last (at most
     /// `SETTLED_KEPT`).
-    settled: Vec<(String, Vec<f64>)>,
+    settled: Vec<(SettleKey, Vec<f64>)>,
 }
 
 /// How many settled starts a cache keeps.
@@ -45,15 +46,21 @@ const SETTLED_KEPT: usize = 4;
 /// Everything a settle depends on, as text (reals exactly, −0 apart from 0): the task without
 /// its later phases, its checks, name and description, and the folder its paths are in. The
 /// settle holds phase 0's elements at their first virtual pose from `robot.home_q_rad` in the
-/// task's world; nothing else enters it. `None` when the task does not serialise.
-fn settle_key(spec: &TaskSpec) -> Option<String> {
-    let mut key = spec.clone();
-    key.phases.truncate(1);
-    key.checks.clear();
-    key.name.clear();
-    key.description.clear();
-    let text = toml::to_string(&key).ok()?;
-    Some(format!("{}\n{text}", spec.base_dir.display()))
+/// task's world (its whole section); nothing else enters it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct SettleKey(String);
+
+impl SettleKey {
+    /// `spec`'s settle inputs; `None` when the task does not serialise.
+    fn of<E: Environment>(spec: &TaskSpec<E>) -> Option<Self> {
+        let mut key = spec.clone();
+        key.phases.truncate(1);
+        key.checks.clear();
+        key.name.clear();
+        key.description.clear();
+        let text = toml::to_string(&key).ok()?;
+        Some(Self(format!("{}\n{text}", spec.base_dir.display())))
+    }
 }
 
 impl TaskCache {
@@ -69,7 +76,7 @@ impl TaskCache {
 
     /// Learn every DMP term of every phase of `spec` that this cache does not hold yet
     /// ([`crate::PreparedTask::new`] does it once per task).
-    pub(crate) fn learn(&mut self, spec: &TaskSpec) -> Result<(), TaskError> {
+    pub(crate) fn learn<E: Environment>(&mut self, spec: &TaskSpec<E>) -> Result<(), TaskError> {
         for (i, phase) in spec.phases.iter().enumerate() {
             for (k, p) in phase.position.iter().enumerate() {
                 for (j, term) in p.trajectory.iter().enumerate() {
@@ -85,8 +92,8 @@ impl TaskCache {
 
     /// The start a simulated settle of a task with `spec`'s settle inputs reached, if this
     /// cache holds one ([`TaskCache::keep_settled`]).
-    pub fn settled(&self, spec: &TaskSpec) -> Option<&[f64]> {
-        let key = settle_key(spec)?;
+    pub fn settled<E: Environment>(&self, spec: &TaskSpec<E>) -> Option<&[f64]> {
+        let key = SettleKey::of(spec)?;
         self.settled
             .iter()
             .find(|(k, _)| *k == key)
@@ -94,8 +101,8 @@ impl TaskCache {
     }
 
     /// Keep where `spec`'s settle ended, for tasks with the same settle inputs.
-    pub fn keep_settled(&mut self, spec: &TaskSpec, q: &[f64]) {
-        let Some(key) = settle_key(spec) else {
+    pub fn keep_settled<E: Environment>(&mut self, spec: &TaskSpec<E>, q: &[f64]) {
+        let Some(key) = SettleKey::of(spec) else {
             return;
         };
         self.settled.retain(|(k, _)| *k != key);
@@ -106,9 +113,9 @@ impl TaskCache {
     }
 
     /// The DMP term `term` (its key names it in errors), built on first use.
-    pub(crate) fn dmp(
+    pub(crate) fn dmp<E: Environment>(
         &mut self,
-        spec: &TaskSpec,
+        spec: &TaskSpec<E>,
         key: &str,
         term: &DmpTermSpec,
         period: f64,
@@ -138,7 +145,7 @@ struct DmpKey {
 }
 
 impl DmpKey {
-    fn new(spec: &TaskSpec, term: &DmpTermSpec, period: f64) -> Self {
+    fn new<E: Environment>(spec: &TaskSpec<E>, term: &DmpTermSpec, period: f64) -> Self {
         let (c, dmp) = (term.centre_m, &term.dmp);
         let reals = [
             term.size_m,
@@ -165,8 +172,8 @@ impl DmpKey {
     }
 }
 
-fn build_dmp(
-    spec: &TaskSpec,
+fn build_dmp<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     term: &DmpTermSpec,
     period: f64,

@@ -12,13 +12,18 @@ use eda::Model;
 use nalgebra::Rotation3;
 
 use crate::dmp_term::TaskCache;
-use crate::load::TaskError;
+use crate::environment::NoEnvironment;
+use crate::error::TaskError;
 use crate::schema::{
     Gain, JointImpedanceSpec, JointMoveSpec, OrientationSpec, TaskSpec, TermSpec, TurnSpec,
 };
 
 /// A task of one phase with no elements, its values' errors named after `origin`.
-fn one_phase(origin: &str, base_dir: &Path, period_s: f64) -> Result<TaskSpec, TaskError> {
+fn one_phase(
+    origin: &str,
+    base_dir: &Path,
+    period_s: f64,
+) -> Result<TaskSpec<NoEnvironment>, TaskError> {
     let template =
         "name = \"fragment\"\n[robot]\ninitial_q_rad = []\n[[phases]]\nname = \"fragment\"\nduration_s = 1.0\n";
     let mut spec = TaskSpec::from_toml(template, origin)?;

@@ -8,7 +8,8 @@ use eda::primitives::{OrientationSubmovement, Primitive, Submovement, VirtualTra
 use eda::spatial::so3;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector1};
 
-use crate::load::{invalid, TaskError};
+use crate::environment::Environment;
+use crate::error::{invalid, TaskError};
 use crate::schema::{JointImpedanceSpec, OrientationSpec, TaskSpec};
 
 /// How far a matrix may be from a rotation (largest entry of RᵀR − I), or a quaternion's norm
@@ -17,8 +18,8 @@ pub const ROTATION_TOLERANCE: f64 = 1e-3;
 
 /// A rotation given one of three ways under `key` (`names`: the keys of rpy, matrix and
 /// quaternion), or `None` when none is given.
-pub fn rotation(
-    spec: &TaskSpec,
+pub fn rotation<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     names: [&str; 3],
     rpy: Option<[f64; 3]>,
@@ -71,8 +72,8 @@ pub fn rotation(
 
 /// R0(t) of an orientation element: its goal (or `here`, the measured orientation) and its
 /// turn.
-pub fn orientation_reference(
-    spec: &TaskSpec,
+pub fn orientation_reference<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     o: &OrientationSpec,
     here: Rotation3<f64>,
@@ -115,8 +116,8 @@ pub fn orientation_reference(
 /// q0(t) of a joint impedance: the measured start plus its moves, each a displacement
 /// (`amplitude_rad`) or an absolute goal (`to_rad`: the displacement that brings the reference,
 /// with the moves before it, there when this move ends).
-pub fn joint_references(
-    spec: &TaskSpec,
+pub fn joint_references<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     j: &JointImpedanceSpec,
     q: &[f64],

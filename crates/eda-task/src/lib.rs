@@ -4,8 +4,9 @@
 //! the scene around it, and phases of impedances with their virtual trajectories. This crate
 //! holds everything between that file and a [`Robot`](eda::robot::Robot):
 //!
-//! - [`schema`] and [`scene`]: the file as values (strict: an unknown key is an error);
-//!   [`load`]: reading it, with errors that name the file, line and key;
+//! - [`schema`]: the file as values (strict: an unknown key is an error), generic over its
+//!   world's section ([`Environment`]: `eda_sim::Scene` in simulation, [`NoEnvironment`] on a
+//!   real robot); [`load`]: reading it, with errors that name the file, line and key;
 //! - [`validate`]: every check that needs no building; [`PreparedTask::new`]: the one
 //!   constructor every back end's task goes through (validated, built, learned, its loops
 //!   checked for its [`Backend`]);
@@ -25,7 +26,7 @@
 //!
 //! ## Check a task file
 //! ```
-//! use eda_task::{Backend, PreparedTask, TaskSpec};
+//! use eda_task::{Backend, NoEnvironment, PreparedTask, TaskSpec};
 //! let text = r#"
 //! name = "hold"
 //! [robot]
@@ -35,12 +36,12 @@
 //! duration_s = 1.0
 //! joint_damping = 2.0
 //! "#;
-//! let spec = TaskSpec::from_toml(text, "hold.toml")?;
+//! let spec = TaskSpec::<NoEnvironment>::from_toml(text, "hold.toml")?;
 //! // validated, built, learned, and every loop checked with a network robot's delay
 //! let task = PreparedTask::new(spec, Backend::NETWORK)?;
 //! assert_eq!(task.model().dof(), 7);
 //! // a typo is refused with the file, the line and the key meant
-//! let bad = TaskSpec::from_toml(&text.replace("duration_s", "duraton_s"), "hold.toml");
+//! let bad = TaskSpec::<NoEnvironment>::from_toml(&text.replace("duration_s", "duraton_s"), "hold.toml");
 //! let message = bad.unwrap_err().to_string();
 //! assert!(message.starts_with("hold.toml:7:"), "{message}");
 //! assert!(message.contains("did you mean `duration_s`"), "{message}");
@@ -48,10 +49,13 @@
 //! ```
 
 pub mod build;
-pub mod calibration;
 mod dmp_term;
+pub mod environment;
+mod error;
 pub mod fragments;
+mod gain;
 pub mod goals;
+mod limits;
 pub mod load;
 pub mod log_metrics;
 mod logs;
@@ -64,7 +68,6 @@ pub mod reach;
 pub mod record;
 pub mod run_dir;
 pub mod runner;
-pub mod scene;
 pub mod schema;
 mod schema_robot;
 mod session;
@@ -74,7 +77,8 @@ mod validate_gains;
 mod world;
 
 pub use dmp_term::{DrawnPath, TaskCache};
-pub use load::TaskError;
+pub use environment::{Contact, Environment, NoContact, NoEnvironment, ToolShape};
+pub use error::TaskError;
 pub use prepared::{Backend, PreparedTask};
 pub use record::{
     CheckRecord, FaultRecord, Outcome, PhaseOutcome, PhaseRecord, RunRecord, Status, TaskRun,

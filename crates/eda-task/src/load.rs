@@ -3,90 +3,25 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::environment::Environment;
+use crate::error::{invalid, Origin};
+pub use crate::error::{line_col, TaskError};
 use crate::schema::TaskSpec;
 
-/// Why a task file was refused.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum TaskError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// A run's output (its streamed log) could not be written or replaced.
-    #[error("cannot write {path}: {source}")]
-    Write {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// TOML syntax, an unknown or missing key, a wrong type.
-    #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong (names the key).
-        message: String,
-    },
-    /// A value that parses but is not valid (names the phase and key).
-    #[error("{path}: {key}: {message}")]
-    Invalid {
-        /// The file.
-        path: String,
-        /// The key, e.g. `phases[0].position[0].stiffness`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// An [`TaskError::Invalid`] for `key` of `spec`.
-pub(crate) fn invalid(spec: &TaskSpec, key: String, e: impl std::fmt::Display) -> TaskError {
-    TaskError::Invalid {
-        path: if spec.origin.is_empty() {
-            spec.base_dir.display().to_string()
+impl<E: Environment> Origin for TaskSpec<E> {
+    fn shown(&self) -> String {
+        if self.origin.is_empty() {
+            self.base_dir.display().to_string()
         } else {
-            spec.origin.clone()
-        },
-        key,
-        message: e.to_string(),
-    }
-}
-
-/// A number for a message: plain when moderate, in exponent form when huge or tiny.
-pub(crate) fn num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// Every entry of `v` (the value of `key`) finite.
-pub(crate) fn finite(spec: &TaskSpec, key: &str, v: &[f64]) -> Result<(), TaskError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(invalid(
-            spec,
-            key.into(),
-            format!("entry {i} is {}, not a finite number", v[i]),
-        )),
+            self.origin.clone()
+        }
     }
 }
 
 /// The largest task file read (16 MiB; the paper's are 3 kB).
 pub const MAX_TASK_BYTES: u64 = 16 << 20;
 
-impl TaskSpec {
+impl<E: Environment> TaskSpec<E> {
     /// A [`TaskError::Invalid`] naming this task's file and `key` (for checks made outside
     /// this crate, such as building a simulated world).
     pub fn invalid(&self, key: &str, e: impl std::fmt::Display) -> TaskError {
@@ -115,47 +50,45 @@ impl TaskSpec {
     }
 
     /// Apply a calibration file (`eda calibrate`'s output; relative to the task's folder): its
-    /// `[environment.sim]` rotor-inertia scales, per-joint frictions and payload replace the
-    /// task's, and `robot.calibration` names it (the run record says which). Only those keys
-    /// are read; any other key in the file is refused.
+    /// world merges the values it gives into this task's section
+    /// ([`Environment::calibrate`]), and `robot.calibration` names it (the run record says
+    /// which).
     pub fn apply_calibration(&mut self, path: &str) -> Result<(), TaskError> {
         let full = self.resolve(path);
         let shown = full.display().to_string();
         let text = eda::io::read_text(&full, MAX_TASK_BYTES)
             .map_err(|e| invalid(self, "robot.calibration".into(), e))?;
-        let calibrated = crate::calibration::Calibrated::parse(&text, &shown)?;
-        if let Ok(toml::Value::Table(t)) = toml::Value::try_from(&calibrated) {
-            self.calibrated_keys.extend(t.keys().cloned());
-        }
-        calibrated.apply(&mut self.environment.sim);
+        let keys = self.environment.calibrate(&text, &shown)?;
+        self.calibrated_keys.extend(keys);
         self.robot.calibration = Some(shown);
         Ok(())
     }
 
-    /// An error in `[environment.sim]`: blamed on the calibration file and its key when it
-    /// names a key the calibration file gave, else on this task's `environment.sim`.
-    pub fn sim_invalid(&self, e: impl std::fmt::Display) -> TaskError {
+    /// An error `e` in the world's section at `key`: blamed on the calibration file and its
+    /// key when the message names a key under `key` that the calibration file gave, else on
+    /// this task's `key`.
+    pub fn world_invalid(&self, key: &str, e: impl std::fmt::Display) -> TaskError {
         let message = e.to_string();
         let from_file = self.robot.calibration.as_ref().and_then(|file| {
-            let key = self
-                .calibrated_keys
-                .iter()
-                .find(|k| message.contains(k.as_str()))?;
+            let given = self.calibrated_keys.iter().find(|k| {
+                let name = k.rsplit('.').next().unwrap_or(k);
+                k.starts_with(key) && message.contains(name)
+            })?;
             Some(TaskError::Invalid {
                 path: file.clone(),
-                key: format!("environment.sim.{key}"),
+                key: given.clone(),
                 message: format!(
                     "{message} (from this calibration file, applied to {})",
                     self.origin
                 ),
             })
         });
-        from_file.unwrap_or_else(|| invalid(self, "environment.sim".into(), message))
+        from_file.unwrap_or_else(|| invalid(self, key.to_owned(), message))
     }
 
     /// Parse TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, TaskError> {
-        let mut spec: TaskSpec = toml::from_str(text).map_err(|e| {
+        let mut spec: TaskSpec<E> = toml::from_str(text).map_err(|e| {
             let (mut line, mut column) = match e.span() {
                 Some(span) => line_col(text, span.start),
                 None => (1, 1),
@@ -268,13 +201,6 @@ fn key_at_or_after(text: &str, line: usize, key: &str) -> Option<(usize, usize)>
             }
             None
         })
-}
-
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
 }
 
 /// For serde's "unknown field `x`, expected one of `a`, `b`, …": the expected key nearest to

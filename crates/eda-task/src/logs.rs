@@ -1,6 +1,7 @@
 //! The task's log files: the log laid out for a run's phases, streamed to disk as it runs,
 //! and the approach's and the hold's beside it.
 
+use crate::environment::Environment;
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
@@ -9,7 +10,7 @@ use eda::log::Quantity;
 use eda::robot::Robot;
 use eda::run::{Log, LogStream};
 
-use crate::load::{invalid, TaskError};
+use crate::error::{invalid, TaskError};
 use crate::options::TaskOptions;
 use crate::run_dir::RunFile;
 use crate::schema::TaskSpec;
@@ -36,8 +37,8 @@ pub(crate) fn finish_stream(
 }
 
 /// A stream to the file `name` beside the task's log (`options.log_path`), when it has one.
-pub(crate) fn side_stream(
-    spec: &TaskSpec,
+pub(crate) fn side_stream<E: Environment>(
+    spec: &TaskSpec<E>,
     options: &TaskOptions,
     name: &str,
 ) -> Result<Option<(RefCell<LogStream>, PathBuf)>, TaskError> {
@@ -82,8 +83,8 @@ pub(crate) fn remove_side_logs(options: &TaskOptions) -> Result<(), TaskError> {
 /// The task's log for phase i's controller: made at the first phase, with room for every
 /// phase's rows at once (a run reserving its own would copy the earlier phases'; durations
 /// are bounded by validation); later phases must have its layout.
-pub(crate) fn fit_log(
-    spec: &TaskSpec,
+pub(crate) fn fit_log<E: Environment>(
+    spec: &TaskSpec<E>,
     options: &TaskOptions,
     i: usize,
     c: &Controller,
@@ -113,8 +114,8 @@ pub(crate) fn last_state(log: &Log, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
 }
 
 /// The log's stream to `path` (its folder created), flushed every `stream_every_s`.
-pub(crate) fn open_stream(
-    spec: &TaskSpec,
+pub(crate) fn open_stream<E: Environment>(
+    spec: &TaskSpec<E>,
     path: &std::path::Path,
     options: &TaskOptions,
 ) -> Result<LogStream, TaskError> {

@@ -4,7 +4,8 @@
 //! in `docs/task-files.md` all come from this list (a test holds the docs to
 //! [`markdown_table`]).
 
-use crate::scene::Tool;
+use crate::environment::Environment;
+use crate::environment::{Contact, ToolShape};
 use crate::schema::{PhaseSpec, TaskSpec};
 
 /// The unit of a metric's value.
@@ -103,24 +104,25 @@ impl Needs {
 
     /// Whether phase `i` of `spec` meets the need, run in simulation or not; for
     /// [`Needs::EraserOnInk`] whether it can (the ink is known only when the phase starts).
-    pub fn met_by(self, spec: &TaskSpec, i: usize, simulated: bool) -> bool {
+    pub fn met_by<E: Environment>(self, spec: &TaskSpec<E>, i: usize, simulated: bool) -> bool {
         let phase = &spec.phases[i];
         let env = &spec.environment;
-        let tool = || spec.tool_of(phase).map(|t| &t.contact);
-        let canvas = simulated && env.table.is_some() && env.canvas.is_some();
+        let tool = || spec.tool_of(phase).map(|t| t.contact.shape());
+        let table = simulated && env.table_height_m().is_some();
+        let canvas = table && env.has_canvas();
         match self {
             Needs::Nothing => true,
             Needs::PositionElement => !phase.position.is_empty(),
             Needs::OrientationElement => !phase.orientation.is_empty(),
             Needs::JointImpedanceElement => !phase.joint_impedance.is_empty(),
             Needs::WarnPolicy => spec.robot.joint_limits.policy == eda::control::LimitPolicy::Warn,
-            Needs::Table => simulated && env.table.is_some(),
+            Needs::Table => table,
             Needs::Canvas => canvas,
             Needs::PenOnShape => {
                 let shape = spec.phases[..=i].iter().any(has_dmp);
-                canvas && matches!(tool(), Some(Tool::Pen)) && shape
+                canvas && matches!(tool(), Some(ToolShape::Pen)) && shape
             }
-            Needs::EraserOnInk => canvas && matches!(tool(), Some(Tool::Eraser { .. })),
+            Needs::EraserOnInk => canvas && matches!(tool(), Some(ToolShape::Eraser { .. })),
         }
     }
 }

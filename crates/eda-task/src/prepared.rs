@@ -10,9 +10,10 @@ use eda::Model;
 
 use crate::build::{build_model, phase_controller};
 use crate::dmp_term::TaskCache;
-use crate::load::TaskError;
+use crate::environment::{Environment, NoEnvironment, WorldError};
+use crate::error::TaskError;
 use crate::schema::TaskSpec;
-use crate::stability::refuse_unstable;
+use crate::stability::{applies, phase_stability, refuse_unstable, PhaseStability};
 use crate::validate::{start_guess, validate};
 
 /// What a task is prepared for: the loop delay its stability is checked with, and when.
@@ -55,24 +56,24 @@ impl Backend {
 /// Everything that runs a task takes one: the simulator, FRI, the simulated FRI robot, the
 /// Python package, tune, calibrate, sensitivity and check.
 #[derive(Clone, Debug)]
-pub struct PreparedTask {
-    spec: TaskSpec,
+pub struct PreparedTask<E: Environment> {
+    spec: TaskSpec<E>,
     model: Model,
     cache: TaskCache,
     start_guess: Vec<f64>,
     backend: Backend,
 }
 
-impl PreparedTask {
+impl<E: Environment> PreparedTask<E> {
     /// Prepare `spec` for `backend`: see the module's documentation for what is checked.
-    pub fn new(spec: TaskSpec, backend: Backend) -> Result<Self, TaskError> {
+    pub fn new(spec: TaskSpec<E>, backend: Backend) -> Result<Self, TaskError> {
         Self::with_cache(spec, backend, TaskCache::default())
     }
 
     /// [`PreparedTask::new`] reusing `cache`'s DMP terms and settled starts (a tuning sweep's
     /// candidates share their base task's): a term is learned only when `cache` lacks it.
     pub fn with_cache(
-        spec: TaskSpec,
+        spec: TaskSpec<E>,
         backend: Backend,
         mut cache: TaskCache,
     ) -> Result<Self, TaskError> {
@@ -80,9 +81,8 @@ impl PreparedTask {
         let model = build_model(&spec)?;
         // the world's per-joint values against the arm they are for
         spec.environment
-            .sim
             .check_joints(model.dof())
-            .map_err(|e| spec.sim_invalid(e))?;
+            .map_err(|e: WorldError| spec.world_invalid(&e.key, e.message))?;
         cache.learn(&spec)?;
         let q = start_guess(&spec, &model)?;
         for i in 0..spec.phases.len() {
@@ -102,7 +102,7 @@ impl PreparedTask {
     }
 
     /// The task file's values (validated).
-    pub fn spec(&self) -> &TaskSpec {
+    pub fn spec(&self) -> &TaskSpec<E> {
         &self.spec
     }
 
@@ -133,6 +133,27 @@ impl PreparedTask {
         &mut self.cache
     }
 
+    /// Every phase's loop built at `q` (a start configuration): its radius and worst margin,
+    /// with `delay_periods` of delay. Empty when the check does not apply
+    /// ([`crate::stability::applies`]).
+    pub fn stability(
+        &self,
+        q: &[f64],
+        delay_periods: usize,
+    ) -> Result<Vec<PhaseStability>, TaskError> {
+        let (spec, model) = (&self.spec, &self.model);
+        if !applies(spec) {
+            return Ok(Vec::new());
+        }
+        let mut cache = self.cache.clone();
+        (0..spec.phases.len())
+            .map(|i| {
+                let mut c = phase_controller(spec, model, i, q, &mut cache)?;
+                phase_stability(spec, i, &mut c, q, delay_periods)
+            })
+            .collect()
+    }
+
     /// This task for a robot with a live session: itself when it was prepared for one,
     /// otherwise prepared again for [`Backend::NETWORK`] (its loops checked with a period of
     /// delay; the learned DMP terms reused).
@@ -141,5 +162,16 @@ impl PreparedTask {
             Backend::Simulator => Self::with_cache(self.spec, Backend::NETWORK, self.cache),
             Backend::Robot { .. } => Ok(self),
         }
+    }
+
+    /// This task for a real robot with a live session: its world's section left out (a real
+    /// robot has none: [`TaskSpec::in_world`]) and prepared again for a robot
+    /// ([`Backend::NETWORK`] unless it was prepared for one), the learned DMP terms reused.
+    pub fn without_world(self) -> Result<PreparedTask<NoEnvironment>, TaskError> {
+        let backend = match self.backend {
+            Backend::Simulator => Backend::NETWORK,
+            robot => robot,
+        };
+        PreparedTask::with_cache(self.spec.in_world(NoEnvironment), backend, self.cache)
     }
 }

@@ -6,33 +6,17 @@
 //! before anything is built. `docs/task-files.md` shows the table ([`markdown_table`], held to
 //! it by a test), and a test holds every numeric key of a task file to an entry.
 
-use crate::load::{invalid, num, TaskError};
+use crate::environment::Environment;
+use crate::error::{invalid, num, TaskError};
+use crate::limits::{
+    APPROACH_BOUNDS, MAX_DAMPING, MAX_DMP_SAMPLES, MAX_PHASE_S, MAX_STIFFNESS, MAX_TOOL_OFFSET_M,
+};
 use crate::schema::TaskSpec;
-use crate::validate::{APPROACH_BOUNDS, MAX_DMP_SAMPLES, MAX_PHASE_S, MAX_TOOL_OFFSET_M};
-use crate::validate_gains::{MAX_DAMPING, MAX_STIFFNESS};
 
-/// The range of one key: `key` is its path with the array indices left out
-/// (`phases[].position[].stiffness` for every phase's every element, and for every entry of
-/// a diagonal or a matrix).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KeyRange {
-    /// The key's path, indices left out.
-    pub key: &'static str,
-    /// The least value accepted.
-    pub min: f64,
-    /// The largest value accepted.
-    pub max: f64,
-    /// Its unit ("" for a pure number).
-    pub unit: &'static str,
-}
+pub use crate::limits::KeyRange;
 
 const fn r(key: &'static str, min: f64, max: f64, unit: &'static str) -> KeyRange {
-    KeyRange {
-        key,
-        min,
-        max,
-        unit,
-    }
+    KeyRange::new(key, min, max, unit)
 }
 
 /// The longest span of time a key may name (s): a phase's or a settle's longest.
@@ -52,7 +36,8 @@ const KR: f64 = MAX_STIFFNESS.1;
 const BT: f64 = MAX_DAMPING.0;
 const BR: f64 = MAX_DAMPING.1;
 
-/// Every numeric key and its range.
+/// Every numeric key of the task's own and its range (a world's section brings its own:
+/// [`Environment::RANGES`]).
 pub const RANGES: &[KeyRange] = &[
     r("control_period_s", 1e-5, 0.1, "s"),
     r("velocity_filter_alpha", 0.0, 1.0, ""),
@@ -90,60 +75,6 @@ pub const RANGES: &[KeyRange] = &[
         "m",
     ),
     r("robot.tools[].rpy_rad[]", -A, A, "rad"),
-    r("robot.tools[].contact.length_m", 0.0, 2.0, "m"),
-    r("robot.tools[].contact.width_m", 0.0, 2.0, "m"),
-    r("robot.tools[].contact.points_x", 1.0, 100.0, ""),
-    r("robot.tools[].contact.points_y", 1.0, 100.0, ""),
-    // the table, the canvas
-    r("environment.table.height_m", -3.0, 3.0, "m"),
-    r("environment.table.stiffness_n_per_m", 0.0, 1e8, "N/m"),
-    r("environment.table.damping_n_s_per_m", 0.0, 1e6, "N·s/m"),
-    r("environment.table.friction", 0.0, 10.0, ""),
-    r("environment.table.friction_velocity_m_s", 0.0, 10.0, "m/s"),
-    r("environment.canvas.origin_m[]", -L, L, "m"),
-    r("environment.canvas.size_m[]", 0.0, L, "m"),
-    r("environment.canvas.resolution_m", 0.0, 0.1, "m"),
-    r("environment.canvas.pen_radius_m", 0.0, 0.1, "m"),
-    r("environment.canvas.threshold_n", 0.0, 1e4, "N"),
-    // the simulated arm
-    r("environment.sim.substeps", 1.0, 1000.0, ""),
-    r("environment.sim.viscous_friction", 0.0, 1e3, "N·m·s/rad"),
-    r("environment.sim.coulomb_friction", 0.0, 1e3, "N·m"),
-    r("environment.sim.coulomb_velocity_rad_s", 0.0, 10.0, "rad/s"),
-    r("environment.sim.q_noise_rad", 0.0, 0.1, "rad"),
-    r("environment.sim.seed", 0.0, 1.8446744073709552e19, ""),
-    r("environment.sim.armature_scale[]", 0.0, 10.0, ""),
-    r("environment.sim.joint_armature[]", 0.0, 100.0, "kg·m²"),
-    r(
-        "environment.sim.joint_viscous_friction[]",
-        0.0,
-        1e3,
-        "N·m·s/rad",
-    ),
-    r("environment.sim.joint_coulomb_friction[]", 0.0, 1e3, "N·m"),
-    r("environment.sim.joint_stribeck_friction[]", 0.0, 1e3, "N·m"),
-    r(
-        "environment.sim.stribeck_velocity_rad_s",
-        0.0,
-        10.0,
-        "rad/s",
-    ),
-    r("environment.sim.payload.mass_kg", 0.0, 50.0, "kg"),
-    r("environment.sim.payload.com_m[]", -2.0, 2.0, "m"),
-    r("environment.sim.torque_lag_s", 0.0, 0.1, "s"),
-    r("environment.sim.torque_delay_s", 0.0, 0.1, "s"),
-    r(
-        "environment.sim.position_servo.stiffness_nm_per_rad",
-        0.0,
-        1e7,
-        "N·m/rad",
-    ),
-    r(
-        "environment.sim.position_servo.damping_nms_per_rad",
-        0.0,
-        1e5,
-        "N·m·s/rad",
-    ),
     // a phase
     r("phases[].duration_s", 0.0, T, "s"),
     r("phases[].max_start_jump_m", 0.0, L, "m"),
@@ -256,14 +187,20 @@ pub const RANGES: &[KeyRange] = &[
     r("phases[].null_space.posture_q_rad[]", -Q, Q, "rad"),
 ];
 
-/// The range of `key` (its path with indices left out), when it has one.
-pub fn lookup(key: &str) -> Option<&'static KeyRange> {
-    RANGES.iter().find(|r| r.key == key)
+/// Every range of a task in world `W`: the task's own, then its world's.
+pub fn all<E: Environment>() -> impl Iterator<Item = &'static KeyRange> {
+    RANGES.iter().chain(E::RANGES)
+}
+
+/// The range of `key` (its path with indices left out) in a task for world `W`, when it has
+/// one.
+pub fn lookup<E: Environment>(key: &str) -> Option<&'static KeyRange> {
+    all::<E>().find(|r| r.key == key)
 }
 
 /// The range of a key path with its indices or names (`phases[draw].position[0].stiffness[2]`,
 /// as `eda tune --vary` names keys): its selectors read as `[]`, a gain's entry as the gain.
-pub fn for_key(key: &str) -> Option<&'static KeyRange> {
+pub fn for_key<E: Environment>(key: &str) -> Option<&'static KeyRange> {
     let mut pattern = String::new();
     let mut inside = false;
     for ch in key.chars() {
@@ -277,34 +214,52 @@ pub fn for_key(key: &str) -> Option<&'static KeyRange> {
             _ => {}
         }
     }
-    lookup(strip_gain(&pattern))
+    lookup::<E>(strip_gain(&pattern))
 }
 
 /// Refuse the first numeric value of `spec` outside its key's range, naming the key with its
 /// indices (`phases[2].position[0].trajectory[1].radius_m`). A key without an entry is left to
 /// its own checks (a test holds every key of a task file to an entry).
-pub fn check(spec: &TaskSpec) -> Result<(), TaskError> {
+pub fn check<E: Environment>(spec: &TaskSpec<E>) -> Result<(), TaskError> {
     // the spec as values; a spec that cannot be written as TOML (a u64 seed past i64, from a
     // program) is checked key by key by validation alone
     let Ok(value) = toml::Value::try_from(spec) else {
         return Ok(());
     };
-    match outside(&value, "") {
+    match outside::<E>(&value, "") {
         None => Ok(()),
         Some((key, message)) => Err(invalid(spec, key, message)),
     }
 }
 
 /// The first numeric leaf of `value` (its keys under `root`, "" for a whole task) outside its
-/// key's range: the key with its indices, and why.
-pub fn outside(value: &toml::Value, root: &str) -> Option<(String, String)> {
+/// key's range in a task for world `E`: the key with its indices, and why.
+pub fn outside<E: Environment>(value: &toml::Value, root: &str) -> Option<(String, String)> {
+    first_outside(value, root, lookup::<E>)
+}
+
+/// [`outside`] against `ranges` alone (a file that holds one section, such as a calibration
+/// file's `[environment.sim]`).
+pub fn outside_of(
+    ranges: &'static [KeyRange],
+    value: &toml::Value,
+    root: &str,
+) -> Option<(String, String)> {
+    first_outside(value, root, |key| ranges.iter().find(|r| r.key == key))
+}
+
+fn first_outside(
+    value: &toml::Value,
+    root: &str,
+    range_of: impl Fn(&str) -> Option<&'static KeyRange>,
+) -> Option<(String, String)> {
     let mut found = None;
     let (mut key, mut pattern) = (root.to_owned(), root.to_owned());
     walk(value, &mut key, &mut pattern, &mut |key, pattern, v| {
         if found.is_some() {
             return;
         }
-        if let Some(range) = lookup(pattern).filter(|r| !(r.min..=r.max).contains(&v)) {
+        if let Some(range) = range_of(pattern).filter(|r| !(r.min..=r.max).contains(&v)) {
             let why = format!(
                 "{} is outside its range, {} (docs/task-files.md, \"Ranges\")",
                 num(v),
@@ -385,10 +340,11 @@ fn strip_gain(pattern: &str) -> &str {
     }
 }
 
-/// The table of ranges in Markdown (docs/task-files.md holds it).
-pub fn markdown_table() -> String {
+/// The table of ranges of a task for world `W` in Markdown (docs/task-files.md holds the
+/// simulated world's).
+pub fn markdown_table<E: Environment>() -> String {
     let mut s = String::from("| Key | Range |\n|---|---|\n");
-    for range in RANGES {
+    for range in all::<E>() {
         s.push_str(&format!("| `{}` | {} |\n", range.key, describe(range)));
     }
     s

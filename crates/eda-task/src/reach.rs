@@ -13,7 +13,8 @@ use nalgebra::Vector3;
 
 use crate::build::build_trajectory;
 use crate::dmp_term::TaskCache;
-use crate::load::{invalid, TaskError};
+use crate::environment::Environment;
+use crate::error::{invalid, TaskError};
 use crate::schema::{TaskSpec, TermSpec};
 
 /// A frame's bounds: it stays within `radius_m` of `centre_m` (world) and moves at most
@@ -87,8 +88,8 @@ fn sample_times(duration_s: f64, period_s: f64) -> impl Iterator<Item = f64> {
 /// Hold phase `i`'s position elements to their frames' bounds: each trajectory with terms has
 /// one that places it (a displacement alone would start at the world origin), no term moves
 /// faster than the frame can, and the virtual position stays within the frame's reach.
-pub(crate) fn check_phase(
-    spec: &TaskSpec,
+pub(crate) fn check_phase<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     i: usize,
     cache: &mut TaskCache,
@@ -177,8 +178,8 @@ pub(crate) fn check_phase(
 /// An oscillation that starts or stops inside the phase without a ramp steps the virtual
 /// position there: refused when the step is larger than the phase's `max_start_jump_m`,
 /// unless the term says `allow_step = true`.
-fn step_inside(
-    spec: &TaskSpec,
+fn step_inside<E: Environment>(
+    spec: &TaskSpec<E>,
     phase: &crate::schema::PhaseSpec,
     key: &str,
     term: &TermSpec,

@@ -8,9 +8,10 @@ use eda::run::Log;
 use eda::{Data, Model};
 use serde::{Deserialize, Serialize};
 
+use crate::environment::Environment;
+use crate::environment::{Contact, ToolShape};
 use crate::outcome::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
 pub use crate::outcome::{CheckRecord, FaultRecord, Outcome, PhaseOutcome, Status};
-use crate::scene::Tool;
 use crate::schema::{PhaseSpec, TaskSpec, TermSpec};
 
 /// Everything a task run produced.
@@ -61,7 +62,12 @@ pub struct Replay {
 }
 
 /// Assemble a task run's results, with the replay frames.
-pub fn task_run(spec: &TaskSpec, model: &Model, start_q: Vec<f64>, run: PhasesRun) -> TaskRun {
+pub fn task_run<E: Environment>(
+    spec: &TaskSpec<E>,
+    model: &Model,
+    start_q: Vec<f64>,
+    run: PhasesRun,
+) -> TaskRun {
     let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
     let replay = Replay {
         names: replay_names(model),
@@ -185,7 +191,7 @@ pub struct PhaseRecord {
     /// The time spans (robot time, s) of its position submovements.
     pub submovements_s: Vec<(f64, f64)>,
     /// The tool it held, and the tool's contact geometry.
-    pub tool: Option<(String, Tool)>,
+    pub tool: Option<(String, ToolShape)>,
 }
 
 impl TaskRun {
@@ -219,7 +225,7 @@ impl TaskRun {
 
     /// How this run of `spec` went, `wall_s` of wall-clock time after it started
     /// (`metrics.json`).
-    pub fn outcome(&self, spec: &TaskSpec, wall_s: f64) -> Outcome {
+    pub fn outcome<E: Environment>(&self, spec: &TaskSpec<E>, wall_s: f64) -> Outcome {
         let robot_time_s = self.log.rows() as f64 * spec.control_period_s;
         Outcome {
             task: self.name.clone(),
@@ -248,7 +254,7 @@ impl TaskRun {
     }
 
     /// The record of this run of `spec`, `wall_s` of wall-clock time after it started.
-    pub fn record(&self, spec: &TaskSpec, wall_s: f64) -> RunRecord {
+    pub fn record<E: Environment>(&self, spec: &TaskSpec<E>, wall_s: f64) -> RunRecord {
         let phases = spec
             .phases
             .iter()
@@ -260,7 +266,7 @@ impl TaskRun {
                 submovements_s: submovement_spans(phase, result.span_s.0),
                 tool: spec
                     .tool_of(phase)
-                    .map(|t| (t.name.clone(), t.contact.clone())),
+                    .map(|t| (t.name.clone(), t.contact.shape())),
             })
             .collect();
         RunRecord {
@@ -268,7 +274,7 @@ impl TaskRun {
             description: spec.description.clone(),
             robot: spec.robot.model.clone(),
             control_period_s: spec.control_period_s,
-            table_height_m: spec.environment.table.map(|t| t.height_m),
+            table_height_m: spec.environment.table_height_m(),
             phases,
             demonstrations: self.demonstrations.clone(),
             reproductions: self.reproductions.clone(),

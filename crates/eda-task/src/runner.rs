@@ -3,6 +3,8 @@
 //! settle that finds a simulated start; and the [`World`] hooks through which a simulator adds
 //! what a real robot does not have.
 
+use crate::environment::Environment;
+use crate::prepared::PreparedTask;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
@@ -16,13 +18,12 @@ use nalgebra::Vector3;
 
 use crate::build::{build_controller, build_trajectory};
 use crate::dmp_term::{DrawnPath, TaskCache};
-use crate::load::{invalid, TaskError};
+use crate::error::{invalid, TaskError};
 use crate::log_metrics::phase_metrics;
 use crate::logs::{finish_stream, fit_log, last_state, open_stream, remove_side_logs};
 pub use crate::logs::{APPROACH_LOG, HOLD_LOG};
 pub use crate::options::{Notices, Progress, TaskOptions, STOP_DAMPING_NMS_PER_RAD};
 pub use crate::outcome::{ApproachPlan, HoldResult, PhaseResult, PhasesRun};
-use crate::prepared::PreparedTask;
 use crate::schema::{Actuation, TaskSpec, TermSpec};
 use crate::session::{approach, damp, run_hold};
 pub use crate::session::{plan_approach, MAX_APPROACH_S};
@@ -35,8 +36,8 @@ pub use crate::world::World;
 /// at q (`crate::stability`, with the back end's delay, when the back end checks each phase as
 /// it starts). `eda check` runs it on the first phase. `approached`: phase 0 starts after an
 /// approach (which a start too far is blamed on).
-pub fn start_phase(
-    task: &PreparedTask,
+pub fn start_phase<E: Environment>(
+    task: &PreparedTask<E>,
     i: usize,
     q: &[f64],
     options: &TaskOptions,
@@ -97,8 +98,8 @@ pub fn start_phase(
 /// duration; a fault stops the run with the log kept. The same code drives the simulator and a
 /// robot over FRI; `world` adds what only the simulator has. `cache` is the task's own
 /// ([`PreparedTask::cache_mut`]) or a clone of it.
-pub fn run_phases<R: Robot, W: World<R>>(
-    task: &PreparedTask,
+pub fn run_phases<R: Robot, E: Environment, W: World<R>>(
+    task: &PreparedTask<E>,
     robot: &mut Guarded<R>,
     start_q: &[f64],
     options: &TaskOptions,
@@ -189,8 +190,8 @@ struct PhaseTicks<'a> {
 
 /// Phase `ticks.i`'s ticks with its started controller `c`, appended to `result`'s log with
 /// the phase's result; returns the controller and the fault that ended the phase, if any.
-fn run_phase<R: Robot, W: World<R>>(
-    spec: &TaskSpec,
+fn run_phase<R: Robot, E: Environment, W: World<R>>(
+    spec: &TaskSpec<E>,
     model: &Model,
     robot: &mut Guarded<R>,
     options: &TaskOptions,
@@ -255,7 +256,12 @@ fn span(log: &Log, row0: usize, period_s: f64, end_s: f64) -> (f64, f64) {
 
 /// Each phase's metrics from the log (beside what the loop recorded, such as the joint-limit
 /// excursions), and over its `metrics_window_s` as `window_…`.
-fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [PhaseResult]) {
+fn add_metrics<E: Environment>(
+    spec: &TaskSpec<E>,
+    options: &TaskOptions,
+    log: &Log,
+    phases: &mut [PhaseResult],
+) {
     for (p, spec_p) in phases.iter_mut().zip(&spec.phases) {
         p.metrics.extend(phase_metrics(log, p.rows.0, p.rows.1));
         if let Some(w) = spec_p.metrics_window_s {
@@ -279,8 +285,8 @@ fn add_metrics(spec: &TaskSpec, options: &TaskOptions, log: &Log, phases: &mut [
 /// Settle `robot`, standing at the home posture, at the first virtual pose of phase 0 with
 /// phase 0's own gains, for `robot.settle_s`; returns where it ends (the simulated start of a
 /// task whose file gives no `initial_q_rad`).
-pub fn settle<R: Robot, W: World<R>>(
-    task: &PreparedTask,
+pub fn settle<R: Robot, E: Environment, W: World<R>>(
+    task: &PreparedTask<E>,
     robot: &mut R,
     world: &mut W,
     cache: &mut TaskCache,
@@ -332,7 +338,10 @@ pub fn settle<R: Robot, W: World<R>>(
 }
 
 /// The robot's own limits guard every run: a fault stops it with the log kept.
-pub fn guarded<R: Robot>(task: &PreparedTask, robot: R) -> Result<Guarded<R>, TaskError> {
+pub fn guarded<R: Robot, E: Environment>(
+    task: &PreparedTask<E>,
+    robot: R,
+) -> Result<Guarded<R>, TaskError> {
     let (spec, model) = (task.spec(), task.model());
     let limits = Limits {
         position_policy: spec.robot.joint_limits.policy,
@@ -343,8 +352,8 @@ pub fn guarded<R: Robot>(task: &PreparedTask, robot: R) -> Result<Guarded<R>, Ta
 
 /// `robot` driven through positions as the task's `actuation` says (one semi-implicit model
 /// step per period; the external torque added for `position_admittance`).
-pub fn position_actuated<R: eda::robot::PositionRobot>(
-    task: &PreparedTask,
+pub fn position_actuated<R: eda::robot::PositionRobot, E: Environment>(
+    task: &PreparedTask<E>,
     robot: R,
 ) -> Result<PositionActuated<R>, TaskError> {
     let (spec, model) = (task.spec(), task.model());

@@ -7,125 +7,18 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::{CanvasConfig, SimSpec, Table};
+use crate::environment::Environment;
+pub use crate::gain::Gain;
 pub use crate::schema_robot::{Approach, JointLimitsSpec, RobotSpec, ToolSpec};
 use eda::control::DampingMode;
 use eda::dmp::DmpConfig;
 use eda::primitives::Basis;
 
-/// A gain: a scalar (× identity), a diagonal, or a full symmetric matrix.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum Gain {
-    /// k · I.
-    Scalar(f64),
-    /// diag(k₁, …).
-    Diagonal(Vec<f64>),
-    /// Rows of a full matrix.
-    Full(Vec<Vec<f64>>),
-}
-
-impl<'de> Deserialize<'de> for Gain {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        // a visitor, not an untagged enum: a missing key keeps serde's "missing field"
-        d.deserialize_any(GainVisitor)
-    }
-}
-
-const GAIN_EXPECTED: &str =
-    "a number (k·I), a list of numbers (a diagonal) or a list of rows (a full matrix)";
-
-struct GainVisitor;
-
-impl<'de> serde::de::Visitor<'de> for GainVisitor {
-    type Value = Gain;
-
-    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str(GAIN_EXPECTED)
-    }
-
-    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Gain, E> {
-        Ok(Gain::Scalar(v))
-    }
-
-    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Gain, E> {
-        Ok(Gain::Scalar(v as f64))
-    }
-
-    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Gain, E> {
-        Ok(Gain::Scalar(v as f64))
-    }
-
-    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Gain, A::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Item {
-            Number(f64),
-            Row(Vec<f64>),
-        }
-        let mut items = Vec::new();
-        while let Some(item) = seq
-            .next_element::<Item>()
-            .map_err(|_| serde::de::Error::custom(format!("a gain must be {GAIN_EXPECTED}")))?
-        {
-            items.push(item);
-        }
-        if items.iter().all(|i| matches!(i, Item::Number(_))) {
-            Ok(Gain::Diagonal(
-                items
-                    .into_iter()
-                    .map(|i| match i {
-                        Item::Number(x) => x,
-                        Item::Row(_) => unreachable!(),
-                    })
-                    .collect(),
-            ))
-        } else if items.iter().all(|i| matches!(i, Item::Row(_))) {
-            Ok(Gain::Full(
-                items
-                    .into_iter()
-                    .map(|i| match i {
-                        Item::Row(r) => r,
-                        Item::Number(_) => unreachable!(),
-                    })
-                    .collect(),
-            ))
-        } else {
-            Err(serde::de::Error::custom(
-                "a gain mixes numbers and rows: give a diagonal or a full matrix",
-            ))
-        }
-    }
-}
-
-impl Gain {
-    /// As an n×n matrix.
-    pub fn matrix(&self, n: usize, what: &str) -> eda::Result<nalgebra::DMatrix<f64>> {
-        let bad = |m: String| eda::Error::InvalidValue {
-            what: what.into(),
-            message: m,
-        };
-        match self {
-            Gain::Scalar(k) => Ok(nalgebra::DMatrix::identity(n, n) * *k),
-            Gain::Diagonal(d) if d.len() == n => Ok(nalgebra::DMatrix::from_diagonal(
-                &nalgebra::DVector::from_column_slice(d),
-            )),
-            Gain::Diagonal(d) => Err(bad(format!(
-                "has {} diagonal entries, expected {n}",
-                d.len()
-            ))),
-            Gain::Full(rows) if rows.len() == n && rows.iter().all(|r| r.len() == n) => {
-                Ok(nalgebra::DMatrix::from_fn(n, n, |i, j| rows[i][j]))
-            }
-            Gain::Full(_) => Err(bad(format!("must be {n}×{n}"))),
-        }
-    }
-}
-
-/// A whole task file.
+/// A whole task file, for a world whose section (`[environment]`, a tool's `contact`) is `W`:
+/// `eda_sim::Scene` for the simulator, [`crate::environment::NoEnvironment`] for a real robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskSpec {
+#[serde(deny_unknown_fields, bound = "E: Environment")]
+pub struct TaskSpec<E: Environment> {
     /// Short name.
     pub name: String,
     /// What it shows.
@@ -141,10 +34,10 @@ pub struct TaskSpec {
     #[serde(default)]
     pub actuation: Actuation,
     /// The robot.
-    pub robot: RobotSpec,
-    /// The world around it.
+    pub robot: RobotSpec<E::Contact>,
+    /// The world around it: its world's own section.
     #[serde(default)]
-    pub environment: EnvironmentSpec,
+    pub environment: E,
     /// The phases, run one after the other.
     pub phases: Vec<PhaseSpec>,
     /// Claims the run should bear out, each a bound on a metric of a phase (the report's
@@ -157,18 +50,38 @@ pub struct TaskSpec {
     /// Where the task came from (the file, or the origin given to `from_toml`), for errors.
     #[serde(skip)]
     pub origin: String,
-    /// The `[environment.sim]` keys a calibration file gave (set by
+    /// The keys a calibration file gave (paths from the root, set by
     /// [`TaskSpec::apply_calibration`]): an error in one of them names that file.
     #[serde(skip)]
     pub calibrated_keys: Vec<String>,
 }
 
-impl TaskSpec {
+impl<E: Environment> TaskSpec<E> {
     /// The tool `phase` holds, from `robot.tools` (`None`: no tool, or a name not there, which
     /// validation refuses).
-    pub fn tool_of(&self, phase: &PhaseSpec) -> Option<&ToolSpec> {
+    pub fn tool_of(&self, phase: &PhaseSpec) -> Option<&ToolSpec<E::Contact>> {
         let name = phase.tool.as_ref()?;
         self.robot.tools.iter().find(|t| &t.name == name)
+    }
+
+    /// This task in another world, whose section is `environment`: every tool's contact that
+    /// world's default (none) and no calibration file ([`RobotSpec::without_contact`]); the
+    /// phases, checks and everything else as they are.
+    pub fn in_world<F: Environment>(self, environment: F) -> TaskSpec<F> {
+        TaskSpec {
+            name: self.name,
+            description: self.description,
+            control_period_s: self.control_period_s,
+            velocity_filter_alpha: self.velocity_filter_alpha,
+            actuation: self.actuation,
+            robot: self.robot.without_contact(),
+            environment,
+            phases: self.phases,
+            checks: self.checks,
+            base_dir: self.base_dir,
+            origin: self.origin,
+            calibrated_keys: Vec::new(),
+        }
     }
 }
 
@@ -212,21 +125,6 @@ fn default_period() -> f64 {
 
 fn one() -> f64 {
     1.0
-}
-
-/// Table, canvas and simulator behaviour.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EnvironmentSpec {
-    /// The table.
-    #[serde(default)]
-    pub table: Option<Table>,
-    /// A canvas on the table.
-    #[serde(default)]
-    pub canvas: Option<CanvasConfig>,
-    /// Simulator settings.
-    #[serde(default)]
-    pub sim: SimSpec,
 }
 
 /// One phase: a controller with its virtual trajectories, for a duration, with a tool.

@@ -3,12 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::Tool;
+use crate::environment::Contact;
 
-/// The robot and its tools.
+/// The robot and its tools, whose contact geometry is `C` (its world's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
+#[serde(deny_unknown_fields, bound = "C: Contact")]
+pub struct RobotSpec<C: Contact> {
     /// `"iiwa14"` (built in) or a URDF path.
     #[serde(default = "iiwa")]
     pub model: String,
@@ -29,7 +29,7 @@ pub struct RobotSpec {
     pub settle_s: f64,
     /// Tool frames.
     #[serde(default)]
-    pub tools: Vec<ToolSpec>,
+    pub tools: Vec<ToolSpec<C>>,
     /// The joint limits: what a joint past one does, and an optional barrier before them.
     #[serde(default)]
     pub joint_limits: JointLimitsSpec,
@@ -50,6 +50,53 @@ pub struct RobotSpec {
     /// How long the approach holds at phase 0's start before the phase begins (s).
     #[serde(default = "approach_hold")]
     pub approach_hold_s: f64,
+}
+
+impl<C: Contact> RobotSpec<C> {
+    /// The robot for a world whose contact is `D`: every tool's frame kept, its contact that
+    /// world's default (none), and no calibration file (a calibration fits one world's arm).
+    pub fn without_contact<D: Contact>(self) -> RobotSpec<D> {
+        let Self {
+            model,
+            tip,
+            armature,
+            initial_q_rad,
+            home_q_rad,
+            settle_s,
+            tools,
+            joint_limits,
+            calibration: _,
+            approach,
+            approach_speed_m_s,
+            approach_speed_rad_s,
+            approach_hold_s,
+        } = self;
+        let tools = tools
+            .into_iter()
+            .map(|t| ToolSpec {
+                name: t.name,
+                parent: t.parent,
+                offset_m: t.offset_m,
+                rpy_rad: t.rpy_rad,
+                contact: D::default(),
+            })
+            .collect();
+        RobotSpec {
+            model,
+            tip,
+            armature,
+            initial_q_rad,
+            home_q_rad,
+            settle_s,
+            tools,
+            joint_limits,
+            calibration: None,
+            approach,
+            approach_speed_m_s,
+            approach_speed_rad_s,
+            approach_hold_s,
+        }
+    }
 }
 
 /// `[robot.joint_limits]`: the policy at the model's position limits and a repulsive barrier
@@ -129,10 +176,10 @@ fn settle_default() -> f64 {
     3.0
 }
 
-/// A tool frame attached to a link, with its contact geometry.
+/// A tool frame attached to a link, with its contact geometry `C` (its world's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ToolSpec {
+#[serde(deny_unknown_fields, bound = "C: Contact")]
+pub struct ToolSpec<C: Contact> {
     /// Frame name.
     pub name: String,
     /// Frame it hangs from.
@@ -144,15 +191,11 @@ pub struct ToolSpec {
     /// Rotation in the parent frame, roll-pitch-yaw (rad).
     #[serde(default)]
     pub rpy_rad: [f64; 3],
-    /// Contact geometry.
-    #[serde(default = "no_tool")]
-    pub contact: Tool,
+    /// Contact geometry (none by default).
+    #[serde(default)]
+    pub contact: C,
 }
 
 fn flange() -> String {
     "flange".into()
-}
-
-fn no_tool() -> Tool {
-    Tool::None
 }

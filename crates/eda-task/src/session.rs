@@ -1,6 +1,8 @@
 //! A session's start and end around the phases: the approach from where the robot stands to
 //! phase 0's first virtual pose, and the hold of the last phase's final impedance.
 
+use crate::environment::Environment;
+use crate::prepared::PreparedTask;
 use eda::control::{Controller, Guarded};
 use eda::robot::{Fault, Robot};
 use eda::run::{run, Log, RunOptions};
@@ -8,7 +10,7 @@ use eda::Model;
 use nalgebra::Vector3;
 
 use crate::dmp_term::TaskCache;
-use crate::load::{invalid, TaskError};
+use crate::error::{invalid, TaskError};
 use crate::logs::{finish_stream, last_state, side_stream, APPROACH_LOG, HOLD_LOG};
 use crate::options::{TaskOptions, STOP_DAMPING_NMS_PER_RAD};
 use crate::outcome::{ApproachPlan, HoldResult};
@@ -24,8 +26,8 @@ const MINIMUM_JERK_PEAK: f64 = 1.875;
 /// The approach phase 0 needs from q (`robot.approach = "move"`, no `bridge_s` on phase 0,
 /// a start beyond phase 0's bounds), or `None`; an approach longer than [`MAX_APPROACH_S`] is
 /// refused. `c` is phase 0's controller built at q.
-pub fn plan_approach(
-    spec: &TaskSpec,
+pub fn plan_approach<E: Environment>(
+    spec: &TaskSpec<E>,
     c: &mut Controller,
     q: &[f64],
 ) -> Result<Option<ApproachPlan>, TaskError> {
@@ -70,8 +72,8 @@ pub(crate) struct ApproachRun {
 /// Run the approach on `robot` with phase 0's controller `c` (built at q): every reference
 /// held at its start, bridged from q over the plan's duration, then held. Returns the fault
 /// that ended it, if any, with its time, and its log.
-fn run_approach<R: Robot>(
-    spec: &TaskSpec,
+fn run_approach<R: Robot, E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     robot: &mut Guarded<R>,
     mut c: Controller,
@@ -108,8 +110,8 @@ fn run_approach<R: Robot>(
 /// After the last phase: its controller `c`, every reference held where it ended, for up to
 /// `options.hold_s`, the q̇ estimate continued from `previous`. Its log (the task log's
 /// columns) is returned and streamed to [`HOLD_LOG`] beside the task's log.
-pub(crate) fn run_hold<R: Robot>(
-    spec: &TaskSpec,
+pub(crate) fn run_hold<R: Robot, E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     robot: &mut Guarded<R>,
     mut c: Controller,
@@ -151,8 +153,8 @@ pub(crate) fn run_hold<R: Robot>(
 
 /// The approach before phase 0, when it needs one: planned from where the robot stands
 /// (`start_q`, updated to where the approach ends), announced, run.
-pub(crate) fn approach<R: Robot, W: World<R>>(
-    task: &crate::PreparedTask,
+pub(crate) fn approach<R: Robot, E: Environment, W: World<R>>(
+    task: &PreparedTask<E>,
     robot: &mut Guarded<R>,
     start_q: &mut Vec<f64>,
     options: &TaskOptions,
@@ -185,8 +187,8 @@ pub(crate) fn approach<R: Robot, W: World<R>>(
 
 /// After a stop from outside: joint damping alone for `ramp_s` (the robot keeps being
 /// answered, and slows), not logged.
-pub(crate) fn damp<R: Robot>(
-    spec: &TaskSpec,
+pub(crate) fn damp<R: Robot, E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     robot: &mut Guarded<R>,
     ramp_s: f64,

@@ -2,10 +2,11 @@
 //! ([`eda::control::stability`]): the runner refuses a phase whose sampled loop diverges at
 //! its start configuration; `eda check` and `eda run` report every phase's worst margin.
 
+use crate::environment::Environment;
 use eda::control::stability::{analyse, spectral_radius_of, LoopTiming, Stability};
 use eda::control::Controller;
 
-use crate::load::{invalid, TaskError};
+use crate::error::{invalid, TaskError};
 use crate::schema::{Actuation, PhaseSpec, TaskSpec};
 
 /// The task-file key of each element of phase `index`'s controller, in the order the builder
@@ -30,7 +31,7 @@ pub fn element_keys(index: usize, phase: &PhaseSpec) -> Vec<String> {
 
 /// The loop's sampling for `spec` with `delay_periods` of transport delay (0 in eda's
 /// simulator, 1 over FRI).
-pub fn timing(spec: &TaskSpec, delay_periods: usize) -> LoopTiming {
+pub fn timing<E: Environment>(spec: &TaskSpec<E>, delay_periods: usize) -> LoopTiming {
     LoopTiming {
         period_s: spec.control_period_s,
         delay_periods,
@@ -40,7 +41,7 @@ pub fn timing(spec: &TaskSpec, delay_periods: usize) -> LoopTiming {
 
 /// Whether the check applies: the loop model is the torque-actuated one (a position-actuated
 /// arm's loop runs through the model step and the drives' servo, which it does not model).
-pub fn applies(spec: &TaskSpec) -> bool {
+pub fn applies<E: Environment>(spec: &TaskSpec<E>) -> bool {
     spec.actuation == Actuation::Torque
 }
 
@@ -56,8 +57,8 @@ pub struct PhaseStability {
 }
 
 /// Phase `index`'s loop with controller `c` at q: its radius and worst element.
-pub fn phase_stability(
-    spec: &TaskSpec,
+pub fn phase_stability<E: Environment>(
+    spec: &TaskSpec<E>,
     index: usize,
     c: &mut Controller,
     q: &[f64],
@@ -116,8 +117,8 @@ pub fn margin_words(key: &str, margin: f64, period_s: f64, delay_periods: usize)
 
 /// Refuse phase `index` when its loop diverges at q: the radius alone when stable (well under
 /// a millisecond), the margins to explain a refusal.
-pub fn refuse_unstable(
-    spec: &TaskSpec,
+pub fn refuse_unstable<E: Environment>(
+    spec: &TaskSpec<E>,
     index: usize,
     c: &mut Controller,
     q: &[f64],
@@ -149,26 +150,6 @@ pub fn refuse_unstable(
             spec.velocity_filter_alpha,
         ),
     ))
-}
-
-/// Every phase's loop built at q (the start configuration): its radius and worst margin, with
-/// `delay_periods` of delay. Empty when the check does not apply ([`applies`]).
-pub fn report(
-    task: &crate::PreparedTask,
-    q: &[f64],
-    delay_periods: usize,
-) -> Result<Vec<PhaseStability>, TaskError> {
-    let (spec, model) = (task.spec(), task.model());
-    if !applies(spec) {
-        return Ok(Vec::new());
-    }
-    let mut cache = task.cache().clone();
-    (0..spec.phases.len())
-        .map(|i| {
-            let mut c = crate::build::phase_controller(spec, model, i, q, &mut cache)?;
-            phase_stability(spec, i, &mut c, q, delay_periods)
-        })
-        .collect()
 }
 
 /// One line for a person: over `phases`, the element that sets the limit and what its margin

@@ -4,11 +4,9 @@
 use eda::dmp::MAX_BASIS;
 use eda::Model;
 
-use crate::load::{finite, invalid, num, TaskError};
+use crate::environment::{Contact, Environment, WorldError};
+use crate::error::{finite, invalid, num, TaskError};
 use crate::schema::{CheckSpec, DmpTermSpec, PhaseSpec, TaskSpec, TermSpec};
-
-/// The longest phase or settle (s) a run accepts (its log is kept in memory).
-pub const MAX_PHASE_S: f64 = 600.0;
 
 /// The shortest and the longest control period (s) a task may ask for.
 pub const CONTROL_PERIOD_RANGE_S: (f64, f64) = (1e-5, 0.1);
@@ -17,7 +15,9 @@ pub const CONTROL_PERIOD_RANGE_S: (f64, f64) = (1e-5, 0.1);
 /// 0.5 GB at this count).
 pub const MAX_TICKS: f64 = 1e6;
 
-pub use crate::validate_gains::{MAX_DAMPING, MAX_STIFFNESS};
+pub use crate::limits::{
+    APPROACH_BOUNDS, MAX_DAMPING, MAX_DMP_SAMPLES, MAX_PHASE_S, MAX_STIFFNESS, MAX_TOOL_OFFSET_M,
+};
 
 /// The most phases a task may have (each is validated, built and checked for stability).
 pub const MAX_PHASES: usize = 1000;
@@ -32,7 +32,7 @@ pub const MAX_NAME_LEN: usize = 100;
 /// `robot.tools`, every number of every trajectory term (finite, and bounded where it sizes
 /// something), the tools' placements, the checks, and the scene's values (tools' contact
 /// geometry, table, canvas, simulator settings).
-pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
+pub fn validate<E: Environment>(spec: &TaskSpec<E>) -> Result<(), TaskError> {
     check_name(spec)?;
     let (lo, hi) = CONTROL_PERIOD_RANGE_S;
     let period = spec.control_period_s;
@@ -110,16 +110,9 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
             .validate()
             .map_err(|e| invalid(spec, format!("{key}.contact"), e))?;
     }
-    let env = &spec.environment;
-    if let Some(t) = &env.table {
-        t.validate()
-            .map_err(|e| invalid(spec, "environment.table".into(), e))?;
-    }
-    if let Some(c) = &env.canvas {
-        c.validate()
-            .map_err(|e| invalid(spec, "environment.canvas".into(), e))?;
-    }
-    env.sim.validate().map_err(|e| spec.sim_invalid(e))?;
+    spec.environment
+        .validate()
+        .map_err(|e: WorldError| spec.world_invalid(&e.key, e.message))?;
     for (i, c) in spec.checks.iter().enumerate() {
         check_bounds(spec, &format!("checks[{i}]"), c)?;
     }
@@ -127,14 +120,7 @@ pub fn validate(spec: &TaskSpec) -> Result<(), TaskError> {
     crate::ranges::check(spec)
 }
 
-/// The farthest a tool's point may sit from the frame it is mounted on (m).
-pub const MAX_TOOL_OFFSET_M: f64 = 2.0;
-
-/// The approach's peak speeds (m/s, rad/s) and its hold (s) are bounded: (0, 0.5], (0, 1],
-/// [0, 10].
-pub const APPROACH_BOUNDS: (f64, f64, f64) = (0.5, 1.0, 10.0);
-
-fn check_approach(spec: &TaskSpec) -> Result<(), TaskError> {
+fn check_approach<E: Environment>(spec: &TaskSpec<E>) -> Result<(), TaskError> {
     let r = &spec.robot;
     let (v, w, h) = APPROACH_BOUNDS;
     let within = |key: &str, x: f64, max: f64, zero_ok: bool| {
@@ -161,7 +147,7 @@ fn check_approach(spec: &TaskSpec) -> Result<(), TaskError> {
 /// The barrier's bounds: zone (0, 0.5] rad, k [0, 1000] N·m, damping [0, 100] N·m·s/rad.
 pub const BARRIER_BOUNDS: (f64, f64, f64) = (0.5, 1000.0, 100.0);
 
-fn check_joint_limits(spec: &TaskSpec) -> Result<(), TaskError> {
+fn check_joint_limits<E: Environment>(spec: &TaskSpec<E>) -> Result<(), TaskError> {
     let j = &spec.robot.joint_limits;
     let (zmax, kmax, bmax) = BARRIER_BOUNDS;
     let bad = |key: &str, v: f64, what: &str| {
@@ -198,7 +184,7 @@ fn check_joint_limits(spec: &TaskSpec) -> Result<(), TaskError> {
 }
 
 /// The name names a folder inside the output folder: no separators, no `..`, no NUL.
-fn check_name(spec: &TaskSpec) -> Result<(), TaskError> {
+fn check_name<E: Environment>(spec: &TaskSpec<E>) -> Result<(), TaskError> {
     let name = &spec.name;
     let bad = name.is_empty()
         || name.len() > MAX_NAME_LEN
@@ -220,7 +206,7 @@ fn check_name(spec: &TaskSpec) -> Result<(), TaskError> {
 }
 
 /// A duration: finite, positive, at most [`MAX_PHASE_S`].
-fn duration(spec: &TaskSpec, key: &str, v: f64) -> Result<(), TaskError> {
+fn duration<E: Environment>(spec: &TaskSpec<E>, key: &str, v: f64) -> Result<(), TaskError> {
     if v.is_finite() && v > 0.0 && v <= MAX_PHASE_S {
         Ok(())
     } else {
@@ -233,7 +219,11 @@ fn duration(spec: &TaskSpec, key: &str, v: f64) -> Result<(), TaskError> {
 }
 
 /// A phase's own keys: the start jump, the bridge, the tool, every term's numbers.
-fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError> {
+fn check_phase<E: Environment>(
+    spec: &TaskSpec<E>,
+    i: usize,
+    p: &PhaseSpec,
+) -> Result<(), TaskError> {
     let key = |k: &str| format!("phases[{i}].{k}");
     if !(p.max_start_jump_m.is_finite() && p.max_start_jump_m >= 0.0) {
         return Err(invalid(
@@ -305,7 +295,11 @@ fn check_phase(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError
 
 /// A trajectory term's numbers: finite; a DMP's sizes bounded before anything is allocated.
 /// A term's own numbers: finite, and bounded where they size something.
-pub(crate) fn check_term(spec: &TaskSpec, key: &str, term: &TermSpec) -> Result<(), TaskError> {
+pub(crate) fn check_term<E: Environment>(
+    spec: &TaskSpec<E>,
+    key: &str,
+    term: &TermSpec,
+) -> Result<(), TaskError> {
     match term {
         TermSpec::Constant { position_m } => finite(spec, &format!("{key}.position_m"), position_m),
         TermSpec::Submovement {
@@ -358,10 +352,11 @@ pub(crate) fn check_term(spec: &TaskSpec, key: &str, term: &TermSpec) -> Result<
     }
 }
 
-/// The most samples a DMP term may resample its demonstration to.
-pub const MAX_DMP_SAMPLES: usize = 1_000_000;
-
-fn check_dmp(spec: &TaskSpec, key: &str, d: &DmpTermSpec) -> Result<(), TaskError> {
+fn check_dmp<E: Environment>(
+    spec: &TaskSpec<E>,
+    key: &str,
+    d: &DmpTermSpec,
+) -> Result<(), TaskError> {
     finite(spec, &format!("{key}.centre_m"), &d.centre_m)?;
     finite(spec, &format!("{key}.start_s"), &[d.start_s])?;
     if d.start_s < 0.0 {
@@ -405,7 +400,11 @@ fn check_dmp(spec: &TaskSpec, key: &str, d: &DmpTermSpec) -> Result<(), TaskErro
 }
 
 /// A check names a phase of the task and has finite, ordered bounds.
-fn check_bounds(spec: &TaskSpec, key: &str, c: &CheckSpec) -> Result<(), TaskError> {
+fn check_bounds<E: Environment>(
+    spec: &TaskSpec<E>,
+    key: &str,
+    c: &CheckSpec,
+) -> Result<(), TaskError> {
     let Some(phase) = spec.phases.iter().find(|p| p.name == c.phase) else {
         return Err(invalid(
             spec,
@@ -434,7 +433,10 @@ fn check_bounds(spec: &TaskSpec, key: &str, c: &CheckSpec) -> Result<(), TaskErr
 /// The configuration a run starts from before settling: `initial_q_rad`, else
 /// `home_q_rad`, else zeros; each given one checked against the model (its length, finite,
 /// within the joint limits) under its own key.
-pub fn start_guess(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError> {
+pub fn start_guess<E: Environment>(
+    spec: &TaskSpec<E>,
+    model: &Model,
+) -> Result<Vec<f64>, TaskError> {
     let robot = &spec.robot;
     for (key, q) in [
         ("robot.initial_q_rad", &robot.initial_q_rad),
@@ -452,8 +454,8 @@ pub fn start_guess(spec: &TaskSpec, model: &Model) -> Result<Vec<f64>, TaskError
 }
 
 /// `q` has the model's joint count, finite entries within the joint limits.
-pub fn within_limits(
-    spec: &TaskSpec,
+pub fn within_limits<E: Environment>(
+    spec: &TaskSpec<E>,
     model: &Model,
     key: &str,
     q: &[f64],

@@ -1,19 +1,17 @@
 //! A phase's gains within their documented maxima ([`MAX_STIFFNESS`], [`MAX_DAMPING`]), each
 //! damping given once (as a gain or a damping ratio), the orientation references' angles finite.
 
-use crate::load::{finite, invalid, num, TaskError};
+use crate::environment::Environment;
+use crate::error::{finite, invalid, num, TaskError};
+use crate::limits::{MAX_DAMPING, MAX_STIFFNESS};
 use crate::schema::{Gain, PhaseSpec, TaskSpec};
 
-/// The largest stiffness entries a task may give: translational (N/m) and rotational or joint
-/// (N·m/rad), twenty and thirty times KUKA's own Cartesian impedance limits (5000 N/m, 300
-/// N·m/rad). Beyond them no arm is stable at the control periods eda accepts.
-pub const MAX_STIFFNESS: (f64, f64) = (1e5, 1e4);
-
-/// The largest damping entries: translational (N·s/m) and rotational or joint (N·m·s/rad).
-pub const MAX_DAMPING: (f64, f64) = (1e4, 1e3);
-
 /// Every gain of phase `i` within its documented maximum, every damping given once.
-pub(crate) fn check_gains(spec: &TaskSpec, i: usize, p: &PhaseSpec) -> Result<(), TaskError> {
+pub(crate) fn check_gains<E: Environment>(
+    spec: &TaskSpec<E>,
+    i: usize,
+    p: &PhaseSpec,
+) -> Result<(), TaskError> {
     let key = |s: &str| format!("phases[{i}].{s}");
     let (kt, kr) = MAX_STIFFNESS;
     let (bt, br) = MAX_DAMPING;
@@ -84,8 +82,8 @@ pub(crate) fn gain_is_zero(g: &Gain) -> bool {
 
 /// Every entry of a gain finite and at most `max` in size.
 /// An element's damping: a gain within bounds, or a ratio ζ in [0, 10], exactly one of them.
-fn damping_bound(
-    spec: &TaskSpec,
+fn damping_bound<E: Environment>(
+    spec: &TaskSpec<E>,
     key: &str,
     gain: &Option<Gain>,
     ratio: Option<f64>,
@@ -119,7 +117,13 @@ fn damping_bound(
     }
 }
 
-fn gain_bound(spec: &TaskSpec, key: &str, g: &Gain, max: f64, unit: &str) -> Result<(), TaskError> {
+fn gain_bound<E: Environment>(
+    spec: &TaskSpec<E>,
+    key: &str,
+    g: &Gain,
+    max: f64,
+    unit: &str,
+) -> Result<(), TaskError> {
     let entries: Vec<f64> = match g {
         Gain::Scalar(k) => vec![*k],
         Gain::Diagonal(d) => d.clone(),

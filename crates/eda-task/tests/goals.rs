@@ -3,7 +3,11 @@
 
 use eda::spatial::so3;
 use eda_task::build::{build_model, phase_controller};
-use eda_task::{Backend, PreparedTask, TaskCache, TaskSpec};
+use eda_task::{Backend, TaskCache};
+
+/// A task for a real robot: these tests run tasks on robots written here.
+type TaskSpec = eda_task::TaskSpec<eda_task::NoEnvironment>;
+type PreparedTask = eda_task::PreparedTask<eda_task::NoEnvironment>;
 
 const Q0: [f64; 7] = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0];
 

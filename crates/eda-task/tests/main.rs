@@ -8,7 +8,11 @@ use eda_task::build::build_model;
 use eda_task::record::task_run;
 use eda_task::runner::{guarded, run_phases, settle, PhasesRun, World};
 use eda_task::schema::PhaseSpec;
-use eda_task::{Backend, PreparedTask, RunRecord, TaskCache, TaskOptions, TaskSpec};
+use eda_task::{Backend, RunRecord, TaskCache, TaskOptions};
+
+/// A task for a real robot: these tests run tasks on robots written here.
+type TaskSpec = eda_task::TaskSpec<eda_task::NoEnvironment>;
+type PreparedTask = eda_task::PreparedTask<eda_task::NoEnvironment>;
 
 /// A robot whose joints are ideal dampers: q̇ = τ / b, integrated exactly over each period.
 /// Joint-space impedances on it settle at their virtual position, which makes every figure
@@ -92,7 +96,7 @@ name = "two-phases"
 control_period_s = 0.002
 [robot]
 initial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]
-tools = [{ name = "pen", offset_m = [0.0, 0.0, 0.2], contact = { kind = "pen" } }]
+tools = [{ name = "pen", offset_m = [0.0, 0.0, 0.2] }]
 [[phases]]
 name = "first"
 duration_s = 1.0
@@ -311,10 +315,6 @@ fn an_unknown_key_is_named_with_its_line_and_the_key_meant_where_it_stands() {
         "name = \"t\"\n[robot]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\nbridge_lift = 0.1\n";
     let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
     assert!(err.contains("did you mean `bridge_lift_m`"), "{err}");
-    // the simulator's section takes no period or table of its own
-    let text = "name = \"t\"\n[robot]\n[environment.sim]\nperiod_s = 0.003\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n";
-    let err = TaskSpec::from_toml(text, "t.toml").unwrap_err().to_string();
-    assert!(err.contains("unknown field `period_s`"), "{err}");
     // a misspelt field inside an inline table of an array spread over lines: its own line and
     // column, the field named as written, the field meant suggested
     let text = "name = \"t\"\n[robot]\n[[phases]]\nname = \"p\"\nduration_s = 1.0\n[[phases.position]]\nframe = \"flange\"\nstiffness = 1.0\ndamping = 1.0\ntrajectory = [\n  { type = \"constant\", position_m = [0.5, 0.0, 0.5] },\n  { type = \"submovement\", from_m = [0.5, 0.0, 0.5], to_m = [0.5, 0.1, 0.5], start_s = 0.5, duraton_s = 2.0 },\n]\n";
@@ -500,86 +500,46 @@ fn the_docs_table_of_metrics_is_the_declared_list() {
     }
 }
 
+/// A task for a real robot has no world's section: `environment`, a tool's `contact` and a
+/// calibration file are refused, each naming its key.
 #[test]
-fn a_calibration_file_written_from_a_sim_section_merges_back_into_it() {
-    use eda_task::calibration::Calibrated;
-    use eda_task::scene::{Payload, SimSpec};
-    let fitted = SimSpec {
-        armature_scale: Some(vec![0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]),
-        joint_viscous_friction: Some(vec![0.1; 7]),
-        joint_stribeck_friction: Some(vec![0.3; 7]),
-        stribeck_velocity_rad_s: 0.02,
-        torque_lag_s: 0.003,
-        payload: Some(Payload {
-            mass_kg: 1.5,
-            com_m: [0.0, 0.01, 0.05],
-        }),
-        ..SimSpec::default()
-    };
-    let text = Calibrated::of(&fitted).to_toml(None);
-    assert!(text.starts_with("[environment.sim]"), "{text}");
-    let mut sim = SimSpec::default();
-    Calibrated::parse(&text, "cal.toml")
-        .unwrap()
-        .apply(&mut sim);
-    assert_eq!(sim, fitted);
-    // a key the file may not set is refused with its line
-    let bad = format!("{text}substeps = 4\n");
-    let e = Calibrated::parse(&bad, "cal.toml").unwrap_err().to_string();
-    assert!(e.starts_with("cal.toml:") && e.contains("substeps"), "{e}");
-}
-
-/// A calibration file's own errors name it and its key: a value outside the key's physical
-/// range, a fit that did not converge (unless accepted), a per-joint list of the wrong length
-/// found when the model is built.
-#[test]
-fn a_calibration_files_errors_name_the_file_and_its_key() {
-    use eda_task::calibration::Calibrated;
-    let dir = std::env::temp_dir().join(format!("eda-task-cal-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let e = Calibrated::parse(
-        "[environment.sim]\narmature_scale = [1, 1, 1, 20, 1, 1, 1]\n",
-        "cal.toml",
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.starts_with(
-            "cal.toml: environment.sim.armature_scale[3]: 20 is outside its range, 0 to 10"
+fn a_real_robots_task_refuses_a_simulated_worlds_keys() {
+    let base = "name = \"t\"\n[robot]\ninitial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]\n";
+    let phase = "[[phases]]\nname = \"rest\"\nduration_s = 1.0\njoint_damping = 1.0\n";
+    let cases = [
+        (
+            format!("{base}{phase}[environment.table]\nheight_m = 0.1\n"),
+            "`environment` describes a simulated world",
         ),
-        "{e}"
-    );
-    let unconverged = "[fit]\nended = \"iteration_limit\"\niterations = 30\n[environment.sim]\ntorque_lag_s = 0.002\n";
-    let e = Calibrated::parse(unconverged, "cal.toml")
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.starts_with("cal.toml: fit.ended:") && e.contains("did not converge"),
-        "{e}"
-    );
-    let accepted = unconverged.replace("iterations = 30", "iterations = 30\naccept = true");
-    Calibrated::parse(&accepted, "cal.toml").unwrap();
-    // six entries for a seven-joint arm: found when the model is built, blamed on the file
-    let cal = dir.join("six.toml");
+        (
+            format!(
+                "{base}[[robot.tools]]\nname = \"pen\"\ncontact = {{ kind = \"pen\" }}\n{phase}"
+            ),
+            "a tool's `contact` is its geometry in a simulated world",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = TaskSpec::from_toml(&text, "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml:") && e.contains(expected), "{e}");
+    }
+    // an empty section and a tool without contact are a real robot's
+    let plain = format!("{base}[environment]\n[[robot.tools]]\nname = \"pen\"\n{phase}");
+    check(TaskSpec::from_toml(&plain, "t.toml").unwrap()).unwrap();
+    let dir = std::env::temp_dir().join(format!("eda-task-real-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
-        &cal,
-        "[environment.sim]\narmature_scale = [1, 1, 1, 1, 1, 1]\n",
+        dir.join("cal.toml"),
+        "[environment.sim]\ntorque_lag_s = 0.002\n",
     )
     .unwrap();
     let task = dir.join("t.toml");
-    std::fs::write(
-        &task,
-        "name = \"t\"\n[robot]\ninitial_q_rad = [0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]\ncalibration = \"six.toml\"\n[[phases]]\nname = \"rest\"\nduration_s = 1.0\njoint_damping = 1.0\n",
-    )
-    .unwrap();
-    let spec = TaskSpec::from_file(&task).unwrap();
-    let e = check(spec).unwrap_err().to_string();
+    std::fs::write(&task, format!("{base}calibration = \"cal.toml\"\n{phase}")).unwrap();
+    let e = TaskSpec::from_file(&task).unwrap_err().to_string();
     assert!(
-        e.starts_with(&format!(
-            "{}: environment.sim.armature_scale:",
-            cal.display()
-        )),
+        e.contains("robot.calibration: a calibration file fits the simulated arm"),
         "{e}"
     );
-    assert!(e.contains("t.toml"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

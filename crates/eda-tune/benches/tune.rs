@@ -4,7 +4,7 @@
 //! a sweep of 8 on all cores.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 use eda_tune::{search, Constraint, Method, Problem, Shard, Vary};
 
 fn task3(vary: &str) -> Problem {

@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 
 use crate::evaluate::Problem;
 use crate::space::Constraint;

@@ -4,7 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use eda_task::{Backend, PreparedTask, TaskOptions, TaskSpec};
+use eda_sim::{PreparedTask, TaskSpec};
+use eda_task::{Backend, TaskOptions};
 use toml::Value;
 
 use crate::space::{Constraint, MetricRef, Objective, Vary};
@@ -236,8 +237,9 @@ fn known(base: &TaskSpec, vary: &[Vary], m: &MetricRef) -> Result<(), String> {
 /// The smallest stability margin over the phases at the task's start (eda's simulator: no
 /// delay).
 fn stability_margin(task: &PreparedTask) -> Result<f64, String> {
-    let phases =
-        eda_task::stability::report(task, task.start_guess(), 0).map_err(|e| e.to_string())?;
+    let phases = task
+        .stability(task.start_guess(), 0)
+        .map_err(|e| e.to_string())?;
     Ok(phases
         .iter()
         .filter_map(|p| p.worst.as_ref().map(|w| w.1))

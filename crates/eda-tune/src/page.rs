@@ -110,7 +110,7 @@ fn key_label(key: &str) -> String {
         .and_then(|r| r.split(']').next())
         .filter(|p| p.parse::<usize>().is_err());
     let last = key.rsplit('.').next().unwrap_or(key);
-    let range = eda_task::ranges::for_key(key);
+    let range = eda_task::ranges::for_key::<eda_sim::Scene>(key);
     let unit = range.map_or("", |r| r.unit);
     let unit = if unit.is_empty() {
         String::new()

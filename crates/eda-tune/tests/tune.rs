@@ -1,7 +1,7 @@
 //! Tuning against answers known in closed form, determinism and shards, and the paper's
 //! drawing task re-tuned for its ink and contact force.
 
-use eda_task::TaskSpec;
+use eda_sim::TaskSpec;
 use eda_tune::space::Scale;
 use eda_tune::{search, Constraint, Method, Objective, Problem, Shard, Tuned, Vary};
 

@@ -170,7 +170,14 @@ fn sim_robot_serves_a_client_in_another_process_and_refuses_bad_options() {
 fn a_client_waiting_for_the_robot_says_where_and_stops_on_sigint() {
     use std::io::{BufRead, BufReader};
     let port = free_port();
-    let task = tasks_dir().join("task1_submovements.toml");
+    // a table: the simulated world's, which a real robot leaves out and says so
+    let task = tmp(
+        "with_table.toml",
+        &format!(
+            "{}\n[environment.table]\nheight_m = -0.2\n",
+            std::fs::read_to_string(tasks_dir().join("task1_submovements.toml")).unwrap()
+        ),
+    );
     let out = out_dir("fri-wait");
     let mut child = Command::new(env!("CARGO_BIN_EXE_eda"))
         .args(["run", task.to_str().unwrap(), "--report", "none"])
@@ -181,6 +188,15 @@ fn a_client_waiting_for_the_robot_says_where_and_stops_on_sigint() {
         .spawn()
         .unwrap();
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let unused = lines
+        .find_map(|l| l.ok().filter(|l| l.contains("simulated world")))
+        .expect("the client names what it leaves out");
+    assert!(
+        unused.ends_with(
+            "environment.table, environment.sim describe the simulated world: not used on a real robot"
+        ),
+        "{unused}"
+    );
     let waiting = lines
         .find_map(|l| l.ok().filter(|l| l.contains("waiting for the robot")))
         .expect("the client says it waits");

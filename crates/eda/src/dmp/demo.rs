@@ -89,60 +89,7 @@ impl Demonstration {
         let (hline, header) = lines
             .next()
             .ok_or_else(|| err(1, "empty file: expected a header such as 't,x,y'".into()))?;
-        let cols: Vec<String> = header.split(',').map(|c| c.trim().to_owned()).collect();
-        if cols.len() < 2 {
-            return Err(err(
-                hline + 1,
-                format!("header '{header}' needs a time column and at least one position column"),
-            ));
-        }
-        if cols.iter().any(|c| c.parse::<f64>().is_ok()) {
-            return Err(err(
-                hline + 1,
-                format!("the first line '{header}' must be a header of column names, not numbers"),
-            ));
-        }
-        if let Some((k, c)) = cols
-            .iter()
-            .enumerate()
-            .find(|(k, c)| cols[..*k].contains(c))
-        {
-            return Err(err(
-                hline + 1,
-                format!("column {} is named '{c}' as an earlier one: each column needs a name of its own", k + 1),
-            ));
-        }
-        let is_time = |c: &str| {
-            ["t", "time", "t_s", "time_s"]
-                .iter()
-                .any(|n| c.eq_ignore_ascii_case(n))
-        };
-        let timed: Vec<usize> = (0..cols.len()).filter(|&k| is_time(&cols[k])).collect();
-        let time = match timed.as_slice() {
-            [k] => *k,
-            [] => {
-                return Err(err(
-                    hline + 1,
-                    format!("header '{header}' has no time column: name it t (or time, t_s, time_s); columns are found by their names"),
-                ))
-            }
-            _ => {
-                return Err(err(
-                    hline + 1,
-                    format!("header '{header}' has more than one time column"),
-                ))
-            }
-        };
-        // the position columns: x, y, z in that order when so named, else as in the header
-        let mut order: Vec<usize> = (0..cols.len()).filter(|&k| k != time).collect();
-        let axis = |c: &str| {
-            ["x", "y", "z"]
-                .iter()
-                .position(|a| c.eq_ignore_ascii_case(a))
-        };
-        if order.iter().all(|&k| axis(&cols[k]).is_some()) {
-            order.sort_by_key(|&k| axis(&cols[k]));
-        }
+        let (cols, time, order) = header_columns(header, hline + 1, origin)?;
         let mut times = Vec::new();
         let mut positions = Vec::new();
         for (i, line) in lines {
@@ -451,4 +398,76 @@ pub fn smooth_gaussian(x: &[Vec<f64>], w: usize) -> Vec<Vec<f64>> {
             acc
         })
         .collect()
+}
+
+/// A demonstration's header (`line` of `origin`): its column names, the time column, and the
+/// position columns in order (x, y, z when so named, else as in the header).
+fn header_columns(
+    header: &str,
+    line: usize,
+    origin: &str,
+) -> Result<(Vec<String>, usize, Vec<usize>)> {
+    let err = |line: usize, message: String| Error::Csv {
+        path: origin.to_owned(),
+        line,
+        message,
+    };
+    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_owned()).collect();
+    if cols.len() < 2 {
+        return Err(err(
+            line,
+            format!("header '{header}' needs a time column and at least one position column"),
+        ));
+    }
+    if cols.iter().any(|c| c.parse::<f64>().is_ok()) {
+        return Err(err(
+            line,
+            format!("the first line '{header}' must be a header of column names, not numbers"),
+        ));
+    }
+    if let Some((k, c)) = cols
+        .iter()
+        .enumerate()
+        .find(|(k, c)| cols[..*k].contains(c))
+    {
+        return Err(err(
+            line,
+            format!(
+                "column {} is named '{c}' as an earlier one: each column needs a name of its own",
+                k + 1
+            ),
+        ));
+    }
+    let is_time = |c: &str| {
+        ["t", "time", "t_s", "time_s"]
+            .iter()
+            .any(|n| c.eq_ignore_ascii_case(n))
+    };
+    let timed: Vec<usize> = (0..cols.len()).filter(|&k| is_time(&cols[k])).collect();
+    let time = match timed.as_slice() {
+        [k] => *k,
+        [] => {
+            return Err(err(
+                line,
+                format!("header '{header}' has no time column: name it t (or time, t_s, time_s); columns are found by their names"),
+            ))
+        }
+        _ => {
+            return Err(err(
+                line,
+                format!("header '{header}' has more than one time column"),
+            ))
+        }
+    };
+    // the position columns: x, y, z in that order when so named, else as in the header
+    let mut order: Vec<usize> = (0..cols.len()).filter(|&k| k != time).collect();
+    let axis = |c: &str| {
+        ["x", "y", "z"]
+            .iter()
+            .position(|a| c.eq_ignore_ascii_case(a))
+    };
+    if order.iter().all(|&k| axis(&cols[k]).is_some()) {
+        order.sort_by_key(|&k| axis(&cols[k]));
+    }
+    Ok((cols, time, order))
 }

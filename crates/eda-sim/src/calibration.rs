@@ -1,12 +1,13 @@
 //! The calibration file (`robot.calibration`, written by `eda calibrate`): the simulated arm's
 //! fitted parameters as `[environment.sim]` keys, one typed struct that both writes the file
-//! and merges it into a task. A parameter the fit gains is a field here and in
-//! [`SimSpec`]; the merge and the file's format follow from the field.
+//! and merges it into a task ([`Scene`](crate::Scene)'s [`Environment::calibrate`](eda_task::Environment::calibrate)). A parameter the fit
+//! gains is a field here and in [`SimSpec`]; the merge and the file's format follow from the
+//! field.
 
+use eda_task::load::{line_col, TaskError};
 use serde::{Deserialize, Serialize};
 
-use crate::load::{line_col, TaskError};
-use crate::scene::{Payload, SimSpec};
+use crate::settings::{Payload, SimSpec};
 
 /// The keys of `[environment.sim]` a calibration file may set; each given replaces the
 /// task's own.
@@ -42,13 +43,36 @@ pub struct Calibrated {
     pub payload: Option<Payload>,
 }
 
+/// How a fit ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitEnd {
+    /// A step no longer lowered the cost by a relative 1e-9, or no step lowered it.
+    Converged,
+    /// It ran its iterations without converging.
+    IterationLimit,
+    /// A signal stopped it: the values are the best so far, not converged.
+    Interrupted,
+}
+
+impl FitEnd {
+    /// Its name in the calibration file's `[fit]` table.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitEnd::Converged => "converged",
+            FitEnd::IterationLimit => "iteration_limit",
+            FitEnd::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// How the fit that wrote a calibration file ended (its `[fit]` table; a hand-written file
 /// need not have one).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FitRecord {
-    /// `"converged"`, `"iteration_limit"` or `"interrupted"`.
-    pub ended: String,
+    /// How it ended: `"converged"`, `"iteration_limit"` or `"interrupted"`.
+    pub ended: FitEnd,
     /// Levenberg–Marquardt iterations run.
     pub iterations: usize,
     /// Use the file although its fit did not converge (the user's choice: a file whose fit
@@ -62,12 +86,12 @@ pub struct FitRecord {
 struct File {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     fit: Option<FitRecord>,
-    environment: Environment,
+    environment: FileEnvironment,
 }
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Environment {
+struct FileEnvironment {
     sim: Calibrated,
 }
 
@@ -88,6 +112,14 @@ impl Calibrated {
             torque_lag_s: (sim.torque_lag_s > 0.0).then_some(sim.torque_lag_s),
             torque_delay_s: (sim.torque_delay_s > 0.0).then_some(sim.torque_delay_s),
             payload: sim.payload,
+        }
+    }
+
+    /// The keys this gives (under `[environment.sim]`).
+    pub fn keys(&self) -> Vec<String> {
+        match toml::Value::try_from(self) {
+            Ok(toml::Value::Table(t)) => t.keys().cloned().collect(),
+            _ => Vec::new(),
         }
     }
 
@@ -123,7 +155,7 @@ impl Calibrated {
 
     /// Parse a calibration file's text (`shown` names the file in errors, with the line
     /// and the key). Refused: a value outside its key's physical range
-    /// ([`crate::ranges`]), and a file whose fit did not converge (its `[fit]` table's
+    /// (the scene's ranges), and a file whose fit did not converge (its `[fit]` table's
     /// `ended`) unless that table says `accept = true`.
     pub fn parse(text: &str, shown: &str) -> Result<Self, TaskError> {
         let file: File = toml::from_str(text).map_err(|e| TaskError::Parse {
@@ -138,19 +170,12 @@ impl Calibrated {
             message,
         };
         if let Some(fit) = &file.fit {
-            let known = ["converged", "iteration_limit", "interrupted"];
-            if !known.contains(&fit.ended.as_str()) {
-                return Err(invalid(
-                    "fit.ended".into(),
-                    format!("{:?} is not one of {known:?}", fit.ended),
-                ));
-            }
-            if fit.ended != "converged" && !fit.accept {
+            if fit.ended != FitEnd::Converged && !fit.accept {
                 return Err(invalid(
                     "fit.ended".into(),
                     format!(
                         "the fit that wrote this file did not converge (it ended: {}, after {} iterations): its values are not a calibration; fit again (more --iterations), or set `accept = true` in its [fit] table to use it anyway",
-                        fit.ended.replace('_', " "),
+                        fit.ended.name().replace('_', " "),
                         fit.iterations
                     ),
                 ));
@@ -158,7 +183,7 @@ impl Calibrated {
         }
         let value = toml::Value::try_from(&file.environment.sim)
             .map_err(|e| invalid("environment.sim".into(), e.to_string()))?;
-        match crate::ranges::outside(&value, "environment.sim") {
+        match eda_task::ranges::outside_of(crate::keys::RANGES, &value, "environment.sim") {
             Some((key, why)) => Err(invalid(key, why)),
             None => Ok(file.environment.sim),
         }
@@ -169,7 +194,7 @@ impl Calibrated {
     pub fn to_toml(&self, fit: Option<&FitRecord>) -> String {
         let file = File {
             fit: fit.cloned(),
-            environment: Environment { sim: self.clone() },
+            environment: FileEnvironment { sim: self.clone() },
         };
         toml::to_string(&file).expect("plain numbers and lists serialise")
     }

@@ -1,8 +1,13 @@
-//! Every numeric key of a task file has a documented range, and a value outside it is refused
-//! naming the key.
+//! Every numeric key of a task file in the simulated world has a documented range (the task's
+//! own and its scene's), and a value outside it is refused naming the key.
 
-use eda_task::ranges::{lookup, walk, RANGES};
-use eda_task::{Backend, PreparedTask, TaskSpec};
+use eda_sim::{PreparedTask, Scene, TaskSpec};
+use eda_task::ranges::{all, walk};
+use eda_task::Backend;
+
+fn lookup(key: &str) -> Option<&'static eda_task::ranges::KeyRange> {
+    eda_task::ranges::lookup::<Scene>(key)
+}
 
 /// A task file that gives every optional numeric key (it parses; it need not validate).
 const EVERY_KEY: &str = r#"
@@ -140,7 +145,7 @@ fn every_numeric_key_of_a_task_file_has_a_range() {
     let missing: Vec<_> = keys.iter().filter(|k| lookup(k).is_none()).collect();
     assert!(missing.is_empty(), "keys without a range: {missing:?}");
     // and every entry is a key a file can give (no stale entry)
-    for r in RANGES {
+    for r in all::<Scene>() {
         assert!(
             keys.iter().any(|k| k == r.key),
             "{} is no task file's key",
@@ -242,14 +247,15 @@ trajectory = [{ type = "constant", position_m = [0.5, 0.0, 0.6] }, { type = "osc
 #[test]
 fn the_docs_table_of_ranges_is_the_declared_list() {
     let docs = include_str!("../../../docs/task-files.md");
-    let start = "<!-- ranges table: generated from eda_task::ranges::markdown_table() -->\n";
+    let start =
+        "<!-- ranges table: generated from eda_task::ranges::markdown_table::<Scene>() -->\n";
     let (_, rest) = docs
         .split_once(start)
         .expect("the docs mark the ranges table");
     let (table, _) = rest.split_once("<!-- end of ranges table -->").unwrap();
     assert_eq!(
         table,
-        eda_task::ranges::markdown_table(),
+        eda_task::ranges::markdown_table::<Scene>(),
         "docs/task-files.md's ranges table is not RANGES: paste markdown_table()'s output"
     );
 }
