@@ -2,8 +2,8 @@
 //! whatever prost refuses, eda refuses; whatever eda accepts, prost parsed to the same values.
 #![no_main]
 
-use eda_fri_sim::messages::FriMonitoringMessage;
 use eda_fri::{decode_monitoring, FriError};
+use eda_fri_sim::messages::FriMonitoringMessage;
 use libfuzzer_sys::fuzz_target;
 use prost::Message;
 
@@ -24,7 +24,9 @@ fuzz_target!(|bytes: &[u8]| {
             assert!(m.measured_q.iter().all(|x| x.is_finite()));
         }
         (Ok(_), Err(e)) => panic!("eda accepted what prost refuses: {e}"),
-        (Err(FriError::Malformed(_)), Ok(_)) => panic!("eda refused as malformed what prost parses"),
+        (Err(FriError::Malformed(_)), Ok(_)) => {
+            panic!("eda refused as malformed what prost parses")
+        }
         (Err(_), _) => {}
     }
 });

@@ -3,8 +3,8 @@
 
 use std::collections::BTreeMap;
 
-use eda_task::TaskOptions;
 use eda_sim::{PreparedTask, TaskSpec};
+use eda_task::TaskOptions;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
