@@ -3,7 +3,7 @@
 //! (armature, viscous friction, payload: 15 parameters).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use eda_calibrate::{fit, Measurement, Param};
+use eda_calibrate::{fit, FitOptions, Measurement, Param, Weights};
 use eda_sim::TaskSpec;
 use eda_task::TaskOptions;
 
@@ -52,11 +52,23 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("calibrate");
     g.sample_size(10);
     g.bench_function("one evaluation of a 10 s log at 3 ms", |b| {
-        b.iter(|| std::hint::black_box(one.fit_residuals(&params, &x)))
+        b.iter(|| std::hint::black_box(one.fit_residuals(&params, &x, &Weights::default())))
     });
     let logs: Vec<Measurement> = (0..15).map(measured).collect();
     g.bench_function("fit of 15 such logs", |b| {
-        b.iter(|| std::hint::black_box(fit(&logs, &params, 30).unwrap()))
+        b.iter(|| {
+            std::hint::black_box(
+                fit(
+                    &logs,
+                    &params,
+                    &FitOptions {
+                        max_iterations: 30,
+                        ..FitOptions::default()
+                    },
+                )
+                .unwrap(),
+            )
+        })
     });
     g.finish();
 }

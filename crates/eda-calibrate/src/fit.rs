@@ -6,9 +6,38 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
-use crate::{Measurement, Param};
+use crate::{Measurement, Param, Weights};
 
 pub use eda_sim::calibration::FitEnd;
+
+/// How a fit runs: what it compares, its prior, and when it stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Levenberg–Marquardt iterations at most.
+    pub max_iterations: usize,
+    /// Wall-clock seconds at most (checked between iterations).
+    pub time_limit_s: f64,
+    /// What is compared, and the size of each kind that counts as one.
+    pub weights: Weights,
+    /// The prior toward the task's values: each parameter's [`Param::prior_sigma`] times this
+    /// (`None`: no prior, a plain least-squares fit).
+    pub prior_width: Option<f64>,
+}
+
+impl Default for FitOptions {
+    /// 30 iterations, 10 minutes, the default weights, the documented priors.
+    fn default() -> Self {
+        Self {
+            max_iterations: 30,
+            time_limit_s: 600.0,
+            weights: Weights::default(),
+            prior_width: Some(1.0),
+        }
+    }
+}
+
+/// The relative decrease of the cost below which a step counts as converged.
+pub const COST_TOLERANCE: f64 = 1e-9;
 
 /// What a fit found.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,10 +46,17 @@ pub struct Fit {
     pub params: Vec<Param>,
     /// Their fitted values.
     pub values: Vec<f64>,
-    /// Their standard uncertainties (from the Jacobian at the optimum).
+    /// Their standard uncertainties, from the regularised problem at the optimum (the prior
+    /// keeps them finite).
     pub std: Vec<f64>,
-    /// Whether the logs excite each (uncertainty within 5 % of the value, or of 0.1).
+    /// The prior's width of each (NaN without a prior).
+    pub prior: Vec<f64>,
+    /// Whether the logs support each: with a prior, its uncertainty is below half the
+    /// prior's width (the data narrowed it); without, below 5 % of its value (or of its
+    /// typical size near zero).
     pub excited: Vec<bool>,
+    /// Whether each ended on a bound of its search range.
+    pub at_bound: Vec<bool>,
     /// RMS joint-position error per log (rad) before the fit and after.
     pub rms_before: Vec<f64>,
     /// After.
@@ -30,11 +66,20 @@ pub struct Fit {
     /// How it ended. When interrupted, the uncertainties and `rms_after` are NaN (not
     /// computed: the replays they need were stopped).
     pub ended: FitEnd,
+    /// What it compared.
+    pub weights: Weights,
 }
 
-fn all_residuals(ms: &[Measurement], params: &[Param], x: &[f64]) -> Vec<f64> {
+impl Fit {
+    /// How many parameters the logs supported ([`Fit::excited`]).
+    pub fn supported(&self) -> usize {
+        self.excited.iter().filter(|e| **e).count()
+    }
+}
+
+fn all_residuals(ms: &[Measurement], params: &[Param], x: &[f64], w: &Weights) -> Vec<f64> {
     ms.par_iter()
-        .flat_map_iter(|m| m.fit_residuals(params, x))
+        .flat_map_iter(|m| m.fit_residuals(params, x, w))
         .collect()
 }
 
@@ -47,23 +92,85 @@ fn rms_per_log(ms: &[Measurement], params: &[Param], x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Fit `params` of the simulated arm to `ms` from their values in the first task's sim.
-pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Result<Fit, String> {
+/// A prior toward the task's values, as residuals σ (x − centre) / width: the data's noise σ
+/// (their RMS per degree of freedom at the current values, in the weights' units) makes the
+/// widths physical whatever the weights, so that a well-measured parameter leaves its prior
+/// behind and an unexcited one stays with it (empirical Bayes: σ is re-estimated after every
+/// accepted step).
+struct Prior {
+    centre: Vec<f64>,
+    width: Vec<f64>,
+    noise: std::cell::Cell<f64>,
+}
+
+impl Prior {
+    fn residuals<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        let s = self.noise.get();
+        x.iter()
+            .zip(&self.centre)
+            .zip(&self.width)
+            .map(move |((x, c), w)| s * (x - c) / w)
+    }
+
+    /// Re-estimate σ from the data's residuals `data` with `p` parameters.
+    fn estimate_noise(&self, data: &[f64], p: usize) {
+        let dof = data.len().saturating_sub(p).max(1) as f64;
+        let sigma = (data.iter().map(|v| v * v).sum::<f64>() / dof).sqrt();
+        self.noise.set(sigma.max(1e-12));
+    }
+}
+
+/// Fit `params` of the simulated arm to `ms` from their values in the first task's sim, by
+/// Levenberg–Marquardt on the residuals of [`Measurement::fit_residuals`] and, with a prior,
+/// (x − x_task) / width per parameter (regularised least squares).
+pub fn fit(ms: &[Measurement], params: &[Param], options: &FitOptions) -> Result<Fit, String> {
+    let started = std::time::Instant::now();
     let first = ms.first().ok_or("no log to fit")?;
+    let sim = &first.spec.environment.sim;
     let period = first.spec.control_period_s;
-    let mut x: Vec<f64> = params
-        .iter()
-        .map(|p| p.start(&first.spec.environment.sim, period))
-        .collect();
     let clamp = |x: &mut [f64]| {
         for (v, p) in x.iter_mut().zip(params) {
             let (lo, hi) = p.bounds();
             *v = v.clamp(lo, hi);
         }
     };
+    let mut x: Vec<f64> = params.iter().map(|p| p.start(sim, period)).collect();
     clamp(&mut x);
+    let prior = options.prior_width.map(|k| {
+        let mut centre: Vec<f64> = params.iter().map(|p| p.get(sim)).collect();
+        clamp(&mut centre);
+        Prior {
+            centre,
+            width: params.iter().map(|p| k * p.prior_sigma()).collect(),
+            noise: std::cell::Cell::new(1.0),
+        }
+    });
+    let w = &options.weights;
+    let residuals = |x: &[f64]| -> Vec<f64> {
+        let mut r = all_residuals(ms, params, x, w);
+        if let Some(p) = &prior {
+            r.extend(p.residuals(x));
+        }
+        r
+    };
     let rms_before = rms_per_log(ms, params, &x);
-    let mut r = all_residuals(ms, params, &x);
+    let data = all_residuals(ms, params, &x, w).len();
+    if data == 0 {
+        return Err(
+            "the tasks' phases control no frame or joint to compare: give --weights joints=all"
+                .into(),
+        );
+    }
+    // σ from the data at x, then the residuals with the prior at that σ
+    let renoise = |x: &[f64], r: &mut Vec<f64>| {
+        if let Some(p) = &prior {
+            p.estimate_noise(&r[..data], params.len());
+            r.truncate(data);
+            r.extend(p.residuals(x));
+        }
+    };
+    let mut r = residuals(&x);
+    renoise(&x, &mut r);
     let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
     let mut c = cost(&r);
     let mut lambda = 1e-3;
@@ -72,11 +179,16 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
         ms.iter()
             .any(|m| m.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)))
     };
-    let mut jac = jacobian(ms, params, &x, &r);
+    let jac_of = |x: &[f64], r: &[f64]| jacobian(ms, params, x, r, w, prior.as_ref());
+    let mut jac = jac_of(&x, &r);
     let mut ended = FitEnd::IterationLimit;
-    while iterations < max_iterations {
+    while iterations < options.max_iterations {
         if stopped() {
             ended = FitEnd::Interrupted;
+            break;
+        }
+        if started.elapsed().as_secs_f64() > options.time_limit_s {
+            ended = FitEnd::TimeLimit;
             break;
         }
         iterations += 1;
@@ -94,7 +206,7 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
             };
             let mut trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
             clamp(&mut trial);
-            let rt = all_residuals(ms, params, &trial);
+            let rt = residuals(&trial);
             let ct = cost(&rt);
             // a replay stopped by a signal is no measure of the trial
             if stopped() {
@@ -104,10 +216,11 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
                 let gain = (c - ct) / c.max(1e-300);
                 x = trial;
                 r = rt;
-                c = ct;
+                renoise(&x, &mut r);
+                c = cost(&r);
                 lambda = (lambda / 3.0).max(1e-9);
                 accepted = true;
-                if gain < 1e-9 {
+                if gain < COST_TOLERANCE {
                     lambda = 1e10; // converged
                 }
                 break;
@@ -122,50 +235,118 @@ pub fn fit(ms: &[Measurement], params: &[Param], max_iterations: usize) -> Resul
             ended = FitEnd::Converged;
             break;
         }
-        jac = jacobian(ms, params, &x, &r);
+        jac = jac_of(&x, &r);
     }
+    Ok(summarise(
+        ms,
+        params,
+        prior.as_ref(),
+        w,
+        rms_before,
+        Minimum {
+            x,
+            r,
+            jac,
+            iterations,
+            ended,
+        },
+    ))
+}
+
+/// Where Levenberg–Marquardt ended.
+struct Minimum {
+    x: Vec<f64>,
+    r: Vec<f64>,
+    jac: DMatrix<f64>,
+    iterations: usize,
+    ended: FitEnd,
+}
+
+/// The fit at its minimum: bounds met, uncertainties, support.
+fn summarise(
+    ms: &[Measurement],
+    params: &[Param],
+    prior: Option<&Prior>,
+    w: &Weights,
+    rms_before: Vec<f64>,
+    min: Minimum,
+) -> Fit {
+    let Minimum {
+        x,
+        r,
+        jac,
+        iterations,
+        ended,
+    } = min;
+    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let at_bound = x
+        .iter()
+        .zip(params)
+        .map(|(v, p)| {
+            let (lo, hi) = p.bounds();
+            let tol = 1e-9 * p.typical().max(v.abs());
+            (v - lo).abs() <= tol || (hi - v).abs() <= tol
+        })
+        .collect();
+    let widths = prior
+        .as_ref()
+        .map_or(vec![f64::NAN; params.len()], |p| p.width.clone());
+    let p = params.len();
     if ended == FitEnd::Interrupted {
-        let nan = vec![f64::NAN; params.len()];
-        return Ok(Fit {
+        return Fit {
             params: params.to_vec(),
             values: x,
-            std: nan,
-            excited: vec![false; params.len()],
+            std: vec![f64::NAN; p],
+            prior: widths,
+            excited: vec![false; p],
+            at_bound,
             rms_before,
             rms_after: vec![f64::NAN; ms.len()],
             iterations,
             ended,
-        });
+            weights: *w,
+        };
     }
-    let (m, p) = (r.len(), params.len());
-    let sigma2 = c / (m.saturating_sub(p)).max(1) as f64;
+    // the data's reduced χ² scales the covariance of the regularised problem
+    let m = r.len() - prior.as_ref().map_or(0, |p| p.width.len());
+    let data_cost = cost(&r[..m]);
+    let sigma2 = data_cost / (m.saturating_sub(p)).max(1) as f64;
     let cov = (jac.transpose() * &jac).try_inverse().map(|i| i * sigma2);
     let std: Vec<f64> = (0..p)
-        .map(|i| {
-            cov.as_ref()
-                .map_or(f64::INFINITY, |c| c[(i, i)].max(0.0).sqrt())
+        .map(|i| cov.as_ref().map_or(f64::NAN, |c| c[(i, i)].max(0.0).sqrt()))
+        .collect();
+    let excited = (0..p)
+        .map(|i| match &prior {
+            Some(pr) => std[i] < 0.5 * pr.width[i],
+            None => std[i] <= 0.05 * x[i].abs().max(params[i].typical()),
         })
         .collect();
-    let excited = x
-        .iter()
-        .zip(&std)
-        .zip(params)
-        .map(|((v, s), p)| *s <= 0.05 * v.abs().max(p.typical()))
-        .collect();
-    Ok(Fit {
+    Fit {
         params: params.to_vec(),
         rms_after: rms_per_log(ms, params, &x),
         values: x,
         std,
+        prior: widths,
         excited,
+        at_bound,
         rms_before,
         iterations,
         ended,
-    })
+        weights: *w,
+    }
 }
 
-/// Forward-difference Jacobian of the residuals, its columns in parallel.
-fn jacobian(ms: &[Measurement], params: &[Param], x: &[f64], r: &[f64]) -> DMatrix<f64> {
+/// Forward-difference Jacobian of the residuals, its columns in parallel; the prior's rows
+/// are exact (1 / width on the diagonal).
+fn jacobian(
+    ms: &[Measurement],
+    params: &[Param],
+    x: &[f64],
+    r: &[f64],
+    w: &Weights,
+    prior: Option<&Prior>,
+) -> DMatrix<f64> {
+    let data = r.len() - prior.map_or(0, |p| p.width.len());
     let cols: Vec<Vec<f64>> = (0..params.len())
         .into_par_iter()
         .map(|i| {
@@ -177,14 +358,43 @@ fn jacobian(ms: &[Measurement], params: &[Param], x: &[f64], r: &[f64]) -> DMatr
             let mut xp = x.to_vec();
             xp[i] = (x[i] + h).clamp(lo, hi);
             let h = xp[i] - x[i];
-            let rp = all_residuals(ms, params, &xp);
-            rp.iter().zip(r).map(|(a, b)| (a - b) / h).collect()
+            let rp = all_residuals(ms, params, &xp, w);
+            rp.iter()
+                .zip(&r[..data])
+                .map(|(a, b)| (a - b) / h)
+                .collect()
         })
         .collect();
-    DMatrix::from_fn(r.len(), params.len(), |k, i| cols[i][k])
+    DMatrix::from_fn(r.len(), params.len(), |k, i| {
+        if k < data {
+            cols[i][k]
+        } else if k - data == i {
+            prior.map_or(1.0, |p| p.noise.get() / p.width[i])
+        } else {
+            0.0
+        }
+    })
 }
 
-/// The fitted values as an `[environment.sim]` table, with their uncertainties as comments.
+/// What the output says of parameter `k` beside its value: its prior, not supported, at a
+/// bound.
+pub fn notes(fit: &Fit, k: usize) -> String {
+    let mut s = String::new();
+    if fit.prior[k].is_finite() {
+        s.push_str(&format!("  (prior ± {:.2e})", fit.prior[k]));
+    }
+    if !fit.excited[k] {
+        s.push_str("  not supported by the logs (held near its prior)");
+    }
+    if fit.at_bound[k] {
+        let (lo, hi) = fit.params[k].bounds();
+        s.push_str(&format!("  AT A BOUND of its range [{lo}, {hi}]"));
+    }
+    s
+}
+
+/// The fitted values as an `[environment.sim]` table, with their uncertainties, priors and
+/// what the logs supported as comments.
 pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
     let mut sim = sim.clone();
     for (p, x) in fit.params.iter().zip(&fit.values) {
@@ -193,20 +403,18 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
     let mut s = String::from(
         "# Written by eda calibrate: the simulated arm's parameters fitted to logs.\n",
     );
-    for ((p, x), (sd, ex)) in fit
-        .params
-        .iter()
-        .zip(&fit.values)
-        .zip(fit.std.iter().zip(&fit.excited))
-    {
+    s.push_str(&format!(
+        "# Compared: {}; the logs supported {} of {} parameters.\n",
+        fit.weights.describe(),
+        fit.supported(),
+        fit.params.len()
+    ));
+    for (k, (p, x)) in fit.params.iter().zip(&fit.values).enumerate() {
         s.push_str(&format!(
-            "# {} = {x:.6} ± {sd:.2e}{}\n",
+            "# {} = {x:.6} ± {:.2e}{}\n",
             p.name(),
-            if *ex {
-                ""
-            } else {
-                "  (not excited by the logs)"
-            }
+            fit.std[k],
+            notes(fit, k)
         ));
     }
     let record = eda_sim::calibration::FitRecord {

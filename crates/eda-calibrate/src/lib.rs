@@ -22,8 +22,10 @@ mod fit;
 mod measurement;
 mod param;
 pub mod report;
+mod residuals;
 pub mod study;
 
-pub use fit::{fit, to_toml, Fit, FitEnd};
+pub use fit::{fit, notes, to_toml, Fit, FitEnd, FitOptions, COST_TOLERANCE};
 pub use measurement::{Measurement, Replay, VIRTUAL_TOLERANCE_M};
 pub use param::Param;
+pub use residuals::Weights;

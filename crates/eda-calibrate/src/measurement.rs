@@ -45,7 +45,7 @@ pub const VIRTUAL_TOLERANCE_M: f64 = 1e-3;
 
 /// A logged time within the simulated run: rows a and b around it and the weight of b; `None`
 /// past the run's end or its fault.
-type Sample = Option<(usize, usize, f64)>;
+pub(crate) type Sample = Option<(usize, usize, f64)>;
 
 impl Measurement {
     /// From an eda log (any decimation: the fit compares at the logged times).
@@ -211,7 +211,7 @@ impl Measurement {
         })
     }
 
-    fn measured(&self, k: usize) -> &[f64] {
+    pub(crate) fn measured(&self, k: usize) -> &[f64] {
         &self.q[k * self.n..(k + 1) * self.n]
     }
 
@@ -232,7 +232,7 @@ impl Measurement {
 
     /// Each logged time within `run`'s log, both from phase 0's first tick (the simulated run's
     /// approach, whose length depends on where the arm settled, is not counted).
-    fn samples(&self, run: &TaskRun) -> Vec<Sample> {
+    pub(crate) fn samples(&self, run: &TaskRun) -> Vec<Sample> {
         let mut ts = run.log.values(Quantity::Time);
         let t0 = ts.first().copied().unwrap_or(0.0);
         ts.iter_mut().for_each(|t| *t -= t0);
@@ -256,47 +256,22 @@ impl Measurement {
             .collect()
     }
 
-    /// Simulated minus measured q at the logged times for plant parameters `values`; after a
-    /// fault, 1 rad per entry.
+    /// Simulated minus measured q of every joint at the logged times for plant parameters
+    /// `values` (the figure the output reports per log); after a fault, 1 rad per entry.
     pub fn residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {
-        self.compare(params, values, false)
-    }
-
-    /// What a fit minimises: per logged time the joint residuals of [`Self::residuals`] and
-    /// the tool's simulated minus measured position (m, each phase's first position element's
-    /// frame, the tip in a phase without one; 1 m weighs as 1 rad); after a fault, 1 per entry.
-    pub fn fit_residuals(&self, params: &[Param], values: &[f64]) -> Vec<f64> {
-        self.compare(params, values, true)
-    }
-
-    fn compare(&self, params: &[Param], values: &[f64], with_tool: bool) -> Vec<f64> {
-        let per = self.n + if with_tool { 3 } else { 0 };
-        let model = eda_task::build::build_model(&self.spec).ok();
-        let (Some(run), Some(model)) = (self.simulate(params, values), model) else {
-            return vec![1.0; per * self.times.len()];
+        let Some(run) = self.simulate(params, values) else {
+            return vec![1.0; self.n * self.times.len()];
         };
-        let frames = self.frames(&model);
-        let mut tool = Tool::new(&model);
         let q0 = run.log.find(Quantity::JointPosition(0)).unwrap_or(2);
-        let phase = run.log.find(Quantity::Phase);
-        let mut q = vec![0.0; self.n];
-        let mut r = Vec::with_capacity(per * self.times.len());
+        let mut r = Vec::with_capacity(self.n * self.times.len());
         for (k, s) in self.samples(&run).into_iter().enumerate() {
-            let measured = self.measured(k);
             let Some((a, b, w)) = s else {
-                r.extend(std::iter::repeat_n(1.0, per));
+                r.extend(std::iter::repeat_n(1.0, self.n));
                 continue;
             };
             let (ra, rb) = (run.log.row(a), run.log.row(b));
-            for i in 0..self.n {
-                q[i] = ra[q0 + i] + w * (rb[q0 + i] - ra[q0 + i]);
-                r.push(q[i] - measured[i]);
-            }
-            if with_tool {
-                let frame = frame_at(&frames, phase, ra);
-                let (sim, real) = (tool.at(&q, frame), tool.at(measured, frame));
-                r.extend((0..3).map(|d| sim[d] - real[d]));
-            }
+            let measured = self.measured(k);
+            r.extend((0..self.n).map(|i| ra[q0 + i] + w * (rb[q0 + i] - ra[q0 + i]) - measured[i]));
         }
         r
     }
@@ -318,6 +293,17 @@ impl Measurement {
     /// paths at the logged times. The tool is each phase's first position element's frame (the
     /// model's tip in a phase without one, which has no virtual tool position).
     pub fn replay(&self, params: &[Param], values: &[f64]) -> Result<Replay, String> {
+        self.replay_with(params, values, true)
+    }
+
+    /// [`Self::replay`], its virtual path the log's own (`logged`, when the log has one) or
+    /// the simulated run's.
+    fn replay_with(
+        &self,
+        params: &[Param],
+        values: &[f64],
+        logged: bool,
+    ) -> Result<Replay, String> {
         let model = eda_task::build::build_model(&self.spec).map_err(|e| e.to_string())?;
         let frames = self.frames(&model);
         let mut tool = Tool::new(&model);
@@ -355,8 +341,12 @@ impl Measurement {
             let q: Vec<f64> = (0..self.n).map(|i| lerp(q0 + i)).collect();
             out.measured.push(measured_at(&mut tool, k, frame));
             out.simulated.push(tool.at(&q, frame));
-            out.virtual_.push(match (&x0_cols, frame) {
-                (Some(c), Some(_)) => [lerp(c[0]), lerp(c[1]), lerp(c[2])],
+            // the log's own virtual position when it has one: the arm's tracking error is then
+            // the log's alone, whatever the plant replayed
+            let own = self.x0.as_ref().filter(|_| logged);
+            out.virtual_.push(match (own, &x0_cols, frame) {
+                (Some(own), _, Some(_)) => own[k],
+                (None, Some(c), Some(_)) => [lerp(c[0]), lerp(c[1]), lerp(c[2])],
                 _ => nan,
             });
             if let (Some(logged), Some(c)) = (&self.tau, tau_col) {
@@ -378,7 +368,7 @@ impl Measurement {
         let Some(logged) = &self.x0 else {
             return Ok(());
         };
-        let replay = self.replay(&[], &[])?;
+        let replay = self.replay_with(&[], &[], false)?;
         let worst = logged
             .iter()
             .zip(&replay.virtual_)

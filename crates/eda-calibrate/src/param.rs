@@ -2,6 +2,28 @@
 
 use eda_sim::scene::{Payload, SimSpec};
 
+/// Every group `--params` names.
+pub const GROUPS: &[&str] = &[
+    "armature",
+    "armature_all",
+    "viscous",
+    "viscous_all",
+    "coulomb",
+    "coulomb_all",
+    "stribeck",
+    "payload",
+    "payload_com",
+    "lag",
+    "delay",
+];
+
+/// The mean of a per-joint list, `all` without one.
+fn mean(v: &Option<Vec<f64>>, all: f64) -> f64 {
+    v.as_ref()
+        .filter(|v| !v.is_empty())
+        .map_or(all, |v| v.iter().sum::<f64>() / v.len() as f64)
+}
+
 /// One fitted parameter of the simulated arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Param {
@@ -21,6 +43,12 @@ pub enum Param {
     TorqueLag,
     /// The torque command's pure delay (s).
     TorqueDelay,
+    /// Every joint's rotor inertia by one factor of the model's (tied).
+    ArmatureAll,
+    /// Every joint's viscous friction, one value (tied).
+    ViscousAll,
+    /// Every joint's Coulomb friction, one value (tied).
+    CoulombAll,
 }
 
 impl Param {
@@ -35,6 +63,24 @@ impl Param {
             Param::PayloadCom(a) => format!("payload.com_m[{a}]"),
             Param::TorqueLag => "torque_lag_s".into(),
             Param::TorqueDelay => "torque_delay_s".into(),
+            Param::ArmatureAll => "armature_scale[*]".into(),
+            Param::ViscousAll => "joint_viscous_friction[*]".into(),
+            Param::CoulombAll => "joint_coulomb_friction[*]".into(),
+        }
+    }
+
+    /// The width of its prior around the task's value, before `--prior-width` scales it: an
+    /// iiwa-sized arm's plausible spread, eda's choice (not a datasheet's). Rotor inertia is
+    /// uncertain to about half the model's; friction to a few N·m(·s/rad), a tenth of the
+    /// wrist's torque; a payload to 2 kg at 5 cm; the drives' lag and delay to 5 ms.
+    pub fn prior_sigma(&self) -> f64 {
+        match self {
+            Param::Armature(_) | Param::ArmatureAll => 0.5,
+            Param::Viscous(_) | Param::ViscousAll => 2.0,
+            Param::Coulomb(_) | Param::CoulombAll | Param::Stribeck(_) => 2.0,
+            Param::PayloadMass => 2.0,
+            Param::PayloadCom(_) => 0.05,
+            Param::TorqueLag | Param::TorqueDelay => 5e-3,
         }
     }
 
@@ -51,8 +97,12 @@ impl Param {
     /// The range searched.
     pub fn bounds(&self) -> (f64, f64) {
         match self {
-            Param::Armature(_) => (0.05, 10.0),
-            Param::Viscous(_) | Param::Coulomb(_) | Param::Stribeck(_) => (0.0, 100.0),
+            Param::Armature(_) | Param::ArmatureAll => (0.05, 10.0),
+            Param::Viscous(_)
+            | Param::Coulomb(_)
+            | Param::Stribeck(_)
+            | Param::ViscousAll
+            | Param::CoulombAll => (0.0, 100.0),
             Param::PayloadMass => (0.0, 50.0),
             Param::PayloadCom(_) => (-0.5, 0.5),
             Param::TorqueLag | Param::TorqueDelay => (0.0, 0.1),
@@ -71,6 +121,9 @@ impl Param {
             Param::PayloadCom(a) => sim.payload.map_or(0.0, |p| p.com_m[a]),
             Param::TorqueLag => sim.torque_lag_s,
             Param::TorqueDelay => sim.torque_delay_s,
+            Param::ArmatureAll => mean(&sim.armature_scale, 1.0),
+            Param::ViscousAll => mean(&sim.joint_viscous_friction, sim.viscous_friction),
+            Param::CoulombAll => mean(&sim.joint_coulomb_friction, sim.coulomb_friction),
         }
     }
 
@@ -101,6 +154,9 @@ impl Param {
             }
             Param::TorqueLag => sim.torque_lag_s = x,
             Param::TorqueDelay => sim.torque_delay_s = x,
+            Param::ArmatureAll => sim.armature_scale = Some(vec![x; n]),
+            Param::ViscousAll => sim.joint_viscous_friction = Some(vec![x; n]),
+            Param::CoulombAll => sim.joint_coulomb_friction = Some(vec![x; n]),
         }
     }
 
@@ -116,6 +172,15 @@ impl Param {
     /// Refuse a group named twice in `names` (it would fit one parameter twice: a degenerate
     /// problem).
     pub fn once_each(names: &[String]) -> Result<(), String> {
+        let given = |g: &str| names.iter().any(|h| h.trim() == g);
+        for base in ["armature", "viscous", "coulomb"] {
+            let tied = format!("{base}_all");
+            if given(base) && given(&tied) {
+                return Err(format!(
+                    "`{base}` and `{tied}` fit the same joints twice; give one of them"
+                ));
+            }
+        }
         for (k, g) in names.iter().enumerate() {
             if names[..k].iter().any(|h| h.trim() == g.trim()) {
                 return Err(format!(
@@ -128,7 +193,8 @@ impl Param {
     }
 
     /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
-    /// joint), `payload` (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`.
+    /// joint), `armature_all`, `viscous_all`, `coulomb_all` (one for every joint), `payload`
+    /// (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`.
     pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {
         Ok(match name {
             "armature" => (0..n).map(Param::Armature).collect(),
@@ -139,11 +205,10 @@ impl Param {
             "payload_com" => (0..3).map(Param::PayloadCom).collect(),
             "lag" => vec![Param::TorqueLag],
             "delay" => vec![Param::TorqueDelay],
-            other => {
-                return Err(format!(
-                    "'{other}' is not one of armature, viscous, coulomb, stribeck, payload, payload_com, lag, delay"
-                ))
-            }
+            "armature_all" => vec![Param::ArmatureAll],
+            "viscous_all" => vec![Param::ViscousAll],
+            "coulomb_all" => vec![Param::CoulombAll],
+            other => return Err(format!("'{other}' is not one of {}", GROUPS.join(", "))),
         })
     }
 }

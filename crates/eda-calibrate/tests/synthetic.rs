@@ -2,7 +2,7 @@
 //! joints 1–4 have 2 N·m·s/rad of viscous friction and which carries an unmodelled 1.2 kg,
 //! recorded every 15 ms of a 3 ms loop with measurement noise; fitted from the model's values.
 
-use eda_calibrate::{fit, Measurement, Param};
+use eda_calibrate::{fit, FitOptions, Measurement, Param};
 use eda_sim::TaskSpec;
 use eda_task::TaskOptions;
 
@@ -55,7 +55,15 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
     params.extend(Param::group("viscous", n).unwrap());
     params.extend(Param::group("payload", n).unwrap());
     let start = std::time::Instant::now();
-    let f = fit(&[m], &params, 20).unwrap();
+    let f = fit(
+        &[m],
+        &params,
+        &FitOptions {
+            max_iterations: 20,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
     eprintln!(
         "fit in {:.2} s, {} iterations; RMS {:.2e} → {:.2e} rad",
         start.elapsed().as_secs_f64(),
@@ -152,7 +160,15 @@ fn a_torque_loop_lag_is_recovered_within_10_percent() {
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let params = Param::group("lag", 7).unwrap();
-    let f = fit(&[m], &params, 30).unwrap();
+    let f = fit(
+        &[m],
+        &params,
+        &FitOptions {
+            max_iterations: 30,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
     eprintln!(
         "torque lag {:.5} ± {:.1e} s (truth 0.008); RMS {:.2e} → {:.2e} rad",
         f.values[0], f.std[0], f.rms_before[0], f.rms_after[0]
@@ -180,7 +196,15 @@ fn a_payloads_mass_and_centre_of_mass_are_recovered() {
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let mut params = Param::group("payload", n).unwrap();
     params.extend(Param::group("payload_com", n).unwrap());
-    let f = fit(&[m], &params, 30).unwrap();
+    let f = fit(
+        &[m],
+        &params,
+        &FitOptions {
+            max_iterations: 30,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
     let want = [1.5, 0.03, -0.02, 0.12];
     for (k, p) in params.iter().enumerate() {
         eprintln!(
@@ -216,7 +240,15 @@ fn stribeck_and_coulomb_friction_are_recovered() {
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let mut params = Param::group("coulomb", n).unwrap();
     params.extend(Param::group("stribeck", n).unwrap());
-    let f = fit(&[m], &params, 30).unwrap();
+    let f = fit(
+        &[m],
+        &params,
+        &FitOptions {
+            max_iterations: 30,
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
     for (k, p) in params.iter().enumerate() {
         eprintln!(
             "{:28} {:9.5} ± {:.1e}{}",

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::anyhow;
 use eda_calibrate::report::LogPage;
-use eda_calibrate::{fit, to_toml, Measurement, Param};
+use eda_calibrate::{fit, to_toml, FitOptions, Measurement, Param, Weights};
 
 use crate::output::{load, task_error};
 use crate::Failure;
@@ -36,6 +36,27 @@ pub struct CalibrateArgs {
     /// Levenberg–Marquardt iterations at most (1 to 200).
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=200))]
     iterations: u64,
+    /// Wall-clock seconds the fit may take at most (checked between iterations; a fit that
+    /// stops on it is marked so in the file).
+    #[arg(long, default_value_t = 600.0, value_parser = positive_seconds)]
+    time_limit: f64,
+    /// What is compared and the size of each that counts as one: `position=M` (the controlled
+    /// frames' positions, default 0.001), `orientation=RAD` (their orientations, 0.01),
+    /// `joint=RAD` (the controlled joints, 0.01), `joints=all` (every joint in every phase, the
+    /// null space included; default `controlled`).
+    #[arg(long, value_delimiter = ',')]
+    weights: Vec<String>,
+    /// The prior toward the task's values: each parameter's documented width
+    /// (docs/calibration.md) times this.
+    #[arg(long, default_value_t = 1.0, value_parser = positive_width)]
+    prior_width: f64,
+    /// No prior: a plain least-squares fit.
+    #[arg(long, conflicts_with = "prior_width")]
+    no_prior: bool,
+    /// Write the file even when the fitted arm faults on a log the model's values replay, or
+    /// makes a held-out log's tool error worse (refused otherwise, exit 1).
+    #[arg(long)]
+    force: bool,
     /// Write the fitted `[environment.sim]` values here (TOML, uncertainties as comments).
     #[arg(short, long)]
     output: PathBuf,
@@ -71,13 +92,26 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
     for m in &mut ms {
         m.stop = Some(crate::output::stop_flag());
     }
+    let options = FitOptions {
+        max_iterations: a.iterations as usize,
+        time_limit_s: a.time_limit,
+        weights: Weights::parse(&a.weights)
+            .map_err(|e| Failure::Input(anyhow!("--weights: {e}")))?,
+        prior_width: (!a.no_prior).then_some(a.prior_width),
+    };
     println!(
-        "fitting {} parameters to {} log(s), at most {} iterations…",
+        "fitting {} parameters to {} log(s), at most {} iterations or {} s; compared: {}; {}…",
         params.len(),
         ms.len(),
-        a.iterations
+        a.iterations,
+        a.time_limit,
+        options.weights.describe(),
+        match options.prior_width {
+            Some(k) => format!("a prior of {k} × each parameter's documented width"),
+            None => "no prior".into(),
+        }
     );
-    let f = fit(&ms, &params, a.iterations as usize).map_err(|e| Failure::Run(anyhow!(e)))?;
+    let f = fit(&ms, &params, &options).map_err(|e| Failure::Run(anyhow!(e)))?;
     if f.ended == eda_calibrate::FitEnd::Interrupted {
         let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
         crate::output::write_file(&a.output, fitted.as_bytes())?;
@@ -99,9 +133,15 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
     for (m, l, held) in named {
         let run = |p: &[Param], x: &[f64]| m.replay(p, x).map_err(|e| Failure::Run(anyhow!(e)));
         let (before, after) = (run(&[], &[])?, run(&f.params, &f.values)?);
-        println!("{}", tool_line(&l.display().to_string(), &before, &after));
+        let name = if held {
+            format!("{} (held out)", l.display())
+        } else {
+            l.display().to_string()
+        };
+        println!("{}", tool_line(&name, &before, &after));
         replays.push((l.display().to_string(), held, before, after));
     }
+    let worse = worse_logs(&replays);
     let pages: Vec<LogPage> = replays
         .iter()
         .map(|(name, held, before, after)| LogPage {
@@ -111,25 +151,17 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             after,
         })
         .collect();
-    let title = ms[0].spec.name.clone();
+    let mut names: Vec<&str> = ms
+        .iter()
+        .chain(&held_out)
+        .map(|m| m.spec.name.as_str())
+        .collect();
+    names.dedup();
+    let title = names.join(", ");
     let page = eda_calibrate::report::page(&title, &f, &pages);
     crate::output::write_file(&report, page.as_bytes())?;
     println!("report: {}", report.display());
-    let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
-    crate::output::write_file(&a.output, fitted.as_bytes())?;
-    let ended = match f.ended {
-        eda_calibrate::FitEnd::Converged => "converged".to_owned(),
-        _ => format!(
-            "NOT converged (the iteration limit): the file is marked so ([fit] ended = \"iteration_limit\"), and eda refuses it unless you set accept = true there; raise --iterations (now {})",
-            a.iterations
-        ),
-    };
-    println!(
-        "{} iterations, {ended}; written to {}",
-        f.iterations,
-        a.output.display()
-    );
-    Ok(())
+    write_fitted(a, &f, &ms[0].spec.environment.sim, n, &worse)
 }
 
 /// The report's path, once neither output is an input (a task, its files, a log) nor the
@@ -190,13 +222,14 @@ fn print_fit(a: &CalibrateArgs, f: &eda_calibrate::Fit, held_out: &[Measurement]
             p.name(),
             f.values[k],
             f.std[k],
-            if f.excited[k] {
-                ""
-            } else {
-                "   not excited by these logs"
-            }
+            eda_calibrate::notes(f, k)
         );
     }
+    println!(
+        "  the logs supported {} of {} parameters",
+        f.supported(),
+        f.params.len()
+    );
     let rms = |r: Vec<f64>| (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
     for ((_, l), m) in a.validate.iter().zip(held_out) {
         println!(
@@ -208,19 +241,92 @@ fn print_fit(a: &CalibrateArgs, f: &eda_calibrate::Fit, held_out: &[Measurement]
     }
 }
 
+/// The calibration file, refused when the fit made a log worse unless `--force`, and how the
+/// fit ended.
+fn write_fitted(
+    a: &CalibrateArgs,
+    f: &eda_calibrate::Fit,
+    sim: &eda_sim::SimSpec,
+    n: usize,
+    worse: &[String],
+) -> Result<(), Failure> {
+    if !worse.is_empty() && !a.force {
+        return Err(Failure::Run(anyhow!(
+            "not written: the fitted values are worse than the model's on {} (the report shows it); fit other --params, or give --force to write them anyway",
+            worse.join("; ")
+        )));
+    }
+    let mut fitted = to_toml(f, sim, n);
+    if !worse.is_empty() {
+        fitted = format!(
+            "# WRITTEN WITH --force: worse than the model's values on {}\n{fitted}",
+            worse.join("; ")
+        );
+        println!("written anyway (--force): worse on {}", worse.join("; "));
+    }
+    crate::output::write_file(&a.output, fitted.as_bytes())?;
+    let ended = match f.ended {
+        eda_calibrate::FitEnd::Converged => "converged".to_owned(),
+        eda_calibrate::FitEnd::TimeLimit => format!(
+            "NOT converged (the time limit): the file is marked so ([fit] ended = \"time_limit\"), and eda refuses it unless you set accept = true there; raise --time-limit (now {} s)",
+            a.time_limit
+        ),
+        _ => format!(
+            "NOT converged (the iteration limit): the file is marked so ([fit] ended = \"iteration_limit\"), and eda refuses it unless you set accept = true there; raise --iterations (now {})",
+            a.iterations
+        ),
+    };
+    println!(
+        "{} iterations, {ended}; written to {}",
+        f.iterations,
+        a.output.display()
+    );
+    Ok(())
+}
+
+/// The logs the fitted values make worse than the model's: a fitted replay that faults where
+/// the model's did not, or a held-out log whose tool error grows.
+fn worse_logs(
+    replays: &[(String, bool, eda_calibrate::Replay, eda_calibrate::Replay)],
+) -> Vec<String> {
+    replays
+        .iter()
+        .filter_map(|(name, held, before, after)| {
+            if after.fault.is_some() && before.fault.is_none() {
+                Some(format!("{name} (the fitted arm faults)"))
+            } else if *held && after.error_rms() > before.error_rms() {
+                Some(format!(
+                    "{name} (held out: {:.2} → {:.2} mm)",
+                    before.error_rms() * 1e3,
+                    after.error_rms() * 1e3
+                ))
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
 /// A log's tool error line: RMS and max before and after, as a share of the arm's measured
 /// tracking error where the task has a virtual tool position, and the torque difference where
 /// the log has torques.
 fn tool_line(name: &str, before: &eda_calibrate::Replay, after: &eda_calibrate::Replay) -> String {
+    // a replay that faulted has no error to quote: its fault is the figure
+    let error = |r: &eda_calibrate::Replay| match &r.fault {
+        Some(f) => format!("the simulated arm faulted ({f})"),
+        None => format!(
+            "RMS {:.2} mm (max {:.2})",
+            r.error_rms() * 1e3,
+            r.error_max() * 1e3
+        ),
+    };
     let mut s = format!(
-        "{name}: tool position error RMS {:.2} mm (max {:.2}) with the model's values, {:.2} mm (max {:.2}) fitted",
-        before.error_rms() * 1e3,
-        before.error_max() * 1e3,
-        after.error_rms() * 1e3,
-        after.error_max() * 1e3
+        "{name}: tool position error {} with the model's values, {} fitted",
+        error(before),
+        error(after)
     );
     let tracking = eda_calibrate::report::tracked(before, after).tracking_rms();
-    if tracking.is_finite() {
+    if tracking.is_finite() && before.fault.is_none() && after.fault.is_none() {
         s.push_str(&format!(
             "; the arm's measured tracking error RMS {:.2} mm: {:.1} % → {:.1} %",
             tracking * 1e3,
@@ -233,12 +339,21 @@ fn tool_line(name: &str, before: &eda_calibrate::Replay, after: &eda_calibrate::
             "; commanded torque vs the log RMS {b:.3} → {a:.3} N·m"
         ));
     }
-    for (which, r) in [("model's values", before), ("fitted", after)] {
-        if let Some(f) = &r.fault {
-            s.push_str(&format!(" (simulated, {which}: {f})"));
-        }
-    }
     s
+}
+
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 86_400.0 => Ok(v),
+        _ => Err(format!("'{s}': seconds above 0 and at most a day (86400)")),
+    }
+}
+
+fn positive_width(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1e3 => Ok(v),
+        _ => Err(format!("'{s}': a factor above 0 and at most 1000")),
+    }
 }
 
 fn parse_pair(s: &str) -> Result<(PathBuf, PathBuf), String> {

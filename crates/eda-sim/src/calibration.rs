@@ -51,6 +51,8 @@ pub enum FitEnd {
     Converged,
     /// It ran its iterations without converging.
     IterationLimit,
+    /// It ran out of its time without converging.
+    TimeLimit,
     /// A signal stopped it: the values are the best so far, not converged.
     Interrupted,
 }
@@ -61,6 +63,7 @@ impl FitEnd {
         match self {
             FitEnd::Converged => "converged",
             FitEnd::IterationLimit => "iteration_limit",
+            FitEnd::TimeLimit => "time_limit",
             FitEnd::Interrupted => "interrupted",
         }
     }
@@ -71,7 +74,7 @@ impl FitEnd {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FitRecord {
-    /// How it ended: `"converged"`, `"iteration_limit"` or `"interrupted"`.
+    /// How it ended: `"converged"`, `"iteration_limit"`, `"time_limit"` or `"interrupted"`.
     pub ended: FitEnd,
     /// Levenberg–Marquardt iterations run.
     pub iterations: usize,
