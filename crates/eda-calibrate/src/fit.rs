@@ -103,7 +103,26 @@ struct Prior {
     noise: std::cell::Cell<f64>,
 }
 
+/// Each value within its parameter's search range.
+fn clamp_to_bounds(params: &[Param], x: &mut [f64]) {
+    for (v, p) in x.iter_mut().zip(params) {
+        let (lo, hi) = p.bounds();
+        *v = v.clamp(lo, hi);
+    }
+}
+
 impl Prior {
+    /// Around `sim`'s values, each [`Param::prior_sigma`] times `k` wide.
+    fn new(params: &[Param], sim: &SimSpec, k: f64) -> Self {
+        let mut centre: Vec<f64> = params.iter().map(|p| p.get(sim)).collect();
+        clamp_to_bounds(params, &mut centre);
+        Self {
+            centre,
+            width: params.iter().map(|p| k * p.prior_sigma()).collect(),
+            noise: std::cell::Cell::new(1.0),
+        }
+    }
+
     fn residuals<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
         let s = self.noise.get();
         x.iter()
@@ -128,23 +147,10 @@ pub fn fit(ms: &[Measurement], params: &[Param], options: &FitOptions) -> Result
     let first = ms.first().ok_or("no log to fit")?;
     let sim = &first.spec.environment.sim;
     let period = first.spec.control_period_s;
-    let clamp = |x: &mut [f64]| {
-        for (v, p) in x.iter_mut().zip(params) {
-            let (lo, hi) = p.bounds();
-            *v = v.clamp(lo, hi);
-        }
-    };
+    let clamp = |x: &mut [f64]| clamp_to_bounds(params, x);
     let mut x: Vec<f64> = params.iter().map(|p| p.start(sim, period)).collect();
     clamp(&mut x);
-    let prior = options.prior_width.map(|k| {
-        let mut centre: Vec<f64> = params.iter().map(|p| p.get(sim)).collect();
-        clamp(&mut centre);
-        Prior {
-            centre,
-            width: params.iter().map(|p| k * p.prior_sigma()).collect(),
-            noise: std::cell::Cell::new(1.0),
-        }
-    });
+    let prior = options.prior_width.map(|k| Prior::new(params, sim, k));
     let w = &options.weights;
     let residuals = |x: &[f64]| -> Vec<f64> {
         let mut r = all_residuals(ms, params, x, w);

@@ -19,6 +19,7 @@
 //! prediction.
 
 mod fit;
+mod folds;
 mod measurement;
 mod param;
 pub mod report;
@@ -26,6 +27,7 @@ mod residuals;
 pub mod study;
 
 pub use fit::{fit, notes, to_toml, Fit, FitEnd, FitOptions, COST_TOLERANCE};
+pub use folds::{choose_groups, cross_validate, Fold, AUTO_ORDER};
 pub use measurement::{Measurement, Replay, VIRTUAL_TOLERANCE_M};
 pub use param::Param;
 pub use residuals::Weights;

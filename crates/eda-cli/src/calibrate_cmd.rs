@@ -25,14 +25,22 @@ pub struct CalibrateArgs {
     #[arg(long = "validate", value_parser = parse_pair)]
     validate: Vec<(PathBuf, PathBuf)>,
     /// What to fit, comma-separated: `armature`, `viscous`, `coulomb`, `stribeck` (per
-    /// joint), `payload` (its mass), `payload_com` (its centre of mass), `lag` (the torque
-    /// loop's time constant), `delay` (the torque command's pure delay).
+    /// joint), `armature_all`, `viscous_all`, `coulomb_all` (one value for every joint),
+    /// `payload` (its mass), `payload_com` (its centre of mass), `lag` (the torque loop's time
+    /// constant), `delay` (the torque command's pure delay); or `auto`: the groups that
+    /// cross-validation keeps (docs/calibration.md).
     #[arg(
         long,
         value_delimiter = ',',
         default_value = "armature,viscous,payload"
     )]
     params: Vec<String>,
+    /// Cross-validate first: K folds of the logs (log i in fold i mod K), each fitted on the
+    /// others and judged on its own by the tool's error; a fold made worse than the model's
+    /// values stops the command (nothing written) unless --force. With `--params auto`, the
+    /// groups are chosen by the same judge (default K: the logs, at most 5).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=20))]
+    folds: Option<u64>,
     /// Levenberg–Marquardt iterations at most (1 to 200).
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=200))]
     iterations: u64,
@@ -87,11 +95,6 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         .map(|(t, l)| measurement(t, l))
         .collect::<Result<Vec<_>, _>>()?;
     let report = checked_outputs(a, ms.iter().chain(&held_out))?;
-    let (n, params) = fitted_params(a, &ms)?;
-    // a signal stops the replays; the fit keeps its best values so far, marked as interrupted
-    for m in &mut ms {
-        m.stop = Some(crate::output::stop_flag());
-    }
     let options = FitOptions {
         max_iterations: a.iterations as usize,
         time_limit_s: a.time_limit,
@@ -99,6 +102,11 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::Input(anyhow!("--weights: {e}")))?,
         prior_width: (!a.no_prior).then_some(a.prior_width),
     };
+    let (n, params) = judged_params(a, &ms, &options)?;
+    // a signal stops the replays; the fit keeps its best values so far, marked as interrupted
+    for m in &mut ms {
+        m.stop = Some(crate::output::stop_flag());
+    }
     println!(
         "fitting {} parameters to {} log(s), at most {} iterations or {} s; compared: {}; {}…",
         params.len(),
@@ -185,6 +193,82 @@ fn checked_outputs<'m>(
     }
     eda::output::distinct_outputs(&outputs).map_err(|e| Failure::Input(e.into()))?;
     Ok(report)
+}
+
+/// The parameters to fit: `--params` (cross-validated first with `--folds`), or the groups
+/// `--params auto` keeps; a fold made worse stops here unless `--force`.
+fn judged_params(
+    a: &CalibrateArgs,
+    ms: &[Measurement],
+    options: &FitOptions,
+) -> Result<(usize, Vec<Param>), Failure> {
+    let auto = a.params.iter().any(|p| p.trim() == "auto");
+    if auto && a.params.len() > 1 {
+        return Err(Failure::Input(anyhow!(
+            "--params: `auto` chooses the groups; give it alone"
+        )));
+    }
+    if !auto && a.folds.is_none() {
+        return fitted_params(a, ms);
+    }
+    let k = a.folds.map_or(ms.len().min(5), |k| k as usize);
+    if ms.len() < 2 || k > ms.len() {
+        return Err(Failure::Input(anyhow!(
+            "{k} folds of {} logs: cross-validation holds a log out per fold (give at least 2 logs, and --folds at most their number)",
+            ms.len()
+        )));
+    }
+    let n = ms[0].n;
+    let (params, folds) = if auto {
+        println!(
+            "choosing the groups by {k}-fold cross-validation (in the order {})…",
+            eda_calibrate::AUTO_ORDER.join(", ")
+        );
+        let (groups, folds) = eda_calibrate::choose_groups(ms, n, options, k)
+            .map_err(|e| Failure::Run(anyhow!(e)))?;
+        if groups.is_empty() {
+            print_folds(a, &folds);
+            return Err(Failure::Run(anyhow!(
+                "no group made the held-out logs better without making one worse: the model's values stand, nothing written"
+            )));
+        }
+        println!("kept: {}", groups.join(", "));
+        let params = groups
+            .iter()
+            .flat_map(|g| Param::group(g, n).unwrap_or_default())
+            .collect();
+        (params, folds)
+    } else {
+        let (_, params) = fitted_params(a, ms)?;
+        println!("{k}-fold cross-validation of {} parameters…", params.len());
+        let folds = eda_calibrate::cross_validate(ms, &params, options, k)
+            .map_err(|e| Failure::Run(anyhow!(e)))?;
+        (params, folds)
+    };
+    print_folds(a, &folds);
+    if folds.iter().any(eda_calibrate::Fold::worse) && !a.force {
+        return Err(Failure::Run(anyhow!(
+            "not written: a held-out log is worse than with the model's values (marked WORSE above); fit other --params, or give --force"
+        )));
+    }
+    Ok((n, params))
+}
+
+/// Each fold's held-out logs: the tool's error with the model's values and fitted on the
+/// others.
+fn print_folds(a: &CalibrateArgs, folds: &[eda_calibrate::Fold]) {
+    for (k, f) in folds.iter().enumerate() {
+        for ((&i, b), af) in f.held_out.iter().zip(&f.before).zip(&f.after) {
+            println!(
+                "  fold {}: held out {}: tool RMS {:.3} mm with the model's values, {:.3} mm fitted on the others{}",
+                k + 1,
+                a.logs[i].display(),
+                b * 1e3,
+                af * 1e3,
+                if af <= b { "" } else { "  WORSE" }
+            );
+        }
+    }
 }
 
 /// The logs' joint count and the parameters `--params` names for it.

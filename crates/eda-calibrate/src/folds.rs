@@ -1,0 +1,146 @@
+//! Cross-validation: fit on all logs but a fold's, judge on the fold's, for every fold; and
+//! the parameter groups the same judge keeps.
+
+use crate::{fit, FitOptions, Measurement, Param};
+
+/// One fold: the logs held out, each one's tool error (RMS, m) with the model's values and
+/// with the values fitted on the other logs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fold {
+    /// Indices of the held-out logs (into the logs given).
+    pub held_out: Vec<usize>,
+    /// Their tool error with the model's values.
+    pub before: Vec<f64>,
+    /// With the values fitted on the other logs (NaN where that fit failed).
+    pub after: Vec<f64>,
+}
+
+impl Fold {
+    /// Whether the fit made a held-out log worse than the model's values.
+    pub fn worse(&self) -> bool {
+        use std::cmp::Ordering::{Equal, Less};
+        self.before
+            .iter()
+            .zip(&self.after)
+            .any(|(b, a)| !matches!(a.partial_cmp(b), Some(Less | Equal)))
+    }
+}
+
+/// `k` folds of `ms` (log i in fold i mod k), each fitted on the others with `params` and
+/// judged on its own logs. Needs 2 ≤ k ≤ the number of logs.
+pub fn cross_validate(
+    ms: &[Measurement],
+    params: &[Param],
+    options: &FitOptions,
+    k: usize,
+) -> Result<Vec<Fold>, String> {
+    if k < 2 || k > ms.len() {
+        return Err(format!(
+            "{k} folds of {} logs: give 2 to {} folds (each fold holds a log out)",
+            ms.len(),
+            ms.len()
+        ));
+    }
+    (0..k)
+        .map(|fold| {
+            let (held, trained): (Vec<usize>, Vec<usize>) =
+                (0..ms.len()).partition(|i| i % k == fold);
+            let train: Vec<Measurement> = trained.iter().map(|&i| ms[i].clone()).collect();
+            let values = if params.is_empty() {
+                Vec::new()
+            } else {
+                fit(&train, params, options)?.values
+            };
+            let error = |m: &Measurement, p: &[Param], x: &[f64]| {
+                m.tool_error(p, x).map_or(f64::NAN, |(rms, _)| rms)
+            };
+            Ok(Fold {
+                before: held.iter().map(|&i| error(&ms[i], &[], &[])).collect(),
+                after: held
+                    .iter()
+                    .map(|&i| error(&ms[i], params, &values))
+                    .collect(),
+                held_out: held,
+            })
+        })
+        .collect()
+}
+
+/// The order `--params auto` tries the groups in: one rotor scale, then per joint; friction
+/// shared, then per joint; the payload; the drives.
+pub const AUTO_ORDER: &[&str] = &[
+    "armature_all",
+    "armature",
+    "viscous_all",
+    "viscous",
+    "payload",
+    "coulomb_all",
+    "stribeck",
+    "lag",
+    "delay",
+];
+
+/// The mean held-out tool error over every fold's logs.
+fn mean_after(folds: &[Fold]) -> f64 {
+    let all: Vec<f64> = folds.iter().flat_map(|f| f.after.iter().copied()).collect();
+    all.iter().sum::<f64>() / all.len().max(1) as f64
+}
+
+/// `--params auto`: the groups of [`AUTO_ORDER`] kept one by one, each only when, with it, no
+/// fold's held-out log is worse than the model's values and the mean held-out error falls by
+/// more than 2 % (a per-joint group replaces its tied form); then, last kept first and
+/// again until none goes, each group dropped (a per-joint one tied instead) when that costs
+/// at most 2 % of the held-out error and no fold gets worse. The groups kept and their folds.
+pub fn choose_groups(
+    ms: &[Measurement],
+    n: usize,
+    options: &FitOptions,
+    k: usize,
+) -> Result<(Vec<&'static str>, Vec<Fold>), String> {
+    let params_of = |groups: &[&str]| -> Vec<Param> {
+        groups
+            .iter()
+            .flat_map(|g| Param::group(g, n).unwrap_or_default())
+            .collect()
+    };
+    let mut kept: Vec<&'static str> = Vec::new();
+    let mut best = cross_validate(ms, &[], options, k)?;
+    for &group in AUTO_ORDER {
+        let mut trial: Vec<&'static str> = kept
+            .iter()
+            .copied()
+            .filter(|g| g.strip_suffix("_all") != Some(group))
+            .collect();
+        trial.push(group);
+        let folds = cross_validate(ms, &params_of(&trial), options, k)?;
+        if !folds.iter().any(Fold::worse) && mean_after(&folds) < 0.98 * mean_after(&best) {
+            kept = trial;
+            best = folds;
+        }
+    }
+    // then the smallest set that does as well: each kept group dropped, or a per-joint group
+    // tied, when the held-out error grows by at most 2 % and no fold gets worse
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for group in kept.clone().into_iter().rev() {
+            let tied = AUTO_ORDER
+                .iter()
+                .find(|g| g.strip_suffix("_all") == Some(group));
+            let smaller: Vec<&'static str> = kept
+                .iter()
+                .filter(|g| **g != group)
+                .copied()
+                .chain(tied.copied())
+                .collect();
+            let folds = cross_validate(ms, &params_of(&smaller), options, k)?;
+            if !folds.iter().any(Fold::worse) && mean_after(&folds) <= 1.02 * mean_after(&best) {
+                kept = smaller;
+                best = folds;
+                changed = true;
+                break;
+            }
+        }
+    }
+    Ok((kept, best))
+}
