@@ -142,6 +142,53 @@ moves = [
         "the record names the calibration"
     );
     calibrate_from_another_controllers_log(&out, &a, &log, &cal);
+    // two logs of the arm cross-validated: each held out once, neither made worse
+    let nominal_task = s(&out.join("nominal.toml"));
+    let (code, folds, err) = eda(&[
+        "calibrate",
+        "--task",
+        &nominal_task,
+        "--log",
+        &s(&log),
+        "--task",
+        &nominal_task,
+        "--log",
+        &s(&sparse.join("excite/log.csv")),
+        "--params",
+        "armature_all,payload",
+        "--folds",
+        "2",
+        "-o",
+        &s(&out.join("cal-folds.toml")),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for fold in ["fold 1: held out", "fold 2: held out"] {
+        assert!(folds.contains(fold), "{folds}");
+    }
+    assert!(
+        !folds.contains("WORSE") && folds.contains("supported 2 of 2"),
+        "{folds}"
+    );
+    // what cross-validation and the weights refuse
+    for (args, expected) in [
+        (vec!["--folds", "2"], "2 folds of 1 logs"),
+        (vec!["--params", "auto,armature"], "give it alone"),
+        (vec!["--weights", "joint=0"], "--weights: joint = 0"),
+        (vec!["--weights", "tool=1"], "not one of position"),
+        (
+            vec!["--params", "armature,armature_all"],
+            "the same joints twice",
+        ),
+    ] {
+        let mut all = vec!["calibrate", "--task", &nominal_task, "--log"];
+        let log = s(&log);
+        let cal = s(&cal);
+        all.extend([log.as_str(), "-o", cal.as_str()]);
+        all.extend(args.iter().copied());
+        let (code, _, err) = eda(&all);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
     // mismatched arguments and unknown groups are refused
     let (code, _, _) = eda(&[
         "calibrate",
