@@ -226,8 +226,15 @@ pub fn run_stability_line(
     let phases = task
         .stability(task.start_guess(), delay_periods)
         .map_err(task_error)?;
+    // the loop closes through the calibrated arm's rotors: say whose arm it is
+    let arm = spec
+        .robot
+        .calibration
+        .as_ref()
+        .map(|c| format!(" (the simulated arm calibrated by {c})"))
+        .unwrap_or_default();
     Ok(Some(format!(
-        "{}: {}",
+        "{}: {}{arm}",
         spec.name,
         describe(&phases, spec.control_period_s, delay_periods)
     )))

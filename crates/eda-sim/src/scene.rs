@@ -89,6 +89,18 @@ impl Environment for Scene {
     fn has_canvas(&self) -> bool {
         self.canvas.is_some()
     }
+
+    /// As the simulated arm sets it: `joint_armature` (else the model's) times
+    /// `armature_scale`.
+    fn plant_armature(&self, own: &[f64]) -> Option<Vec<f64>> {
+        let sim = &self.sim;
+        if sim.armature_scale.is_none() && sim.joint_armature.is_none() {
+            return None;
+        }
+        let base = sim.joint_armature.as_deref().unwrap_or(own);
+        let scale = |i: usize| sim.armature_scale.as_ref().map_or(1.0, |s| s[i]);
+        Some(base.iter().enumerate().map(|(i, a)| a * scale(i)).collect())
+    }
 }
 
 /// A horizontal table top at height `height_m` with compliant contact.

@@ -162,3 +162,29 @@ fn damping_ratio_one_steps_without_overshoot_on_the_arm() {
     assert!(critical < 1e-3, "{critical}");
     assert!(light > 0.01, "{light}");
 }
+
+/// The stability check closes the loop through the world's arm: a calibrated arm with lighter
+/// rotors leaves a stiff phase less margin than the model's, and the check says so before the
+/// run (it used to check the model's arm, then the calibrated run diverged).
+#[test]
+fn the_stability_check_uses_the_calibrated_arms_rotors() {
+    let margin = |spec: eda_sim::TaskSpec| {
+        let task = eda_sim::prepare(spec).unwrap();
+        let phases = task.stability(task.start_guess(), 1).unwrap();
+        phases[0].worst.clone().unwrap().1
+    };
+    let spec =
+        eda_sim::TaskSpec::from_file(crate::common::task_path("task1_submovements.toml")).unwrap();
+    let model = margin(spec.clone());
+    let mut light = spec.clone();
+    light.environment.sim.armature_scale = Some(vec![0.3; 7]);
+    let lighter = margin(light);
+    let mut heavy = spec;
+    heavy.environment.sim.armature_scale = Some(vec![3.0; 7]);
+    let heavier = margin(heavy);
+    eprintln!("margin with the model's rotors {model:.2}, ×0.3 {lighter:.2}, ×3 {heavier:.2}");
+    assert!(
+        lighter < 0.9 * model && heavier > 1.1 * model,
+        "{lighter} {model} {heavier}"
+    );
+}

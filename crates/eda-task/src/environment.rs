@@ -87,6 +87,14 @@ pub trait Environment:
 
     /// Whether the world makes ink where a pen presses (ink metrics need it).
     fn has_canvas(&self) -> bool;
+
+    /// The world's arm's rotor inertia per joint (kg·m²) when it differs from the model's
+    /// `own` (a calibrated simulated arm): the stability check closes the loop through it.
+    /// `None`: the model's.
+    fn plant_armature(&self, own: &[f64]) -> Option<Vec<f64>> {
+        let _ = own;
+        None
+    }
 }
 
 /// A real robot's section: nothing. Its surroundings are the lab's, its tools' contact is not

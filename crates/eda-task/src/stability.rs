@@ -3,7 +3,7 @@
 //! its start configuration; `eda check` and `eda run` report every phase's worst margin.
 
 use crate::environment::Environment;
-use eda::control::stability::{analyse, spectral_radius_of, LoopTiming, Stability};
+use eda::control::stability::{analyse_plant, spectral_radius_of, LoopTiming, Stability};
 use eda::control::Controller;
 
 use crate::error::{invalid, TaskError};
@@ -65,7 +65,10 @@ pub fn phase_stability<E: Environment>(
     delay_periods: usize,
 ) -> Result<PhaseStability, TaskError> {
     let keys = element_keys(index, &spec.phases[index]);
-    let s = analyse(c, q, &timing(spec, delay_periods))
+    // the loop closes through the world's arm: a calibrated one's rotors, not the model's
+    let own: Vec<f64> = c.model().joints().iter().map(|j| j.armature).collect();
+    let plant = spec.environment.plant_armature(&own);
+    let s = analyse_plant(c, q, &timing(spec, delay_periods), plant.as_deref())
         .map_err(|e| invalid(spec, format!("phases[{index}]"), e))?;
     Ok(summary(index, &keys, &s))
 }

@@ -111,7 +111,7 @@ moves = [
         "{text}"
     );
     let fitted = out.join("fitted");
-    let (code, _, err) = eda(&[
+    let (code, said, err) = eda(&[
         "run",
         &s(&out.join("nominal.toml")),
         "--calibration",
@@ -122,6 +122,8 @@ moves = [
         &s(&fitted),
     ]);
     assert_eq!(code, 0, "{err}");
+    // the run names the calibration beside the margin it checked on that arm
+    assert!(said.contains("(the simulated arm calibrated by "), "{said}");
     let read = |p: &std::path::Path| {
         eda::log::Log::from_csv_str(&std::fs::read_to_string(p).unwrap(), "log").unwrap()
     };

@@ -215,10 +215,34 @@ pub fn spectral_radius_of(
 /// The loop of `controller` at q, with the model's inertia there: its spectral radius and
 /// every element's margin.
 pub fn analyse(controller: &mut Controller, q: &[f64], timing: &LoopTiming) -> Result<Stability> {
+    analyse_plant(controller, q, timing, None)
+}
+
+/// [`analyse`] on a plant whose rotor inertia per joint (kg·m², reflected to the joint) is
+/// `armature` instead of the controller's model's (a calibrated or mismatched arm: the loop
+/// closes through the plant's inertia, not the model's). `None`: the model's.
+pub fn analyse_plant(
+    controller: &mut Controller,
+    q: &[f64],
+    timing: &LoopTiming,
+    armature: Option<&[f64]>,
+) -> Result<Stability> {
     let model = controller.model().clone();
     let mut data = Data::new(&model);
     mass_matrix(&model, &mut data, q);
-    let m = data.mass_matrix.clone();
+    let mut m = data.mass_matrix.clone();
+    if let Some(a) = armature {
+        if a.len() != m.nrows() {
+            return Err(Error::DimensionMismatch {
+                what: "plant armature".into(),
+                got: a.len(),
+                expected: m.nrows(),
+            });
+        }
+        for (i, (a, j)) in a.iter().zip(model.joints()).enumerate() {
+            m[(i, i)] += a - j.armature;
+        }
+    }
     let gains = controller.joint_space_gains(q);
     let radius = |scales: &[f64]| -> Result<f64> {
         let (k, b) = total(&gains, scales, m.nrows());
