@@ -15,6 +15,7 @@ pub const GROUPS: &[&str] = &[
     "payload_com",
     "lag",
     "delay",
+    "offset",
 ];
 
 /// The mean of a per-joint list, `all` without one.
@@ -43,6 +44,8 @@ pub enum Param {
     TorqueLag,
     /// The torque command's pure delay (s).
     TorqueDelay,
+    /// Joint i's torque-loop offset (N·m).
+    TorqueOffset(usize),
     /// Every joint's rotor inertia by one factor of the model's (tied).
     ArmatureAll,
     /// Every joint's viscous friction, one value (tied).
@@ -63,6 +66,7 @@ impl Param {
             Param::PayloadCom(a) => format!("payload.com_m[{a}]"),
             Param::TorqueLag => "torque_lag_s".into(),
             Param::TorqueDelay => "torque_delay_s".into(),
+            Param::TorqueOffset(i) => format!("joint_torque_offset[{i}]"),
             Param::ArmatureAll => "armature_scale[*]".into(),
             Param::ViscousAll => "joint_viscous_friction[*]".into(),
             Param::CoulombAll => "joint_coulomb_friction[*]".into(),
@@ -81,6 +85,7 @@ impl Param {
             Param::PayloadMass => 2.0,
             Param::PayloadCom(_) => 0.05,
             Param::TorqueLag | Param::TorqueDelay => 5e-3,
+            Param::TorqueOffset(_) => 1.0,
         }
     }
 
@@ -106,6 +111,7 @@ impl Param {
             Param::PayloadMass => (0.0, 50.0),
             Param::PayloadCom(_) => (-0.5, 0.5),
             Param::TorqueLag | Param::TorqueDelay => (0.0, 0.1),
+            Param::TorqueOffset(_) => (-20.0, 20.0),
         }
     }
 
@@ -121,6 +127,7 @@ impl Param {
             Param::PayloadCom(a) => sim.payload.map_or(0.0, |p| p.com_m[a]),
             Param::TorqueLag => sim.torque_lag_s,
             Param::TorqueDelay => sim.torque_delay_s,
+            Param::TorqueOffset(i) => at(&sim.joint_torque_offset, i, 0.0),
             Param::ArmatureAll => mean(&sim.armature_scale, 1.0),
             Param::ViscousAll => mean(&sim.joint_viscous_friction, sim.viscous_friction),
             Param::CoulombAll => mean(&sim.joint_coulomb_friction, sim.coulomb_friction),
@@ -154,6 +161,7 @@ impl Param {
             }
             Param::TorqueLag => sim.torque_lag_s = x,
             Param::TorqueDelay => sim.torque_delay_s = x,
+            Param::TorqueOffset(i) => put(&mut sim.joint_torque_offset, i, 0.0),
             Param::ArmatureAll => sim.armature_scale = Some(vec![x; n]),
             Param::ViscousAll => sim.joint_viscous_friction = Some(vec![x; n]),
             Param::CoulombAll => sim.joint_coulomb_friction = Some(vec![x; n]),
@@ -194,7 +202,8 @@ impl Param {
 
     /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
     /// joint), `armature_all`, `viscous_all`, `coulomb_all` (one for every joint), `payload`
-    /// (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`.
+    /// (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`, `offset` (the
+    /// torque loop's constant offset, one per joint).
     pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {
         Ok(match name {
             "armature" => (0..n).map(Param::Armature).collect(),
@@ -208,6 +217,7 @@ impl Param {
             "armature_all" => vec![Param::ArmatureAll],
             "viscous_all" => vec![Param::ViscousAll],
             "coulomb_all" => vec![Param::CoulombAll],
+            "offset" => (0..n).map(Param::TorqueOffset).collect(),
             other => return Err(format!("'{other}' is not one of {}", GROUPS.join(", "))),
         })
     }

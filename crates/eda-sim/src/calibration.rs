@@ -41,6 +41,9 @@ pub struct Calibrated {
     /// A payload at the tip.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<Payload>,
+    /// Per joint, the torque loop's constant offset (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_torque_offset: Option<Vec<f64>>,
 }
 
 /// How a fit ended.
@@ -115,6 +118,7 @@ impl Calibrated {
             torque_lag_s: (sim.torque_lag_s > 0.0).then_some(sim.torque_lag_s),
             torque_delay_s: (sim.torque_delay_s > 0.0).then_some(sim.torque_delay_s),
             payload: sim.payload,
+            joint_torque_offset: sim.joint_torque_offset.clone(),
         }
     }
 
@@ -138,6 +142,7 @@ impl Calibrated {
             torque_lag_s,
             torque_delay_s,
             payload,
+            joint_torque_offset,
         } = self;
         let replace = |to: &mut Option<Vec<f64>>, v: Option<Vec<f64>>| {
             if v.is_some() {
@@ -149,6 +154,7 @@ impl Calibrated {
         replace(&mut sim.joint_viscous_friction, joint_viscous_friction);
         replace(&mut sim.joint_coulomb_friction, joint_coulomb_friction);
         replace(&mut sim.joint_stribeck_friction, joint_stribeck_friction);
+        replace(&mut sim.joint_torque_offset, joint_torque_offset);
         sim.stribeck_velocity_rad_s =
             stribeck_velocity_rad_s.unwrap_or(sim.stribeck_velocity_rad_s);
         sim.torque_lag_s = torque_lag_s.unwrap_or(sim.torque_lag_s);

@@ -113,6 +113,8 @@ struct Drives {
     coulomb: Vec<f64>,
     /// Stribeck friction per joint (N·m), when the task gives it.
     stribeck: Option<Vec<f64>>,
+    /// The torque loop's constant offset per joint (N·m), when the task gives it.
+    offset: Option<Vec<f64>>,
     /// The last command, clamped when the drives clamp (N·m).
     tau_command: Vec<f64>,
     /// The torque the drives apply, lagging the command (`torque_lag_s`).
@@ -164,6 +166,7 @@ impl SimRobot {
         let viscous = per_joint(&config.joint_viscous_friction, config.viscous_friction);
         let coulomb = per_joint(&config.joint_coulomb_friction, config.coulomb_friction);
         let stribeck = config.joint_stribeck_friction.clone();
+        let offset = config.joint_torque_offset.clone();
         let scale = per_joint(&config.armature_scale, 1.0);
         let own: Vec<f64> = plant.joints().iter().map(|j| j.armature).collect();
         let base = config.joint_armature.clone().unwrap_or(own);
@@ -198,6 +201,7 @@ impl SimRobot {
             drives: Drives {
                 viscous,
                 coulomb,
+                offset,
                 stribeck,
                 tau_command: vec![0.0; n],
                 tau_applied: vec![0.0; n],
@@ -456,6 +460,9 @@ impl SimRobot {
             if let Some(st) = &self.drives.stribeck {
                 let v = qd / self.config.stribeck_velocity_rad_s;
                 t -= st[i] * (-v * v).exp() * sign;
+            }
+            if let Some(o) = &self.drives.offset {
+                t += o[i];
             }
             if self.config.gravity_compensation && !self.gravity_cancels {
                 t += self.compensation_data.gravity[i];

@@ -76,6 +76,9 @@ pub struct SimSpec {
     pub joint_stribeck_friction: Option<Vec<f64>>,
     /// The Stribeck velocity v_s (rad/s).
     pub stribeck_velocity_rad_s: f64,
+    /// A constant torque per joint (N·m, −50 to 50) the drives add to every command: an
+    /// offset of the torque loop (a sensor's zero, say) the controller does not know.
+    pub joint_torque_offset: Option<Vec<f64>>,
 }
 
 /// A point mass fixed to the tip frame's body.
@@ -111,6 +114,7 @@ impl SimSpec {
             ("joint_stribeck_friction", &self.joint_stribeck_friction),
             ("armature_scale", &self.armature_scale),
             ("joint_armature", &self.joint_armature),
+            ("joint_torque_offset", &self.joint_torque_offset),
         ];
         for (key, v) in lists {
             if let Some(v) = v.as_ref().filter(|v| v.len() != n) {
@@ -193,6 +197,16 @@ impl SimSpec {
                 });
             }
         }
+        for v in self.joint_torque_offset.iter().flatten() {
+            if !(v.is_finite() && v.abs() <= 50.0) {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: format!(
+                        "joint_torque_offset entry {v} must be finite, within ±50 N·m"
+                    ),
+                });
+            }
+        }
         if let Some(p) = &self.payload {
             check_value("sim", "payload.mass_kg", p.mass_kg, true)?;
             if p.mass_kg > 50.0 || p.com_m.iter().any(|x| !(x.is_finite() && x.abs() <= 2.0)) {
@@ -241,6 +255,7 @@ impl Default for SimSpec {
             torque_delay_s: 0.0,
             joint_stribeck_friction: None,
             stribeck_velocity_rad_s: 0.05,
+            joint_torque_offset: None,
         }
     }
 }
