@@ -18,6 +18,7 @@
 //! [`report::page`] draws them per log; [`study`] asks which parameters matter for a
 //! prediction.
 
+mod clock;
 mod fit;
 mod folds;
 mod measurement;

@@ -155,3 +155,46 @@ fn auto_keeps_no_more_groups_than_the_true_arm_has() {
     assert_eq!(kept, ["armature_all", "stribeck"]);
     assert!(!folds.iter().any(eda_calibrate::Fold::worse));
 }
+
+/// Another controller's log without virtual positions, on a clock that starts 150 ms after
+/// phase 0's first tick: its path says so (it used to be fitted without complaint), and the
+/// same log on the right clock passes.
+#[test]
+fn a_logs_offset_clock_is_found_from_its_path() {
+    let spec = train();
+    let mut truth = spec.clone();
+    truth.environment.sim.armature_scale = Some(vec![0.5; 7]);
+    let run = eda_sim::prepare(truth)
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
+    let (t, q0) = (
+        run.log.find(eda::log::Quantity::Time).unwrap(),
+        run.log.find(eda::log::Quantity::JointPosition(0)).unwrap(),
+    );
+    let first = run.log.row(0)[t];
+    let csv = |late_s: f64| {
+        let mut text = String::from("t,q1,q2,q3,q4,q5,q6,q7\n");
+        for k in (0..run.log.rows()).step_by(5) {
+            let r = run.log.row(k);
+            let at = r[t] - first - late_s;
+            if at >= 0.0 {
+                let q: Vec<String> = r[q0..q0 + 7].iter().map(f64::to_string).collect();
+                text += &format!("{at},{}\n", q.join(","));
+            }
+        }
+        Measurement::from_external_csv(spec.clone(), &text, "run.csv").unwrap()
+    };
+    csv(0.0).check_clock().unwrap();
+    let e = csv(0.15).check_clock().unwrap_err();
+    // measured: 162 ms (the model's heavier rotors lag the true arm's path a little)
+    let ms: f64 = e
+        .split("task's ")
+        .nth(1)
+        .and_then(|r| r.split(" ms later").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{e}"));
+    assert!(
+        (140.0..=180.0).contains(&ms) && e.contains("clock is offset"),
+        "{e}"
+    );
+}

@@ -472,6 +472,7 @@ fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurem
         )));
     }
     m.check_virtual()
+        .and_then(|()| m.check_clock())
         .map_err(|e| Failure::Input(anyhow!("{shown}: {e} ({})", task.display())))?;
     Ok(m)
 }
