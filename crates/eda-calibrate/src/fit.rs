@@ -10,8 +10,31 @@ use crate::{Measurement, Param, Weights};
 
 pub use eda_sim::calibration::FitEnd;
 
-/// How a fit runs: what it compares, its prior, and when it stops.
+/// Where a fit is, after each iteration.
 #[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Iterations run.
+    pub iteration: usize,
+    /// Iterations at most.
+    pub max_iterations: usize,
+    /// The cost now (the sum of the squared residuals, the prior's included).
+    pub cost: f64,
+    /// Seconds since the fit started.
+    pub elapsed_s: f64,
+}
+
+/// What is told of each iteration ([`FitOptions::progress`]).
+#[derive(Clone)]
+pub struct OnProgress(pub std::sync::Arc<dyn Fn(&Progress) + Send + Sync>);
+
+impl std::fmt::Debug for OnProgress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("OnProgress")
+    }
+}
+
+/// How a fit runs: what it compares, its prior, and when it stops.
+#[derive(Clone, Debug)]
 pub struct FitOptions {
     /// Levenberg–Marquardt iterations at most.
     pub max_iterations: usize,
@@ -22,6 +45,8 @@ pub struct FitOptions {
     /// The prior toward the task's values: each parameter's [`Param::prior_sigma`] times this
     /// (`None`: no prior, a plain least-squares fit).
     pub prior_width: Option<f64>,
+    /// Told after every iteration (a progress bar).
+    pub progress: Option<OnProgress>,
 }
 
 impl Default for FitOptions {
@@ -32,6 +57,21 @@ impl Default for FitOptions {
             time_limit_s: 600.0,
             weights: Weights::default(),
             prior_width: Some(1.0),
+            progress: None,
+        }
+    }
+}
+
+impl FitOptions {
+    /// Tell [`FitOptions::progress`] where the fit is.
+    fn tell(&self, iteration: usize, cost: f64, started: std::time::Instant) {
+        if let Some(OnProgress(tell)) = &self.progress {
+            tell(&Progress {
+                iteration,
+                max_iterations: self.max_iterations,
+                cost,
+                elapsed_s: started.elapsed().as_secs_f64(),
+            });
         }
     }
 }
@@ -237,6 +277,7 @@ pub fn fit(ms: &[Measurement], params: &[Param], options: &FitOptions) -> Result
             ended = FitEnd::Interrupted;
             break;
         }
+        options.tell(iterations, c, started);
         if !accepted || lambda >= 1e10 {
             ended = FitEnd::Converged;
             break;

@@ -27,7 +27,7 @@ pub mod report;
 mod residuals;
 pub mod study;
 
-pub use fit::{fit, notes, to_toml, Fit, FitEnd, FitOptions, COST_TOLERANCE};
+pub use fit::{fit, notes, to_toml, Fit, FitEnd, FitOptions, OnProgress, Progress, COST_TOLERANCE};
 pub use folds::{choose_groups, cross_validate, Fold, AUTO_ORDER};
 pub use measurement::{Measurement, Replay, VIRTUAL_TOLERANCE_M};
 pub use param::Param;

@@ -160,15 +160,25 @@ fn a_torque_loop_lag_is_recovered_within_10_percent() {
     assert!(run.fault.is_none(), "{:?}", run.fault);
     let m = Measurement::from_log(task(0.003), &run.log).unwrap();
     let params = Param::group("lag", 7).unwrap();
+    // told once per iteration, the cost never growing
+    let told = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = told.clone();
     let f = fit(
         &[m],
         &params,
         &FitOptions {
             max_iterations: 30,
+            progress: Some(eda_calibrate::OnProgress(std::sync::Arc::new(move |p| {
+                seen.lock().unwrap().push((p.iteration, p.cost));
+            }))),
             ..FitOptions::default()
         },
     )
     .unwrap();
+    let told = told.lock().unwrap();
+    assert_eq!(told.len(), f.iterations);
+    assert!(told.iter().enumerate().all(|(k, (i, _))| *i == k + 1));
+    assert!(told.windows(2).all(|w| w[1].1 <= w[0].1), "{told:?}");
     eprintln!(
         "torque lag {:.5} ± {:.1e} s (truth 0.008); RMS {:.2e} → {:.2e} rad",
         f.values[0], f.std[0], f.rms_before[0], f.rms_after[0]

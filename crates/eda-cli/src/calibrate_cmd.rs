@@ -101,6 +101,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
         weights: Weights::parse(&a.weights)
             .map_err(|e| Failure::Input(anyhow!("--weights: {e}")))?,
         prior_width: (!a.no_prior).then_some(a.prior_width),
+        progress: None,
     };
     let (n, params) = judged_params(a, &ms, &options)?;
     // a signal stops the replays; the fit keeps its best values so far, marked as interrupted
@@ -119,7 +120,18 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
             None => "no prior".into(),
         }
     );
-    let f = fit(&ms, &params, &options).map_err(|e| Failure::Run(anyhow!(e)))?;
+    let bar = iteration_bar(options.max_iterations);
+    let told = bar.clone();
+    let options = FitOptions {
+        progress: Some(eda_calibrate::OnProgress(std::sync::Arc::new(move |p| {
+            told.set_position(p.iteration as u64);
+            told.set_message(format!("cost {:.4e}", p.cost));
+        }))),
+        ..options
+    };
+    let f = fit(&ms, &params, &options).map_err(|e| Failure::Run(anyhow!(e)));
+    bar.finish_and_clear();
+    let f = f?;
     if f.ended == eda_calibrate::FitEnd::Interrupted {
         let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
         crate::output::write_file(&a.output, fitted.as_bytes())?;
@@ -424,6 +436,22 @@ fn tool_line(name: &str, before: &eda_calibrate::Replay, after: &eda_calibrate::
         ));
     }
     s
+}
+
+/// A bar over the fit's iterations on a terminal (hidden otherwise): its ETA assumes every
+/// iteration runs, so it is the most the fit can take; most converge sooner.
+fn iteration_bar(max_iterations: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(max_iterations as u64);
+    if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} iterations, {msg}, {elapsed} (at most {eta} more)",
+        ) {
+            bar.set_style(style);
+        }
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
