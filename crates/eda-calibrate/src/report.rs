@@ -170,16 +170,22 @@ pub fn page(title: &str, fit: &Fit, logs: &[LogPage]) -> String {
     }
     let mut params = String::new();
     for (k, p) in fit.params.iter().enumerate() {
+        let prior = if fit.prior[k].is_finite() {
+            format!("{:.2e}", fit.prior[k])
+        } else {
+            "none".into()
+        };
+        let supported = match (fit.excited[k], fit.at_bound[k]) {
+            (true, false) => "yes",
+            (true, true) => "yes, on a bound of its range",
+            (false, false) => "no: the logs do not pin it down (held near its prior)",
+            (false, true) => "no, and on a bound of its range",
+        };
         params.push_str(&format!(
-            "<tr><td>{}</td><td>{:.6}</td><td>{:.2e}</td><td>{}</td></tr>\n",
+            "<tr><td>{}</td><td>{:.6}</td><td>{:.2e}</td><td>{prior}</td><td>{supported}</td></tr>\n",
             esc(&p.name()),
             fit.values[k],
             fit.std[k],
-            if fit.excited[k] {
-                "yes"
-            } else {
-                "no: the logs do not pin it down"
-            }
         ));
     }
     format!(
@@ -188,9 +194,13 @@ pub fn page(title: &str, fit: &Fit, logs: &[LogPage]) -> String {
 <h1>eda calibrate: {title}</h1>\
 <p>Each log replayed in closed loop under its task's controller, with the simulated arm's values from the task (the model's) and fitted ({iterations} Levenberg–Marquardt iterations). The tool is each phase's first position element's frame. Wide light grey: measured; dark grey: simulated with the model's values; thin red: fitted (where the fit is good, on the measured path); green: the virtual trajectory and the tracking error (measured − virtual). The prediction error (measured minus simulated tool position) is set against the arm's own tracking error (measured minus virtual position): a ratio well below 100 % means the simulator predicts the arm's deviations, not only its path (—: no phase of the task has a virtual tool position).</p>\
 <h2>Per log (mm)</h2><table><tr><th>log</th><th></th><th>RMS, model's values</th><th>max</th><th>RMS, fitted</th><th>max</th><th>measured tracking RMS</th><th>ratio, model's values</th><th>ratio, fitted</th><th>faults</th></tr>{rows}</table>\
-<h2>Fitted values</h2><table><tr><th>parameter</th><th>value</th><th>standard uncertainty</th><th>excited</th></tr>{params}</table>\
+<h2>Fitted values</h2><p>Compared: {compared}. The logs supported {supported} of {count} parameters; the fit ended: {ended}.</p><table><tr><th>parameter</th><th>value</th><th>standard uncertainty</th><th>prior's width</th><th>supported by the logs</th></tr>{params}</table>\
 <h2>Figures</h2>{figs}</body></html>\n",
         title = esc(title),
         iterations = fit.iterations,
+        compared = esc(&fit.weights.describe()),
+        supported = fit.supported(),
+        count = fit.params.len(),
+        ended = fit.ended.name().replace('_', " "),
     )
 }

@@ -396,6 +396,11 @@ fn calibrate_reports_the_tool_error_against_the_tracking_error() {
         page.matches("<svg").count() >= 2,
         "a path and an error figure"
     );
+    // what was compared, and what the logs supported, as the output says
+    assert!(
+        page.contains("Compared: tool position per 1 mm") && page.contains("The logs supported "),
+        "the fit's terms"
+    );
     if let Some(dom) = dom_in_a_browser(&out, &out.join("cal.html")) {
         assert!(
             dom.matches("<svg").count() >= 2,
