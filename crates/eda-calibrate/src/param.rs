@@ -16,6 +16,7 @@ pub const GROUPS: &[&str] = &[
     "lag",
     "delay",
     "offset",
+    "elasticity_all",
 ];
 
 /// The mean of a per-joint list, `all` without one.
@@ -46,6 +47,8 @@ pub enum Param {
     TorqueDelay,
     /// Joint i's torque-loop offset (N·m).
     TorqueOffset(usize),
+    /// Every joint's compliance between rotor and link (rad/(N·m), 1/K; 0: rigid), tied.
+    ComplianceAll,
     /// Every joint's rotor inertia by one factor of the model's (tied).
     ArmatureAll,
     /// Every joint's viscous friction, one value (tied).
@@ -67,6 +70,7 @@ impl Param {
             Param::TorqueLag => "torque_lag_s".into(),
             Param::TorqueDelay => "torque_delay_s".into(),
             Param::TorqueOffset(i) => format!("joint_torque_offset[{i}]"),
+            Param::ComplianceAll => "1 / joint_elasticity_nm_per_rad[*]".into(),
             Param::ArmatureAll => "armature_scale[*]".into(),
             Param::ViscousAll => "joint_viscous_friction[*]".into(),
             Param::CoulombAll => "joint_coulomb_friction[*]".into(),
@@ -86,6 +90,8 @@ impl Param {
             Param::PayloadCom(_) => 0.05,
             Param::TorqueLag | Param::TorqueDelay => 5e-3,
             Param::TorqueOffset(_) => 1.0,
+            // rigid is the model's; 2e-4 rad/(N·m) is a 5 000 N·m/rad joint
+            Param::ComplianceAll => 2e-4,
         }
     }
 
@@ -94,6 +100,7 @@ impl Param {
     pub fn typical(&self) -> f64 {
         match self {
             Param::TorqueLag | Param::TorqueDelay => 1e-3,
+            Param::ComplianceAll => 1e-5,
             Param::PayloadCom(_) => 0.01,
             _ => 0.1,
         }
@@ -112,6 +119,7 @@ impl Param {
             Param::PayloadCom(_) => (-0.5, 0.5),
             Param::TorqueLag | Param::TorqueDelay => (0.0, 0.1),
             Param::TorqueOffset(_) => (-20.0, 20.0),
+            Param::ComplianceAll => (0.0, 1e-2),
         }
     }
 
@@ -128,6 +136,9 @@ impl Param {
             Param::TorqueLag => sim.torque_lag_s,
             Param::TorqueDelay => sim.torque_delay_s,
             Param::TorqueOffset(i) => at(&sim.joint_torque_offset, i, 0.0),
+            Param::ComplianceAll => sim.joint_elasticity_nm_per_rad.as_ref().map_or(0.0, |k| {
+                k.iter().map(|k| 1.0 / k).sum::<f64>() / k.len() as f64
+            }),
             Param::ArmatureAll => mean(&sim.armature_scale, 1.0),
             Param::ViscousAll => mean(&sim.joint_viscous_friction, sim.viscous_friction),
             Param::CoulombAll => mean(&sim.joint_coulomb_friction, sim.coulomb_friction),
@@ -162,6 +173,10 @@ impl Param {
             Param::TorqueLag => sim.torque_lag_s = x,
             Param::TorqueDelay => sim.torque_delay_s = x,
             Param::TorqueOffset(i) => put(&mut sim.joint_torque_offset, i, 0.0),
+            Param::ComplianceAll => {
+                // a compliance under 1e-6 rad/(N·m) (over 1e6 N·m/rad) is a rigid joint
+                sim.joint_elasticity_nm_per_rad = (x >= 1e-6).then(|| vec![1.0 / x; n]);
+            }
             Param::ArmatureAll => sim.armature_scale = Some(vec![x; n]),
             Param::ViscousAll => sim.joint_viscous_friction = Some(vec![x; n]),
             Param::CoulombAll => sim.joint_coulomb_friction = Some(vec![x; n]),
@@ -173,6 +188,9 @@ impl Param {
     pub fn start(&self, sim: &SimSpec, period_s: f64) -> f64 {
         match self {
             Param::TorqueLag | Param::TorqueDelay => self.get(sim).max(period_s),
+            // from a soft 2 500 N·m/rad joint: at rigid the cost is flat in it, and a stiffer
+            // start may be more than the physics step resolves
+            Param::ComplianceAll => self.get(sim).max(4e-4),
             _ => self.get(sim),
         }
     }
@@ -203,7 +221,8 @@ impl Param {
     /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
     /// joint), `armature_all`, `viscous_all`, `coulomb_all` (one for every joint), `payload`
     /// (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`, `offset` (the
-    /// torque loop's constant offset, one per joint).
+    /// torque loop's constant offset, one per joint), `elasticity_all` (one compliance
+    /// between rotor and link for every joint).
     pub fn group(name: &str, n: usize) -> Result<Vec<Param>, String> {
         Ok(match name {
             "armature" => (0..n).map(Param::Armature).collect(),
@@ -218,6 +237,7 @@ impl Param {
             "viscous_all" => vec![Param::ViscousAll],
             "coulomb_all" => vec![Param::CoulombAll],
             "offset" => (0..n).map(Param::TorqueOffset).collect(),
+            "elasticity_all" => vec![Param::ComplianceAll],
             other => return Err(format!("'{other}' is not one of {}", GROUPS.join(", "))),
         })
     }

@@ -313,3 +313,35 @@ fn a_torque_offset_is_recovered() {
         assert!(f.excited[k], "{}", p.name());
     }
 }
+
+/// Joint elasticity between rotor and link (5 000 N·m/rad on every joint, its damping
+/// unmodelled) comes back as one compliance from the excitation task, from a rigid model's
+/// prior (1e-5 rad of measurement noise; 16 substeps resolve the springs: the wrist's link is
+/// light).
+#[test]
+fn a_joints_elasticity_is_recovered() {
+    let n = 7;
+    let with_substeps = || {
+        let mut t = task(0.003);
+        t.environment.sim.substeps = 16;
+        t
+    };
+    let mut truth = with_substeps();
+    truth.environment.sim.joint_elasticity_nm_per_rad = Some(vec![5000.0; n]);
+    truth.environment.sim.q_noise_rad = 1e-5;
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    let m = Measurement::from_log(with_substeps(), &run.log).unwrap();
+    let params = Param::group("elasticity_all", n).unwrap();
+    let f = fit(&[m], &params, &FitOptions::default()).unwrap();
+    let stiffness = 1.0 / f.values[0];
+    eprintln!(
+        "compliance {:.4e} ± {:.1e} rad/(N·m): {stiffness:.0} N·m/rad (truth 5000); RMS {:.2e} → {:.2e} rad",
+        f.values[0], f.std[0], f.rms_before[0], f.rms_after[0]
+    );
+    assert!(f.excited[0]);
+    // measured: 5000 to five digits (uncertainty 5e-5 of the compliance)
+    assert!((stiffness / 5000.0 - 1.0).abs() < 5e-4, "{stiffness}");
+}

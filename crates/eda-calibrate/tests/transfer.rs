@@ -54,10 +54,17 @@ fn held_out() -> TaskSpec {
 
 /// The true arm's log of `spec`.
 fn measured(spec: TaskSpec) -> Measurement {
+    measured_with(spec, |sim| {
+        sim.joint_stribeck_friction = Some(vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    })
+}
+
+/// The log of `spec` on an arm with rotors ×0.5, `more` and 1e-5 rad of noise.
+fn measured_with(spec: TaskSpec, more: impl Fn(&mut eda_sim::SimSpec)) -> Measurement {
     let mut truth = spec.clone();
     let sim = &mut truth.environment.sim;
     sim.armature_scale = Some(vec![0.5; 7]);
-    sim.joint_stribeck_friction = Some(vec![1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    more(sim);
     sim.q_noise_rad = 1e-5;
     let run = eda_sim::prepare(truth)
         .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
@@ -197,4 +204,46 @@ fn a_logs_offset_clock_is_found_from_its_path() {
         (140.0..=180.0).contains(&ms) && e.contains("clock is offset"),
         "{e}"
     );
+}
+
+/// The same study on an arm whose joints are elastic (5 000 N·m/rad between rotor and link,
+/// ten substeps a period to resolve them): the default groups lack the springs and do not make
+/// the held-out circle worse; the matching groups (one rotor scale, one compliance) predict it.
+#[test]
+fn with_elastic_joints_the_default_fit_does_not_hurt_and_the_matching_groups_predict() {
+    let elastic = |mut spec: TaskSpec| {
+        spec.environment.sim.substeps = 10;
+        spec
+    };
+    let springs = |sim: &mut eda_sim::SimSpec| {
+        sim.joint_elasticity_nm_per_rad = Some(vec![5000.0; 7]);
+    };
+    let m = measured_with(elastic(train()), springs);
+    let v = measured_with(elastic(held_out()), springs);
+    let (before, _) = v.tool_error(&[], &[]).unwrap();
+    let held = |params: &[Param]| {
+        let f = fit(std::slice::from_ref(&m), params, &FitOptions::default()).unwrap();
+        let (after, _) = v.tool_error(params, &f.values).unwrap();
+        (f, after)
+    };
+    let (f, after) = held(&groups(&["armature", "viscous", "payload"]));
+    eprintln!(
+        "elastic arm, default fit ({} of {} supported): held-out tool RMS {:.3} → {:.3} mm",
+        f.supported(),
+        f.params.len(),
+        before * 1e3,
+        after * 1e3
+    );
+    assert!(after <= before, "{after} vs {before}");
+    let matching = groups(&["armature_all", "elasticity_all"]);
+    let (h, matched) = held(&matching);
+    let (floor, _) = v.tool_error(&matching, &[0.5, 1.0 / 5000.0]).unwrap();
+    eprintln!(
+        "elastic arm, matching groups: held-out tool RMS {:.4} mm, the true values' {:.4} mm; rotor scale {:.4}, {:.0} N·m/rad",
+        matched * 1e3,
+        floor * 1e3,
+        h.values[0],
+        1.0 / h.values[1]
+    );
+    assert!((matched / floor - 1.0).abs() < 0.05, "{matched} vs {floor}");
 }

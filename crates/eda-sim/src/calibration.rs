@@ -44,6 +44,9 @@ pub struct Calibrated {
     /// Per joint, the torque loop's constant offset (N·m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_torque_offset: Option<Vec<f64>>,
+    /// Per joint, the elasticity between rotor and link (N·m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_elasticity_nm_per_rad: Option<Vec<f64>>,
 }
 
 /// How a fit ended.
@@ -119,6 +122,7 @@ impl Calibrated {
             torque_delay_s: (sim.torque_delay_s > 0.0).then_some(sim.torque_delay_s),
             payload: sim.payload,
             joint_torque_offset: sim.joint_torque_offset.clone(),
+            joint_elasticity_nm_per_rad: sim.joint_elasticity_nm_per_rad.clone(),
         }
     }
 
@@ -143,6 +147,7 @@ impl Calibrated {
             torque_delay_s,
             payload,
             joint_torque_offset,
+            joint_elasticity_nm_per_rad,
         } = self;
         let replace = |to: &mut Option<Vec<f64>>, v: Option<Vec<f64>>| {
             if v.is_some() {
@@ -155,6 +160,10 @@ impl Calibrated {
         replace(&mut sim.joint_coulomb_friction, joint_coulomb_friction);
         replace(&mut sim.joint_stribeck_friction, joint_stribeck_friction);
         replace(&mut sim.joint_torque_offset, joint_torque_offset);
+        replace(
+            &mut sim.joint_elasticity_nm_per_rad,
+            joint_elasticity_nm_per_rad,
+        );
         sim.stribeck_velocity_rad_s =
             stribeck_velocity_rad_s.unwrap_or(sim.stribeck_velocity_rad_s);
         sim.torque_lag_s = torque_lag_s.unwrap_or(sim.torque_lag_s);

@@ -54,6 +54,18 @@ pub(crate) const RANGES: &[KeyRange] = &[
     r("environment.sim.payload.com_m[]", -2.0, 2.0, "m"),
     r("environment.sim.torque_lag_s", 0.0, 0.1, "s"),
     r("environment.sim.joint_torque_offset[]", -50.0, 50.0, "N·m"),
+    r(
+        "environment.sim.joint_elasticity_nm_per_rad[]",
+        100.0,
+        1e6,
+        "N·m/rad",
+    ),
+    r(
+        "environment.sim.joint_elasticity_damping_nms_per_rad[]",
+        0.0,
+        1e3,
+        "N·m·s/rad",
+    ),
     r("environment.sim.torque_delay_s", 0.0, 0.1, "s"),
     r(
         "environment.sim.position_servo.stiffness_nm_per_rad",

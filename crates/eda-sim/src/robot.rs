@@ -10,6 +10,7 @@ use nalgebra::Vector3;
 use crate::canvas::Canvas;
 
 mod drives;
+mod elastic;
 use crate::contact::table_force;
 
 /// How the simulated robot behaves: the control period, the table, and the task file's
@@ -99,6 +100,9 @@ pub struct SimRobot {
     canvas: Option<Canvas>,
     /// The per-tick signals and the sensor noise's generator.
     sensors: Sensors,
+    /// The rotors and their springs, when the joints are elastic (the rotors' inertia then off
+    /// the links).
+    elastic: Option<elastic::Elastic>,
     /// The q at which `plant_data`'s poses were last computed (NaN: none): the canvas computes
     /// them at the end of a period, and the next substep, at the same q, reuses them.
     kinematics_q: Vec<f64>,
@@ -172,7 +176,20 @@ impl SimRobot {
         let base = config.joint_armature.clone().unwrap_or(own);
         let delay_slots = drives::delay_slots(config.torque_delay_s, config.period_s);
         let armature: Vec<f64> = base.iter().zip(&scale).map(|(a, s)| a * s).collect();
-        plant.set_armature(&armature)?;
+        // elastic joints: the rotors' inertia is on the motor side, not the link's
+        let elastic = match &config.joint_elasticity_nm_per_rad {
+            Some(k) => {
+                let h = config.period_s / config.substeps as f64;
+                let d = config.joint_elasticity_damping_nms_per_rad.as_deref();
+                plant.set_armature(&vec![0.0; n])?;
+                let links = elastic::effective_link_inertia(&plant, q0)?;
+                Some(elastic::Elastic::new(k, d, armature, &links, h)?)
+            }
+            None => {
+                plant.set_armature(&armature)?;
+                None
+            }
+        };
         if let Some(p) = config.payload {
             let point = eda::model::RigidInertia::from_com(
                 p.mass_kg,
@@ -182,11 +199,13 @@ impl SimRobot {
             plant.add_payload(plant.tip(), point)?;
         }
         // an unmodelled payload's weight is not compensated: then gravity acts on the plant
-        let gravity_cancels = config.gravity_compensation && config.payload.is_none();
+        // (on elastic joints the springs carry the links' weight: it deflects them)
+        let gravity_cancels =
+            config.gravity_compensation && config.payload.is_none() && elastic.is_none();
         if gravity_cancels {
             plant.gravity = Vector3::zeros();
         }
-        Ok(Self {
+        let mut robot = Self {
             plant_data: Data::new(&plant),
             compensation_data: Data::new(&model),
             plant,
@@ -226,8 +245,11 @@ impl SimRobot {
                 rng: config.seed,
             },
             kinematics_q: vec![f64::NAN; n],
+            elastic,
             config,
-        })
+        };
+        robot.place_elastic(q0, &vec![0.0; n]);
+        Ok(robot)
     }
 
     /// Put `tool` on `frame` (a pen, an eraser; swapped between phases). Its values are the
@@ -265,74 +287,23 @@ impl SimRobot {
         Ok(())
     }
 
-    /// The true joint positions (rad), without sensor noise.
+    /// The true joint positions (rad), without sensor noise, as the encoders read them (on
+    /// elastic joints the rotors').
     pub fn q(&self) -> &[f64] {
-        &self.q
+        self.elastic.as_ref().map_or(&self.q, |e| &e.theta)
     }
 
-    /// The true joint velocities (rad/s).
+    /// The true joint velocities (rad/s), as [`SimRobot::q`].
     pub fn qd(&self) -> &[f64] {
-        &self.qd
+        self.elastic.as_ref().map_or(&self.qd, |e| &e.theta_dot)
     }
 
-    /// Set the state (rad, rad/s).
+    /// Set the state (rad, rad/s) as the encoders read it (on elastic joints the links where
+    /// the springs hold them).
     pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
-    }
-
-    /// Forget the drives' history: the last command, the lagging torque, the delayed commands
-    /// and the servo's previous position command (a simulation started anew).
-    pub fn reset_drives(&mut self) {
-        let d = &mut self.drives;
-        d.tau_command.fill(0.0);
-        d.tau_applied.fill(0.0);
-        d.delay_ring.fill(0.0);
-        d.tau_delayed.fill(0.0);
-        d.commands = 0;
-        d.q_cmd_prev = None;
-    }
-
-    /// Change the control period (a robot controller's own send period, say), keeping the
-    /// physics step no longer than it was: the substeps grow with the period.
-    pub fn set_period(&mut self, period_s: f64) -> eda::Result<()> {
-        crate::scene::check_value("sim", "period_s", period_s, false)?;
-        let step = self.config.period_s / self.config.substeps as f64;
-        let substeps = (period_s / step * (1.0 - 1e-9)).ceil().max(1.0);
-        if substeps > 1000.0 {
-            return Err(eda::Error::InvalidValue {
-                what: "sim".into(),
-                message: format!(
-                    "a period of {period_s} s at {step} s physics steps needs {substeps} substeps, more than 1000"
-                ),
-            });
-        }
-        self.config.period_s = period_s;
-        self.config.spec.substeps = substeps as usize;
-        // the ticks of the new period count from now
-        self.time_base_s = self.time_s;
-        self.ticks = 0;
-        if self.drives.delay_slots > 0 {
-            // the delay in the new periods (the commands given so far are forgotten)
-            self.drives.delay_slots = drives::delay_slots(self.config.torque_delay_s, period_s);
-            self.drives.delay_ring = vec![0.0; self.drives.delay_slots * self.q.len()];
-            self.drives.commands = 0;
-        }
-        Ok(())
-    }
-
-    /// The joint torques the drives apply now (N·m): the last command (clamped to the effort
-    /// limits when the drives clamp; after the torque loop's delay and lag, when it has them)
-    /// plus the built-in gravity compensation at the current q — what ideal joint torque
-    /// sensors at the drives measure.
-    pub fn drive_torque(&mut self, out: &mut [f64]) {
-        out.copy_from_slice(&self.drives.tau_applied);
-        if self.config.gravity_compensation {
-            gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
-            for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
-                *t += g;
-            }
-        }
+        self.place_elastic(q, qd);
     }
 
     /// Simulated time (s).
@@ -431,7 +402,7 @@ impl SimRobot {
         let n = self.q.len();
         self.kinematics();
         self.table_contact();
-        if self.config.gravity_compensation && !self.gravity_cancels {
+        if self.config.gravity_compensation && !self.gravity_cancels && self.elastic.is_none() {
             gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
         }
         let eps = self.config.coulomb_velocity_rad_s;
@@ -451,7 +422,11 @@ impl SimRobot {
         } else {
             self.drives.tau_applied.copy_from_slice(command);
         }
-        for i in 0..n {
+        if self.elastic.is_some() {
+            self.elastic_torques();
+        }
+        let rigid = if self.elastic.is_none() { n } else { 0 };
+        for i in 0..rigid {
             let qd = self.qd[i];
             let sign = qd / (qd * qd + eps * eps).sqrt();
             let mut t = self.drives.tau_applied[i] + self.contact.tau[i]
@@ -480,6 +455,7 @@ impl SimRobot {
             self.qd[i] += h * self.plant_data.ddq[i];
             self.q[i] += h * self.qd[i];
         }
+        self.elastic_integrate(h);
     }
 
     fn update_canvas(&mut self) {
@@ -523,7 +499,7 @@ impl Robot for SimRobot {
             } else {
                 0.0
             };
-            state.q[i] = self.q[i] + noise;
+            state.q[i] = self.q()[i] + noise;
             state.qd[i] = 0.0;
             state.tau_measured[i] = self.drives.tau_applied[i];
             state.tau_external[i] = self.contact.tau[i];

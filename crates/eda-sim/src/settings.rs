@@ -79,6 +79,12 @@ pub struct SimSpec {
     /// A constant torque per joint (N·m, −50 to 50) the drives add to every command: an
     /// offset of the torque loop (a sensor's zero, say) the controller does not know.
     pub joint_torque_offset: Option<Vec<f64>>,
+    /// Joint elasticity between rotor and link (N·m/rad per joint, 100 to 1e6): the rotors'
+    /// inertia moves to the motor side and drives the links through K (θ − q) + D (θ̇ − q̇);
+    /// the encoders read the rotors. `None`: rigid joints.
+    pub joint_elasticity_nm_per_rad: Option<Vec<f64>>,
+    /// The elasticity's damping D per joint (N·m·s/rad, 0 to 1e3; none: 0).
+    pub joint_elasticity_damping_nms_per_rad: Option<Vec<f64>>,
 }
 
 /// A point mass fixed to the tip frame's body.
@@ -115,6 +121,14 @@ impl SimSpec {
             ("armature_scale", &self.armature_scale),
             ("joint_armature", &self.joint_armature),
             ("joint_torque_offset", &self.joint_torque_offset),
+            (
+                "joint_elasticity_nm_per_rad",
+                &self.joint_elasticity_nm_per_rad,
+            ),
+            (
+                "joint_elasticity_damping_nms_per_rad",
+                &self.joint_elasticity_damping_nms_per_rad,
+            ),
         ];
         for (key, v) in lists {
             if let Some(v) = v.as_ref().filter(|v| v.len() != n) {
@@ -197,16 +211,7 @@ impl SimSpec {
                 });
             }
         }
-        for v in self.joint_torque_offset.iter().flatten() {
-            if !(v.is_finite() && v.abs() <= 50.0) {
-                return Err(eda::Error::InvalidValue {
-                    what: "sim".into(),
-                    message: format!(
-                        "joint_torque_offset entry {v} must be finite, within ±50 N·m"
-                    ),
-                });
-            }
-        }
+        self.check_elasticity_and_offset()?;
         if let Some(p) = &self.payload {
             check_value("sim", "payload.mass_kg", p.mass_kg, true)?;
             if p.mass_kg > 50.0 || p.com_m.iter().any(|x| !(x.is_finite() && x.abs() <= 2.0)) {
@@ -234,6 +239,53 @@ impl SimSpec {
     }
 }
 
+impl SimSpec {
+    /// The elastic joints' springs and dampers (a damper needs its spring) and the torque
+    /// offsets.
+    fn check_elasticity_and_offset(&self) -> eda::Result<()> {
+        for v in self.joint_elasticity_nm_per_rad.iter().flatten() {
+            if !(v.is_finite() && (100.0..=1e6).contains(v)) {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: format!(
+                        "joint_elasticity_nm_per_rad entry {v} must be 100 to 1e6 N·m/rad"
+                    ),
+                });
+            }
+        }
+        for v in self.joint_elasticity_damping_nms_per_rad.iter().flatten() {
+            check_value("sim", "joint_elasticity_damping_nms_per_rad", *v, true)?;
+            if *v > 1e3 {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: format!(
+                        "joint_elasticity_damping_nms_per_rad entry {v} is more than 1000"
+                    ),
+                });
+            }
+        }
+        if self.joint_elasticity_damping_nms_per_rad.is_some()
+            && self.joint_elasticity_nm_per_rad.is_none()
+        {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: "joint_elasticity_damping_nms_per_rad needs joint_elasticity_nm_per_rad (a damper without its spring)".into(),
+            });
+        }
+        for v in self.joint_torque_offset.iter().flatten() {
+            if !(v.is_finite() && v.abs() <= 50.0) {
+                return Err(eda::Error::InvalidValue {
+                    what: "sim".into(),
+                    message: format!(
+                        "joint_torque_offset entry {v} must be finite, within ±50 N·m"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for SimSpec {
     fn default() -> Self {
         Self {
@@ -256,6 +308,8 @@ impl Default for SimSpec {
             joint_stribeck_friction: None,
             stribeck_velocity_rad_s: 0.05,
             joint_torque_offset: None,
+            joint_elasticity_nm_per_rad: None,
+            joint_elasticity_damping_nms_per_rad: None,
         }
     }
 }

@@ -213,3 +213,84 @@ fn measured_torque_is_the_applied_one() {
     delayed.read(&mut state).unwrap();
     assert_eq!(state.tau_measured[0], 10.0);
 }
+
+/// Elastic joints: stiff springs are the rigid arm (the rotors then move with the links), a
+/// softer spring lets the links sag under their weight, and a spring the physics step cannot
+/// resolve, or a damper without its spring, is refused.
+#[test]
+fn elastic_joints_approach_the_rigid_arm_and_sag_under_gravity() {
+    use eda::robot::Robot;
+    let elastic = |k: f64, substeps: usize| eda_sim::scene::SimSpec {
+        substeps,
+        joint_elasticity_nm_per_rad: Some(vec![k; 7]),
+        joint_elasticity_damping_nms_per_rad: Some(vec![0.05 * k.sqrt(); 7]),
+        ..Default::default()
+    };
+    let (mut rigid, mut stiff) = (
+        robot(eda_sim::scene::SimSpec {
+            substeps: 32,
+            ..Default::default()
+        }),
+        robot(elastic(2e4, 32)),
+    );
+    for k in 0..500 {
+        rigid.command(&command(k)).unwrap();
+        stiff.command(&command(k)).unwrap();
+    }
+    let gap = rigid
+        .q()
+        .iter()
+        .zip(stiff.q())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let moved = rigid
+        .q()
+        .iter()
+        .zip([0.1, 0.7, -0.2, -1.5, 0.3, 0.94, 0.0])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // measured: 1.9e-3 rad apart after 0.5 s of 3 N·m sines that moved the arm 0.18 rad
+    eprintln!("stiff elastic vs rigid: {gap:.2e} rad apart, the arm moved {moved:.3} rad");
+    assert!(gap < 0.02 * moved, "{gap} vs {moved}");
+    // at rest under the compensation the encoders hold, the links hang g/K below them
+    let mut soft = robot(elastic(3000.0, 8));
+    let q0 = soft.q().to_vec();
+    for _ in 0..200 {
+        soft.command(&[0.0; 7]).unwrap();
+    }
+    let drift = soft
+        .q()
+        .iter()
+        .zip(&q0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // the compensation, computed at the encoders, meets the weight at the sagging links: with
+    // no controller holding them the rotors settle a little (measured: 2.0e-3 rad at 3 000
+    // N·m/rad); a rigid arm's would not move at all
+    assert!(
+        (1e-4..5e-3).contains(&drift),
+        "the encoders moved {drift} rad at rest"
+    );
+    // refused: a spring too stiff for the step, a damper without its spring
+    let config = |spec| eda_sim::SimConfig {
+        period_s: 0.001,
+        table: None,
+        spec,
+    };
+    let q0 = [0.1, 0.7, -0.2, -1.5, 0.3, 0.94, 0.0];
+    let e = eda_sim::SimRobot::new(eda::Model::iiwa14(), &q0, config(elastic(1e6, 1)))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("raise substeps"), "{e}");
+    let e = eda_sim::SimRobot::new(
+        eda::Model::iiwa14(),
+        &q0,
+        config(eda_sim::scene::SimSpec {
+            joint_elasticity_damping_nms_per_rad: Some(vec![1.0; 7]),
+            ..Default::default()
+        }),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("a damper without its spring"), "{e}");
+}

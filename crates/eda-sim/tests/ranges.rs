@@ -57,6 +57,8 @@ payload = { mass_kg = 1.0, com_m = [0.0, 0.0, 0.05] }
 torque_lag_s = 0.001
 torque_delay_s = 0.001
 joint_torque_offset = [0.1, 0.0, 0.0, 0.0, 0.0, 0.0, -0.1]
+joint_elasticity_nm_per_rad = [5000.0, 5000.0, 5000.0, 5000.0, 5000.0, 5000.0, 5000.0]
+joint_elasticity_damping_nms_per_rad = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
 position_servo = { stiffness_nm_per_rad = 1e4, damping_nms_per_rad = 100.0 }
 [[phases]]
 name = "all"

@@ -1,9 +1,66 @@
 //! What the drives do with commands: a position servo's interpolation, a torque command's
-//! pure delay.
+//! pure delay, their history and period, and the torque they apply.
 
+use eda::dynamics::gravity_torques;
 use eda::robot::Fault;
 
 use super::SimRobot;
+
+impl SimRobot {
+    /// Forget the drives' history: the last command, the lagging torque, the delayed commands
+    /// and the servo's previous position command (a simulation started anew).
+    pub fn reset_drives(&mut self) {
+        let d = &mut self.drives;
+        d.tau_command.fill(0.0);
+        d.tau_applied.fill(0.0);
+        d.delay_ring.fill(0.0);
+        d.tau_delayed.fill(0.0);
+        d.commands = 0;
+        d.q_cmd_prev = None;
+    }
+
+    /// Change the control period (a robot controller's own send period, say), keeping the
+    /// physics step no longer than it was: the substeps grow with the period.
+    pub fn set_period(&mut self, period_s: f64) -> eda::Result<()> {
+        crate::scene::check_value("sim", "period_s", period_s, false)?;
+        let step = self.config.period_s / self.config.substeps as f64;
+        let substeps = (period_s / step * (1.0 - 1e-9)).ceil().max(1.0);
+        if substeps > 1000.0 {
+            return Err(eda::Error::InvalidValue {
+                what: "sim".into(),
+                message: format!(
+                    "a period of {period_s} s at {step} s physics steps needs {substeps} substeps, more than 1000"
+                ),
+            });
+        }
+        self.config.period_s = period_s;
+        self.config.spec.substeps = substeps as usize;
+        // the ticks of the new period count from now
+        self.time_base_s = self.time_s;
+        self.ticks = 0;
+        if self.drives.delay_slots > 0 {
+            // the delay in the new periods (the commands given so far are forgotten)
+            self.drives.delay_slots = delay_slots(self.config.torque_delay_s, period_s);
+            self.drives.delay_ring = vec![0.0; self.drives.delay_slots * self.q.len()];
+            self.drives.commands = 0;
+        }
+        Ok(())
+    }
+
+    /// The joint torques the drives apply now (N·m): the last command (clamped to the effort
+    /// limits when the drives clamp; after the torque loop's delay and lag, when it has them)
+    /// plus the built-in gravity compensation at the current q — what ideal joint torque
+    /// sensors at the drives measure.
+    pub fn drive_torque(&mut self, out: &mut [f64]) {
+        out.copy_from_slice(&self.drives.tau_applied);
+        if self.config.gravity_compensation {
+            gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
+            for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
+                *t += g;
+            }
+        }
+    }
+}
 
 impl eda::robot::PositionRobot for SimRobot {
     /// Position mode, an ideal position-controlled robot: one control period later the arm is
