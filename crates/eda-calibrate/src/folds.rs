@@ -78,7 +78,33 @@ pub const AUTO_ORDER: &[&str] = &[
     "stribeck",
     "lag",
     "delay",
+    "offset",
+    "elasticity_all",
 ];
+
+/// One set of groups `--params auto` judged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trial {
+    /// The groups fitted.
+    pub groups: Vec<&'static str>,
+    /// The mean held-out tool error (m).
+    pub mean_after: f64,
+    /// Whether a fold got worse than the model's values.
+    pub worse: bool,
+    /// Whether the set was kept.
+    pub kept: bool,
+}
+
+/// What `--params auto` chose: the groups, their folds, and every set it judged on the way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Choice {
+    /// The groups kept.
+    pub kept: Vec<&'static str>,
+    /// Their folds.
+    pub folds: Vec<Fold>,
+    /// Every set judged, in order.
+    pub trials: Vec<Trial>,
+}
 
 /// The mean held-out tool error over every fold's logs.
 fn mean_after(folds: &[Fold]) -> f64 {
@@ -96,7 +122,7 @@ pub fn choose_groups(
     n: usize,
     options: &FitOptions,
     k: usize,
-) -> Result<(Vec<&'static str>, Vec<Fold>), String> {
+) -> Result<Choice, String> {
     let params_of = |groups: &[&str]| -> Vec<Param> {
         groups
             .iter()
@@ -105,6 +131,19 @@ pub fn choose_groups(
     };
     let mut kept: Vec<&'static str> = Vec::new();
     let mut best = cross_validate(ms, &[], options, k)?;
+    let mut trials = Vec::new();
+    let mut judge = |groups: Vec<&'static str>, keep: &dyn Fn(&[Fold]) -> bool| {
+        let folds = cross_validate(ms, &params_of(&groups), options, k)?;
+        let worse = folds.iter().any(Fold::worse);
+        let kept = !worse && keep(&folds);
+        trials.push(Trial {
+            groups,
+            mean_after: mean_after(&folds),
+            worse,
+            kept,
+        });
+        Ok::<_, String>((kept, folds))
+    };
     for &group in AUTO_ORDER {
         let mut trial: Vec<&'static str> = kept
             .iter()
@@ -112,8 +151,9 @@ pub fn choose_groups(
             .filter(|g| g.strip_suffix("_all") != Some(group))
             .collect();
         trial.push(group);
-        let folds = cross_validate(ms, &params_of(&trial), options, k)?;
-        if !folds.iter().any(Fold::worse) && mean_after(&folds) < 0.98 * mean_after(&best) {
+        let bar = 0.98 * mean_after(&best);
+        let (keep, folds) = judge(trial.clone(), &|f| mean_after(f) < bar)?;
+        if keep {
             kept = trial;
             best = folds;
         }
@@ -133,8 +173,9 @@ pub fn choose_groups(
                 .copied()
                 .chain(tied.copied())
                 .collect();
-            let folds = cross_validate(ms, &params_of(&smaller), options, k)?;
-            if !folds.iter().any(Fold::worse) && mean_after(&folds) <= 1.02 * mean_after(&best) {
+            let bar = 1.02 * mean_after(&best);
+            let (keep, folds) = judge(smaller.clone(), &|f| mean_after(f) <= bar)?;
+            if keep {
                 kept = smaller;
                 best = folds;
                 changed = true;
@@ -142,5 +183,9 @@ pub fn choose_groups(
             }
         }
     }
-    Ok((kept, best))
+    Ok(Choice {
+        kept,
+        folds: best,
+        trials,
+    })
 }

@@ -28,7 +28,7 @@ mod residuals;
 pub mod study;
 
 pub use fit::{fit, notes, to_toml, Fit, FitEnd, FitOptions, OnProgress, Progress, COST_TOLERANCE};
-pub use folds::{choose_groups, cross_validate, Fold, AUTO_ORDER};
+pub use folds::{choose_groups, cross_validate, Choice, Fold, Trial, AUTO_ORDER};
 pub use measurement::{Measurement, Replay, VIRTUAL_TOLERANCE_M};
 pub use param::Param;
 pub use residuals::Weights;

@@ -30,6 +30,15 @@ moves = [
     TaskSpec::from_toml(&text, "excite.toml").unwrap()
 }
 
+/// The log of a run of `truth` (it must not fault), as a measurement of `model`.
+fn logged(truth: &TaskSpec, model: TaskSpec) -> Measurement {
+    let run = eda_sim::prepare(truth.clone())
+        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
+        .unwrap();
+    assert!(run.fault.is_none(), "{:?}", run.fault);
+    Measurement::from_log(model, &run.log).unwrap()
+}
+
 #[test]
 fn the_excited_parameters_are_recovered_within_10_percent() {
     let n = 7;
@@ -154,11 +163,7 @@ fn the_excited_parameters_are_recovered_within_10_percent() {
 fn a_torque_loop_lag_is_recovered_within_10_percent() {
     let mut truth = task(0.003);
     truth.environment.sim.torque_lag_s = 0.008;
-    let run = eda_sim::prepare(truth.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
-    assert!(run.fault.is_none(), "{:?}", run.fault);
-    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let m = logged(&truth, task(0.003));
     let params = Param::group("lag", 7).unwrap();
     // told once per iteration, the cost never growing
     let told = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
@@ -199,11 +204,7 @@ fn a_payloads_mass_and_centre_of_mass_are_recovered() {
         com_m: [0.03, -0.02, 0.12],
     });
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::prepare(truth.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
-    assert!(run.fault.is_none(), "{:?}", run.fault);
-    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let m = logged(&truth, task(0.003));
     let mut params = Param::group("payload", n).unwrap();
     params.extend(Param::group("payload_com", n).unwrap());
     let f = fit(
@@ -243,11 +244,7 @@ fn stribeck_and_coulomb_friction_are_recovered() {
     truth.environment.sim.joint_coulomb_friction = Some(vec![0.8, 0.8, 0.8, 0.8, 0.3, 0.3, 0.3]);
     truth.environment.sim.joint_stribeck_friction = Some(vec![1.5, 1.5, 1.5, 1.5, 0.0, 0.0, 0.0]);
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::prepare(truth.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
-    assert!(run.fault.is_none(), "{:?}", run.fault);
-    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let m = logged(&truth, task(0.003));
     let mut params = Param::group("coulomb", n).unwrap();
     params.extend(Param::group("stribeck", n).unwrap());
     let f = fit(
@@ -293,11 +290,7 @@ fn a_torque_offset_is_recovered() {
     let mut truth = task(0.003);
     truth.environment.sim.joint_torque_offset = Some(offset.to_vec());
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::prepare(truth.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
-    assert!(run.fault.is_none(), "{:?}", run.fault);
-    let m = Measurement::from_log(task(0.003), &run.log).unwrap();
+    let m = logged(&truth, task(0.003));
     let params = Param::group("offset", n).unwrap();
     let f = fit(&[m], &params, &FitOptions::default()).unwrap();
     for (k, p) in params.iter().enumerate() {
@@ -329,11 +322,7 @@ fn a_joints_elasticity_is_recovered() {
     let mut truth = with_substeps();
     truth.environment.sim.joint_elasticity_nm_per_rad = Some(vec![5000.0; n]);
     truth.environment.sim.q_noise_rad = 1e-5;
-    let run = eda_sim::prepare(truth.clone())
-        .and_then(|t| eda_sim::run_task(&t, &TaskOptions::default()))
-        .unwrap();
-    assert!(run.fault.is_none(), "{:?}", run.fault);
-    let m = Measurement::from_log(with_substeps(), &run.log).unwrap();
+    let m = logged(&truth, with_substeps());
     let params = Param::group("elasticity_all", n).unwrap();
     let f = fit(&[m], &params, &FitOptions::default()).unwrap();
     let stiffness = 1.0 / f.values[0];

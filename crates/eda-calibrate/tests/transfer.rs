@@ -150,11 +150,23 @@ fn auto_keeps_no_more_groups_than_the_true_arm_has() {
         ..FitOptions::default()
     };
     let start = std::time::Instant::now();
-    let (kept, folds) = eda_calibrate::choose_groups(&ms, 7, &options, 2).unwrap();
+    let choice = eda_calibrate::choose_groups(&ms, 7, &options, 2).unwrap();
+    let (kept, folds) = (choice.kept, choice.folds);
     eprintln!(
         "kept {kept:?} in {:.1} s; folds {folds:?}",
         start.elapsed().as_secs_f64()
     );
+    for t in &choice.trials {
+        eprintln!(
+            "  {:?}: {:.4} mm, worse {}, kept {}",
+            t.groups,
+            t.mean_after * 1e3,
+            t.worse,
+            t.kept
+        );
+    }
+    // every group of the order was tried
+    assert!(choice.trials.len() >= eda_calibrate::AUTO_ORDER.len());
     // measured: armature, stribeck, lag and delay forward; lag dropped, the rotors tied, and
     // delay dropped on the way back
     let mut kept = kept;

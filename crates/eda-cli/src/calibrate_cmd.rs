@@ -236,8 +236,18 @@ fn judged_params(
             "choosing the groups by {k}-fold cross-validation (in the order {})…",
             eda_calibrate::AUTO_ORDER.join(", ")
         );
-        let (groups, folds) = eda_calibrate::choose_groups(ms, n, options, k)
+        let choice = eda_calibrate::choose_groups(ms, n, options, k)
             .map_err(|e| Failure::Run(anyhow!(e)))?;
+        for t in &choice.trials {
+            println!(
+                "  tried {}: held-out tool RMS {:.3} mm{}{}",
+                t.groups.join(", "),
+                t.mean_after * 1e3,
+                if t.worse { ", a fold WORSE" } else { "" },
+                if t.kept { ": kept" } else { "" }
+            );
+        }
+        let (groups, folds) = (choice.kept, choice.folds);
         if groups.is_empty() {
             print_folds(a, &folds);
             return Err(Failure::Run(anyhow!(
