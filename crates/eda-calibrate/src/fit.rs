@@ -91,6 +91,8 @@ pub struct Fit {
     pub std: Vec<f64>,
     /// The prior's width of each (NaN without a prior).
     pub prior: Vec<f64>,
+    /// The prior's centre of each: the task's value (NaN without a prior).
+    pub prior_centre: Vec<f64>,
     /// Whether the logs support each: with a prior, its uncertainty is below half the
     /// prior's width (the data narrowed it); without, below 5 % of its value (or of its
     /// typical size near zero).
@@ -338,6 +340,9 @@ fn summarise(
     let widths = prior
         .as_ref()
         .map_or(vec![f64::NAN; params.len()], |p| p.width.clone());
+    let centres = prior
+        .as_ref()
+        .map_or(vec![f64::NAN; params.len()], |p| p.centre.clone());
     let p = params.len();
     if ended == FitEnd::Interrupted {
         return Fit {
@@ -345,6 +350,7 @@ fn summarise(
             values: x,
             std: vec![f64::NAN; p],
             prior: widths,
+            prior_centre: centres,
             excited: vec![false; p],
             at_bound,
             rms_before,
@@ -374,6 +380,7 @@ fn summarise(
         values: x,
         std,
         prior: widths,
+        prior_centre: centres,
         excited,
         at_bound,
         rms_before,
@@ -423,6 +430,21 @@ fn jacobian(
     })
 }
 
+/// Whether the logs supported parameter `k`, in words: yes; no, and it stayed near its
+/// prior; or no, yet far from its prior (over two widths: the logs pull it where they do not
+/// pin it down, which points to structure the fitted groups lack).
+pub fn support(fit: &Fit, k: usize) -> String {
+    if fit.excited[k] {
+        return "yes".into();
+    }
+    let away = (fit.values[k] - fit.prior_centre[k]).abs() / fit.prior[k];
+    if away > 2.0 {
+        format!("not supported by the logs, yet {away:.1} prior widths from the task's value: the logs pull it where they do not pin it down (something the fitted groups lack?)")
+    } else {
+        "not supported by the logs (held near its prior)".into()
+    }
+}
+
 /// What the output says of parameter `k` beside its value: its prior, not supported, at a
 /// bound.
 pub fn notes(fit: &Fit, k: usize) -> String {
@@ -431,7 +453,7 @@ pub fn notes(fit: &Fit, k: usize) -> String {
         s.push_str(&format!("  (prior ± {:.2e})", fit.prior[k]));
     }
     if !fit.excited[k] {
-        s.push_str("  not supported by the logs (held near its prior)");
+        s.push_str(&format!("  {}", support(fit, k)));
     }
     if fit.at_bound[k] {
         let (lo, hi) = fit.params[k].bounds();
@@ -471,4 +493,40 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
     };
     s.push_str(&eda_sim::calibration::Calibrated::of(&sim).to_toml(Some(&record)));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A parameter the logs do not pin down is said to stay near its prior only when it did:
+    /// one pulled ten widths away is named so (seen on task 1 with unmodelled Stribeck
+    /// friction: joint 3's rotor scale went to 6.3 from 1 ± 0.5).
+    #[test]
+    fn an_unsupported_value_far_from_its_prior_is_named_so() {
+        let fit = |value: f64| Fit {
+            params: vec![Param::Armature(2)],
+            values: vec![value],
+            std: vec![0.43],
+            prior: vec![0.5],
+            prior_centre: vec![1.0],
+            excited: vec![false],
+            at_bound: vec![false],
+            rms_before: vec![],
+            rms_after: vec![],
+            iterations: 30,
+            ended: FitEnd::IterationLimit,
+            weights: Weights::default(),
+        };
+        let far = support(&fit(6.3), 0);
+        assert!(
+            far.contains("10.6 prior widths from the task's value"),
+            "{far}"
+        );
+        assert_eq!(
+            support(&fit(1.4), 0),
+            "not supported by the logs (held near its prior)"
+        );
+        assert!(notes(&fit(6.3), 0).contains("10.6 prior widths"));
+    }
 }

@@ -175,17 +175,16 @@ pub fn page(title: &str, fit: &Fit, logs: &[LogPage]) -> String {
         } else {
             "none".into()
         };
-        let supported = match (fit.excited[k], fit.at_bound[k]) {
-            (true, false) => "yes",
-            (true, true) => "yes, on a bound of its range",
-            (false, false) => "no: the logs do not pin it down (held near its prior)",
-            (false, true) => "no, and on a bound of its range",
-        };
+        let mut supported = crate::fit::support(fit, k);
+        if fit.at_bound[k] {
+            supported.push_str(", on a bound of its range");
+        }
         params.push_str(&format!(
-            "<tr><td>{}</td><td>{:.6}</td><td>{:.2e}</td><td>{prior}</td><td>{supported}</td></tr>\n",
+            "<tr><td>{}</td><td>{:.6}</td><td>{:.2e}</td><td>{prior}</td><td>{}</td></tr>\n",
             esc(&p.name()),
             fit.values[k],
             fit.std[k],
+            esc(&supported),
         ));
     }
     format!(
