@@ -26,6 +26,9 @@ pub struct Measurement {
     pub tau: Option<Vec<f64>>,
     /// Logged virtual position of the first position element (m), per time.
     pub x0: Option<Vec<[f64; 3]>>,
+    /// Without `x0`: the virtual position the task gives at the logged times, replayed once
+    /// with the model's values, so that the arm's tracking error is the same for every fit.
+    virtual_path: Option<Vec<[f64; 3]>>,
     /// The task's DMP terms, learned once for every replay (a changed `spec` learns anew).
     cache: TaskCache,
     /// When set, a replay stops before its next tick (SIGINT, SIGTERM): the fit ends with
@@ -119,6 +122,7 @@ impl Measurement {
             n,
             tau,
             x0,
+            virtual_path: None,
         })
     }
 
@@ -208,7 +212,18 @@ impl Measurement {
             n,
             tau: has_tau.then_some(tau),
             x0: has_x0.then_some(x0),
-        })
+            virtual_path: None,
+        }
+        .with_virtual_path())
+    }
+
+    /// Without logged virtual positions, keep the task's at the logged times (replayed with
+    /// the model's values).
+    fn with_virtual_path(mut self) -> Self {
+        if self.x0.is_none() {
+            self.virtual_path = self.replay_with(&[], &[], false).ok().map(|r| r.virtual_);
+        }
+        self
     }
 
     pub(crate) fn measured(&self, k: usize) -> &[f64] {
@@ -309,6 +324,10 @@ impl Measurement {
         let mut tool = Tool::new(&model);
         let nan = [f64::NAN; 3];
         let measured_at = |tool: &mut Tool, k: usize, f| tool.at(self.measured(k), f);
+        // the log's own virtual path (logged, or the task's on the model's values) where the
+        // replay has no sample: the arm's tracking error does not depend on the replay
+        let own = self.x0.as_ref().or(self.virtual_path.as_ref());
+        let own_at = |k: usize| own.filter(|_| logged).map_or(nan, |v| v[k]);
         let Some(run) = self.simulate(params, values) else {
             let k = self.times.len();
             let mut out = Replay::empty(self, Some("the simulator refused the task".into()));
@@ -316,7 +335,7 @@ impl Measurement {
                 .map(|k| measured_at(&mut tool, k, frames[0]))
                 .collect();
             out.simulated = vec![nan; k];
-            out.virtual_ = vec![nan; k];
+            out.virtual_ = (0..k).map(own_at).collect();
             return Ok(out);
         };
         let (q0, phase) = (
@@ -332,7 +351,7 @@ impl Measurement {
             let Some((a, b, w)) = s else {
                 out.measured.push(measured_at(&mut tool, k, frames[0]));
                 out.simulated.push(nan);
-                out.virtual_.push(nan);
+                out.virtual_.push(own_at(k));
                 continue;
             };
             let (ra, rb) = (run.log.row(a), run.log.row(b));
@@ -343,12 +362,12 @@ impl Measurement {
             out.simulated.push(tool.at(&q, frame));
             // the log's own virtual position when it has one: the arm's tracking error is then
             // the log's alone, whatever the plant replayed
-            let own = self.x0.as_ref().filter(|_| logged);
-            out.virtual_.push(match (own, &x0_cols, frame) {
-                (Some(own), _, Some(_)) => own[k],
-                (None, Some(c), Some(_)) => [lerp(c[0]), lerp(c[1]), lerp(c[2])],
-                _ => nan,
-            });
+            out.virtual_
+                .push(match (own.filter(|_| logged), &x0_cols, frame) {
+                    (Some(own), _, Some(_)) => own[k],
+                    (None, Some(c), Some(_)) => [lerp(c[0]), lerp(c[1]), lerp(c[2])],
+                    _ => nan,
+                });
             if let (Some(logged), Some(c)) = (&self.tau, tau_col) {
                 for i in 0..self.n {
                     let d = lerp(c + i) - logged[k * self.n + i];

@@ -203,7 +203,19 @@ fn a_logs_offset_clock_is_found_from_its_path() {
         }
         Measurement::from_external_csv(spec.clone(), &text, "run.csv").unwrap()
     };
-    csv(0.0).check_clock().unwrap();
+    let on_time = csv(0.0);
+    on_time.check_clock().unwrap();
+    // without virtual positions the arm's tracking error is the task's path against the log,
+    // the same whatever plant is replayed: even one that faults part way (a 0.1 s torque
+    // delay diverges), whose own virtual path stops at its fault
+    let delayed = on_time.replay(&[Param::TorqueDelay], &[0.1]).unwrap();
+    assert!(delayed.fault.is_some(), "the delayed arm should fault");
+    let model = on_time.replay(&[], &[]).unwrap().tracking_rms();
+    assert!(
+        model.is_finite() && model == delayed.tracking_rms(),
+        "{model} vs {}",
+        delayed.tracking_rms()
+    );
     let e = csv(0.15).check_clock().unwrap_err();
     // measured: 162 ms (the model's heavier rotors lag the true arm's path a little)
     let ms: f64 = e
