@@ -4,6 +4,7 @@
 
 use eda::log::Quantity;
 
+use crate::measurement::Tool;
 use crate::Measurement;
 
 /// The largest clock offset looked for (s).
@@ -30,15 +31,9 @@ impl Measurement {
         let frame = self.spec.phases[0]
             .position
             .first()
-            .and_then(|e| model.frame_id(&e.frame).ok())
-            .unwrap_or(model.tip());
-        let mut data = eda::Data::new(&model);
-        let mut at = |q: &[f64]| -> [f64; 3] {
-            eda::kinematics::forward_kinematics(&model, &mut data, q);
-            eda::kinematics::frame_pose(&model, &data, frame)
-                .translation
-                .into()
-        };
+            .and_then(|e| model.frame_id(&e.frame).ok());
+        let mut tool = Tool::new(&model);
+        let mut at = |q: &[f64]| tool.at(q, frame);
         let (t_col, q0) = (
             run.log.find(Quantity::Time),
             run.log.find(Quantity::JointPosition(0)),

@@ -123,12 +123,7 @@ pub fn choose_groups(
     options: &FitOptions,
     k: usize,
 ) -> Result<Choice, String> {
-    let params_of = |groups: &[&str]| -> Vec<Param> {
-        groups
-            .iter()
-            .flat_map(|g| Param::group(g, n).unwrap_or_default())
-            .collect()
-    };
+    let params_of = |groups: &[&str]| Param::groups(groups, n);
     let mut kept: Vec<&'static str> = Vec::new();
     let mut best = cross_validate(ms, &[], options, k)?;
     let mut trials = Vec::new();

@@ -484,26 +484,31 @@ fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     (Vector3::from(*a) - Vector3::from(*b)).norm()
 }
 
-/// Frame positions by forward kinematics.
-struct Tool<'a> {
+/// Frame poses by forward kinematics.
+pub(crate) struct Tool<'a> {
     model: &'a Model,
     data: eda::Data,
 }
 
 impl<'a> Tool<'a> {
-    fn new(model: &'a Model) -> Self {
+    pub(crate) fn new(model: &'a Model) -> Self {
         Self {
             model,
             data: eda::Data::new(model),
         }
     }
 
-    fn at(&mut self, q: &[f64], frame: Option<eda::FrameId>) -> [f64; 3] {
-        let frame = frame.unwrap_or(self.model.tip());
-        eda::kinematics::forward_kinematics(self.model, &mut self.data, q);
-        eda::kinematics::frame_pose(self.model, &self.data, frame)
+    /// `frame`'s position at `q` (the model's tip for `None`).
+    pub(crate) fn at(&mut self, q: &[f64], frame: Option<eda::FrameId>) -> [f64; 3] {
+        self.pose(q, frame.unwrap_or(self.model.tip()))
             .translation
             .into()
+    }
+
+    /// `frame`'s pose at `q`.
+    pub(crate) fn pose(&mut self, q: &[f64], frame: eda::FrameId) -> eda::spatial::Pose {
+        eda::kinematics::forward_kinematics(self.model, &mut self.data, q);
+        eda::kinematics::frame_pose(self.model, &self.data, frame)
     }
 }
 

@@ -195,6 +195,15 @@ impl Param {
         }
     }
 
+    /// The parameters of every group in `names` ([`Param::group`]; names it does not know
+    /// give none: these come from [`GROUPS`] or [`crate::AUTO_ORDER`]).
+    pub fn groups(names: &[&str], n: usize) -> Vec<Param> {
+        names
+            .iter()
+            .flat_map(|g| Param::group(g, n).unwrap_or_default())
+            .collect()
+    }
+
     /// Refuse a group named twice in `names` (it would fit one parameter twice: a degenerate
     /// problem).
     pub fn once_each(names: &[String]) -> Result<(), String> {

@@ -7,6 +7,7 @@
 use eda::{FrameId, Model};
 use eda_sim::TaskSpec;
 
+use crate::measurement::Tool;
 use crate::{Measurement, Param};
 
 /// The size of each kind of residual that counts as one (a fit adds their squares).
@@ -176,11 +177,8 @@ impl Measurement {
             phases.iter().for_each(|c| scales(c, &mut r, 1.0));
             return r;
         };
-        let mut data = eda::Data::new(&model);
-        let mut pose = |q: &[f64], f: FrameId| {
-            eda::kinematics::forward_kinematics(&model, &mut data, q);
-            eda::kinematics::frame_pose(&model, &data, f)
-        };
+        let mut tool = Tool::new(&model);
+        let mut pose = |q: &[f64], f: FrameId| tool.pose(q, f);
         let q0 = run
             .log
             .find(eda::log::Quantity::JointPosition(0))

@@ -255,10 +255,7 @@ fn judged_params(
             )));
         }
         println!("kept: {}", groups.join(", "));
-        let params = groups
-            .iter()
-            .flat_map(|g| Param::group(g, n).unwrap_or_default())
-            .collect();
+        let params = Param::groups(&groups, n);
         (params, folds)
     } else {
         let (_, params) = fitted_params(a, ms)?;

@@ -134,6 +134,23 @@ struct Drives {
     q_cmd_prev: Option<Vec<f64>>,
 }
 
+impl Drives {
+    /// `start` less joint `i`'s friction at velocity `w` (viscous, Coulomb regularised over
+    /// `eps`, Stribeck over `v_s`), plus its torque offset: what the drives deliver.
+    fn less_friction(&self, i: usize, start: f64, w: f64, eps: f64, v_s: f64) -> f64 {
+        let sign = w / (w * w + eps * eps).sqrt();
+        let mut t = start - self.viscous[i] * w - self.coulomb[i] * sign;
+        if let Some(st) = &self.stribeck {
+            let v = w / v_s;
+            t -= st[i] * (-v * v).exp() * sign;
+        }
+        if let Some(o) = &self.offset {
+            t += o[i];
+        }
+        t
+    }
+}
+
 /// The tool on its frame and the table's push on it over the last substep.
 #[derive(Debug)]
 struct ToolContact {
@@ -424,25 +441,16 @@ impl SimRobot {
         }
         if self.elastic.is_some() {
             self.elastic_torques();
-        }
-        let rigid = if self.elastic.is_none() { n } else { 0 };
-        for i in 0..rigid {
-            let qd = self.qd[i];
-            let sign = qd / (qd * qd + eps * eps).sqrt();
-            let mut t = self.drives.tau_applied[i] + self.contact.tau[i]
-                - self.drives.viscous[i] * qd
-                - self.drives.coulomb[i] * sign;
-            if let Some(st) = &self.drives.stribeck {
-                let v = qd / self.config.stribeck_velocity_rad_s;
-                t -= st[i] * (-v * v).exp() * sign;
+        } else {
+            let v_s = self.config.stribeck_velocity_rad_s;
+            for i in 0..n {
+                let start = self.drives.tau_applied[i] + self.contact.tau[i];
+                let mut t = self.drives.less_friction(i, start, self.qd[i], eps, v_s);
+                if self.config.gravity_compensation && !self.gravity_cancels {
+                    t += self.compensation_data.gravity[i];
+                }
+                self.tau_total[i] = t;
             }
-            if let Some(o) = &self.drives.offset {
-                t += o[i];
-            }
-            if self.config.gravity_compensation && !self.gravity_cancels {
-                t += self.compensation_data.gravity[i];
-            }
-            self.tau_total[i] = t;
         }
         // the kinematics at q are the ones computed above for the contact
         forward_dynamics_after_kinematics(

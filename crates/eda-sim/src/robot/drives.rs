@@ -54,7 +54,9 @@ impl SimRobot {
     pub fn drive_torque(&mut self, out: &mut [f64]) {
         out.copy_from_slice(&self.drives.tau_applied);
         if self.config.gravity_compensation {
-            gravity_torques(&self.compensation, &mut self.compensation_data, &self.q);
+            // at the encoders' q, as the compensation acts (the rotors' on elastic joints)
+            let q = self.elastic.as_ref().map_or(&self.q, |e| &e.theta);
+            gravity_torques(&self.compensation, &mut self.compensation_data, q);
             for (t, g) in out.iter_mut().zip(self.compensation_data.gravity.iter()) {
                 *t += g;
             }

@@ -116,20 +116,15 @@ impl SimRobot {
         if self.config.gravity_compensation {
             gravity_torques(&self.compensation, &mut self.compensation_data, &e.theta);
         }
-        let eps = self.config.coulomb_velocity_rad_s;
+        let (eps, v_s) = (
+            self.config.coulomb_velocity_rad_s,
+            self.config.stribeck_velocity_rad_s,
+        );
         for i in 0..e.theta.len() {
             let w = e.theta_dot[i];
-            let sign = w / (w * w + eps * eps).sqrt();
-            let mut motor = self.drives.tau_applied[i]
-                - self.drives.viscous[i] * w
-                - self.drives.coulomb[i] * sign;
-            if let Some(st) = &self.drives.stribeck {
-                let v = w / self.config.stribeck_velocity_rad_s;
-                motor -= st[i] * (-v * v).exp() * sign;
-            }
-            if let Some(o) = &self.drives.offset {
-                motor += o[i];
-            }
+            let mut motor = self
+                .drives
+                .less_friction(i, self.drives.tau_applied[i], w, eps, v_s);
             if self.config.gravity_compensation {
                 motor += self.compensation_data.gravity[i];
             }
