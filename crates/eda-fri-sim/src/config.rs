@@ -3,11 +3,10 @@
 //! [`crate::robot`], which serves the session, and the session's states.
 
 use std::net::SocketAddr;
-use std::sync::atomic::AtomicUsize;
-use std::sync::Arc;
 use std::time::Duration;
 
 use eda::run::Log;
+pub use eda_sim::robot_side::{PhaseLink, Stop};
 use eda_sim::SimRobot;
 
 use crate::messages::*;
@@ -59,29 +58,6 @@ pub struct SimFriConfig {
     pub stop: Stop,
 }
 
-/// A flag that ends a session when set (compared by identity).
-#[derive(Clone, Debug, Default)]
-pub struct Stop(pub Option<Arc<std::sync::atomic::AtomicBool>>);
-
-impl Stop {
-    /// Whether it is set.
-    pub fn is_set(&self) -> bool {
-        self.0
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
-    }
-}
-
-impl PartialEq for Stop {
-    fn eq(&self, other: &Self) -> bool {
-        match (&self.0, &other.0) {
-            (None, None) => true,
-            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-            _ => false,
-        }
-    }
-}
-
 impl SimFriConfig {
     /// A torque-mode session on loopback to `client`: every message answered
     /// (receiveMultiplier 1), 0.1 s of monitoring and 0.03 s in COMMANDING_WAIT before
@@ -100,27 +76,6 @@ impl SimFriConfig {
             inject: Injection::default(),
             stop: Stop::default(),
         }
-    }
-}
-
-/// Mounts a phase's tool on the simulator.
-pub type Mount = Box<dyn FnMut(usize, &mut SimRobot) + Send>;
-
-/// For a client in the same process: which task phase runs now. When it changes the simulated
-/// robot snapshots its canvas (the ink at the end of the phase) and calls `mount` (to mount the
-/// next phase's tool) before its next step.
-pub struct PhaseLink {
-    /// The phase index, set by the client when a phase starts.
-    pub phase: Arc<AtomicUsize>,
-    /// Called with the new phase index.
-    pub mount: Mount,
-}
-
-impl std::fmt::Debug for PhaseLink {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PhaseLink")
-            .field("phase", &self.phase)
-            .finish_non_exhaustive()
     }
 }
 
@@ -163,5 +118,11 @@ pub(crate) fn quality(misses: usize) -> ConnectionQuality {
         1..=2 => ConnectionQuality::Good,
         3..=10 => ConnectionQuality::Fair,
         _ => ConnectionQuality::Poor,
+    }
+}
+
+impl eda_sim::robot_side::InkReport for SimFriReport {
+    fn ink_after_phase(&self) -> &[(usize, Vec<[f64; 2]>)] {
+        &self.ink_after_phase
     }
 }

@@ -3,16 +3,16 @@
 //! a shared phase index makes it mount each phase's tool and keep its canvas.
 
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
-use std::thread::JoinHandle;
 
 use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
 use eda_fri::SessionReport;
+use eda_sim::robot_side::Linked;
 use eda_sim::task::{simulator, start_configuration};
 use eda_sim::PreparedTask;
-use eda_sim::{add_canvas_figures, phase_tools, CanvasSnapshot, SimWorld};
-use eda_task::runner::{PhasesRun, TaskOptions, World};
+use eda_sim::{phase_tools, SimWorld};
+use eda_task::runner::TaskOptions;
 use eda_task::{TaskError, TaskRun};
 
 use crate::robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};
@@ -26,49 +26,6 @@ pub struct FriSimTaskRun {
     pub session: SessionReport,
     /// The simulated robot's view (none when its thread failed).
     pub robot_side: Option<SimFriReport>,
-}
-
-/// The client's world: tells the simulated robot which phase runs and, after the run, waits
-/// for it to close the session and takes the ink figures from its canvas snapshots.
-struct Linked {
-    phase: Arc<AtomicUsize>,
-    server: Option<JoinHandle<std::io::Result<SimFriReport>>>,
-    tools: Vec<Option<eda_sim::Tool>>,
-    report: Option<SimFriReport>,
-}
-
-impl Linked {
-    /// Wait for the simulated robot's session to end (it notices the client stopped).
-    fn join(&mut self) {
-        if let Some(h) = self.server.take() {
-            self.report = h.join().ok().and_then(Result::ok);
-        }
-    }
-}
-
-impl<R> World<R> for Linked {
-    fn begin_phase(&mut self, _robot: &mut R, index: usize, _phase: &eda_task::schema::PhaseSpec) {
-        self.phase.store(index, Ordering::Release);
-    }
-    fn finish(&mut self, run: &mut PhasesRun) {
-        self.join();
-        let Some(r) = &self.report else { return };
-        let mut before = 0;
-        let snapshots = r
-            .ink_after_phase
-            .iter()
-            .map(|(cells, ink)| {
-                let s = CanvasSnapshot {
-                    cells_before: before,
-                    cells: *cells,
-                    ink: ink.clone(),
-                };
-                before = *cells;
-                s
-            })
-            .collect();
-        add_canvas_figures(&self.tools, run, snapshots);
-    }
 }
 
 /// Run every phase of `task` over FRI against the simulated robot on loopback, in real time,
@@ -154,14 +111,8 @@ pub fn run_task_over_fri_sim_with(
         phase: phase.clone(),
         mount: Box::new(move |i, sim| world.mount(sim, &phases[i])),
     };
-    let mut linked = Linked {
-        phase,
-        server: Some(std::thread::spawn(move || {
-            serve_linked(sim, &config, Some(link))
-        })),
-        tools,
-        report: None,
-    };
+    let server = std::thread::spawn(move || serve_linked(sim, &config, Some(link)));
+    let mut linked = Linked::new(phase, server, tools);
     let fri = fri_task.run(options, &mut linked);
     // on an error the session may still be open: the simulated robot closes it by itself
     linked.join();

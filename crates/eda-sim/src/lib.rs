@@ -37,6 +37,7 @@ mod contact;
 mod keys;
 pub mod metrics;
 mod robot;
+pub mod robot_side;
 pub mod scene;
 mod settings;
 pub mod task;

@@ -60,6 +60,16 @@ pub(crate) fn invalid(task: &impl Origin, key: String, e: impl std::fmt::Display
     }
 }
 
+/// A [`TaskError::Invalid`] for `key` of `spec`: for a back end that refuses what a task
+/// file asks (the file and the key named, as the task layer's own errors name them).
+pub fn invalid_key<E: crate::Environment>(
+    spec: &crate::TaskSpec<E>,
+    key: &str,
+    e: impl std::fmt::Display,
+) -> TaskError {
+    invalid(spec, key.to_owned(), e)
+}
+
 /// A number for a message: plain when moderate, in exponent form when huge or tiny.
 pub(crate) fn num(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {

@@ -78,7 +78,7 @@ mod world;
 
 pub use dmp_term::{DrawnPath, TaskCache};
 pub use environment::{Contact, Environment, NoContact, NoEnvironment, ToolShape};
-pub use error::TaskError;
+pub use error::{invalid_key, TaskError};
 pub use prepared::{Backend, PreparedTask};
 pub use record::{
     CheckRecord, FaultRecord, Outcome, PhaseOutcome, PhaseRecord, RunRecord, Status, TaskRun,
