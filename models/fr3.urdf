@@ -6,7 +6,9 @@
   Link masses, centres of mass and inertia tensors, joint origins, axes, position, velocity and
   torque limits are Franka's published values. The <dynamics> and
   <position_based_velocity_limits> elements are Franka's own extensions: eda reads the
-  standard attributes (damping, friction) and ignores the others; franka-rs reads the velocity
+  standard attributes (damping, friction) as information only (its simulator takes friction
+  from a task's [environment.sim], none by default: a Franka compensates its own friction,
+  as libfranka's torque commands are "without gravity and friction") and ignores the others; franka-rs reads the velocity
   envelope when the simulated Franka controller serves this file over FCI (GetRobotModel).
   Mesh visuals and collisions refer to franka_description's package://, which eda does not load.
   The accelerometer frames are fixed links without mass. "link8" is the flange, 0.107 m

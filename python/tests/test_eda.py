@@ -1,5 +1,5 @@
 """eda from Python: the same numbers as the Rust library and the CLI, errors raised (never a
-crash), the GIL released during long calls, and Pinocchio's Python bindings when installed."""
+crash), the GIL released during long calls (the models against Pinocchio: test_pinocchio.py)."""
 
 import json
 import os
@@ -263,16 +263,6 @@ def test_the_gil_is_released_during_a_task_run():
     during = [s for s in ticks if start <= s <= start + elapsed]
     # a held GIL keeps the counter out for the whole call (no bytecode runs to hand it over)
     assert elapsed > 0.02 and len(during) >= max(5, 0.2 * elapsed / 0.0011), (elapsed, len(during))
-
-
-def test_against_pinocchio_when_installed():
-    pin = pytest.importorskip("pinocchio", reason="NOTICE: Pinocchio's Python bindings (pip install pin) are not installed")
-    model = pin.buildModelFromUrdf(str(REPO / "models/iiwa14.urdf"))
-    data = model.createData()
-    m = eda.Model.iiwa14(armature=False)
-    np.testing.assert_allclose(pin.rnea(model, data, Q, QD, QDD), m.rnea(Q, QD, QDD), atol=1e-9)
-    np.testing.assert_allclose(pin.computeGeneralizedGravity(model, data, Q), m.gravity(Q), atol=1e-9)
-    np.testing.assert_allclose(pin.aba(model, data, Q, QD, TAU), m.aba(Q, QD, TAU), atol=1e-8)
 
 
 def test_a_controller_follows_a_trajectory_summed_in_numpy():

@@ -20,6 +20,10 @@ pub enum CheckRobot {
     Sim,
     /// A robot over FRI (`eda run --robot fri…`): every phase's loop with one period of delay.
     Fri,
+    /// A Franka arm over FCI (`eda run --robot franka:…`): every phase's loop with one period
+    /// of delay, and what FCI cannot run (not torque-actuated, not 7 joints, not 1 kHz)
+    /// refused.
+    Franka,
 }
 
 /// Arguments of `eda check`.
@@ -32,8 +36,9 @@ pub struct CheckArgs {
     /// robot stands), beside the simulated start.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     start_q: Option<Vec<f64>>,
-    /// The back end the run is for: its loop delay decides stability (`fri`: unstable with a
-    /// period of delay is refused, as `eda run --robot fri…` refuses it).
+    /// The back end the run is for: its loop delay decides stability (`fri`, `franka`:
+    /// unstable with a period of delay is refused, as `eda run --robot fri…` or
+    /// `--robot franka:…` refuses it).
     #[arg(long, value_enum, default_value_t)]
     robot: CheckRobot,
     /// Only the checks that need no simulation of the whole task (the settle and the first
@@ -52,11 +57,15 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
         let mut spec = load(f, None)?;
         crate::output::calibrate_all(std::slice::from_mut(&mut spec), a.calibration.as_deref())?;
         let mut task = eda_sim::prepare(spec.clone()).map_err(task_error)?;
-        if a.robot == CheckRobot::Fri {
-            // prepared as a run over FRI prepares it: refused where its loop diverges with a
-            // period of delay
-            PreparedTask::with_cache(spec, Backend::NETWORK, task.cache().clone())
+        if matches!(a.robot, CheckRobot::Fri | CheckRobot::Franka) {
+            // prepared as a run over FRI or FCI prepares it: refused where its loop diverges
+            // with a period of delay
+            let robot = PreparedTask::with_cache(spec, Backend::NETWORK, task.cache().clone())
                 .map_err(task_error)?;
+            if a.robot == CheckRobot::Franka {
+                eda_franka::task::refuse_unsupported(&robot)
+                    .map_err(|e| Failure::Input(anyhow!("{}: {e}", f.display())))?;
+            }
         }
         let approach = eda_sim::check_task(&mut task).map_err(task_error)?;
         let mut lines = Vec::new();
@@ -192,7 +201,7 @@ fn moving_terms(spec: &TaskSpec, i: usize, t: f64) -> Vec<String> {
 }
 
 /// The element that sets each loop's limit and what its margin means, at the task's start
-/// configuration, in eda's simulator and with one period of delay (a robot over FRI); `None`
+/// configuration, in eda's simulator and with one period of delay (a robot over FRI or FCI); `None`
 /// when the check does not apply (position actuation).
 pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
     use eda_task::stability::{applies, describe};

@@ -15,7 +15,7 @@ use crate::output::task_error;
 use crate::Failure;
 
 /// The robot of `eda run --robot`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum RobotTarget {
     /// eda's simulator.
     Sim,
@@ -23,25 +23,52 @@ pub enum RobotTarget {
     Fri(SocketAddr),
     /// eda's simulated FRI robot on loopback, in this process.
     FriSim,
+    /// A Franka arm over FCI: its controller's address (`host` or `host:port`).
+    Franka(String),
+    /// eda's simulated Franka controller on loopback, in this process.
+    FrankaSim,
 }
 
 impl RobotTarget {
-    /// Parse `sim`, `fri`, `fri:ADDR:PORT` or `fri-sim`.
+    /// Parse `sim`, `fri`, `fri:ADDR:PORT`, `fri-sim`, `franka:HOST[:PORT]` or `franka-sim`.
     pub fn parse(s: &str) -> Result<Self, String> {
+        const EXPECTED: &str =
+            "expected sim, fri, fri:ADDR:PORT, fri-sim, franka:HOST[:PORT] or franka-sim";
         match s {
             "sim" => Ok(Self::Sim),
             "fri-sim" => Ok(Self::FriSim),
+            "franka-sim" => Ok(Self::FrankaSim),
             "fri" => Ok(Self::Fri("0.0.0.0:30200".parse().expect("valid"))),
-            other => match other.strip_prefix("fri:") {
-                Some(addr) => addr
-                    .parse()
-                    .map(Self::Fri)
-                    .map_err(|e| format!("'{addr}' is not ADDR:PORT ({e})")),
-                None => Err(format!(
-                    "'{other}': expected sim, fri, fri:ADDR:PORT or fri-sim"
-                )),
-            },
+            "franka" => Err(
+                "'franka' needs the robot's address: franka:HOST or franka:HOST:PORT (FCI's port 1337 by default)"
+                    .into(),
+            ),
+            other => {
+                if let Some(addr) = other.strip_prefix("fri:") {
+                    addr.parse()
+                        .map(Self::Fri)
+                        .map_err(|e| format!("'{addr}' is not ADDR:PORT ({e})"))
+                } else if let Some(host) = other.strip_prefix("franka:") {
+                    if host.is_empty() || host.contains(char::is_whitespace) {
+                        Err(format!("'{host}' is not HOST or HOST:PORT"))
+                    } else {
+                        Ok(Self::Franka(host.to_owned()))
+                    }
+                } else {
+                    Err(format!("'{other}': {EXPECTED}"))
+                }
+            }
         }
+    }
+
+    /// Whether a real robot is on the other side (its task runs without its world's section).
+    pub fn is_real(&self) -> bool {
+        matches!(self, Self::Fri(_) | Self::Franka(_))
+    }
+
+    /// Whether it is a Franka arm over FCI (real or simulated).
+    pub fn is_fci(&self) -> bool {
+        matches!(self, Self::Franka(_) | Self::FrankaSim)
     }
 }
 
@@ -51,6 +78,8 @@ impl fmt::Display for RobotTarget {
             Self::Sim => write!(f, "sim"),
             Self::Fri(a) => write!(f, "fri:{a}"),
             Self::FriSim => write!(f, "fri-sim"),
+            Self::Franka(h) => write!(f, "franka:{h}"),
+            Self::FrankaSim => write!(f, "franka-sim"),
         }
     }
 }
@@ -89,22 +118,9 @@ pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String
 pub fn run_over_fri(
     task: PreparedTask,
     target: &RobotTarget,
-    time_scale: f64,
-    hold_s: f64,
+    options: &TaskOptions,
     client: &ClientOptions,
-    (log, log_every): (std::path::PathBuf, usize),
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
-    let name = task.spec().name.clone();
-    let options = TaskOptions {
-        stop: Some(crate::output::stop_flag()),
-        log_path: Some(log),
-        log_every,
-        hold_s,
-        notices: Some(eda_task::runner::Notices(std::sync::Arc::new(
-            move |m: &str| println!("{name}: {m}"),
-        ))),
-        ..TaskOptions::scaled(time_scale)
-    };
     let result = match target {
         RobotTarget::Fri(addr) => {
             let name = task.spec().name.clone();
@@ -121,9 +137,9 @@ pub fn run_over_fri(
             println!(
                 "{name}: waiting for the robot on {addr} (its FRI session must send here; Ctrl-C stops)"
             );
-            run_task_over_fri(task, *addr, &options, client).map(|r| (r, None))
+            run_task_over_fri(task, *addr, options, client).map(|r| (r, None))
         }
-        RobotTarget::FriSim => run_task_over_fri_sim(task, &Injection::default(), &options, client)
+        RobotTarget::FriSim => run_task_over_fri_sim(task, &Injection::default(), options, client)
             .map(|r| {
                 let fri = FriTaskRun {
                     run: r.run,
@@ -131,7 +147,9 @@ pub fn run_over_fri(
                 };
                 (fri, r.robot_side)
             }),
-        RobotTarget::Sim => unreachable!("simulated runs do not go over FRI"),
+        RobotTarget::Sim | RobotTarget::Franka(_) | RobotTarget::FrankaSim => {
+            unreachable!("only FRI targets go over FRI")
+        }
     };
     match result {
         Ok(r) => Ok(r),

@@ -28,6 +28,7 @@ macro_rules! print {
 
 mod calibrate_cmd;
 mod check_cmd;
+mod fci_cmd;
 mod fri_cmd;
 mod learn_cmd;
 mod metrics_cmd;

@@ -13,9 +13,12 @@ pub struct ReproduceArgs {
     /// Output directory.
     #[arg(long, default_value = "out/reproduce")]
     out: PathBuf,
-    /// A folder with the paper's task files to run instead of those built into eda (by
-    /// default the copies of the repository's `tasks/` made when eda was built are written to
-    /// OUT/inputs/ with the demonstration they draw, and run from there).
+    /// A folder with the paper's task files to run instead of those built into eda: the ones
+    /// of task1_submovements.toml, task2_rhythmic.toml, task3_draw_erase.toml and
+    /// task3b_draw_erase_stiff.toml that it holds, in that order (`tasks/franka` holds the
+    /// first three for an FR3). By default the copies of the repository's `tasks/` made when
+    /// eda was built are written to OUT/inputs/ with the demonstration they draw, and run from
+    /// there.
     #[arg(long)]
     tasks: Option<PathBuf>,
     /// What to write beside each log, record and metrics: `none`, `figures` or `full`.
@@ -75,7 +78,17 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
         Some(dir) => dir.clone(),
         None => write_built_in(&a.out.join("inputs"))?,
     };
-    let files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
+    let mut files: Vec<PathBuf> = PAPER_TASKS.iter().map(|f| tasks.join(f)).collect();
+    if a.tasks.is_some() {
+        files.retain(|f| f.is_file());
+        if files.is_empty() {
+            return Err(Failure::Input(anyhow::anyhow!(
+                "{}: none of the paper's task files ({}) is in this folder",
+                tasks.display(),
+                PAPER_TASKS.join(", ")
+            )));
+        }
+    }
     let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0, a.log_every)?;
     let entries: Vec<IndexEntry> = results
         .iter()

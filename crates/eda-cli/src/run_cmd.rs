@@ -31,8 +31,11 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1.0, value_parser = parse_time_scale, allow_negative_numbers = true)]
     time_scale: f64,
     /// `sim` (eda's simulator, default), `fri[:ADDR:PORT]` (a KUKA robot over FRI; the client
-    /// binds ADDR:PORT, default 0.0.0.0:30200, and answers the robot), or `fri-sim` (the same
-    /// client against eda's simulated FRI robot on loopback, in real time).
+    /// binds ADDR:PORT, default 0.0.0.0:30200, and answers the robot), `fri-sim` (the same
+    /// client against eda's simulated FRI robot on loopback, in real time),
+    /// `franka:HOST[:PORT]` (a Franka FR3 or Panda over FCI, torque control; port 1337 by
+    /// default) or `franka-sim` (the same client against eda's simulated Franka controller on
+    /// loopback, in real time).
     #[arg(long, default_value = "sim", value_parser = RobotTarget::parse)]
     robot: RobotTarget,
     /// Override the task files' `actuation`: `torque`, `position` (paper Sec. V: each torque
@@ -53,6 +56,15 @@ pub struct RunArgs {
     /// locked (needs root or CAP_SYS_NICE / CAP_IPC_LOCK; refused privileges stop the run).
     #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
     realtime_priority: Option<i32>,
+    /// Over FCI: when the robot stands in a reflex, clear it with FCI's automatic error
+    /// recovery before the motion starts (without it such a robot is refused).
+    #[arg(long)]
+    recover: bool,
+    /// Over FCI: `enforce` (libfranka's default and a real arm's: a real-time kernel and
+    /// SCHED_FIFO, or the run is refused) or `ignore` (run on any kernel). Default: enforce
+    /// for `franka:…`, ignore for `franka-sim`.
+    #[arg(long, value_enum)]
+    fci_realtime: Option<FciRealtime>,
     /// After the last phase keep commanding its final impedance (every reference held where it
     /// ended) for up to this long (s, 0 to 3600), until the robot ends the session or the run is
     /// stopped; then stop answering, as KUKA's client examples end.
@@ -66,6 +78,15 @@ pub struct RunArgs {
     /// metrics, checks and figures use every tick whatever N is.
     #[arg(long, default_value_t = 1, value_parser = crate::output::parse_log_every)]
     log_every: usize,
+}
+
+/// FCI's real-time policy, as `--fci-realtime` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FciRealtime {
+    /// A real-time kernel and SCHED_FIFO, or the run is refused.
+    Enforce,
+    /// Any kernel.
+    Ignore,
 }
 
 fn parse_hold(s: &str) -> Result<f64, String> {
@@ -211,16 +232,26 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         )
         .map(|_| ());
     }
+    refuse_other_backends_flags(a)?;
     let client = eda_fri::task::ClientOptions {
         busy_poll: a.busy_poll,
         realtime_priority: a.realtime_priority,
+    };
+    let fci = eda_franka::task::FciOptions {
+        realtime: match (a.fci_realtime, &a.robot) {
+            (Some(FciRealtime::Enforce), _) | (None, RobotTarget::Franka(_)) => {
+                franka::RealtimeConfig::Enforce
+            }
+            _ => franka::RealtimeConfig::Ignore,
+        },
+        recover: a.recover,
     };
     let mut specs: Vec<_> = a
         .tasks
         .iter()
         .map(|f| load(f, a.actuation))
         .collect::<Result<_, _>>()?;
-    // over fri-sim the simulated robot side is the calibrated arm
+    // over fri-sim and franka-sim the simulated robot side is the calibrated arm
     calibrate_all(&mut specs, a.calibration.as_deref())?;
     refuse_shared_names(&a.tasks, &specs)?;
     // every file prepared for a robot with a period of delay before any socket is bound
@@ -228,6 +259,12 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         .into_iter()
         .map(|s| PreparedTask::new(s, Backend::NETWORK).map_err(task_error))
         .collect::<Result<_, _>>()?;
+    if a.robot.is_fci() {
+        for (t, f) in tasks.iter().zip(&a.tasks) {
+            eda_franka::task::refuse_unsupported(t)
+                .map_err(|e| Failure::Input(anyhow!("{}: {e}", f.display())))?;
+        }
+    }
     let dirs: Vec<RunDir> = tasks
         .iter()
         .map(|t| run_dir(&a.out, t.spec()))
@@ -240,23 +277,30 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             println!("{line}");
         }
         let logs = (log, a.log_every);
-        let (fri, robot_side) =
-            run_over_fri(task, &a.robot, a.time_scale, a.hold_s, &client, logs)?;
-        let run = &fri.run;
+        let options = robot_options(&spec.name, a.time_scale, a.hold_s, logs);
+        let (run, line) = if a.robot.is_fci() {
+            let (r, side) = crate::fci_cmd::run_over_fci(task, &a.robot, &options, fci)?;
+            let line = crate::fci_cmd::motion_line(&r, side.as_ref());
+            (r.run, line)
+        } else {
+            let (r, side) = run_over_fri(task, &a.robot, &options, &client)?;
+            let line = session_line(&r, side.as_ref());
+            (r.run, line)
+        };
+        let run = &run;
         let wall = start.elapsed().as_secs_f64();
         // a real robot ran the task without its world's section, and its record says so
-        let written = match a.robot {
-            RobotTarget::Fri(_) => {
-                let real = spec.in_world(eda_task::NoEnvironment);
-                write_outputs(&real, run, &dir, wall, a.report, a.log_every)
-            }
-            _ => write_outputs(&spec, run, &dir, wall, a.report, a.log_every),
+        let written = if a.robot.is_real() {
+            let real = spec.in_world(eda_task::NoEnvironment);
+            write_outputs(&real, run, &dir, wall, a.report, a.log_every)
+        } else {
+            write_outputs(&spec, run, &dir, wall, a.report, a.log_every)
         }
         .map_err(Failure::Run)?;
         let dir = &written.dir;
         println!("{} over {} → {}", run.name, a.robot, dir.display());
         print!("{}", summary(run));
-        println!("{}", session_line(&fri, robot_side.as_ref()));
+        println!("{line}");
         if let (Some((f, _)), Some(line)) = (run.fault, run.fault_line()) {
             let why = format!("{}: {line} ({})", run.name, kept(run, dir));
             return Err(if f == Fault::Interrupted {
@@ -267,6 +311,57 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// A flag of one robot back end given with another's target is refused, not ignored.
+fn refuse_other_backends_flags(a: &RunArgs) -> Result<(), Failure> {
+    let fri = matches!(a.robot, RobotTarget::Fri(_) | RobotTarget::FriSim);
+    let given = |on: bool, flag: &str, for_what: &str| {
+        if on {
+            Err(Failure::Input(anyhow!(
+                "{flag} is for {for_what}, not for --robot {}",
+                a.robot
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    given(!fri && a.busy_poll, "--busy-poll", "FRI (--robot fri…)")?;
+    given(
+        !fri && a.realtime_priority.is_some(),
+        "--realtime-priority",
+        "FRI (--robot fri…; franka-rs sets FCI's own priority, see --fci-realtime)",
+    )?;
+    given(
+        !a.robot.is_fci() && a.recover,
+        "--recover",
+        "FCI (--robot franka…)",
+    )?;
+    given(
+        !a.robot.is_fci() && a.fci_realtime.is_some(),
+        "--fci-realtime",
+        "FCI (--robot franka…)",
+    )
+}
+
+/// The options of a run on a robot: its log, its stop flag and its notices on the console.
+fn robot_options(
+    name: &str,
+    time_scale: f64,
+    hold_s: f64,
+    (log, log_every): (std::path::PathBuf, usize),
+) -> TaskOptions {
+    let name = name.to_owned();
+    TaskOptions {
+        stop: Some(stop_flag()),
+        log_path: Some(log),
+        log_every,
+        hold_s,
+        notices: Some(eda_task::runner::Notices(Arc::new(move |m: &str| {
+            println!("{name}: {m}")
+        }))),
+        ..TaskOptions::scaled(time_scale)
+    }
 }
 
 /// What a stopped or faulted run kept: its log, or none when it stopped before its first row.

@@ -1,5 +1,6 @@
 //! `eda sim-robot`: serve a task's simulated robot over FRI (the robot side), as a KUKA
-//! controller does: from its FRI port, at its own period, stopping at the arm's limits.
+//! controller does: from its FRI port, at its own period, stopping at the arm's limits; or,
+//! with `--fci`, over FCI as a Franka controller does (its command port 1337, 1 kHz, reflexes).
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -16,30 +17,40 @@ use crate::Failure;
 pub struct SimRobotArgs {
     /// The task whose world to simulate (robot, tools, table; the settled start).
     task: PathBuf,
-    /// Where the FRI client listens (ADDR:PORT).
-    #[arg(long, default_value = "127.0.0.1:30201")]
-    client: SocketAddr,
-    /// The robot side's address and port, which it sends from (a KUKA controller's FRI port is
-    /// 30200; on one host give the client another port).
-    #[arg(long, default_value = "0.0.0.0:30200")]
-    bind: SocketAddr,
-    /// Send period (ms, 1 to 100); the simulated robot's time follows it.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
-    period_ms: u32,
-    /// How long to stay in COMMANDING_ACTIVE (s).
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
-    active_s: f64,
+    /// Serve FCI (a simulated Franka controller: `eda run --robot franka:HOST` and
+    /// franka-rs or libfranka clients connect to `--bind`) instead of FRI.
+    #[arg(long)]
+    fci: bool,
+    /// Over FCI: serve this many client connections, then end (default: until stopped).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    sessions: Option<u64>,
+    /// Where the FRI client listens (ADDR:PORT; default 127.0.0.1:30201). FRI only.
+    #[arg(long)]
+    client: Option<SocketAddr>,
+    /// The robot side's address and port: over FRI the one it sends from (a KUKA
+    /// controller's FRI port is 30200; on one host give the client another port; default
+    /// 0.0.0.0:30200), over FCI where its command connection listens (default 0.0.0.0:1337).
+    #[arg(long)]
+    bind: Option<SocketAddr>,
+    /// Send period (ms, 1 to 100; default 1); the simulated robot's time follows it. FRI only
+    /// (FCI runs at 1 kHz).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100))]
+    period_ms: Option<u32>,
+    /// How long to stay in COMMANDING_ACTIVE (s, default 60). FRI only.
+    #[arg(long, allow_negative_numbers = true)]
+    active_s: Option<f64>,
     /// The robot application's client command mode (wrench is refused: not simulated);
-    /// default the task's actuation's.
+    /// default the task's actuation's. FRI only.
     #[arg(long, value_enum)]
     mode: Option<Mode>,
     /// Start at this joint configuration (rad, comma-separated) instead of the task's
     /// settled start.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     start_q: Option<Vec<f64>>,
-    /// Write the session's log (one row per cycle) into this folder.
-    #[arg(long, default_value = "out/sim-robot")]
-    out: PathBuf,
+    /// Write the session's log (one row per cycle) into this folder (default out/sim-robot).
+    /// FRI only.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// FRI's client command modes, as `--mode` names them.
@@ -55,12 +66,27 @@ enum Mode {
 
 /// `eda sim-robot`: exit 1 when a limit stopped the robot or no client ever answered.
 pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
-    if !(a.active_s.is_finite() && a.active_s > 0.0) {
+    if a.fci {
+        return sim_fci(a);
+    }
+    if a.sessions.is_some() {
         return Err(Failure::Input(anyhow!(
-            "--active-s {} must be positive",
-            a.active_s
+            "--sessions is for --fci (an FRI robot serves one session)"
         )));
     }
+    let active_s = a.active_s.unwrap_or(60.0);
+    if !(active_s.is_finite() && active_s > 0.0) {
+        return Err(Failure::Input(anyhow!(
+            "--active-s {active_s} must be positive"
+        )));
+    }
+    let out = a.out.clone().unwrap_or_else(|| "out/sim-robot".into());
+    let bind = a
+        .bind
+        .unwrap_or_else(|| "0.0.0.0:30200".parse().expect("valid"));
+    let client = a
+        .client
+        .unwrap_or_else(|| "127.0.0.1:30201".parse().expect("valid"));
     let mode = match a.mode {
         None => None,
         Some(Mode::Torque) => Some(ClientCommandMode::Torque),
@@ -73,21 +99,21 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
     };
     let mut task = eda_sim::prepare(load(&a.task, None)?).map_err(task_error)?;
     // the session log goes where no input is (checked before the session, not after)
-    let path = a.out.join("session.csv");
+    let path = out.join("session.csv");
     crate::output::not_an_input(&task.spec().inputs(), "the session log", &path)?;
     let options = ServeOptions {
-        client: a.client,
-        bind: a.bind,
-        period_ms: a.period_ms,
-        active_s: a.active_s,
+        client,
+        bind,
+        period_ms: a.period_ms.unwrap_or(1),
+        active_s,
         mode,
         start_q: a.start_q.clone(),
         stop: eda_fri_sim::Stop(Some(crate::output::stop_flag())),
     };
     let report = serve_task(&mut task, &options)
         .map_err(task_error)?
-        .map_err(|e| Failure::Run(anyhow!("simulated FRI robot on {}: {e}", a.bind)))?;
-    crate::output::out_dir(&a.out)?;
+        .map_err(|e| Failure::Run(anyhow!("simulated FRI robot on {bind}: {e}")))?;
+    crate::output::out_dir(&out)?;
     let file = eda::output::create_fresh(&path)
         .with_context(|| format!("cannot write {}", path.display()))?;
     report
@@ -112,7 +138,64 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         return Err(Failure::Run(anyhow!("the robot stopped: {limit}")));
     }
     if !report.answered {
-        return Err(Failure::Run(anyhow!("no client answered at {}", a.client)));
+        return Err(Failure::Run(anyhow!("no client answered at {client}")));
+    }
+    Ok(())
+}
+
+/// `eda sim-robot --fci`: exit 1 when a reflex stopped a motion.
+fn sim_fci(a: &SimRobotArgs) -> Result<(), Failure> {
+    for (given, flag) in [
+        (a.client.is_some(), "--client"),
+        (a.period_ms.is_some(), "--period-ms"),
+        (a.active_s.is_some(), "--active-s"),
+        (a.mode.is_some(), "--mode"),
+        (a.out.is_some(), "--out"),
+    ] {
+        if given {
+            return Err(Failure::Input(anyhow!(
+                "{flag} is for FRI: a simulated Franka controller runs 1 kHz torque control \
+                 until its clients are done (--sessions) or it is stopped"
+            )));
+        }
+    }
+    let bind = a
+        .bind
+        .unwrap_or_else(|| "0.0.0.0:1337".parse().expect("valid"));
+    let mut task = eda_sim::prepare(load(&a.task, None)?).map_err(task_error)?;
+    let options = eda_franka_sim::task::ServeOptions {
+        bind,
+        sessions: a.sessions.map(|k| k as usize),
+        start_q: a.start_q.clone(),
+        stop: eda_franka_sim::Stop(Some(crate::output::stop_flag())),
+    };
+    println!(
+        "simulated Franka controller for '{}' on {bind} (FCI; Ctrl-C stops)",
+        task.spec().name
+    );
+    let report = eda_franka_sim::task::serve_task(&mut task, &options)
+        .map_err(task_error)?
+        .map_err(|e| Failure::Run(anyhow!("simulated Franka controller on {bind}: {e}")))?;
+    println!(
+        "served {} connection(s), {} motion(s), {} motion cycles, {} commands lost; last: {}",
+        report.sessions, report.motions, report.motion_cycles, report.lost_commands, report.ended
+    );
+    for r in &report.refused {
+        println!("refused: {r}");
+    }
+    let q: Vec<String> = report.final_q.iter().map(|q| format!("{q:.4}")).collect();
+    println!("final joint positions (rad): [{}]", q.join(", "));
+    if crate::signals::received() {
+        return Err(Failure::Interrupted(anyhow!(
+            "stopped by {}",
+            crate::signals::name()
+        )));
+    }
+    if !report.reflexes.is_empty() {
+        return Err(Failure::Run(anyhow!(
+            "the robot stopped: {}",
+            report.reflexes.join("; ")
+        )));
     }
     Ok(())
 }

@@ -467,6 +467,11 @@ impl<'a> Controller<'a> {
         };
         self.report.motion_cycles += 1;
         self.motion_cycle += 1;
+        // the motion's first state comes while the client still waits for the motion to
+        // start (libfranka answers none): commands are expected from the second on
+        if self.motion_cycle == 1 && command.is_none() {
+            return self.step_held();
+        }
         self.window.push_back(command.is_some());
         if self.window.len() > 100 {
             self.window.pop_front();
@@ -504,6 +509,11 @@ impl<'a> Controller<'a> {
                 }
             }
         }
+        self.step_held();
+    }
+
+    /// Step the arm a millisecond with the torque in force, then check it.
+    fn step_held(&mut self) {
         if self.sim.command(&self.tau).is_err() {
             self.reflex(
                 "instability_detected",

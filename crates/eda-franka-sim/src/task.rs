@@ -14,7 +14,6 @@ use eda_sim::task::{simulator, start_configuration};
 use eda_sim::{phase_tools, PreparedTask, SimWorld};
 use eda_task::runner::TaskOptions;
 use eda_task::{Environment, TaskError, TaskRun, TaskSpec};
-use franka::RealtimeConfig;
 
 use crate::config::{Injection, SimFciConfig, SimFciReport, Stop};
 use crate::controller::serve_linked;
@@ -54,12 +53,14 @@ pub fn served_urdf<E: Environment>(spec: &TaskSpec<E>) -> Result<String, String>
 
 /// Run every phase of `task` over FCI against the simulated Franka controller on loopback,
 /// in real time, with `inject`'s faults on the robot side: the same client and runner as on a
-/// real arm. The arm starts at the task's settled start, or at `start_q`.
+/// real arm. The arm starts at the task's settled start, or at `start_q`. `fci` is the
+/// client's (a desktop kernel needs [`franka::RealtimeConfig::Ignore`]).
 pub fn run_task_over_fci_sim(
     task: PreparedTask,
     start_q: Option<&[f64]>,
     inject: &Injection,
     options: &TaskOptions,
+    fci: FciOptions,
 ) -> Result<FciSimTaskRun, FciTaskError> {
     // the client's task, checked for a network robot before anything is bound or simulated
     let mut task = task.for_robot()?;
@@ -102,10 +103,6 @@ pub fn run_task_over_fci_sim(
     let server = std::thread::spawn(move || serve_linked(listener, sim, &config, Some(link)));
     let mut world = PhaseIndex(phase.clone());
     let mut linked = Linked::new(phase, server, tools);
-    let fci = FciOptions {
-        realtime: RealtimeConfig::Ignore,
-        recover: false,
-    };
     // the client ends its motion and closes its connection after the phases: only then does
     // the controller's session end, and its ink is drawn
     let result = FrankaTask::connect(task, &address, fci)

@@ -4,6 +4,7 @@
 #![allow(missing_docs)]
 
 use eda::robot::Fault;
+use eda_franka::task::FciOptions;
 use eda_franka_sim::task::{run_task_over_fci_sim, FciSimTaskRun};
 use eda_franka_sim::{Injection, LOST_COMMANDS_IN_A_ROW};
 use eda_sim::TaskSpec;
@@ -36,6 +37,10 @@ fn over_fci_with(
         start_q,
         &inject,
         options,
+        FciOptions {
+            realtime: franka::RealtimeConfig::Ignore,
+            recover: false,
+        },
     )
     .unwrap()
 }

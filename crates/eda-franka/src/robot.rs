@@ -20,8 +20,8 @@ pub struct MotionReport {
     /// Robot states the client never saw: the gaps in the robot's millisecond clock between
     /// two reads (a late read skips the states that came meanwhile).
     pub lost_states: u64,
-    /// The lowest `control_command_success_rate` the robot reported (the share of the last 100
-    /// commands that reached it in time), 1 when no state was read.
+    /// The lowest `control_command_success_rate` the robot reported after the first command
+    /// (the share of the last 100 commands that reached it in time), 1 when none was read.
     pub min_success_rate: f64,
     /// Commands whose torque the rate limiter changed (FCI's 1000 N·m/s per joint).
     pub rate_limited: u64,
@@ -245,10 +245,13 @@ impl Robot for FrankaRobot<'_> {
             self.started = true;
         }
         self.report.states += 1;
-        self.report.min_success_rate = self
-            .report
-            .min_success_rate
-            .min(s.control_command_success_rate);
+        if self.report.commands > 0 {
+            // the share of the last 100 commands: none before the first
+            self.report.min_success_rate = self
+                .report
+                .min_success_rate
+                .min(s.control_command_success_rate);
+        }
         self.q = s.q;
         self.qd = s.dq;
         self.tau_d = s.tau_J_d;
@@ -270,14 +273,19 @@ impl Robot for FrankaRobot<'_> {
         }
         let mut wanted = [0.0; JOINTS];
         wanted.copy_from_slice(&tau[..JOINTS]);
-        let limited =
+        let step = franka::MAX_TORQUE_RATE[0] * franka::DELTA_T;
+        let too_fast = (0..JOINTS).any(|i| (wanted[i] - self.last_tau[i]).abs() > step);
+        // the limiter only where it limits: elsewhere its (x − last)/Δt·Δt + last would
+        // round the controller's torque
+        let limited = if too_fast {
+            self.report.rate_limited += 1;
             match franka::limit_rate_torques(&franka::MAX_TORQUE_RATE, &wanted, &self.last_tau) {
                 Ok(t) => t,
                 Err(e) => return Err(self.fail(e)),
-            };
-        if limited != wanted {
-            self.report.rate_limited += 1;
-        }
+            }
+        } else {
+            wanted
+        };
         let Some(control) = self.control.as_mut() else {
             return Err(Fault::Stopped);
         };

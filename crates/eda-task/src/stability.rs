@@ -103,7 +103,7 @@ pub fn margin_words(key: &str, margin: f64, period_s: f64, delay_periods: usize)
         period_s * 1e3,
         match delay_periods {
             0 => " without delay (eda's simulator)".to_owned(),
-            1 => " with one period of delay (a robot over FRI)".to_owned(),
+            1 => " with one period of delay (a robot over FRI or FCI)".to_owned(),
             d => format!(" with {d} periods of delay"),
         }
     );
