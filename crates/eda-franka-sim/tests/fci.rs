@@ -96,6 +96,43 @@ fn task1_over_fci_matches_the_direct_simulation() {
     }
 }
 
+/// Task 3 on the FR3 over FCI: the table, the pen's contact and the ink are the simulated
+/// controller's; the client's phases tell it which tool is mounted, and the ink it drew comes
+/// back with the run. The drawing and the erasing match the direct simulation.
+#[test]
+fn task3_over_fci_draws_and_erases_on_the_controller_s_table() {
+    let s = spec("task3_draw_erase.toml");
+    let d = direct(&s);
+    let o = over_fci(&s, None, Injection::default());
+    let robot = o.robot_side.as_ref().expect("the controller's report");
+    assert!(o.run.fault.is_none(), "{:?}: {robot:?}", o.run.fault);
+    assert_eq!((robot.motions, robot.reflexes.len()), (1, 0), "{robot:?}");
+    for (phase, k) in [
+        ("draw", "ink_to_demo_mean_mm"),
+        ("erase", "ink_erased_fraction"),
+    ] {
+        let metric = |r: &TaskRun| r.phases.iter().find(|p| p.name == phase).unwrap().metrics[k];
+        let (x, y) = (metric(&o.run), metric(&d));
+        eprintln!("{phase} {k}: FCI {x:.5}, direct {y:.5}");
+        // measured: 2.2932 against 2.2930 mm, 1.0 against 1.0
+        assert!(
+            (x - y).abs() <= 0.01 * y,
+            "{phase} {k}: FCI {x} vs direct {y}"
+        );
+    }
+    // the contact checks cannot be evaluated over FCI (the client's log has no contact);
+    // the ink checks pass
+    for c in &s.checks {
+        let r = eda_task::CheckRecord::evaluate(c, &o.run.phases, o.run.completed_phases());
+        match c.metric.as_str() {
+            "contact_fraction" | "contact_force_mean_n" => {
+                assert!(!r.evaluated && !r.passed, "{r:?}")
+            }
+            _ => assert!(r.passed, "{r:?}"),
+        }
+    }
+}
+
 #[test]
 fn lost_commands_stop_the_motion_with_fcis_communication_reflex() {
     let s = spec("task1_submovements.toml");

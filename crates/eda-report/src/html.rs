@@ -41,10 +41,18 @@ fn number(v: f64) -> String {
 }
 
 /// The checks of a run as table rows: claim, phase, measured, criterion, verdict.
-fn check_rows(checks: &[CheckRecord], h: &mut String) {
+///
+/// `completed`: the run ran every phase, so that a check without a value is one whose metric
+/// the run could not measure, not one of a phase cut short.
+fn check_rows(checks: &[CheckRecord], completed: bool, h: &mut String) {
     h.push_str("<table><tr><th>claim</th><th>phase</th><th>measured</th><th>criterion</th><th>verdict</th></tr>\n");
     for c in checks {
         let (label, unit) = label_and_unit(&c.metric);
+        let unknown = if c.value.is_none() && completed {
+            "not evaluated: this run did not measure it (a robot over FRI or FCI reports no table contact)"
+        } else {
+            "not evaluated: its phase did not run to its end"
+        };
         let measured = c
             .value
             .map_or("not measured".into(), |v| format!("{} {unit}", number(v)));
@@ -60,7 +68,7 @@ fn check_rows(checks: &[CheckRecord], h: &mut String) {
                 (true, false) => "fail",
             },
             match (c.evaluated, c.passed) {
-                (false, _) => "not evaluated: its phase did not run to its end",
+                (false, _) => unknown,
                 (true, true) => "✓ pass",
                 (true, false) => "✗ fail",
             },
@@ -91,7 +99,16 @@ fn checks_line(record: &RunRecord) -> String {
     let checks = &record.outcome.checks;
     let passed = checks.iter().filter(|c| c.passed).count();
     match record.outcome.status {
-        eda_task::Status::Completed => format!("{passed} of {} checks pass.", checks.len()),
+        eda_task::Status::Completed => {
+            let unknown = checks.iter().filter(|c| !c.evaluated).count();
+            match unknown {
+                0 => format!("{passed} of {} checks pass.", checks.len()),
+                _ => format!(
+                    "{passed} of {} checks pass, and {unknown} could not be evaluated (this run did not measure their figure).",
+                    checks.len()
+                ),
+            }
+        }
         status => {
             let how = serde_json::to_value(status)
                 .ok()
@@ -121,7 +138,11 @@ fn summary(record: &RunRecord, log: &Log, h: &mut String) {
     );
     if !record.outcome.checks.is_empty() {
         let _ = writeln!(h, "<p><b>{}</b></p>", checks_line(record));
-        check_rows(&record.outcome.checks, h);
+        check_rows(
+            &record.outcome.checks,
+            record.outcome.status == eda_task::Status::Completed,
+            h,
+        );
     }
     h.push_str("</div>\n");
 }
@@ -438,7 +459,11 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
         if r.outcome.checks.is_empty() {
             h.push_str("no checks");
         } else {
-            check_rows(&r.outcome.checks, &mut h);
+            check_rows(
+                &r.outcome.checks,
+                r.outcome.status == eda_task::Status::Completed,
+                &mut h,
+            );
         }
         h.push_str("</td></tr>\n");
     }

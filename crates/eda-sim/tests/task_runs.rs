@@ -10,13 +10,15 @@ const HOME: [f64; 7] = [0.0, 0.7, 0.0, -1.5, 0.0, 0.94, 0.0];
 
 #[test]
 fn every_task_file_runs() {
+    // the iiwa's and the FR3's (tasks/franka)
     let mut files: Vec<_> = std::fs::read_dir(task_path(""))
         .unwrap()
+        .chain(std::fs::read_dir(task_path("franka")).unwrap())
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert!(files.len() >= 4);
+    assert!(files.len() >= 10);
     for f in files {
         let spec = eda_sim::TaskSpec::from_file(&f).unwrap();
         let r = eda_sim::prepare(spec.clone())

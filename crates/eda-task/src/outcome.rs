@@ -209,9 +209,11 @@ pub struct CheckRecord {
     pub max: Option<f64>,
     /// What the run measured (none: the phase did not run, or has no such metric).
     pub value: Option<f64>,
-    /// Whether its phase ran to its end, so that the value is the phase's: a check of a phase
-    /// that a fault or a stop cut short, or that never began, is not evaluated (and does not
-    /// pass, whatever its partial value).
+    /// Whether its phase ran to its end and measured the metric, so that the value is the
+    /// phase's: a check of a phase that a fault or a stop cut short, or that never began, is
+    /// not evaluated (and does not pass, whatever its partial value), nor is one whose metric
+    /// this run could not measure (contact over a network robot, whose log has no contact
+    /// signal).
     #[serde(default = "evaluated")]
     pub evaluated: bool,
     /// Whether the check was evaluated and its value is within the bounds.
@@ -227,7 +229,7 @@ impl CheckRecord {
     pub fn evaluate(check: &CheckSpec, phases: &[PhaseResult], completed: usize) -> Self {
         let at = phases.iter().position(|p| p.name == check.phase);
         let value = at.and_then(|i| phases[i].metrics.get(&check.metric).copied());
-        let evaluated = at.is_some_and(|i| i < completed);
+        let evaluated = at.is_some_and(|i| i < completed) && value.is_some();
         let passed = evaluated
             && value.is_some_and(|v| {
                 check.min.is_none_or(|lo| v >= lo) && check.max.is_none_or(|hi| v <= hi)

@@ -214,10 +214,53 @@ fn reports_stay_small_and_reproduce_indexes_the_claims() {
     );
 }
 
+/// `eda reproduce --tasks tasks/franka`: the paper's three tasks on an FR3, each with its own
+/// claims, all of which hold; a folder with none of the paper's files is refused by name.
+#[test]
+fn reproduce_runs_the_fr3_s_paper_tasks_from_their_folder() {
+    let out = out_dir("reproduce-fr3");
+    let tasks = tasks_dir().join("franka");
+    let (code, stdout, err) = eda(&[
+        "reproduce",
+        "--tasks",
+        tasks.to_str().unwrap(),
+        "--report",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // task 1's two, task 2's two, task 3's four
+    assert!(stdout.contains("checks: 8 of 8 pass"), "{stdout}");
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for task in [
+        "fr3-task1-submovements",
+        "fr3-task2-rhythmic",
+        "fr3-task3-draw-erase",
+    ] {
+        assert!(index.contains(task), "{task}");
+    }
+    let empty = out_dir("reproduce-empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let (code, _, err) = eda(&[
+        "reproduce",
+        "--tasks",
+        empty.to_str().unwrap(),
+        "--out",
+        out_dir("reproduce-none").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("none of the paper's task files (task1_submovements.toml"),
+        "{err}"
+    );
+}
+
 #[test]
 fn check_accepts_every_task_file() {
     let mut files: Vec<_> = std::fs::read_dir(tasks_dir())
         .unwrap()
+        .chain(std::fs::read_dir(tasks_dir().join("franka")).unwrap())
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
