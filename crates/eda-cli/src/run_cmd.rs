@@ -219,6 +219,7 @@ pub fn run_files_with(
 
 /// `eda run`.
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
+    refuse_other_backends_flags(a)?;
     if a.robot == RobotTarget::Sim {
         return run_files_with(
             &a.tasks,
@@ -232,7 +233,6 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         )
         .map(|_| ());
     }
-    refuse_other_backends_flags(a)?;
     let client = eda_fri::task::ClientOptions {
         busy_poll: a.busy_poll,
         realtime_priority: a.realtime_priority,

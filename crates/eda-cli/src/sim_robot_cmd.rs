@@ -51,6 +51,16 @@ pub struct SimRobotArgs {
     /// FRI only.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// TORQUE mode: the stiffness of the robot application's joint impedance under the
+    /// overlay (N·m/rad, 0 to 5000; one value, or one per joint), added to the client's
+    /// torque about the joint position it sends, as KUKA's controller adds it. Default 0, as
+    /// in robot/kuka's application. FRI only.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    joint_stiffness: Option<Vec<f64>>,
+    /// TORQUE mode: that joint impedance's damping ratio (KUKA's: 0.1 to 1; one value, or
+    /// one per joint; default 0.7, no effect at stiffness 0). FRI only.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    joint_damping: Option<Vec<f64>>,
 }
 
 /// FRI's client command modes, as `--mode` names them.
@@ -98,6 +108,29 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         }
     };
     let mut task = eda_sim::prepare(load(&a.task, None)?).map_err(task_error)?;
+    let defaults = eda_fri_sim::JointImpedance::default();
+    let joint_impedance = eda_fri_sim::JointImpedance {
+        stiffness_nm_per_rad: a
+            .joint_stiffness
+            .clone()
+            .unwrap_or(defaults.stiffness_nm_per_rad),
+        damping_ratio: a.joint_damping.clone().unwrap_or(defaults.damping_ratio),
+    };
+    if a.joint_stiffness.is_some() || a.joint_damping.is_some() {
+        let torque = mode.unwrap_or(eda_fri::task::command_mode(task.spec().actuation))
+            == ClientCommandMode::Torque;
+        if !torque {
+            return Err(Failure::Input(anyhow!(
+                "--joint-stiffness and --joint-damping set the joint impedance under a TORQUE \
+                 overlay; this session runs POSITION mode"
+            )));
+        }
+        // the values' bounds, before anything is served
+        let n = task.model().dof();
+        joint_impedance
+            .gains(&vec![1.0; n])
+            .map_err(|e| Failure::Input(anyhow!("--joint-stiffness / --joint-damping: {e}")))?;
+    }
     // the session log goes where no input is (checked before the session, not after)
     let path = out.join("session.csv");
     crate::output::not_an_input(&task.spec().inputs(), "the session log", &path)?;
@@ -109,6 +142,7 @@ pub fn sim_robot(a: &SimRobotArgs) -> Result<(), Failure> {
         mode,
         start_q: a.start_q.clone(),
         stop: eda_fri_sim::Stop(Some(crate::output::stop_flag())),
+        joint_impedance,
     };
     let report = serve_task(&mut task, &options)
         .map_err(task_error)?
@@ -151,6 +185,8 @@ fn sim_fci(a: &SimRobotArgs) -> Result<(), Failure> {
         (a.active_s.is_some(), "--active-s"),
         (a.mode.is_some(), "--mode"),
         (a.out.is_some(), "--out"),
+        (a.joint_stiffness.is_some(), "--joint-stiffness"),
+        (a.joint_damping.is_some(), "--joint-damping"),
     ] {
         if given {
             return Err(Failure::Input(anyhow!(

@@ -6,6 +6,8 @@ use std::process::Command;
 mod calibrate;
 #[path = "cli/corpus.rs"]
 mod corpus;
+#[path = "cli/fci.rs"]
+mod fci;
 #[path = "cli/fri.rs"]
 mod fri;
 #[path = "cli/model.rs"]

@@ -51,11 +51,73 @@ pub struct SimFriConfig {
     /// The lowest connection quality at which commanding goes on (KUKA's application sets
     /// it; default GOOD): below it the session drops out of COMMANDING_ACTIVE.
     pub min_commanding_quality: ConnectionQuality,
+    /// TORQUE mode: the joint impedance controller the robot application runs under the
+    /// overlay (KUKA's `JointImpedanceControlMode`; robot/kuka's application: stiffness 0).
+    pub joint_impedance: JointImpedance,
     /// Injected faults.
     pub inject: Injection,
     /// When set, the session ends at the next cycle as at its end (one IDLE message), and
     /// the report says so: SIGINT or SIGTERM to `eda sim-robot`.
     pub stop: Stop,
+}
+
+/// The robot application's joint impedance under a TORQUE overlay, as KUKA's controller adds
+/// it to the client's torque: τ = τ_client + K (q_client − q) − D q̇, with q_client the joint
+/// position the client sends with its torque, and D = 2 ζ √(K m) per joint, where m is the
+/// joint's inertia (the mass matrix's diagonal, armature included) where the session starts:
+/// KUKA's damping is a damping ratio (Lehr's, 0.1 to 1), not a damping.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointImpedance {
+    /// Stiffness per joint (N·m/rad, at least 0), or one for every joint; default 0.
+    pub stiffness_nm_per_rad: Vec<f64>,
+    /// Damping ratio per joint (0.1 to 1), or one for every joint; default 0.7 (KUKA's), which
+    /// has no effect at stiffness 0.
+    pub damping_ratio: Vec<f64>,
+}
+
+impl Default for JointImpedance {
+    fn default() -> Self {
+        Self {
+            stiffness_nm_per_rad: vec![0.0],
+            damping_ratio: vec![0.7],
+        }
+    }
+}
+
+impl JointImpedance {
+    /// Stiffness and damping (N·m·s/rad) per joint for an arm of `n` joints whose inertia
+    /// about each joint is `inertia`, or why the values are refused.
+    pub fn gains(&self, inertia: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
+        let n = inertia.len();
+        let per_joint = |v: &[f64], what: &str| -> Result<Vec<f64>, String> {
+            match v.len() {
+                1 => Ok(vec![v[0]; n]),
+                k if k == n => Ok(v.to_vec()),
+                k => Err(format!(
+                    "{k} joint {what} values for an arm of {n} joints (give 1 or {n})"
+                )),
+            }
+        };
+        let k = per_joint(&self.stiffness_nm_per_rad, "stiffness")?;
+        let zeta = per_joint(&self.damping_ratio, "damping ratio")?;
+        if let Some(s) = k
+            .iter()
+            .find(|s| !(s.is_finite() && **s >= 0.0 && **s <= 5000.0))
+        {
+            return Err(format!(
+                "joint stiffness {s} N·m/rad: KUKA's joint impedance takes 0 to 5000"
+            ));
+        }
+        if let Some(z) = zeta.iter().find(|z| !(**z >= 0.1 && **z <= 1.0)) {
+            return Err(format!(
+                "joint damping ratio {z}: KUKA's joint impedance takes 0.1 to 1"
+            ));
+        }
+        let d = (0..n)
+            .map(|i| 2.0 * zeta[i] * (k[i] * inertia[i]).sqrt())
+            .collect();
+        Ok((k, d))
+    }
 }
 
 impl SimFriConfig {
@@ -73,6 +135,7 @@ impl SimFriConfig {
             active_s,
             client_command_mode: ClientCommandMode::Torque,
             min_commanding_quality: ConnectionQuality::Good,
+            joint_impedance: JointImpedance::default(),
             inject: Injection::default(),
             stop: Stop::default(),
         }

@@ -7,6 +7,10 @@
 //! real protocol on loopback. [`task::run_task_over_fri_sim`] runs a task file through eda's
 //! own client against it in one process, the simulated world following the client's phases.
 //!
+//! In TORQUE mode the robot application's joint impedance under the overlay
+//! ([`JointImpedance`], KUKA's `JointImpedanceControlMode`: stiffness 0 by default, as in
+//! `robot/kuka`'s application) is added to the client's torque as KUKA's controller adds it.
+//!
 //! [`messages`] holds the FRI 1.x messages as hand-written prost structs: the robot side's
 //! encoder here, and the reference that `eda-fri`'s allocation-free codec is held to by the
 //! differential tests and fuzz targets.
@@ -17,5 +21,5 @@ pub mod robot;
 mod session;
 pub mod task;
 
-pub use config::Stop;
+pub use config::{JointImpedance, Stop};
 pub use robot::{serve, serve_linked, Injection, PhaseLink, SimFriConfig, SimFriReport};

@@ -67,7 +67,23 @@ pub fn serve_linked(
     sim.set_period(f64::from(config.send_period_ms.max(1)) * 1e-3)
         .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
     let socket = UdpSocket::bind(config.bind)?;
-    let mut s = crate::session::Session::new(sim, config, link);
+    // the application's joint impedance under a TORQUE overlay, its damping from the arm's
+    // inertia where the session starts
+    let impedance = if config.client_command_mode == ClientCommandMode::Torque {
+        let mut data = eda::Data::new(sim.model());
+        eda::dynamics::mass_matrix(sim.model(), &mut data, sim.q());
+        let inertia: Vec<f64> = (0..sim.model().dof())
+            .map(|i| data.mass_matrix[(i, i)])
+            .collect();
+        let (k, d) = config
+            .joint_impedance
+            .gains(&inertia)
+            .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+        k.iter().any(|k| *k > 0.0).then_some((k, d))
+    } else {
+        None
+    };
+    let mut s = crate::session::Session::new(sim, config, link, impedance);
     let period = Duration::from_micros(config.send_period_ms.max(1) as u64 * 1000);
     let start = Instant::now();
     loop {

@@ -47,12 +47,26 @@ pub(crate) struct Session<'a> {
     pub(crate) tau_drive: Vec<f64>,
     /// Wall-clock time at the session's start (s, ns since the Unix epoch).
     pub(crate) epoch: Duration,
+    /// TORQUE mode: the application's joint impedance (stiffness N·m/rad, damping
+    /// N·m·s/rad), none when its stiffness is 0 everywhere; and the torque the drives are
+    /// then commanded (the client's plus the impedance's).
+    pub(crate) impedance: Option<(Vec<f64>, Vec<f64>)>,
+    pub(crate) tau_applied: Vec<f64>,
 }
 
 impl<'a> Session<'a> {
-    pub(crate) fn new(sim: SimRobot, config: &'a SimFriConfig, link: Option<PhaseLink>) -> Self {
+    /// A session of `sim` with `impedance`, the application's joint impedance (checked by
+    /// [`crate::config::JointImpedance::gains`]).
+    pub(crate) fn new(
+        sim: SimRobot,
+        config: &'a SimFriConfig,
+        link: Option<PhaseLink>,
+        impedance: Option<(Vec<f64>, Vec<f64>)>,
+    ) -> Self {
         let n = sim.dof();
         Self {
+            impedance,
+            tau_applied: vec![0.0; n],
             phase: link.as_ref().map_or(0, |l| l.phase.load(Ordering::Acquire)),
             link,
             n,
@@ -343,7 +357,19 @@ impl<'a> Session<'a> {
             return true;
         }
         let stepped = match (self.position_mode, &self.q_cmd) {
-            (false, _) => self.sim.command(&self.tau),
+            (false, _) => match (&self.impedance, &self.q_sent) {
+                // KUKA's controller adds the application's joint impedance about the joint
+                // position the client sent with its torque
+                (Some((k, d)), Some(q_client)) => {
+                    let (q, qd) = (self.sim.q(), self.sim.qd());
+                    for i in 0..self.n {
+                        self.tau_applied[i] =
+                            self.tau[i] + k[i] * (q_client[i] - q[i]) - d[i] * qd[i];
+                    }
+                    self.sim.command(&self.tau_applied)
+                }
+                _ => self.sim.command(&self.tau),
+            },
             (true, Some(q)) => self.sim.command_position(q),
             (true, None) => {
                 let q = self.sim.q().to_vec();

@@ -142,6 +142,8 @@ pub struct ServeOptions {
     pub start_q: Option<Vec<f64>>,
     /// When set, the session ends at the next cycle ([`crate::config::Stop`]).
     pub stop: crate::config::Stop,
+    /// TORQUE mode: the robot application's joint impedance under the overlay.
+    pub joint_impedance: crate::config::JointImpedance,
 }
 
 /// Serve a task's simulated world (at its settled start, or `options.start_q`, the first
@@ -164,6 +166,7 @@ pub fn serve_task(
         bind: options.bind,
         client_command_mode: options.mode.unwrap_or(command_mode(spec.actuation)),
         stop: options.stop.clone(),
+        joint_impedance: options.joint_impedance.clone(),
         ..SimFriConfig::loopback(options.client, options.period_ms, options.active_s)
     };
     Ok(serve(sim, &config))

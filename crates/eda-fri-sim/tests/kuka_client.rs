@@ -12,7 +12,7 @@ use eda::{Data, Model};
 use eda_fri::{
     decode_monitoring, encode_command, ClientCommandMode, Command, SessionState, MAX_DATAGRAM,
 };
-use eda_fri_sim::{serve, SimFriConfig, SimFriReport};
+use eda_fri_sim::{serve, JointImpedance, SimFriConfig, SimFriReport};
 use eda_sim::{SimConfig, SimRobot};
 
 const HOME: [f64; 7] = [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0];
@@ -45,16 +45,36 @@ fn session(
     active_s: f64,
     overlay: &Overlay,
 ) -> (Seen, SimFriReport) {
+    session_with(
+        sim,
+        period_ms,
+        mode,
+        active_s,
+        overlay,
+        JointImpedance::default(),
+    )
+}
+
+/// [`session`] with the robot application's joint impedance under a TORQUE overlay.
+fn session_with(
+    sim: impl Fn() -> SimRobot,
+    period_ms: u32,
+    mode: ClientCommandMode,
+    active_s: f64,
+    overlay: &Overlay,
+    impedance: JointImpedance,
+) -> (Seen, SimFriReport) {
     // a session the shared machine dropped (a stalled thread: replies late) is not the robot's
     // behaviour under test: run it again, at most twice
     for _ in 0..2 {
-        let (seen, report) = one_session(sim(), period_ms, mode, active_s, overlay);
+        let (seen, report) =
+            one_session(sim(), period_ms, mode, active_s, overlay, impedance.clone());
         if !report.ended.contains("connection quality dropped") {
             return (seen, report);
         }
         eprintln!("retrying a session the machine dropped: {}", report.ended);
     }
-    one_session(sim(), period_ms, mode, active_s, overlay)
+    one_session(sim(), period_ms, mode, active_s, overlay, impedance)
 }
 
 fn one_session(
@@ -63,6 +83,7 @@ fn one_session(
     mode: ClientCommandMode,
     active_s: f64,
     overlay: &Overlay,
+    joint_impedance: JointImpedance,
 ) -> (Seen, SimFriReport) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let client = UdpSocket::bind("127.0.0.1:0").unwrap();
@@ -74,6 +95,7 @@ fn one_session(
     let config = SimFriConfig {
         bind: controller,
         client_command_mode: mode,
+        joint_impedance,
         ..SimFriConfig::loopback(client.local_addr().unwrap(), period_ms, active_s)
     };
     let server = std::thread::spawn(move || serve(sim, &config).unwrap());
@@ -223,6 +245,64 @@ fn monitoring_carries_the_measured_torque_the_command_and_a_joint_sine_in_positi
         seen.measured_torque[5][1].abs() > 10.0,
         "gravity at joint 2"
     );
+}
+
+/// KUKA's SDK torque-overlay example at its defaults (15 N·m at 0.25 Hz on joint 4, the
+/// interpolator's position sent with the torque): under the application's joint impedance at
+/// stiffness 0 nothing holds the arm, and joint 4 runs past its velocity limit within
+/// seconds; under a joint impedance of 500 N·m/rad (damping ratio 0.7), as KUKA's controller
+/// adds it, the arm deflects by about 15/500 = 0.03 rad and the session runs to its end.
+#[test]
+fn the_applications_joint_impedance_holds_kukas_torque_sine_example() {
+    let sine = |t: f64, ipo: &[f64]| {
+        let mut tau = vec![0.0; 7];
+        tau[3] = 15.0 * (2.0 * std::f64::consts::PI * 0.25 * t).sin();
+        (ipo.to_vec(), Some(tau), None)
+    };
+    let (_, free) = session(arm, 1, ClientCommandMode::Torque, 6.0, &sine);
+    let limit = free.limit.clone().expect("nothing held the arm");
+    assert!(
+        limit.contains("joint 4") && limit.contains("velocity"),
+        "{limit}"
+    );
+    let stiff = JointImpedance {
+        stiffness_nm_per_rad: vec![500.0],
+        damping_ratio: vec![0.7],
+    };
+    let (seen, held) = session_with(arm, 1, ClientCommandMode::Torque, 6.0, &sine, stiff);
+    assert!(held.limit.is_none(), "{:?}", held.limit);
+    let deflection = seen
+        .active
+        .iter()
+        .map(|(_, q)| (q[3] - HOME[3]).abs())
+        .fold(0.0, f64::max);
+    // measured: 0.03000 rad (the sine is slow: the spring alone, 15/500)
+    assert!((0.0295..0.0305).contains(&deflection), "{deflection}");
+    // at the largest deflection (the arm at rest there, so no damping) the drives apply the
+    // client's torque, the spring's and the gravity compensation
+    let k = (0..seen.active.len())
+        .max_by(|&a, &b| {
+            let d = |i: usize| (seen.active[i].1[3] - HOME[3]).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap();
+    let model = Model::iiwa14();
+    let mut data = Data::new(&model);
+    gravity_torques(&model, &mut data, &seen.active[k].1);
+    let spring = 500.0 * (HOME[3] - seen.active[k].1[3]);
+    let expected = seen.commanded_torque[k][3] + spring + data.gravity[3];
+    assert!(
+        // measured: 0.005 N·m
+        (seen.measured_torque[k][3] - expected).abs() < 0.05,
+        "measured {} expected {expected} (spring {spring})",
+        seen.measured_torque[k][3]
+    );
+    // a value out of KUKA's range is refused
+    let bad = JointImpedance {
+        stiffness_nm_per_rad: vec![500.0],
+        damping_ratio: vec![0.0],
+    };
+    assert!(bad.gains(&[1.0; 7]).unwrap_err().contains("0.1 to 1"));
 }
 
 #[test]

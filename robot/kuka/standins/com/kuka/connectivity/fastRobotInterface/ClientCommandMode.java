@@ -1,0 +1,8 @@
+// A stand-in, NOT KUKA's API: the least of the Sunrise class that EdaFriApplication uses, so that
+// robot/kuka/check.sh can compile the application with javac and catch a typo. On a robot the
+// application is built against KUKA's own libraries (robot/kuka/README.md).
+package com.kuka.connectivity.fastRobotInterface;
+
+public enum ClientCommandMode {
+    NO_COMMAND_MODE, POSITION, WRENCH, TORQUE
+}

@@ -1,0 +1,17 @@
+// A stand-in, NOT KUKA's API: the least of the Sunrise class that EdaFriApplication uses, so that
+// robot/kuka/check.sh can compile the application with javac and catch a typo. On a robot the
+// application is built against KUKA's own libraries (robot/kuka/README.md).
+package com.kuka.roboticsAPI.motionModel.controlModeModel;
+
+public class JointImpedanceControlMode implements IMotionControlMode {
+    public JointImpedanceControlMode(double... stiffness) {
+    }
+
+    public JointImpedanceControlMode setDampingForAllJoints(double damping) {
+        return this;
+    }
+
+    public JointImpedanceControlMode setStiffnessForAllJoints(double stiffness) {
+        return this;
+    }
+}
