@@ -105,7 +105,7 @@ pub fn serve_linked(
         if !lost {
             socket.send_to(&bytes, config.client)?;
         }
-        let expects_reply = (s.cycle + 1) % config.receive_multiplier.max(1) as u64 == 0;
+        let expects_reply = (s.cycle + 1).is_multiple_of(config.receive_multiplier.max(1) as u64);
         let got = expects_reply && !lost && s.await_reply(&socket, period, active_cycle)?;
         if expects_reply {
             s.window.push_back(!got);
