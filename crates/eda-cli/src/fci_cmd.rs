@@ -49,16 +49,7 @@ pub fn run_over_fci(
 ) -> Result<(FciTaskRun, Option<SimFciReport>), Failure> {
     let result = match target {
         RobotTarget::Franka(address) => {
-            let name = task.spec().name.clone();
-            let unused = eda_sim::Scene::keys_given(task.spec());
-            if !unused.is_empty() {
-                println!(
-                    "{name}: {} describe the simulated world: not used on a real robot",
-                    unused.join(", ")
-                );
-            }
-            // a real robot's task: no world's section
-            let task = task.without_world().map_err(task_error)?;
+            let (name, task) = crate::fri_cmd::for_a_real_robot(task)?;
             println!(
                 "{name}: connecting to the Franka controller at {address} (FCI; Ctrl-C stops)"
             );

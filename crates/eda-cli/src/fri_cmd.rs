@@ -113,6 +113,22 @@ pub fn session_line(r: &FriTaskRun, robot_side: Option<&SimFriReport>) -> String
     line
 }
 
+/// A real robot's task, without the world's section (a real robot has its own), after saying
+/// which of the file's keys it leaves out; and the task's name.
+pub fn for_a_real_robot(
+    task: PreparedTask,
+) -> Result<(String, eda_task::PreparedTask<eda_task::NoEnvironment>), Failure> {
+    let name = task.spec().name.clone();
+    let unused = eda_sim::Scene::keys_given(task.spec());
+    if !unused.is_empty() {
+        println!(
+            "{name}: {} describe the simulated world: not used on a real robot",
+            unused.join(", ")
+        );
+    }
+    Ok((name, task.without_world().map_err(task_error)?))
+}
+
 /// Run every phase of a task over one FRI session, and the simulated robot's view of it for
 /// `fri-sim`.
 pub fn run_over_fri(
@@ -123,16 +139,7 @@ pub fn run_over_fri(
 ) -> Result<(FriTaskRun, Option<SimFriReport>), Failure> {
     let result = match target {
         RobotTarget::Fri(addr) => {
-            let name = task.spec().name.clone();
-            let unused = eda_sim::Scene::keys_given(task.spec());
-            if !unused.is_empty() {
-                println!(
-                    "{name}: {} describe the simulated world: not used on a real robot",
-                    unused.join(", ")
-                );
-            }
-            // a real robot's task: no world's section
-            let task = task.without_world().map_err(task_error)?;
+            let (name, task) = for_a_real_robot(task)?;
             // the robot sends first: say where this client listens while it waits
             println!(
                 "{name}: waiting for the robot on {addr} (its FRI session must send here; Ctrl-C stops)"

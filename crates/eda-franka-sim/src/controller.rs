@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use eda::kinematics::{forward_kinematics, frame_pose};
 use eda::model::Data;
 use eda::robot::{Robot, RobotState};
-use eda_sim::robot_side::{PhaseFollower, PhaseLink};
+use eda_sim::robot_side::{broken_joint_limit, PhaseFollower, PhaseLink, StateLimit};
 use eda_sim::SimRobot;
 use franka::wire::robot::{
     Command, ConnectRequest, ConnectResponse, ConnectStatus, ControllerMode, MotionGeneratorMode,
@@ -562,32 +562,14 @@ impl<'a> Controller<'a> {
 
     /// The reflex the arm's state triggers after a step, named with its joint.
     fn broken_state(&self) -> Option<(&'static str, String)> {
-        let joints = self.sim.model().joints();
-        let (q, qd) = (self.sim.q(), self.sim.qd());
         (0..N).find_map(|i| {
-            let j = &joints[i];
             let external = self.state.tau_external[i];
-            if q[i] < j.lower || q[i] > j.upper {
-                Some((
-                    "joint_position_limits_violation",
-                    format!(
-                        "joint {} at {:.4} rad is past its position limits [{}, {}] rad",
-                        i + 1,
-                        q[i],
-                        j.lower,
-                        j.upper
-                    ),
-                ))
-            } else if qd[i].abs() > j.velocity_limit {
-                Some((
-                    "joint_velocity_violation",
-                    format!(
-                        "joint {} at {:.4} rad/s is past its velocity limit {} rad/s",
-                        i + 1,
-                        qd[i],
-                        j.velocity_limit
-                    ),
-                ))
+            if let Some((limit, why)) = broken_joint_limit(&self.sim, i) {
+                let name = match limit {
+                    StateLimit::Position => "joint_position_limits_violation",
+                    StateLimit::Velocity => "joint_velocity_violation",
+                };
+                Some((name, why))
             } else if external.abs() > self.collision_nm[i] {
                 Some((
                     "joint_reflex",

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use eda_franka::task::{refuse_unsupported, FciOptions, FciTaskError, FciTaskRun, FrankaTask};
 use eda_franka::MotionReport;
 use eda_sim::robot_side::{Linked, PhaseIndex, PhaseLink};
-use eda_sim::task::{simulator, start_configuration};
+use eda_sim::task::{served_start, simulator, start_configuration};
 use eda_sim::{phase_tools, PreparedTask, SimWorld};
 use eda_task::runner::TaskOptions;
 use eda_task::{Environment, TaskError, TaskRun, TaskSpec};
@@ -135,15 +135,8 @@ pub fn serve_task(
     task: &mut PreparedTask,
     options: &ServeOptions,
 ) -> Result<std::io::Result<SimFciReport>, TaskError> {
-    let settled = start_configuration(task)?;
+    let q0 = served_start(task, options.start_q.as_deref())?;
     let spec = task.spec();
-    let q0 = match &options.start_q {
-        Some(q) => {
-            eda_task::validate::within_limits(spec, task.model(), "--start-q", q)?;
-            q.clone()
-        }
-        None => settled,
-    };
     let urdf = served_urdf(spec).map_err(|e| eda_task::invalid_key(spec, "robot.model", e))?;
     let sim = simulator(task, &q0)?;
     let config = SimFciConfig {

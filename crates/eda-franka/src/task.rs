@@ -3,11 +3,10 @@
 //! (`eda-franka-sim`) is just another FCI peer, and what it adds to the run enters through a
 //! [`World`].
 
-use eda::robot::Robot;
 use eda_task::record::task_run;
-use eda_task::runner::{guarded, run_phases, PhasesRun};
+use eda_task::runner::{run_guarded, PhasesRun};
 use eda_task::schema::Actuation;
-use eda_task::{Environment, PreparedTask, TaskCache, TaskError, TaskOptions, TaskRun, World};
+use eda_task::{Environment, PreparedTask, TaskError, TaskOptions, TaskRun, World};
 use franka::{RealtimeConfig, RobotMode, RobotOptions, VersionPolicy};
 
 use crate::robot::{FrankaRobot, MotionReport, JOINTS, PERIOD_S};
@@ -211,7 +210,7 @@ impl<E: Environment> FrankaTask<E> {
             .map_err(|e| FciTaskError::Motion(e.to_string()))?;
         let arm = FrankaRobot::new(control, task.model()).map_err(FciTaskError::Unsupported)?;
         let mut cache = task.cache().clone();
-        let (mut run, arm) = run_on(&task, arm, &start_q, options, world, &mut cache)?;
+        let (mut run, arm) = run_guarded(&task, arm, &start_q, options, world, &mut cache)?;
         let motion = arm.finish();
         drop(robot);
         after(&mut run);
@@ -220,21 +219,6 @@ impl<E: Environment> FrankaTask<E> {
             motion,
         })
     }
-}
-
-/// The phases on `robot` (guarded by the model's limits); nothing here parses or learns, so
-/// it may start while the motion is already running.
-fn run_on<R: Robot, E: Environment, W: World<R>>(
-    task: &PreparedTask<E>,
-    robot: R,
-    start_q: &[f64],
-    options: &TaskOptions,
-    world: &mut W,
-    cache: &mut TaskCache,
-) -> Result<(PhasesRun, R), FciTaskError> {
-    let mut robot = guarded(task, robot)?;
-    let run = run_phases(task, &mut robot, start_q, options, world, cache)?;
-    Ok((run, robot.into_inner()))
 }
 
 /// Run every phase of `task` over FCI on the robot at `address` (see [`FrankaTask::run`]; a

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use eda::log::LogLayout;
 use eda::robot::{PositionRobot, Robot, RobotState};
 use eda_fri::codec::{decode_command, DecodedCommand, MAX_DATAGRAM, MONITOR_MESSAGE_ID};
+use eda_sim::robot_side::broken_joint_limit;
 use eda_sim::SimRobot;
 use prost::Message;
 
@@ -140,28 +141,7 @@ impl<'a> Session<'a> {
                 })
                 .flatten();
         }
-        let (q, qd) = (self.sim.q(), self.sim.qd());
-        (0..self.n).find_map(|i| {
-            let j = &joints[i];
-            if q[i] < j.lower || q[i] > j.upper {
-                Some(format!(
-                    "joint {} at {:.4} rad is past its position limits [{}, {}] rad",
-                    i + 1,
-                    q[i],
-                    j.lower,
-                    j.upper
-                ))
-            } else if qd[i].abs() > j.velocity_limit {
-                Some(format!(
-                    "joint {} at {:.4} rad/s is past its velocity limit {} rad/s",
-                    i + 1,
-                    qd[i],
-                    j.velocity_limit
-                ))
-            } else {
-                None
-            }
-        })
+        (0..self.n).find_map(|i| broken_joint_limit(&self.sim, i).map(|(_, why)| why))
     }
 
     /// Stop for `why`: brake (the arm at rest where it is), leave commanding, end the session.

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use eda_fri::task::{command_mode, period_ms, ClientOptions, FriTask, FriTaskError, FriTaskRun};
 use eda_fri::SessionReport;
 use eda_sim::robot_side::Linked;
-use eda_sim::task::{simulator, start_configuration};
+use eda_sim::task::{served_start, simulator, start_configuration};
 use eda_sim::PreparedTask;
 use eda_sim::{phase_tools, SimWorld};
 use eda_task::runner::TaskOptions;
@@ -152,15 +152,8 @@ pub fn serve_task(
     task: &mut PreparedTask,
     options: &ServeOptions,
 ) -> Result<std::io::Result<SimFriReport>, TaskError> {
-    let settled = start_configuration(task)?;
+    let q0 = served_start(task, options.start_q.as_deref())?;
     let spec = task.spec();
-    let q0 = match &options.start_q {
-        Some(q) => {
-            eda_task::validate::within_limits(spec, task.model(), "--start-q", q)?;
-            q.clone()
-        }
-        None => settled,
-    };
     let sim = simulator(task, &q0)?;
     let config = SimFriConfig {
         bind: options.bind,

@@ -192,7 +192,9 @@ fn encoder_agrees_with_prost() {
             *v = match next() % 4 {
                 0 => 0.0,
                 1 => -0.0,
-                2 => f64::from_bits(next() >> 2) * if next().is_multiple_of(2) { 1.0 } else { -1.0 },
+                2 => {
+                    f64::from_bits(next() >> 2) * if next().is_multiple_of(2) { 1.0 } else { -1.0 }
+                }
                 _ => (next() % 2000) as f64 * 1e-3 - 1.0,
             };
         }

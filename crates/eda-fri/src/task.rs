@@ -6,11 +6,11 @@
 use eda_task::Environment;
 use std::net::SocketAddr;
 
-use eda::robot::{Fault, Robot};
+use eda::robot::Fault;
 use eda_task::record::task_run;
-use eda_task::runner::{guarded, position_actuated, run_phases, PhasesRun};
+use eda_task::runner::{position_actuated, run_guarded};
 use eda_task::schema::{Actuation, TaskSpec};
-use eda_task::{PreparedTask, TaskCache, TaskError, TaskOptions, TaskRun, World};
+use eda_task::{PreparedTask, TaskError, TaskOptions, TaskRun, World};
 
 use crate::protocol::ClientCommandMode;
 use crate::{FriConfig, FriRobot, SessionReport};
@@ -148,12 +148,12 @@ impl<E: Environment> FriTask<E> {
         let mut cache = task.cache().clone();
         let (run, session) = match task.spec().actuation {
             Actuation::Torque => {
-                let (run, c) = run_on(&task, client, &start_q, options, world, &mut cache)?;
+                let (run, c) = run_guarded(&task, client, &start_q, options, world, &mut cache)?;
                 (run, c.report().clone())
             }
             Actuation::Position | Actuation::PositionAdmittance => {
                 let robot = position_actuated(&task, client)?;
-                let (run, c) = run_on(&task, robot, &start_q, options, world, &mut cache)?;
+                let (run, c) = run_guarded(&task, robot, &start_q, options, world, &mut cache)?;
                 (run, c.inner().report().clone())
             }
         };
@@ -162,21 +162,6 @@ impl<E: Environment> FriTask<E> {
             session,
         })
     }
-}
-
-/// The phases on `robot` (guarded by the model's limits); nothing here parses or learns, so
-/// it may start while the robot is already commanding.
-fn run_on<R: Robot, E: Environment, W: World<R>>(
-    task: &PreparedTask<E>,
-    robot: R,
-    start_q: &[f64],
-    options: &TaskOptions,
-    world: &mut W,
-    cache: &mut TaskCache,
-) -> Result<(PhasesRun, R), FriTaskError> {
-    let mut robot = guarded(task, robot)?;
-    let run = run_phases(task, &mut robot, start_q, options, world, cache)?;
-    Ok((run, robot.into_inner()))
 }
 
 /// Run every phase of `task` over one FRI session with a robot that sends to `addr` (see

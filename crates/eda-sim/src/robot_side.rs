@@ -1,6 +1,7 @@
 //! What every simulated robot side (the simulated KUKA controller over FRI, the simulated
 //! Franka controller over FCI) shares: a stop flag, the link to a client's task phases in the
-//! same process, and the client's world that waits for the robot side and draws its ink.
+//! same process, the client's world that waits for the robot side and draws its ink, where a
+//! served arm starts, and the words of a joint's broken limit.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -29,6 +30,44 @@ impl PartialEq for Stop {
             (Some(a), Some(b)) => Arc::ptr_eq(a, b),
             _ => false,
         }
+    }
+}
+
+/// Which of a joint's limits the simulated arm's state breaks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateLimit {
+    /// Past its position limits.
+    Position,
+    /// Past its velocity limit.
+    Velocity,
+}
+
+/// Whether joint `i` of `sim` stands past its position limits or moves past its velocity
+/// limit, and the words a robot side stops with ("joint 4 at 2.1000 rad is past …").
+pub fn broken_joint_limit(sim: &SimRobot, i: usize) -> Option<(StateLimit, String)> {
+    let j = &sim.model().joints()[i];
+    let (q, qd) = (sim.q()[i], sim.qd()[i]);
+    if q < j.lower || q > j.upper {
+        Some((
+            StateLimit::Position,
+            format!(
+                "joint {} at {q:.4} rad is past its position limits [{}, {}] rad",
+                i + 1,
+                j.lower,
+                j.upper
+            ),
+        ))
+    } else if qd.abs() > j.velocity_limit {
+        Some((
+            StateLimit::Velocity,
+            format!(
+                "joint {} at {qd:.4} rad/s is past its velocity limit {} rad/s",
+                i + 1,
+                j.velocity_limit
+            ),
+        ))
+    } else {
+        None
     }
 }
 

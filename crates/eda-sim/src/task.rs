@@ -85,6 +85,22 @@ pub fn simulator(task: &PreparedTask, q: &[f64]) -> Result<SimRobot, TaskError> 
     Ok(sim)
 }
 
+/// Where a served robot side starts: `start_q` (checked within the model's limits, named as
+/// the flag `--start-q`) or the task's settled start.
+pub fn served_start(
+    task: &mut PreparedTask,
+    start_q: Option<&[f64]>,
+) -> Result<Vec<f64>, TaskError> {
+    let settled = start_configuration(task)?;
+    match start_q {
+        Some(q) => {
+            eda_task::validate::within_limits(task.spec(), task.model(), "--start-q", q)?;
+            Ok(q.to_vec())
+        }
+        None => Ok(settled),
+    }
+}
+
 /// Where a simulated run starts: `initial_q_rad` when the file gives it, otherwise where the
 /// arm settles from `home_q_rad` at phase 0's first virtual pose (the task's cache's settle
 /// for the same inputs when it holds one; this one is kept there).

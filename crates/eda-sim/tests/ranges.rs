@@ -139,9 +139,15 @@ fn patterns(spec: &TaskSpec) -> Vec<String> {
 fn every_numeric_key_of_a_task_file_has_a_range() {
     let spec = TaskSpec::from_toml(EVERY_KEY, "every.toml").unwrap();
     let mut keys = patterns(&spec);
-    let tasks = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks");
-    for f in std::fs::read_dir(tasks).unwrap() {
-        keys.extend(patterns(&TaskSpec::from_file(f.unwrap().path()).unwrap()));
+    // the iiwa's tasks and the FR3's (tasks/franka)
+    let tasks = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks"));
+    let files = std::fs::read_dir(tasks)
+        .unwrap()
+        .chain(std::fs::read_dir(tasks.join("franka")).unwrap())
+        .map(|f| f.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"));
+    for f in files {
+        keys.extend(patterns(&TaskSpec::from_file(f).unwrap()));
     }
     keys.sort();
     keys.dedup();

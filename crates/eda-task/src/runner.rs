@@ -337,6 +337,22 @@ pub fn settle<R: Robot, E: Environment, W: World<R>>(
     })
 }
 
+/// [`run_phases`] on `robot` guarded by the model's limits ([`guarded`]), the robot handed back
+/// afterwards (a network robot's session report); nothing here parses or learns, so it may
+/// start while the robot is already commanding (FRI, FCI).
+pub fn run_guarded<R: Robot, E: Environment, W: World<R>>(
+    task: &PreparedTask<E>,
+    robot: R,
+    start_q: &[f64],
+    options: &TaskOptions,
+    world: &mut W,
+    cache: &mut TaskCache,
+) -> Result<(PhasesRun, R), TaskError> {
+    let mut robot = guarded(task, robot)?;
+    let run = run_phases(task, &mut robot, start_q, options, world, cache)?;
+    Ok((run, robot.into_inner()))
+}
+
 /// The robot's own limits guard every run: a fault stops it with the log kept.
 pub fn guarded<R: Robot, E: Environment>(
     task: &PreparedTask<E>,

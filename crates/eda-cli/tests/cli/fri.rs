@@ -39,7 +39,7 @@ fn run_over_fri_against_the_simulated_fri_robot() {
     let (code, _, err) = eda(&["run", task.to_str().unwrap(), "--robot", "kuka"]);
     assert_eq!(code, 2);
     assert!(
-        err.contains("expected sim, fri, fri:ADDR:PORT or fri-sim"),
+        err.contains("expected sim, fri, fri:ADDR:PORT, fri-sim, franka:HOST[:PORT] or franka-sim"),
         "{err}"
     );
     // position-actuated over FRI's POSITION client mode (paper Sec. V)
