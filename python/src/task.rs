@@ -304,7 +304,7 @@ impl Run {
         let spec = &self.spec;
         py.allow_threads(|| {
             let at = eda_task::RunDir::create(&dir, &spec.name, &spec.inputs()).map_err(err)?;
-            eda_report::files::save(spec, &self.run, &at, self.wall_s, level, log_every)
+            eda_report::files::save(spec, &self.run, &at, self.wall_s, level, log_every, false)
                 .map(|saved| saved.dir)
                 .map_err(err)
         })

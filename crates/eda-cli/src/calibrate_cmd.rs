@@ -488,8 +488,7 @@ fn measurement(task: &std::path::Path, log: &std::path::Path) -> Result<Measurem
         .model()
         .dof();
     let shown = log.display().to_string();
-    let text = eda::io::read_text(log, eda::io::MAX_LOG_BYTES)
-        .map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?;
+    let text = eda::io::read_log(log).map_err(|e| Failure::Input(anyhow!("{shown}: {e}")))?;
     let m = if text.starts_with("t_s,") {
         let log =
             eda::log::Log::from_csv_str(&text, &shown).map_err(|e| Failure::Input(anyhow!(e)))?;

@@ -197,11 +197,11 @@ pub fn write_outputs<E: eda_task::Environment>(
     dir: &RunDir,
     wall_s: f64,
     level: ReportLevel,
-    log_every: usize,
+    (log_every, gzip): (usize, bool),
 ) -> anyhow::Result<Written> {
     let level = level.into();
     Ok(eda_report::files::save(
-        spec, run, dir, wall_s, level, log_every,
+        spec, run, dir, wall_s, level, log_every, gzip,
     )?)
 }
 

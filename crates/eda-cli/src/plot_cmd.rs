@@ -20,7 +20,7 @@ pub struct PlotArgs {
 
 /// `eda plot`.
 pub fn plot(a: &PlotArgs) -> Result<(), Failure> {
-    let text = eda::io::read_text(&a.log, eda::io::MAX_LOG_BYTES)?;
+    let text = eda::io::read_log(&a.log)?;
     let log = Log::from_csv_str(&text, &a.log.display().to_string())?;
     if log.rows() == 0 {
         return Err(Failure::Input(anyhow::anyhow!(

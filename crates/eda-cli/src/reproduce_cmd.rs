@@ -29,6 +29,9 @@ pub struct ReproduceArgs {
     /// metrics, checks and figures use every tick whatever N is.
     #[arg(long, default_value_t = 20, value_parser = crate::output::parse_log_every)]
     log_every: usize,
+    /// Replace each log by its gzip-compressed copy (`log.csv.gz`), as `eda run --gzip-logs`.
+    #[arg(long)]
+    gzip_logs: bool,
 }
 
 /// The paper's tasks, and the stiffened variant of task 3.
@@ -89,7 +92,15 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let results = crate::run_cmd::run_files(&files, &a.out, 1.0, None, a.report, 0.0, a.log_every)?;
+    let results = crate::run_cmd::run_files(
+        &files,
+        &a.out,
+        1.0,
+        None,
+        a.report,
+        0.0,
+        (a.log_every, a.gzip_logs),
+    )?;
     let entries: Vec<IndexEntry> = results
         .iter()
         .map(|w| IndexEntry {

@@ -78,6 +78,11 @@ pub struct RunArgs {
     /// metrics, checks and figures use every tick whatever N is.
     #[arg(long, default_value_t = 1, value_parser = crate::output::parse_log_every)]
     log_every: usize,
+    /// Replace each log by its gzip-compressed copy once the run is written (`log.csv.gz`,
+    /// which `eda plot` and `eda calibrate` read; about 40 % of the size). While the run
+    /// goes its log is streamed as plain CSV, so that a killed run leaves a readable file.
+    #[arg(long)]
+    gzip_logs: bool,
 }
 
 /// FCI's real-time policy, as `--fci-realtime` names it.
@@ -128,11 +133,9 @@ pub fn run_files(
     actuation: Option<Actuation>,
     level: ReportLevel,
     hold_s: f64,
-    log_every: usize,
+    logs: (usize, bool),
 ) -> Result<Vec<Written>, Failure> {
-    run_files_with(
-        files, out, time_scale, actuation, level, hold_s, None, log_every,
-    )
+    run_files_with(files, out, time_scale, actuation, level, hold_s, None, logs)
 }
 
 /// [`run_files`] with a calibration file applied to every task's simulated arm.
@@ -145,7 +148,7 @@ pub fn run_files_with(
     level: ReportLevel,
     hold_s: f64,
     calibration: Option<&Path>,
-    log_every: usize,
+    (log_every, gzip): (usize, bool),
 ) -> Result<Vec<Written>, Failure> {
     let mut specs: Vec<_> = files
         .iter()
@@ -189,8 +192,8 @@ pub fn run_files_with(
             })
             .map_err(task_error)?;
         let wall = start.elapsed().as_secs_f64();
-        let written =
-            write_outputs(spec, &run, &dir, wall, level, log_every).map_err(Failure::Run)?;
+        let written = write_outputs(spec, &run, &dir, wall, level, (log_every, gzip))
+            .map_err(Failure::Run)?;
         let dir = &written.dir;
         bar.println(&format!(
             "{} → {} ({:.2} s of robot time in {:.3} s)\n{}",
@@ -229,7 +232,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             a.report,
             a.hold_s,
             a.calibration.as_deref(),
-            a.log_every,
+            (a.log_every, a.gzip_logs),
         )
         .map(|_| ());
     }
@@ -292,9 +295,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         // a real robot ran the task without its world's section, and its record says so
         let written = if a.robot.is_real() {
             let real = spec.in_world(eda_task::NoEnvironment);
-            write_outputs(&real, run, &dir, wall, a.report, a.log_every)
+            write_outputs(&real, run, &dir, wall, a.report, (a.log_every, a.gzip_logs))
         } else {
-            write_outputs(&spec, run, &dir, wall, a.report, a.log_every)
+            write_outputs(&spec, run, &dir, wall, a.report, (a.log_every, a.gzip_logs))
         }
         .map_err(Failure::Run)?;
         let dir = &written.dir;

@@ -54,8 +54,10 @@ impl std::error::Error for SaveError {
 /// refused a folder that holds its inputs): the logs first, so that they exist even if a
 /// figure fails (a log streamed during the run is there already and kept), the run record
 /// (`wall_s` its wall-clock time), the outcome, then as `level` says the figures and the
-/// report. The logs hold every `log_every`-th tick (the figures and metrics every tick). No
-/// file is written through a link, and no log is overwritten.
+/// report. The logs hold every `log_every`-th tick (the figures and metrics every tick); with
+/// `gzip` each is then replaced by its gzip-compressed copy (`log.csv.gz`). No file is written
+/// through a link, and no log is overwritten.
+#[allow(clippy::too_many_arguments)]
 pub fn save<E: Environment>(
     spec: &TaskSpec<E>,
     run: &TaskRun,
@@ -63,6 +65,7 @@ pub fn save<E: Environment>(
     wall_s: f64,
     level: Level,
     log_every: usize,
+    gzip: bool,
 ) -> Result<Saved, SaveError> {
     let at = |path: PathBuf| move |source| SaveError { path, source };
     dir.ensure().map_err(at(dir.dir().to_path_buf()))?;
@@ -82,6 +85,16 @@ pub fn save<E: Environment>(
         log.write_csv_every(&mut w, log_every)
             .and_then(|()| w.flush())
             .map_err(at(path))?;
+    }
+    // compressed on request once whole (a streamed log stays plain CSV while the run goes,
+    // so that a killed run leaves a readable file)
+    if gzip {
+        for (file, _) in logs {
+            let path = dir.path(file);
+            if path.exists() {
+                eda::output::gzip_replace(&path).map_err(at(path))?;
+            }
+        }
     }
     let record = run.record(spec, wall_s);
     dir.write_json(RunFile::Record, &record, false)

@@ -135,10 +135,16 @@ impl RunDir {
                 "holds files eda did not write ({shown}{more}) and is not a run folder of eda's (no {MARKER}): eda replaces files only in its own folders; move them, or choose another --out"
             ));
         }
+        // a previous run's logs, plain or compressed (`--gzip-logs`)
         for f in [RunFile::Log, RunFile::ApproachLog, RunFile::HoldLog] {
-            match std::fs::remove_file(this.path(f)) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
-                _ => {}
+            let plain = this.path(f);
+            let mut gz = plain.as_os_str().to_owned();
+            gz.push(".gz");
+            for path in [plain, gz.into()] {
+                match std::fs::remove_file(path) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                    _ => {}
+                }
             }
         }
         Ok(this)

@@ -13,6 +13,37 @@ pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 /// a million ticks of some 80 columns, is under 1 GiB).
 pub const MAX_LOG_BYTES: u64 = 2 << 30;
 
+/// A log's text (`eda plot`, `eda calibrate`): the file at `path` as [`read_text`] reads it
+/// with [`MAX_LOG_BYTES`], or, when its name ends in `.gz`, gunzipped (`eda run --gzip-logs`
+/// writes `log.csv.gz`; `gzip log.csv` does too), the decompressed text bounded the same.
+pub fn read_log(path: &Path) -> Result<String> {
+    if path.extension().is_none_or(|e| e != "gz") {
+        return read_text(path, MAX_LOG_BYTES);
+    }
+    let io = |error| Error::Io {
+        path: path.to_owned(),
+        error,
+    };
+    let refuse = |why: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(refuse("not a regular file".into()));
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    // a gzip bomb stops one byte past the bound
+    flate2::read::GzDecoder::new(file.take(MAX_LOG_BYTES + 1))
+        .take(MAX_LOG_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| refuse(format!("not a whole gzip file: {e}")))?;
+    if bytes.len() as u64 > MAX_LOG_BYTES {
+        return Err(refuse(format!(
+            "more than the {MAX_LOG_BYTES} bytes a log may have, decompressed"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| refuse(format!("not UTF-8 text once gunzipped: {e}")))
+}
+
 /// The text of the regular file at `path`, refused when it is not a regular file or longer
 /// than `max_bytes`.
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String> {

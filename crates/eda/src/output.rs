@@ -177,6 +177,25 @@ pub fn create_fresh(path: &Path) -> std::io::Result<std::fs::File> {
         .open(path)
 }
 
+/// Replace the file `path` by its gzip-compressed copy `path.gz` (created fresh, as
+/// [`create_fresh`] does, and synced before `path` is removed); returns the new path.
+pub fn gzip_replace(path: &Path) -> std::io::Result<PathBuf> {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".gz");
+    let gz = PathBuf::from(name);
+    let mut source = std::fs::File::open(path)?;
+    let mut encoder = flate2::write::GzEncoder::new(
+        std::io::BufWriter::new(create_fresh(&gz)?),
+        flate2::Compression::default(),
+    );
+    std::io::copy(&mut source, &mut encoder)?;
+    let mut file = encoder.finish()?;
+    file.flush()?;
+    file.get_ref().sync_all()?;
+    std::fs::remove_file(path)?;
+    Ok(gz)
+}
+
 /// Whether two output paths name the same file: the same file by identity when both exist,
 /// else the same name in the same folder (the folder by identity).
 pub fn same_output(a: &Path, b: &Path) -> bool {

@@ -142,3 +142,40 @@ fn a_log_written_as_csv_reads_back_with_its_quantities() {
         assert!(e.contains(want), "{text:?}: {e}");
     }
 }
+
+/// A log gzip-compressed in place (`eda run --gzip-logs`) reads back as the same text; a
+/// truncated one (a copy cut short) is refused with the file named; a plain log reads as
+/// before.
+#[test]
+fn a_gzipped_log_reads_back_as_its_text_and_a_cut_one_is_refused() {
+    let dir = std::env::temp_dir().join(format!("eda-gz-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plain = dir.join("log.csv");
+    let text: String = std::iter::once("t_s,q1_rad\n".to_owned())
+        .chain((0..5000).map(|k| format!("{},{}\n", k as f64 * 1e-3, (k as f64 * 1e-3).sin())))
+        .collect();
+    std::fs::write(&plain, &text).unwrap();
+    assert_eq!(eda::io::read_log(&plain).unwrap(), text);
+    let gz = eda::output::gzip_replace(&plain).unwrap();
+    assert_eq!(gz, dir.join("log.csv.gz"));
+    assert!(!plain.exists(), "the plain log is replaced");
+    let size = std::fs::metadata(&gz).unwrap().len() as f64;
+    assert!(size < 0.5 * text.len() as f64, "{size} of {}", text.len());
+    assert_eq!(eda::io::read_log(&gz).unwrap(), text);
+    let log = Log::from_csv_str(&eda::io::read_log(&gz).unwrap(), "log.csv.gz").unwrap();
+    assert_eq!(log.rows(), 5000);
+    // cut short
+    let bytes = std::fs::read(&gz).unwrap();
+    let cut = dir.join("cut.csv.gz");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let err = eda::io::read_log(&cut).unwrap_err().to_string();
+    assert!(
+        err.contains("cut.csv.gz") && err.contains("not a whole gzip file"),
+        "{err}"
+    );
+    // a plain file named .gz
+    std::fs::write(&cut, "t_s,q1_rad\n0,0\n").unwrap();
+    let err = eda::io::read_log(&cut).unwrap_err().to_string();
+    assert!(err.contains("not a whole gzip file"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

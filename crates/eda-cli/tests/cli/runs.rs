@@ -256,6 +256,59 @@ fn reproduce_runs_the_fr3_s_paper_tasks_from_their_folder() {
     );
 }
 
+/// `--gzip-logs`: the run's log is replaced by `log.csv.gz` (smaller, the same rows), which
+/// `eda plot` reads; a plain run into the same folder leaves no stale compressed log.
+#[test]
+fn gzip_logs_write_log_csv_gz_that_plot_reads() {
+    let task = tasks_dir().join("task1_submovements.toml");
+    let out = out_dir("gzip-logs");
+    let run = |gzip: bool| {
+        let mut args = vec!["run", task.to_str().unwrap(), "--report", "none"];
+        args.extend(["--out", out.to_str().unwrap()]);
+        if gzip {
+            args.push("--gzip-logs");
+        }
+        let (code, _, err) = eda(&args);
+        assert_eq!(code, 0, "{err}");
+    };
+    let dir = out.join("task1-submovements");
+    run(false);
+    let plain = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    run(true);
+    assert!(!dir.join("log.csv").exists());
+    let gz = dir.join("log.csv.gz");
+    let size = std::fs::metadata(&gz).unwrap().len() as usize;
+    // measured: 3 901 471 → 1 605 494 bytes (41 %; full-precision numbers compress little)
+    assert!(size * 100 < plain.len() * 45, "{size} of {}", plain.len());
+    let (code, stdout, err) = eda(&[
+        "plot",
+        gz.to_str().unwrap(),
+        "--out",
+        out.join("replot").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("path.svg") && out.join("replot/path.svg").exists());
+    // the same rows: the redrawn figure equals the one drawn from the plain log
+    let plain_log = out.join("plain.csv");
+    std::fs::write(&plain_log, &plain).unwrap();
+    let (code, _, err) = eda(&[
+        "plot",
+        plain_log.to_str().unwrap(),
+        "--out",
+        out.join("replot-plain").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("replot/path.svg")).unwrap(),
+        std::fs::read_to_string(out.join("replot-plain/path.svg")).unwrap()
+    );
+    run(false);
+    assert!(
+        dir.join("log.csv").exists() && !gz.exists(),
+        "a stale log.csv.gz"
+    );
+}
+
 #[test]
 fn check_accepts_every_task_file() {
     let mut files: Vec<_> = std::fs::read_dir(tasks_dir())
