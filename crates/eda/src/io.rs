@@ -20,16 +20,8 @@ pub fn read_log(path: &Path) -> Result<String> {
     if path.extension().is_none_or(|e| e != "gz") {
         return read_text(path, MAX_LOG_BYTES);
     }
-    let io = |error| Error::Io {
-        path: path.to_owned(),
-        error,
-    };
-    let refuse = |why: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
-    let meta = std::fs::metadata(path).map_err(io)?;
-    if !meta.is_file() {
-        return Err(refuse("not a regular file".into()));
-    }
-    let file = std::fs::File::open(path).map_err(io)?;
+    let refuse = |why: String| refused(path, why);
+    let (file, _) = open_regular(path)?;
     let mut bytes = Vec::new();
     // a gzip bomb stops one byte past the bound
     flate2::read::GzDecoder::new(file.take(MAX_LOG_BYTES + 1))
@@ -47,31 +39,47 @@ pub fn read_log(path: &Path) -> Result<String> {
 /// The text of the regular file at `path`, refused when it is not a regular file or longer
 /// than `max_bytes`.
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String> {
-    let io = |error| Error::Io {
-        path: path.to_owned(),
-        error,
-    };
-    let refuse = |why: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
-    let meta = std::fs::metadata(path).map_err(io)?;
-    if !meta.is_file() {
-        return Err(refuse("not a regular file".into()));
-    }
-    if meta.len() > max_bytes {
+    let refuse = |why: String| refused(path, why);
+    let (file, len) = open_regular(path)?;
+    if len > max_bytes {
         return Err(refuse(format!(
-            "{} bytes is more than the {max_bytes} an input may have",
-            meta.len()
+            "{len} bytes is more than the {max_bytes} an input may have"
         )));
     }
-    let file = std::fs::File::open(path).map_err(io)?;
     // the size may grow after the check: read one byte past the bound at most
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    let mut bytes = Vec::with_capacity(len as usize);
     file.take(max_bytes + 1)
         .read_to_end(&mut bytes)
-        .map_err(io)?;
+        .map_err(|error| Error::Io {
+            path: path.to_owned(),
+            error,
+        })?;
     if bytes.len() as u64 > max_bytes {
         return Err(refuse(format!(
             "more than the {max_bytes} bytes an input may have"
         )));
     }
     String::from_utf8(bytes).map_err(|e| refuse(format!("not UTF-8 text: {e}")))
+}
+
+/// The regular file at `path`, open for reading, and its length; a FIFO, a device or a folder
+/// is refused before it is opened.
+fn open_regular(path: &Path) -> Result<(std::fs::File, u64)> {
+    let io = |error| Error::Io {
+        path: path.to_owned(),
+        error,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(refused(path, "not a regular file".into()));
+    }
+    Ok((std::fs::File::open(path).map_err(io)?, meta.len()))
+}
+
+/// Input at `path` refused for `why`.
+fn refused(path: &Path, why: String) -> Error {
+    Error::Io {
+        path: path.to_owned(),
+        error: std::io::Error::new(std::io::ErrorKind::InvalidInput, why),
+    }
 }
