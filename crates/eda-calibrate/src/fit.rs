@@ -463,8 +463,10 @@ pub fn notes(fit: &Fit, k: usize) -> String {
 }
 
 /// The fitted values as an `[environment.sim]` table, with their uncertainties, priors and
-/// what the logs supported as comments.
-pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
+/// what the logs supported as comments; `forced` names what the values made worse when the
+/// file is written anyway (`--force`: its `[fit]` table keeps it, and every run on the file
+/// names it).
+pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize, forced: Option<&str>) -> String {
     let mut sim = sim.clone();
     for (p, x) in fit.params.iter().zip(&fit.values) {
         p.set(&mut sim, n, *x);
@@ -490,6 +492,7 @@ pub fn to_toml(fit: &Fit, sim: &SimSpec, n: usize) -> String {
         ended: fit.ended,
         iterations: fit.iterations,
         accept: false,
+        forced: forced.map(str::to_owned),
     };
     s.push_str(&eda_sim::calibration::Calibrated::of(&sim).to_toml(Some(&record)));
     s

@@ -67,7 +67,8 @@ pub fn cross_validate(
 }
 
 /// The order `--params auto` tries the groups in: one rotor scale, then per joint; friction
-/// shared, then per joint; the payload; the drives.
+/// shared, then per joint; the payload; the drives; the joints' elasticity; friction that
+/// depends on the joints' angles last (two parameters per joint).
 pub const AUTO_ORDER: &[&str] = &[
     "armature_all",
     "armature",
@@ -80,6 +81,7 @@ pub const AUTO_ORDER: &[&str] = &[
     "delay",
     "offset",
     "elasticity_all",
+    "coulomb_position",
 ];
 
 /// One set of groups `--params auto` judged.

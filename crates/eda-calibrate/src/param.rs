@@ -11,6 +11,7 @@ pub const GROUPS: &[&str] = &[
     "coulomb",
     "coulomb_all",
     "stribeck",
+    "coulomb_position",
     "payload",
     "payload_com",
     "lag",
@@ -37,6 +38,10 @@ pub enum Param {
     Coulomb(usize),
     /// Joint i's Stribeck friction: static friction's excess over Coulomb at rest (N·m).
     Stribeck(usize),
+    /// Joint i's position-dependent Coulomb level: its cosine term in the joint's angle (N·m).
+    CoulombCos(usize),
+    /// Joint i's position-dependent Coulomb level: its sine term (N·m).
+    CoulombSin(usize),
     /// The payload's mass (kg), at the tip frame's origin unless the task's sim gives its place.
     PayloadMass,
     /// The payload's centre of mass along axis 0, 1, 2 of the tip frame (m).
@@ -65,6 +70,8 @@ impl Param {
             Param::Viscous(i) => format!("joint_viscous_friction[{i}]"),
             Param::Coulomb(i) => format!("joint_coulomb_friction[{i}]"),
             Param::Stribeck(i) => format!("joint_stribeck_friction[{i}]"),
+            Param::CoulombCos(i) => format!("joint_coulomb_friction_cos[{i}]"),
+            Param::CoulombSin(i) => format!("joint_coulomb_friction_sin[{i}]"),
             Param::PayloadMass => "payload.mass_kg".into(),
             Param::PayloadCom(a) => format!("payload.com_m[{a}]"),
             Param::TorqueLag => "torque_lag_s".into(),
@@ -86,6 +93,8 @@ impl Param {
             Param::Armature(_) | Param::ArmatureAll => 0.5,
             Param::Viscous(_) | Param::ViscousAll => 2.0,
             Param::Coulomb(_) | Param::CoulombAll | Param::Stribeck(_) => 2.0,
+            // a position-dependent level varies by less than the level itself
+            Param::CoulombCos(_) | Param::CoulombSin(_) => 1.0,
             Param::PayloadMass => 2.0,
             Param::PayloadCom(_) => 0.05,
             Param::TorqueLag | Param::TorqueDelay => 5e-3,
@@ -115,6 +124,7 @@ impl Param {
             | Param::Stribeck(_)
             | Param::ViscousAll
             | Param::CoulombAll => (0.0, 100.0),
+            Param::CoulombCos(_) | Param::CoulombSin(_) => (-100.0, 100.0),
             Param::PayloadMass => (0.0, 50.0),
             Param::PayloadCom(_) => (-0.5, 0.5),
             Param::TorqueLag | Param::TorqueDelay => (0.0, 0.1),
@@ -131,6 +141,8 @@ impl Param {
             Param::Viscous(i) => at(&sim.joint_viscous_friction, i, sim.viscous_friction),
             Param::Coulomb(i) => at(&sim.joint_coulomb_friction, i, sim.coulomb_friction),
             Param::Stribeck(i) => at(&sim.joint_stribeck_friction, i, 0.0),
+            Param::CoulombCos(i) => at(&sim.joint_coulomb_friction_cos, i, 0.0),
+            Param::CoulombSin(i) => at(&sim.joint_coulomb_friction_sin, i, 0.0),
             Param::PayloadMass => sim.payload.map_or(0.0, |p| p.mass_kg),
             Param::PayloadCom(a) => sim.payload.map_or(0.0, |p| p.com_m[a]),
             Param::TorqueLag => sim.torque_lag_s,
@@ -159,6 +171,8 @@ impl Param {
             Param::Viscous(i) => put(&mut sim.joint_viscous_friction, i, sim.viscous_friction),
             Param::Coulomb(i) => put(&mut sim.joint_coulomb_friction, i, sim.coulomb_friction),
             Param::Stribeck(i) => put(&mut sim.joint_stribeck_friction, i, 0.0),
+            Param::CoulombCos(i) => put(&mut sim.joint_coulomb_friction_cos, i, 0.0),
+            Param::CoulombSin(i) => put(&mut sim.joint_coulomb_friction_sin, i, 0.0),
             Param::PayloadMass => {
                 sim.payload = Some(Payload {
                     mass_kg: x,
@@ -228,7 +242,8 @@ impl Param {
     }
 
     /// The parameters of a group: `armature`, `viscous`, `coulomb`, `stribeck` (one per
-    /// joint), `armature_all`, `viscous_all`, `coulomb_all` (one for every joint), `payload`
+    /// joint), `coulomb_position` (the Coulomb level's cosine and sine terms in the joint's
+    /// angle, two per joint: all cosines, then all sines), `armature_all`, `viscous_all`, `coulomb_all` (one for every joint), `payload`
     /// (its mass), `payload_com` (its centre of mass, three), `lag`, `delay`, `offset` (the
     /// torque loop's constant offset, one per joint), `elasticity_all` (one compliance
     /// between rotor and link for every joint).
@@ -238,6 +253,10 @@ impl Param {
             "viscous" => (0..n).map(Param::Viscous).collect(),
             "coulomb" => (0..n).map(Param::Coulomb).collect(),
             "stribeck" => (0..n).map(Param::Stribeck).collect(),
+            "coulomb_position" => (0..n)
+                .map(Param::CoulombCos)
+                .chain((0..n).map(Param::CoulombSin))
+                .collect(),
             "payload" => vec![Param::PayloadMass],
             "payload_com" => (0..3).map(Param::PayloadCom).collect(),
             "lag" => vec![Param::TorqueLag],

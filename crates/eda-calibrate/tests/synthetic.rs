@@ -334,3 +334,57 @@ fn a_joints_elasticity_is_recovered() {
     // measured: 5000 to five digits (uncertainty 5e-5 of the compliance)
     assert!((stiffness / 5000.0 - 1.0).abs() < 5e-4, "{stiffness}");
 }
+
+/// Position-dependent friction (the Coulomb level's cosine and sine terms in the joint's
+/// angle) comes back from the excitation task on the joints it moves, the Coulomb level known
+/// (1e-5 rad of measurement noise). Joint 7, which this version of the task leaves at rest
+/// at q = 0, shows what a task cannot tell: there the cosine term is the Coulomb level at
+/// rest (it is supported, 0.18 ± 0.02 against 0.2 measured), and the sine term has no effect
+/// at all: it is flagged, not supported, and stays at its prior.
+#[test]
+fn position_dependent_friction_is_recovered_where_the_task_moves_the_joint() {
+    let n = 7;
+    let with_coulomb = || {
+        let mut t = task(0.003);
+        t.environment.sim.joint_coulomb_friction = Some(vec![1.0, 1.0, 1.0, 1.0, 0.3, 0.3, 0.3]);
+        // joint 7 left at rest
+        for m in &mut t.phases[0].joint_impedance[0].moves {
+            if let Some(a) = m.amplitude_rad.as_mut() {
+                a[6] = 0.0;
+            }
+        }
+        t
+    };
+    let cos = [0.4, -0.3, 0.0, 0.5, 0.0, 0.0, 0.2];
+    let sin = [0.0, 0.5, -0.4, 0.3, 0.0, 0.0, 0.1];
+    let mut truth = with_coulomb();
+    truth.environment.sim.joint_coulomb_friction_cos = Some(cos.to_vec());
+    truth.environment.sim.joint_coulomb_friction_sin = Some(sin.to_vec());
+    truth.environment.sim.q_noise_rad = 1e-5;
+    let m = logged(&truth, with_coulomb());
+    let params = Param::group("coulomb_position", n).unwrap();
+    let f = fit(&[m], &params, &FitOptions::default()).unwrap();
+    let truth_of = |k: usize| if k < n { cos[k] } else { sin[k - n] };
+    for (k, p) in params.iter().enumerate() {
+        eprintln!(
+            "{:32} {:9.5} ± {:.1e} (truth {:5.2}){}",
+            p.name(),
+            f.values[k],
+            f.std[k],
+            truth_of(k),
+            if f.excited[k] { "" } else { "  not supported" }
+        );
+    }
+    for k in [0, 1, 2, 3, n, n + 1, n + 2, n + 3] {
+        assert!(f.excited[k], "{}", params[k].name());
+        assert!(
+            (f.values[k] - truth_of(k)).abs() < 1e-3,
+            "{}: {}",
+            params[k].name(),
+            f.values[k]
+        );
+    }
+    let sine = n + 6;
+    assert!(!f.excited[sine], "{} supported", params[sine].name());
+    assert!(f.values[sine].abs() < 0.01, "{}", f.values[sine]);
+}

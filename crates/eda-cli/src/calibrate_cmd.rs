@@ -133,7 +133,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     let f = f?;
     if f.ended == eda_calibrate::FitEnd::Interrupted {
-        let fitted = to_toml(&f, &ms[0].spec.environment.sim, n);
+        let fitted = to_toml(&f, &ms[0].spec.environment.sim, n, None);
         crate::output::write_file(&a.output, fitted.as_bytes())?;
         return Err(Failure::Interrupted(anyhow!(
             "stopped by {} after {} iterations: the best values so far are written to {}, marked as not converged ([fit] ended = \"interrupted\"; eda refuses the file unless you set accept = true there); no report",
@@ -359,7 +359,8 @@ fn write_fitted(
             worse.join("; ")
         )));
     }
-    let mut fitted = to_toml(f, sim, n);
+    let forced = (!worse.is_empty()).then(|| worse.join("; "));
+    let mut fitted = to_toml(f, sim, n, forced.as_deref());
     if !worse.is_empty() {
         fitted = format!(
             "# WRITTEN WITH --force: worse than the model's values on {}\n{fitted}",

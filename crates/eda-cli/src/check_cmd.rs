@@ -72,6 +72,7 @@ pub fn check(a: &CheckArgs) -> Result<(), Failure> {
         if let Some(line) = stability_line(&task)? {
             lines.push(line);
         }
+        lines.extend(calibration_warning(task.spec()));
         lines.extend(
             unmeasured_checks(task.spec())
                 .into_iter()
@@ -219,6 +220,18 @@ pub fn stability_line(task: &PreparedTask) -> Result<Option<String>, Failure> {
         describe(&sim, period, 0),
         describe(&fri, period, 1)
     )))
+}
+
+/// What the task's calibration file's `[fit]` table says a run should know of it (written
+/// with `--force` although worse, or not converged and accepted), as a warning line.
+pub fn calibration_warning(spec: &eda_sim::TaskSpec) -> Option<String> {
+    let caveat = spec.calibration_caveat.as_ref()?;
+    let file = spec
+        .robot
+        .calibration
+        .as_deref()
+        .unwrap_or("the calibration file");
+    Some(format!("warning: {}: {file}: {caveat}", spec.name))
 }
 
 /// The limiting element's margin for a run on a robot with `delay_periods` of delay, at the

@@ -185,6 +185,9 @@ pub fn run_files_with(
         if let Some(line) = crate::check_cmd::run_stability_line(task, 0)? {
             bar.println(&format!("{line}\n"));
         }
+        if let Some(line) = crate::check_cmd::calibration_warning(spec) {
+            bar.println(&format!("{line}\n"));
+        }
         let label = format!("{} ({}/{})", spec.name, k + 1, tasks.len());
         let run = bar
             .follow(&label, spec, time_scale, &progress, || {
@@ -277,6 +280,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         let spec = task.spec().clone();
         let log = dir.path(RunFile::Log);
         if let Some(line) = crate::check_cmd::run_stability_line(&task, 1)? {
+            println!("{line}");
+        }
+        if let Some(line) = crate::check_cmd::calibration_warning(&spec) {
             println!("{line}");
         }
         let logs = (log, a.log_every);

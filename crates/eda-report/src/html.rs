@@ -136,6 +136,13 @@ fn summary(record: &RunRecord, log: &Log, h: &mut String) {
             .unwrap_or_default(),
         status(record, log)
     );
+    if let Some(file) = &record.calibration {
+        let _ = write!(h, "<p>The simulated arm is calibrated by {}", escape(file));
+        if let Some(caveat) = &record.calibration_caveat {
+            let _ = write!(h, ": <span class=\"bad\">{}</span>", escape(caveat));
+        }
+        h.push_str(".</p>\n");
+    }
     if !record.outcome.checks.is_empty() {
         let _ = writeln!(h, "<p><b>{}</b></p>", checks_line(record));
         check_rows(

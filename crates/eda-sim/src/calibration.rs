@@ -32,6 +32,12 @@ pub struct Calibrated {
     /// The Stribeck friction's velocity scale (rad/s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stribeck_velocity_rad_s: Option<f64>,
+    /// Per joint, the Coulomb level's cosine term in the joint's angle (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_coulomb_friction_cos: Option<Vec<f64>>,
+    /// Per joint, the Coulomb level's sine term in the joint's angle (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_coulomb_friction_sin: Option<Vec<f64>>,
     /// The torque loop's first-order lag (s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_lag_s: Option<f64>,
@@ -88,6 +94,32 @@ pub struct FitRecord {
     /// did not converge is refused otherwise).
     #[serde(default)]
     pub accept: bool,
+    /// What the fitted values made worse than the model's, when the file was written anyway
+    /// (`eda calibrate --force`): every run on the file names it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forced: Option<String>,
+}
+
+impl FitRecord {
+    /// What a run on the file should say of it: written with `--force` although worse on
+    /// what `forced` names, or used although its fit did not converge (`accept = true`).
+    /// `None`: a converged fit written without `--force`.
+    pub fn caveat(&self) -> Option<String> {
+        let mut said = Vec::new();
+        if let Some(worse) = &self.forced {
+            said.push(format!(
+                "written with --force although worse than the model's values on {worse}"
+            ));
+        }
+        if self.ended != FitEnd::Converged {
+            said.push(format!(
+                "its fit did not converge (it ended: {}, after {} iterations) and the file is accepted anyway",
+                self.ended.name().replace('_', " "),
+                self.iterations
+            ));
+        }
+        (!said.is_empty()).then(|| said.join("; "))
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -118,6 +150,8 @@ impl Calibrated {
                 .joint_stribeck_friction
                 .as_ref()
                 .map(|_| sim.stribeck_velocity_rad_s),
+            joint_coulomb_friction_cos: sim.joint_coulomb_friction_cos.clone(),
+            joint_coulomb_friction_sin: sim.joint_coulomb_friction_sin.clone(),
             torque_lag_s: (sim.torque_lag_s > 0.0).then_some(sim.torque_lag_s),
             torque_delay_s: (sim.torque_delay_s > 0.0).then_some(sim.torque_delay_s),
             payload: sim.payload,
@@ -143,6 +177,8 @@ impl Calibrated {
             joint_coulomb_friction,
             joint_stribeck_friction,
             stribeck_velocity_rad_s,
+            joint_coulomb_friction_cos,
+            joint_coulomb_friction_sin,
             torque_lag_s,
             torque_delay_s,
             payload,
@@ -159,6 +195,14 @@ impl Calibrated {
         replace(&mut sim.joint_viscous_friction, joint_viscous_friction);
         replace(&mut sim.joint_coulomb_friction, joint_coulomb_friction);
         replace(&mut sim.joint_stribeck_friction, joint_stribeck_friction);
+        replace(
+            &mut sim.joint_coulomb_friction_cos,
+            joint_coulomb_friction_cos,
+        );
+        replace(
+            &mut sim.joint_coulomb_friction_sin,
+            joint_coulomb_friction_sin,
+        );
         replace(&mut sim.joint_torque_offset, joint_torque_offset);
         replace(
             &mut sim.joint_elasticity_nm_per_rad,
@@ -176,6 +220,11 @@ impl Calibrated {
     /// (the scene's ranges), and a file whose fit did not converge (its `[fit]` table's
     /// `ended`) unless that table says `accept = true`.
     pub fn parse(text: &str, shown: &str) -> Result<Self, TaskError> {
+        Self::parse_with_fit(text, shown).map(|(c, _)| c)
+    }
+
+    /// [`Calibrated::parse`], with the file's `[fit]` table when it has one.
+    pub fn parse_with_fit(text: &str, shown: &str) -> Result<(Self, Option<FitRecord>), TaskError> {
         let file: File = toml::from_str(text).map_err(|e| TaskError::Parse {
             path: shown.to_owned(),
             line: e.span().map_or(1, |s| line_col(text, s.start).0),
@@ -203,7 +252,7 @@ impl Calibrated {
             .map_err(|e| invalid("environment.sim".into(), e.to_string()))?;
         match eda_task::ranges::outside_of(crate::keys::RANGES, &value, "environment.sim") {
             Some((key, why)) => Err(invalid(key, why)),
-            None => Ok(file.environment.sim),
+            None => Ok((file.environment.sim, file.fit)),
         }
     }
 

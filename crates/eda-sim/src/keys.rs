@@ -45,6 +45,18 @@ pub(crate) const RANGES: &[KeyRange] = &[
     r("environment.sim.joint_coulomb_friction[]", 0.0, 1e3, "N·m"),
     r("environment.sim.joint_stribeck_friction[]", 0.0, 1e3, "N·m"),
     r(
+        "environment.sim.joint_coulomb_friction_cos[]",
+        -1e3,
+        1e3,
+        "N·m",
+    ),
+    r(
+        "environment.sim.joint_coulomb_friction_sin[]",
+        -1e3,
+        1e3,
+        "N·m",
+    ),
+    r(
         "environment.sim.stribeck_velocity_rad_s",
         0.0,
         10.0,

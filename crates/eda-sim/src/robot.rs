@@ -1,5 +1,7 @@
 use crate::scene::{CanvasConfig, SimSpec, Table, Tool};
-use eda::dynamics::{forward_dynamics_after_kinematics, gravity_torques, kinetic_energy};
+use eda::dynamics::{
+    forward_dynamics_after_kinematics, gravity_torques, kinetic_energy, potential_energy,
+};
 use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose, frame_velocity};
 use eda::log::{Axis, Quantity};
 use eda::model::RigidInertia;
@@ -117,6 +119,9 @@ struct Drives {
     coulomb: Vec<f64>,
     /// Stribeck friction per joint (N·m), when the task gives it.
     stribeck: Option<Vec<f64>>,
+    /// The Coulomb level's cosine and sine terms in the joint's angle per joint (N·m), when
+    /// the task gives them.
+    coulomb_position: Option<Vec<[f64; 2]>>,
     /// The torque loop's constant offset per joint (N·m), when the task gives it.
     offset: Option<Vec<f64>>,
     /// The last command, clamped when the drives clamp (N·m).
@@ -135,11 +140,19 @@ struct Drives {
 }
 
 impl Drives {
-    /// `start` less joint `i`'s friction at velocity `w` (viscous, Coulomb regularised over
-    /// `eps`, Stribeck over `v_s`), plus its torque offset: what the drives deliver.
-    fn less_friction(&self, i: usize, start: f64, w: f64, eps: f64, v_s: f64) -> f64 {
+    /// `start` less joint `i`'s friction at angle `q` and velocity `w` (viscous, Coulomb
+    /// regularised over `eps` at its level for `q`, Stribeck over `v_s`), plus its torque
+    /// offset: what the drives deliver.
+    fn less_friction(&self, i: usize, start: f64, q: f64, w: f64, eps: f64, v_s: f64) -> f64 {
         let sign = w / (w * w + eps * eps).sqrt();
-        let mut t = start - self.viscous[i] * w - self.coulomb[i] * sign;
+        let level = match &self.coulomb_position {
+            Some(ab) => {
+                let (s, c) = q.sin_cos();
+                (self.coulomb[i] + ab[i][0] * c + ab[i][1] * s).max(0.0)
+            }
+            None => self.coulomb[i],
+        };
+        let mut t = start - self.viscous[i] * w - level * sign;
         if let Some(st) = &self.stribeck {
             let v = w / v_s;
             t -= st[i] * (-v * v).exp() * sign;
@@ -187,6 +200,13 @@ impl SimRobot {
         let viscous = per_joint(&config.joint_viscous_friction, config.viscous_friction);
         let coulomb = per_joint(&config.joint_coulomb_friction, config.coulomb_friction);
         let stribeck = config.joint_stribeck_friction.clone();
+        let coulomb_position = (config.joint_coulomb_friction_cos.is_some()
+            || config.joint_coulomb_friction_sin.is_some())
+        .then(|| {
+            let a = per_joint(&config.joint_coulomb_friction_cos, 0.0);
+            let b = per_joint(&config.joint_coulomb_friction_sin, 0.0);
+            a.into_iter().zip(b).map(|(a, b)| [a, b]).collect()
+        });
         let offset = config.joint_torque_offset.clone();
         let scale = per_joint(&config.armature_scale, 1.0);
         let own: Vec<f64> = plant.joints().iter().map(|j| j.armature).collect();
@@ -239,6 +259,7 @@ impl SimRobot {
                 coulomb,
                 offset,
                 stribeck,
+                coulomb_position,
                 tau_command: vec![0.0; n],
                 tau_applied: vec![0.0; n],
                 delay_ring: vec![0.0; delay_slots * n],
@@ -338,9 +359,24 @@ impl SimRobot {
         &self.plant
     }
 
-    /// Kinetic energy of the arm (J), rotors included.
+    /// Kinetic energy of the arm (J), rotors included (on elastic joints, the rotors'
+    /// ½ B θ̇² beside the links').
     pub fn kinetic_energy(&mut self) -> f64 {
-        kinetic_energy(&self.plant, &mut self.plant_data, &self.q, &self.qd)
+        let links = kinetic_energy(&self.plant, &mut self.plant_data, &self.q, &self.qd);
+        links + self.elastic.as_ref().map_or(0.0, |e| e.rotor_energy())
+    }
+
+    /// The arm's mechanical energy (J): its kinetic energy, the springs' ½ K (θ − q)² on
+    /// elastic joints, and the potential of the gravity the simulated links feel (none where
+    /// the built-in compensation cancels it). Only the drives, friction, dampers and contact
+    /// change it.
+    pub fn mechanical_energy(&mut self) -> f64 {
+        let springs = self
+            .elastic
+            .as_ref()
+            .map_or(0.0, |e| e.spring_energy(&self.q));
+        let gravity = potential_energy(&self.plant, &mut self.plant_data, &self.q);
+        self.kinetic_energy() + springs + gravity
     }
 
     fn noise(&mut self) -> f64 {
@@ -445,7 +481,9 @@ impl SimRobot {
             let v_s = self.config.stribeck_velocity_rad_s;
             for i in 0..n {
                 let start = self.drives.tau_applied[i] + self.contact.tau[i];
-                let mut t = self.drives.less_friction(i, start, self.qd[i], eps, v_s);
+                let mut t = self
+                    .drives
+                    .less_friction(i, start, self.q[i], self.qd[i], eps, v_s);
                 if self.config.gravity_compensation && !self.gravity_cancels {
                     t += self.compensation_data.gravity[i];
                 }

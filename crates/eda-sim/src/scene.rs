@@ -3,7 +3,7 @@
 //! checks, their keys' ranges and a calibration file's merge. `eda-task` parses a task with it
 //! ([`eda_task::TaskSpec<Scene>`](eda_task::TaskSpec)); this crate turns it into physics.
 
-use eda_task::environment::{Contact, Environment, ToolShape, WorldError};
+use eda_task::environment::{Applied, Contact, Environment, ToolShape, WorldError};
 use eda_task::ranges::KeyRange;
 use eda_task::TaskError;
 use nalgebra::Vector3;
@@ -71,15 +71,18 @@ impl Environment for Scene {
             .map_err(|e| WorldError::new("environment.sim", e))
     }
 
-    fn calibrate(&mut self, text: &str, shown: &str) -> Result<Vec<String>, TaskError> {
-        let calibrated = Calibrated::parse(text, shown)?;
+    fn calibrate(&mut self, text: &str, shown: &str) -> Result<Applied, TaskError> {
+        let (calibrated, fit) = Calibrated::parse_with_fit(text, shown)?;
         let keys = calibrated
             .keys()
             .into_iter()
             .map(|k| format!("environment.sim.{k}"))
             .collect();
         calibrated.apply(&mut self.sim);
-        Ok(keys)
+        Ok(Applied {
+            keys,
+            caveat: fit.and_then(|f| f.caveat()),
+        })
     }
 
     fn table_height_m(&self) -> Option<f64> {

@@ -76,6 +76,15 @@ pub struct SimSpec {
     pub joint_stribeck_friction: Option<Vec<f64>>,
     /// The Stribeck velocity v_s (rad/s).
     pub stribeck_velocity_rad_s: f64,
+    /// Position-dependent friction per joint (N·m, ±1000): the Coulomb level's first
+    /// harmonic in the joint's angle, level(q) = max(0, c + a cos q + b sin q), with c the
+    /// joint's Coulomb friction, a from this list and b from `joint_coulomb_friction_sin`
+    /// (either alone: the other 0). Friction that varies with where the joint is, as a
+    /// gravity-loaded joint's gears or a worn bearing's do; the level never goes below 0, so
+    /// the friction never drives the joint.
+    pub joint_coulomb_friction_cos: Option<Vec<f64>>,
+    /// The sine term b of the position-dependent Coulomb level (N·m, ±1000).
+    pub joint_coulomb_friction_sin: Option<Vec<f64>>,
     /// A constant torque per joint (N·m, −50 to 50) the drives add to every command: an
     /// offset of the torque loop (a sensor's zero, say) the controller does not know.
     pub joint_torque_offset: Option<Vec<f64>>,
@@ -118,6 +127,14 @@ impl SimSpec {
             ("joint_viscous_friction", &self.joint_viscous_friction),
             ("joint_coulomb_friction", &self.joint_coulomb_friction),
             ("joint_stribeck_friction", &self.joint_stribeck_friction),
+            (
+                "joint_coulomb_friction_cos",
+                &self.joint_coulomb_friction_cos,
+            ),
+            (
+                "joint_coulomb_friction_sin",
+                &self.joint_coulomb_friction_sin,
+            ),
             ("armature_scale", &self.armature_scale),
             ("joint_armature", &self.joint_armature),
             ("joint_torque_offset", &self.joint_torque_offset),
@@ -240,8 +257,8 @@ impl SimSpec {
 }
 
 impl SimSpec {
-    /// The elastic joints' springs and dampers (a damper needs its spring) and the torque
-    /// offsets.
+    /// The elastic joints' springs and dampers (a damper needs its spring), the
+    /// position-dependent friction and the torque offsets.
     fn check_elasticity_and_offset(&self) -> eda::Result<()> {
         for v in self.joint_elasticity_nm_per_rad.iter().flatten() {
             if !(v.is_finite() && (100.0..=1e6).contains(v)) {
@@ -271,6 +288,25 @@ impl SimSpec {
                 what: "sim".into(),
                 message: "joint_elasticity_damping_nms_per_rad needs joint_elasticity_nm_per_rad (a damper without its spring)".into(),
             });
+        }
+        for (key, values) in [
+            (
+                "joint_coulomb_friction_cos",
+                &self.joint_coulomb_friction_cos,
+            ),
+            (
+                "joint_coulomb_friction_sin",
+                &self.joint_coulomb_friction_sin,
+            ),
+        ] {
+            for v in values.iter().flatten() {
+                if !(v.is_finite() && v.abs() <= 1e3) {
+                    return Err(eda::Error::InvalidValue {
+                        what: "sim".into(),
+                        message: format!("{key} entry {v} must be finite, within ±1000 N·m"),
+                    });
+                }
+            }
         }
         for v in self.joint_torque_offset.iter().flatten() {
             if !(v.is_finite() && v.abs() <= 50.0) {
@@ -307,6 +343,8 @@ impl Default for SimSpec {
             torque_delay_s: 0.0,
             joint_stribeck_friction: None,
             stribeck_velocity_rad_s: 0.05,
+            joint_coulomb_friction_cos: None,
+            joint_coulomb_friction_sin: None,
             joint_torque_offset: None,
             joint_elasticity_nm_per_rad: None,
             joint_elasticity_damping_nms_per_rad: None,

@@ -154,6 +154,45 @@ fn stribeck_friction_holds_a_joint_at_rest() {
     assert!(moved_held.abs() < 0.01, "{moved_held}");
 }
 
+/// Position-dependent friction: joint 1's Coulomb level 0.5 + 1.0 sin q is 1.43 N·m at
+/// q = 1.2 rad, and nothing at q = −1.2 rad (0.5 − 0.93, held at 0). Pushed by 1 N·m for
+/// 0.5 s, the joint is held at +1.2 and moves at −1.2 exactly as a joint without friction.
+#[test]
+fn friction_that_depends_on_the_joints_angle() {
+    use eda::robot::Robot;
+    let at = |q1: f64, spec: eda_sim::scene::SimSpec| {
+        let config = eda_sim::SimConfig {
+            period_s: 0.001,
+            table: None,
+            spec,
+        };
+        let q0 = [q1, 0.7, -0.2, -1.5, 0.3, 0.94, 0.0];
+        eda_sim::SimRobot::new(eda::Model::iiwa14(), &q0, config).unwrap()
+    };
+    let rippled = || eda_sim::scene::SimSpec {
+        joint_coulomb_friction: Some(vec![0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        joint_coulomb_friction_sin: Some(vec![1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        ..Default::default()
+    };
+    let push = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let moved = |q1: f64, spec: eda_sim::scene::SimSpec| {
+        let mut r = at(q1, spec);
+        for _ in 0..500 {
+            r.command(&push).unwrap();
+        }
+        r.q()[0] - q1
+    };
+    let (held, free_there) = (moved(1.2, rippled()), moved(-1.2, rippled()));
+    let frictionless = moved(-1.2, eda_sim::scene::SimSpec::default());
+    eprintln!("joint 1 after 0.5 s at 1 N·m: {held:.5} rad at +1.2, {free_there:.6} at -1.2 (frictionless {frictionless:.6})");
+    assert!(frictionless > 0.02, "{frictionless}");
+    assert!(held.abs() < 0.2 * frictionless, "{held}");
+    assert!(
+        (free_there - frictionless).abs() < 1e-12,
+        "{free_there} {frictionless}"
+    );
+}
+
 /// Rotor inertias given in kg·m² (`joint_armature`) instead of the model's: the model's own
 /// values change nothing, and 0.6 × them is `armature_scale = 0.6`, bit for bit (on the held
 /// arm sagging under a payload, where the rotors matter).
@@ -293,4 +332,30 @@ fn elastic_joints_approach_the_rigid_arm_and_sag_under_gravity() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("a damper without its spring"), "{e}");
+}
+
+/// On elastic joints the arm's mechanical energy counts the rotors and the springs: left to
+/// itself (no command, no compensation, friction or damper) the links fall and swing on
+/// their springs, and kinetic + spring + gravity energy stays what it was, while the links'
+/// kinetic energy alone comes and goes.
+#[test]
+fn an_elastic_arm_left_to_itself_keeps_its_energy() {
+    use eda::robot::Robot;
+    let mut arm = robot(eda_sim::scene::SimSpec {
+        substeps: 16,
+        gravity_compensation: false,
+        joint_elasticity_nm_per_rad: Some(vec![5000.0; 7]),
+        ..Default::default()
+    });
+    let e0 = arm.mechanical_energy();
+    let (mut drift, mut kinetic) = (0.0f64, 0.0f64);
+    for _ in 0..300 {
+        arm.command(&[0.0; 7]).unwrap();
+        drift = drift.max((arm.mechanical_energy() - e0).abs());
+        kinetic = kinetic.max(arm.kinetic_energy());
+    }
+    eprintln!("over 0.3 s: kinetic energy up to {kinetic:.4} J, the total within {drift:.2e} J");
+    assert!(kinetic > 1.0, "{kinetic}");
+    // measured: 23.5 J of kinetic energy, the total within 5.3e-3 J (semi-implicit Euler)
+    assert!(drift < 3e-4 * kinetic, "{drift} against {kinetic}");
 }

@@ -52,6 +52,8 @@ joint_armature = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
 joint_viscous_friction = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 joint_coulomb_friction = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 joint_stribeck_friction = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
+joint_coulomb_friction_cos = [0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+joint_coulomb_friction_sin = [0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0]
 stribeck_velocity_rad_s = 0.05
 payload = { mass_kg = 1.0, com_m = [0.0, 0.0, 0.05] }
 torque_lag_s = 0.001

@@ -78,8 +78,8 @@ pub trait Environment:
     fn check_joints(&self, dof: usize) -> Result<(), WorldError>;
 
     /// Merge a calibration file's `text` (`shown` names it in errors) into this section, and
-    /// say which keys it gave (paths from the file's root).
-    fn calibrate(&mut self, text: &str, shown: &str) -> Result<Vec<String>, TaskError>;
+    /// say which keys it gave and what a run on it should know.
+    fn calibrate(&mut self, text: &str, shown: &str) -> Result<Applied, TaskError>;
 
     /// The height of a surface the tools touch (m), when the world has one: contact metrics
     /// need it, and the record keeps it.
@@ -95,6 +95,16 @@ pub trait Environment:
         let _ = own;
         None
     }
+}
+
+/// What a calibration file gave a world's section ([`Environment::calibrate`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Applied {
+    /// The keys it gave (paths from the file's root).
+    pub keys: Vec<String>,
+    /// What every run on it says of it (a file written with `--force` although worse, or
+    /// one whose fit did not converge), when anything.
+    pub caveat: Option<String>,
 }
 
 /// A real robot's section: nothing. Its surroundings are the lab's, its tools' contact is not
@@ -170,7 +180,7 @@ impl Environment for NoEnvironment {
         Ok(())
     }
 
-    fn calibrate(&mut self, _text: &str, shown: &str) -> Result<Vec<String>, TaskError> {
+    fn calibrate(&mut self, _text: &str, shown: &str) -> Result<Applied, TaskError> {
         Err(TaskError::Invalid {
             path: shown.to_owned(),
             key: "robot.calibration".into(),

@@ -58,8 +58,9 @@ impl<E: Environment> TaskSpec<E> {
         let shown = full.display().to_string();
         let text = eda::io::read_text(&full, MAX_TASK_BYTES)
             .map_err(|e| invalid(self, "robot.calibration".into(), e))?;
-        let keys = self.environment.calibrate(&text, &shown)?;
-        self.calibrated_keys.extend(keys);
+        let applied = self.environment.calibrate(&text, &shown)?;
+        self.calibrated_keys.extend(applied.keys);
+        self.calibration_caveat = applied.caveat;
         self.robot.calibration = Some(shown);
         Ok(())
     }

@@ -177,6 +177,10 @@ pub struct RunRecord {
     /// The calibration file applied to the simulated arm, when one was.
     #[serde(default)]
     pub calibration: Option<String>,
+    /// What the calibration file's own `[fit]` table says a run should know of it: written
+    /// with `--force` although worse, or not converged and accepted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration_caveat: Option<String>,
 }
 
 /// One phase of a [`RunRecord`].
@@ -280,6 +284,7 @@ impl TaskRun {
             reproductions: self.reproductions.clone(),
             ink_after_phase: self.ink_after_phase.clone(),
             calibration: spec.robot.calibration.clone(),
+            calibration_caveat: spec.calibration_caveat.clone(),
         }
     }
 }

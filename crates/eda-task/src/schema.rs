@@ -54,6 +54,10 @@ pub struct TaskSpec<E: Environment> {
     /// [`TaskSpec::apply_calibration`]): an error in one of them names that file.
     #[serde(skip)]
     pub calibrated_keys: Vec<String>,
+    /// What every run on the calibration file should say of it (set by
+    /// [`TaskSpec::apply_calibration`]; [`crate::environment::Applied::caveat`]).
+    #[serde(skip)]
+    pub calibration_caveat: Option<String>,
 }
 
 impl<E: Environment> TaskSpec<E> {
@@ -81,6 +85,7 @@ impl<E: Environment> TaskSpec<E> {
             base_dir: self.base_dir,
             origin: self.origin,
             calibrated_keys: Vec::new(),
+            calibration_caveat: None,
         }
     }
 }

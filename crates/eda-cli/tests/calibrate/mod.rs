@@ -218,6 +218,80 @@ moves = [
     assert_eq!(code, 2, "{err}");
 }
 
+/// A calibration file written with `--force` (its `[fit]` table names what it made worse) or
+/// accepted unconverged: `eda check` and `eda run` warn on the console, naming the file, and
+/// the run's record keeps it.
+#[test]
+fn a_forced_or_unconverged_calibration_is_named_by_every_run() {
+    let out = out_dir("calibrate-forced");
+    std::fs::create_dir_all(&out).unwrap();
+    let task = out.join("hold.toml");
+    std::fs::write(
+        &task,
+        "name = \"hold\"\ncontrol_period_s = 0.002\n[robot]\ninitial_q_rad = [0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0]\n[[phases]]\nname = \"hold\"\nduration_s = 0.2\n[[phases.joint_impedance]]\nstiffness = 80.0\ndamping = 6.0\n",
+    )
+    .unwrap();
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let cases = [
+        (
+            "forced",
+            "ended = \"converged\"\niterations = 4\nforced = \"circle/log.csv (held out)\"",
+            "written with --force although worse than the model's values on circle/log.csv (held out)",
+        ),
+        (
+            "accepted",
+            "ended = \"iteration_limit\"\niterations = 30\naccept = true",
+            "its fit did not converge (it ended: iteration limit, after 30 iterations) and the file is accepted anyway",
+        ),
+    ];
+    for (name, fit, says) in cases {
+        let cal = out.join(format!("{name}.toml"));
+        std::fs::write(
+            &cal,
+            format!("[fit]\n{fit}\n[environment.sim]\narmature_scale = [0.9, 0.9, 0.9, 0.9, 0.9, 0.9, 0.9]\n"),
+        )
+        .unwrap();
+        let (code, stdout, err) = eda(&["check", &s(&task), "--calibration", &s(&cal)]);
+        assert_eq!(code, 0, "{err}");
+        let warning = format!("warning: hold: {}: {says}", s(&cal));
+        assert!(stdout.contains(&warning), "{stdout}");
+        let dir = out.join(format!("run-{name}"));
+        let (code, stdout, err) = eda(&[
+            "run",
+            &s(&task),
+            "--calibration",
+            &s(&cal),
+            "--out",
+            &s(&dir),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            stdout.contains(&warning) || err.contains(&warning),
+            "{stdout}\n{err}"
+        );
+        let record = std::fs::read_to_string(dir.join("hold/record.json")).unwrap();
+        assert!(
+            record.contains("\"calibration_caveat\"") && record.contains(says),
+            "{record}"
+        );
+        let report = std::fs::read_to_string(dir.join("hold/report.html")).unwrap();
+        assert!(
+            report.contains("The simulated arm is calibrated by") && report.contains(says),
+            "the report does not name the calibration's caveat"
+        );
+    }
+    // a converged file written without --force says nothing
+    let clean = out.join("clean.toml");
+    std::fs::write(
+        &clean,
+        "[fit]\nended = \"converged\"\niterations = 4\n[environment.sim]\narmature_scale = [0.9, 0.9, 0.9, 0.9, 0.9, 0.9, 0.9]\n",
+    )
+    .unwrap();
+    let (code, stdout, err) = eda(&["check", &s(&task), "--calibration", &s(&clean)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!stdout.contains("warning"), "{stdout}");
+}
+
 /// `eda calibrate` on another controller's log (`t,q1,…,q7` every 15 ms, from `a`, eda's log
 /// `log` of the "real" arm): the payload comes back, a held-out run is reported, and bad
 /// external logs are refused with their file and line.

@@ -242,7 +242,14 @@ fn check_names_the_cause_of_what_a_users_task_meets_and_agrees_with_run() {
             out.to_str().unwrap(),
         ];
         args.extend(&robot);
-        let (run, _, run_err) = eda(&args);
+        let (mut run, _, mut run_err) = eda(&args);
+        // over fri-sim the session runs over loopback in real time and meets the machine's
+        // load (the tests run in parallel on two cores): a session a busy machine broke is
+        // tried once more, and says so
+        if run != check && run_err.contains("communication with the robot failed") {
+            eprintln!("{file}: the fri-sim session was broken by the machine's load ({run_err}); trying once more");
+            (run, _, run_err) = eda(&args);
+        }
         assert_eq!(run, check, "{file}: run {run_err}");
         cases += 1;
     }

@@ -25,6 +25,26 @@ pub(super) struct Elastic {
 }
 
 impl Elastic {
+    /// The rotors' kinetic energy, ½ Σ B θ̇² (J).
+    pub(super) fn rotor_energy(&self) -> f64 {
+        0.5 * self
+            .b
+            .iter()
+            .zip(&self.theta_dot)
+            .map(|(b, w)| b * w * w)
+            .sum::<f64>()
+    }
+
+    /// The springs' energy at link angles `q`, ½ Σ K (θ − q)² (J).
+    pub(super) fn spring_energy(&self, q: &[f64]) -> f64 {
+        0.5 * self
+            .k
+            .iter()
+            .zip(self.theta.iter().zip(q))
+            .map(|(k, (t, q))| k * (t - q) * (t - q))
+            .sum::<f64>()
+    }
+
     /// Springs `k` and dampers `d` (zero when `None`) on rotors of inertia `b`, for a physics
     /// step of `h` s: refused where a joint has no rotor inertia, or oscillates faster than
     /// the step resolves.
@@ -122,9 +142,9 @@ impl SimRobot {
         );
         for i in 0..e.theta.len() {
             let w = e.theta_dot[i];
-            let mut motor = self
-                .drives
-                .less_friction(i, self.drives.tau_applied[i], w, eps, v_s);
+            let mut motor =
+                self.drives
+                    .less_friction(i, self.drives.tau_applied[i], e.theta[i], w, eps, v_s);
             if self.config.gravity_compensation {
                 motor += self.compensation_data.gravity[i];
             }
