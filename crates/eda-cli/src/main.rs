@@ -42,6 +42,7 @@ mod sensitivity_cmd;
 mod signals;
 mod sim_robot_cmd;
 mod tune_cmd;
+mod view;
 
 /// Modular robot control with Elementary Dynamic Actions.
 #[derive(Parser)]

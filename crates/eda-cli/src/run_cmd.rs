@@ -83,6 +83,12 @@ pub struct RunArgs {
     /// goes its log is streamed as plain CSV, so that a killed run leaves a readable file.
     #[arg(long)]
     gzip_logs: bool,
+    /// Serve a live 3-D view of the run on ADDR (default 127.0.0.1:8765): open
+    /// http://ADDR/ in a browser. In simulation the run is then held to real time; over FRI
+    /// or FCI the control loop only pushes its states into a lock-free queue, and another
+    /// thread serves them.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::view::DEFAULT_VIEW)]
+    view: Option<std::net::SocketAddr>,
 }
 
 /// FCI's real-time policy, as `--fci-realtime` names it.
@@ -135,7 +141,9 @@ pub fn run_files(
     hold_s: f64,
     logs: (usize, bool),
 ) -> Result<Vec<Written>, Failure> {
-    run_files_with(files, out, time_scale, actuation, level, hold_s, None, logs)
+    run_files_with(
+        files, out, time_scale, actuation, level, hold_s, None, logs, None,
+    )
 }
 
 /// [`run_files`] with a calibration file applied to every task's simulated arm.
@@ -149,6 +157,7 @@ pub fn run_files_with(
     hold_s: f64,
     calibration: Option<&Path>,
     (log_every, gzip): (usize, bool),
+    view: Option<std::net::SocketAddr>,
 ) -> Result<Vec<Written>, Failure> {
     let mut specs: Vec<_> = files
         .iter()
@@ -166,6 +175,9 @@ pub fn run_files_with(
         .iter()
         .map(|t| run_dir(out, t.spec()))
         .collect::<Result<_, _>>()?;
+    let view = view
+        .map(|addr| crate::view::View::start(addr, true, &tasks))
+        .transpose()?;
     let bar = RunProgress::new();
     let mut results = Vec::new();
     let mut failed = Vec::new();
@@ -180,6 +192,7 @@ pub fn run_files_with(
             log_every,
             hold_s,
             notices: Some(bar.notices(&spec.name)),
+            watch: view.as_ref().map(|v| v.watch(task)),
             ..TaskOptions::scaled(time_scale)
         };
         if let Some(line) = crate::check_cmd::run_stability_line(task, 0)? {
@@ -217,6 +230,9 @@ pub fn run_files_with(
         results.push(written);
     }
     bar.finish();
+    if let Some(v) = view {
+        v.finish();
+    }
     if !failed.is_empty() {
         return Err(Failure::Run(anyhow!("{}", failed.join("; "))));
     }
@@ -236,6 +252,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             a.hold_s,
             a.calibration.as_deref(),
             (a.log_every, a.gzip_logs),
+            a.view,
         )
         .map(|_| ());
     }
@@ -275,6 +292,10 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         .iter()
         .map(|t| run_dir(&a.out, t.spec()))
         .collect::<Result<_, _>>()?;
+    let view = a
+        .view
+        .map(|addr| crate::view::View::start(addr, false, &tasks))
+        .transpose()?;
     for (task, dir) in tasks.into_iter().zip(dirs) {
         let start = Instant::now();
         let spec = task.spec().clone();
@@ -286,7 +307,10 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             println!("{line}");
         }
         let logs = (log, a.log_every);
-        let options = robot_options(&spec.name, a.time_scale, a.hold_s, logs);
+        let options = TaskOptions {
+            watch: view.as_ref().map(|v| v.watch(&task)),
+            ..robot_options(&spec.name, a.time_scale, a.hold_s, logs)
+        };
         let (run, line) = if a.robot.is_fci() {
             let (r, side) = crate::fci_cmd::run_over_fci(task, &a.robot, &options, fci)?;
             let line = crate::fci_cmd::motion_line(&r, side.as_ref());

@@ -10,6 +10,8 @@ mod corpus;
 mod fci;
 #[path = "cli/fri.rs"]
 mod fri;
+#[path = "cli/live.rs"]
+mod live;
 #[path = "cli/model.rs"]
 mod model;
 #[path = "cli/outputs.rs"]

@@ -21,7 +21,7 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-const STYLE: &str = "body{font-family:sans-serif;margin:24px;max-width:1150px;color:#222;line-height:1.4}\
+pub(crate) const STYLE: &str = "body{font-family:sans-serif;margin:24px;max-width:1150px;color:#222;line-height:1.4}\
 table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right;vertical-align:top}\
 th{background:#f3f3f3}td.k{text-align:left}.pass{color:#1a7f37;font-weight:bold}.fail{color:#b00;font-weight:bold}.unknown{color:#777;font-style:italic}\
 .bad{color:#b00}.summary{background:#f7f9fb;border:1px solid #d8e0e8;padding:10px 16px;margin:12px 0}\
@@ -480,13 +480,13 @@ pub fn index(title: &str, intro: &str, entries: &[IndexEntry]) -> String {
 
 /// three.js 0.188.0 (MIT), only the classes the 3-D replay uses, bundled and minified once
 /// (`assets/three/build.sh`); the global `THREE`.
-const THREE_JS: &str = include_str!("../assets/three/three.min.js");
+pub(crate) const THREE_JS: &str = include_str!("../assets/three/three.min.js");
 
 /// The 3-D replay; without WebGL it calls `replay2d`.
-const REPLAY3D_JS: &str = include_str!("replay3d.js");
+pub(crate) const REPLAY3D_JS: &str = include_str!("replay3d.js");
 
 /// The 2-D replay (an oblique view on a canvas), `replay2d()`: the 3-D replay's fallback.
-const REPLAY_JS: &str = r#"
+pub(crate) const REPLAY_JS: &str = r#"
 window.addEventListener('error', () => { document.body.dataset.errors = String(Number(document.body.dataset.errors) + 1); });
 function replay2d() {
   const R = REPLAY, FRAMES = R.frames;

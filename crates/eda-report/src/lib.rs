@@ -9,3 +9,4 @@ pub mod chart;
 pub mod figures;
 pub mod files;
 pub mod html;
+pub mod live;

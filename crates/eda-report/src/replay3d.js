@@ -3,8 +3,10 @@
 // a ghost, the tool's trace in the phase, axes and a 10 cm grid. Drag turns the view, the
 // wheel zooms, a right or shift drag pans, a double click resets. report.html#t=S opens it at
 // S seconds and scrolls to it; #view=AZ,EL (degrees) sets the view. Without WebGL the 2-D
-// replay (replay2d) takes its place.
-(function () {
+// replay (replay2d) takes its place. A live view (REPLAY.live, live.rs) calls replay3d() once
+// its first frames came, and keeps pushing frames into REPLAY: the view then plays on towards
+// the newest at the robot's pace.
+function replay3d() {
   const R = REPLAY, F = R.frames;
   const box = document.getElementById('replay3d');
   const flat = document.getElementById('replay');
@@ -109,12 +111,13 @@
     camera.lookAt(view.target);
   }
   const phaseAt = (k) => { let i = 0; R.phases.forEach((p, j) => { if (p.start <= k) i = j; }); return i; };
+  const phasesLine = () => 'Phases: ' + R.phases.map(p => p.name + ' from ' + (R.times ? R.times[p.start] : p.start * R.dt).toFixed(2) + ' s' + (p.kind === 'none' ? '' : ' (' + p.kind + ')')).join(', ');
   const toolPoint = (f, ph) => ph.point === null ? f[Math.min(R.tip, f.length - 1)] : f[ph.point];
   const slider = document.getElementById('slider'), button = document.getElementById('play'), label = document.getElementById('time');
   slider.max = String(F.length - 1);
-  document.getElementById('phases').textContent = 'Phases: ' + R.phases.map(p => p.name + ' from ' + (p.start * R.dt).toFixed(2) + ' s' + (p.kind === 'none' ? '' : ' (' + p.kind + ')')).join(', ');
+  document.getElementById('phases').textContent = phasesLine();
   const at = /t=([0-9.]+)/.exec(location.hash);
-  let k = at ? Math.min(F.length - 1, Math.round(Number(at[1]) / R.dt)) : 0, playing = !at, last = null, phaseShown = -1;
+  let k = at ? Math.min(F.length - 1, Math.round(Number(at[1]) / R.dt)) : (R.live ? F.length - 1 : 0), playing = !at, last = null, phaseShown = -1;
   function draw() {
     const f = F[k], i = phaseAt(k), ph = R.phases[i];
     for (let j = 0; j < R.tip; j++) place(links[j], v3(f[j]), v3(f[j + 1]));
@@ -139,7 +142,7 @@
     aim();
     renderer.render(scene, camera);
     slider.value = String(k);
-    label.textContent = 't = ' + (k * R.dt).toFixed(2) + ' s, phase "' + ph.name + '"' + (R.contact[k] === 1 ? ', in contact' : '');
+    label.textContent = 't = ' + (R.times ? R.times[k] : k * R.dt).toFixed(2) + ' s, phase "' + ph.name + '"' + (R.contact[k] === 1 ? ', in contact' : '');
     document.body.dataset.frame = String(k);
   }
   // turn, zoom, pan
@@ -165,8 +168,21 @@
   });
   el.addEventListener('wheel', (e) => { e.preventDefault(); view.dist *= Math.exp(e.deltaY * 0.001); draw(); }, { passive: false });
   el.addEventListener('dblclick', () => { view.target.copy(home.target); view.az = home.az; view.el = home.el; view.dist = home.dist; draw(); });
+  // play at the robot's pace: a frame each R.dt of the page's time (a live view stops at the
+  // newest frame and goes on as frames come; a replay starts over at its end)
+  let owed = 0;
   function tick(ts) {
-    if (playing && (last === null || ts - last >= R.dt * 1000)) { k = (k + 1) % F.length; last = ts; draw(); }
+    if (R.live) { slider.max = String(F.length - 1); document.getElementById('phases').textContent = phasesLine(); }
+    if (playing && last !== null) {
+      owed += ts - last;
+      let moved = false;
+      while (owed >= R.dt * 1000) {
+        owed -= R.dt * 1000;
+        if (k < F.length - 1) { k++; moved = true; } else if (!R.live) { k = 0; moved = true; } else { owed = 0; break; }
+      }
+      if (moved) draw();
+    }
+    last = ts;
     requestAnimationFrame(tick);
   }
   button.textContent = playing ? 'Pause' : 'Play';
@@ -189,4 +205,5 @@
   document.body.dataset.status = 'drawn3d';
   if (at) { box.scrollIntoView({ block: 'center' }); document.body.dataset.scrolled = String(Math.round(window.scrollY)); }
   requestAnimationFrame(tick);
-})();
+}
+if (!REPLAY.live) replay3d();

@@ -87,6 +87,7 @@ fn joint7_speed_at_3ms(armature: bool) -> f64 {
             stop: None,
             stream: None,
             continue_from: None,
+            watch: None,
         },
         &mut log,
     )
@@ -196,6 +197,7 @@ fn pen_pressed_on_the_table_feels_kz_times_eps() {
             stop: None,
             stream: None,
             continue_from: None,
+            watch: None,
         },
         &mut log,
     )
@@ -251,6 +253,7 @@ fn a_nan_state_stops_the_run_with_the_log_complete_up_to_it() {
             stop: None,
             stream: None,
             continue_from: None,
+            watch: None,
         },
         &mut log,
     )
@@ -390,6 +393,7 @@ fn unmodelled_payload_sags_and_matches_the_stiffness() {
             stop: None,
             stream: None,
             continue_from: None,
+            watch: None,
         },
         &mut log,
     )

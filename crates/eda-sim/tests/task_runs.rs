@@ -100,6 +100,7 @@ fn position_actuated_mode_reproduces_the_torque_mode_task() {
                 stop: None,
                 stream: None,
                 continue_from: None,
+                watch: None,
             },
             &mut log,
         )

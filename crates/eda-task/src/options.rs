@@ -39,6 +39,9 @@ pub struct TaskOptions {
     pub stop_before_phases: bool,
     /// Told what the run is about to do that the task file does not say (the approach).
     pub notices: Option<Notices>,
+    /// Told every tick of the approach, the phases and the hold (a live view:
+    /// [`eda::run::Watch`]).
+    pub watch: Option<Arc<dyn eda::run::Watch>>,
 }
 
 /// A callback for messages to a person, called from the run's thread between ticks.
@@ -70,6 +73,7 @@ impl TaskOptions {
             hold_s: 0.0,
             stop_before_phases: false,
             notices: None,
+            watch: None,
         }
     }
 }

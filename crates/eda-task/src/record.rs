@@ -120,32 +120,35 @@ pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3
     let mut data = Data::new(model);
     (0..log.rows())
         .step_by(stride)
-        .map(|k| {
-            let q = &log.row(k)[q0..q0 + n];
-            forward_kinematics(model, &mut data, q);
-            let mut pts = vec![[0.0, 0.0, 0.0]];
-            pts.extend(
-                data.body_pose
-                    .iter()
-                    .map(|x| [x.translation.x, x.translation.y, x.translation.z]),
-            );
-            let tip = frame_pose(model, &data, model.tip()).translation;
-            pts.push([tip.x, tip.y, tip.z]);
-            for f in model
-                .frames()
-                .iter()
-                .skip_while(|f| f.name != model.frame(model.tip()).name)
-                .skip(1)
-            {
-                let x = f
-                    .body
-                    .map_or(f.placement, |b| data.body_pose[b] * f.placement)
-                    .translation;
-                pts.push([x.x, x.y, x.z]);
-            }
-            pts
-        })
+        .map(|k| replay_points(model, &mut data, &log.row(k)[q0..q0 + n]))
         .collect()
+}
+
+/// The points of [`replay_names`] at `q` (m, world): the base, the body origins, the tip and
+/// the frames beyond it (runs forward kinematics in `data`).
+pub fn replay_points(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[f64; 3]> {
+    forward_kinematics(model, data, q);
+    let mut pts = vec![[0.0, 0.0, 0.0]];
+    pts.extend(
+        data.body_pose
+            .iter()
+            .map(|x| [x.translation.x, x.translation.y, x.translation.z]),
+    );
+    let tip = frame_pose(model, data, model.tip()).translation;
+    pts.push([tip.x, tip.y, tip.z]);
+    for f in model
+        .frames()
+        .iter()
+        .skip_while(|f| f.name != model.frame(model.tip()).name)
+        .skip(1)
+    {
+        let x = f
+            .body
+            .map_or(f.placement, |b| data.body_pose[b] * f.placement)
+            .translation;
+        pts.push([x.x, x.y, x.z]);
+    }
+    pts
 }
 
 /// What ran and what it gave, written beside the log (`record.json`): the run's [`Outcome`]

@@ -214,6 +214,7 @@ fn run_phase<R: Robot, E: Environment, W: World<R>>(
         progress: options.progress.as_deref().map(|p| &p.ticks),
         stop: options.stop.as_deref(),
         stream: ticks.stream,
+        watch: options.watch.as_deref(),
         continue_from: ticks.previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
         ..RunOptions::new(
             phase.duration_s * options.time_scale,

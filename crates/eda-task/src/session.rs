@@ -91,6 +91,7 @@ fn run_approach<R: Robot, E: Environment>(
     let opts = RunOptions {
         stop: options.stop.as_deref(),
         stream: stream.as_ref().map(|(s, _)| s),
+        watch: options.watch.as_deref(),
         ..RunOptions::new(plan.duration_s + plan.hold_s, 0, spec.velocity_filter_alpha)
     };
     let out = run(robot, &mut c, &opts, &mut log).map_err(|e| invalid(spec, key(), e))?;
@@ -125,6 +126,7 @@ pub(crate) fn run_hold<R: Robot, E: Environment>(
     let opts = RunOptions {
         stop: options.stop.as_deref(),
         stream: stream.as_ref().map(|(s, _)| s),
+        watch: options.watch.as_deref(),
         continue_from: previous.as_ref().map(|(q, qd)| (&q[..], &qd[..])),
         ..RunOptions::new(options.hold_s, last, spec.velocity_filter_alpha)
     };

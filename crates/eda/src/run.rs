@@ -42,11 +42,24 @@ pub struct RunOptions<'a> {
     /// its last measured q and q̇ (the next phase of a task). Without it the first tick's q̇ is
     /// zero.
     pub continue_from: Option<(&'a [f64], &'a [f64])>,
+    /// Told every tick once its row is in the log (a live view; see [`Watch`]).
+    pub watch: Option<&'a dyn Watch>,
+}
+
+/// What watches a run as it goes (a live view on another thread): told every tick, once the
+/// tick's row is the log's last, before the command is sent. It is called on the control
+/// path, so it must return at once: allocate nothing, take no lock, block on nothing (a
+/// live view pushes into a preallocated lock-free queue, and drops a sample when it is
+/// full). The one exception is a simulated robot, which has no clock of its own: its
+/// watch may hold the run to the wall clock (`eda_view::Feed::paced`).
+pub trait Watch: Send + Sync + std::fmt::Debug {
+    /// The tick whose row is `log`'s last.
+    fn tick(&self, log: &Log);
 }
 
 impl RunOptions<'_> {
     /// A run of `duration_s` written to the log as `phase`, q̇ by finite differences with
-    /// low-pass `alpha` (1: none); no progress counter, stop flag or stream.
+    /// low-pass `alpha` (1: none); no progress counter, stop flag, stream or watch.
     pub fn new(duration_s: f64, phase: usize, alpha: f64) -> Self {
         Self {
             duration_s,
@@ -56,6 +69,7 @@ impl RunOptions<'_> {
             stop: None,
             stream: None,
             continue_from: None,
+            watch: None,
         }
     }
 }
@@ -193,6 +207,9 @@ pub fn run(
         log.data.extend_from_slice(robot.signals());
         if let Some(stream) = options.stream {
             stream.borrow_mut().append(log);
+        }
+        if let Some(watch) = options.watch {
+            watch.tick(log);
         }
         let tau = controller.last_torque();
         if let Err(f) = robot.command(tau) {
