@@ -17,10 +17,16 @@
   orientation chosen here. The difference is 0.0011 kg m^2.
 
   The flange ("flange", KUKA's media flange mounting face) is 0.045 m beyond joint 7's frame,
-  with the same orientation (Drake's iiwa_link_ee_kuka). Geometry is omitted.
+  with the same orientation (Drake's iiwa_link_ee_kuka). Drake's meshes are not carried over: the
+  visuals are eda's own simple shapes (a cylinder from each joint to the next, a sphere at the
+  elbow and wrist housings), sized by eye, for drawing only.
 -->
 <robot name="iiwa14" xmlns:drake="http://drake.mit.edu">
   <link name="iiwa_link_0">
+    <visual>
+      <origin xyz="0 0 0.07875" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.1575"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="-0.1 0 0.07" rpy="0 0 0"/>
       <mass value="5"/>
@@ -28,6 +34,14 @@
     </inertial>
   </link>
   <link name="iiwa_link_1">
+    <visual>
+      <origin xyz="0 0 0.10125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.2025"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.2025" rpy="0 0 0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0 -0.03 0.12" rpy="0 0 0"/>
       <mass value="5.76"/>
@@ -35,6 +49,10 @@
     </inertial>
   </link>
   <link name="iiwa_link_2">
+    <visual>
+      <origin xyz="0 0.10225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.2045"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.0003 0.059 0.042" rpy="0 0 0"/>
       <mass value="6.35"/>
@@ -42,6 +60,14 @@
     </inertial>
   </link>
   <link name="iiwa_link_3">
+    <visual>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.2155"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.2155" rpy="0 0 0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0 0.03 0.13" rpy="0 0 0"/>
       <mass value="3.5"/>
@@ -49,6 +75,10 @@
     </inertial>
   </link>
   <link name="iiwa_link_4">
+    <visual>
+      <origin xyz="0 0.09225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.1845"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0 0.067 0.034" rpy="0 0 0"/>
       <mass value="3.5"/>
@@ -56,6 +86,14 @@
     </inertial>
   </link>
   <link name="iiwa_link_5">
+    <visual>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2155"/></geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.2155" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0.0001 0.021 0.076" rpy="0 0 0"/>
       <mass value="3.5"/>
@@ -63,6 +101,10 @@
     </inertial>
   </link>
   <link name="iiwa_link_6">
+    <visual>
+      <origin xyz="0 0.0405 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.055" length="0.081"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0 0.0006 0.0004" rpy="0 0 0"/>
       <mass value="1.8"/>
@@ -70,6 +112,10 @@
     </inertial>
   </link>
   <link name="iiwa_link_7">
+    <visual>
+      <origin xyz="0 0 0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.045"/></geometry>
+    </visual>
     <inertial>
       <origin xyz="0 0 0.02" rpy="0 0 0"/>
       <mass value="1.2"/>

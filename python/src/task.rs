@@ -274,16 +274,18 @@ impl Run {
     /// Write the run's files into `dir`/<task name>, as `eda run TASK --out dir --report
     /// REPORT --log-every N` does: `log.csv` (every `log_every`-th tick), `record.json`,
     /// `metrics.json`, and by `report` ("none", "figures" or "full") the figures (SVG) and
-    /// `report.html`. Returns the run's folder.
+    /// `report.html`; with `gzip_logs`, `log.csv.gz` instead of `log.csv` (as `--gzip-logs`).
+    /// Returns the run's folder.
     /// Refused: a folder there that eda did not make and that is not empty, a link, or one that
     /// holds the task's own files; a folder of an earlier run is replaced.
-    #[pyo3(signature = (dir, report = "full", log_every = 1))]
+    #[pyo3(signature = (dir, report = "full", log_every = 1, gzip_logs = false))]
     fn save(
         &self,
         py: Python<'_>,
         dir: std::path::PathBuf,
         report: &str,
         log_every: usize,
+        gzip_logs: bool,
     ) -> PyResult<std::path::PathBuf> {
         if !(1..=1000).contains(&log_every) {
             return Err(err(format!(
@@ -304,9 +306,17 @@ impl Run {
         let spec = &self.spec;
         py.allow_threads(|| {
             let at = eda_task::RunDir::create(&dir, &spec.name, &spec.inputs()).map_err(err)?;
-            eda_report::files::save(spec, &self.run, &at, self.wall_s, level, log_every, false)
-                .map(|saved| saved.dir)
-                .map_err(err)
+            eda_report::files::save(
+                spec,
+                &self.run,
+                &at,
+                self.wall_s,
+                level,
+                log_every,
+                gzip_logs,
+            )
+            .map(|saved| saved.dir)
+            .map_err(err)
         })
     }
 

@@ -1,6 +1,7 @@
 """eda from Python: the same numbers as the Rust library and the CLI, errors raised (never a
 crash), the GIL released during long calls (the models against Pinocchio: test_pinocchio.py)."""
 
+import gzip
 import json
 import os
 import pathlib
@@ -316,6 +317,11 @@ def test_a_saved_run_has_the_files_of_eda_run(tmp_path):
     assert outcomes[0] == outcomes[1]
     page = (pathlib.Path(folder) / "report.html").read_text()
     assert "task1-submovements" in page and "checks pass" in page
+    # compressed, as --gzip-logs: log.csv.gz holds the same bytes, and no log.csv is left
+    gz = tmp_path / "gz" / "task1-submovements"
+    assert pathlib.Path(run.save(tmp_path / "gz", report="none", gzip_logs=True)) == gz
+    assert (gz / "log.csv.gz").exists() and not (gz / "log.csv").exists()
+    assert gzip.decompress((gz / "log.csv.gz").read_bytes()) == (cli / "log.csv").read_bytes()
     # saved again: replaced; with less: the figures of the earlier save stay, the log is new
     assert run.save(tmp_path / "py", report="none") == folder
     # refusals: a folder that is not eda's, one that holds the task, a report level unknown

@@ -247,7 +247,31 @@ fn summary(model: &Model, tip_name: &str) -> String {
     let frames: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
     let _ = writeln!(text, "frames: {}", frames.join(", "));
     let _ = writeln!(text, "tip: {tip_name}");
+    let _ = writeln!(text, "{}", visuals_line(model));
     text
+}
+
+/// How many visuals the replay draws, and the meshes it could not load (their links keep the
+/// stick figure).
+fn visuals_line(model: &Model) -> String {
+    let v = model.visuals();
+    let missing: Vec<String> = v
+        .iter()
+        .filter_map(|v| match &v.shape {
+            eda::model::Shape::Mesh {
+                missing: Some(why), ..
+            } => Some(format!("{} ({why})", v.link)),
+            _ => None,
+        })
+        .collect();
+    let mut line = format!("visuals: {} for the replay", v.len() - missing.len());
+    if !missing.is_empty() {
+        line.push_str(&format!(
+            "; not loaded, drawn as capsules: {}",
+            missing.join("; ")
+        ));
+    }
+    line
 }
 
 /// State `k`: the reported frames' poses and Jacobians, M(q), g(q), RNEA and ABA, appended to

@@ -353,8 +353,9 @@ fn replay_json(record: &RunRecord, log: &Log, replay: &Replay) -> String {
     } else {
         "null".to_owned()
     };
+    let (visuals, rot) = crate::visuals::visuals_json(replay);
     format!(
-        "{{\"frames\":[{}],\"tip\":{},\"dt\":{},\"table\":{},\"phases\":[{}],\"contact\":[{}],\"ink\":[{}],\"virtual\":{virtual_}}}",
+        "{{\"frames\":[{}],\"tip\":{},\"dt\":{},\"table\":{},\"phases\":[{}],\"contact\":[{}],\"ink\":[{}],\"virtual\":{virtual_},\"visuals\":{visuals},\"rot\":{rot}}}",
         frames.join(","),
         replay.tip,
         record.control_period_s * stride as f64,

@@ -10,3 +10,4 @@ pub mod figures;
 pub mod files;
 pub mod html;
 pub mod live;
+mod visuals;

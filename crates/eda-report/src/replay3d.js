@@ -74,6 +74,28 @@ function replay3d() {
     scene.add(s);
     joints.push(s);
   }
+  // the links' looks (the model's visuals), each body's in a group that follows the body; a
+  // body with a look hides its stick-figure segment and joint
+  const looks = [], covered = new Set();
+  if (R.visuals && R.visuals.length && R.rot && R.rot.length === F.length) {
+    const lookMat = new THREE.MeshLambertMaterial({ color: 0xb4c2d4, side: 2 });
+    const groups = new Map();
+    R.visuals.forEach(v => {
+      let g = groups.get(v.body);
+      if (!g) { g = new THREE.Group(); scene.add(g); groups.set(v.body, g); looks.push([g, v.body]); }
+      let geo;
+      if (v.kind === 'box') geo = new THREE.BoxGeometry(v.size[0], v.size[1], v.size[2]);
+      else if (v.kind === 'cylinder') { geo = new THREE.CylinderGeometry(v.radius, v.radius, v.length, 24); geo.rotateX(Math.PI / 2); }
+      else if (v.kind === 'sphere') geo = new THREE.SphereGeometry(v.radius, 20, 14);
+      else { geo = new THREE.BufferGeometry(); geo.setAttribute('position', new THREE.Float32BufferAttribute(v.tri, 3)); geo.computeVertexNormals(); }
+      const m = new THREE.Mesh(geo, lookMat);
+      m.position.set(v.p[0], v.p[1], v.p[2]);
+      m.quaternion.set(v.q[0], v.q[1], v.q[2], v.q[3]);
+      g.add(m);
+      covered.add(v.body);
+    });
+  }
+  document.body.dataset.looks = String(R.visuals ? R.visuals.length : 0);
   const tool = segment(toolMat, 0.012);
   const tipMark = new THREE.Mesh(new THREE.SphereGeometry(0.008, 12, 8), new THREE.MeshBasicMaterial({ color: 0xd62728 }));
   scene.add(tipMark);
@@ -120,8 +142,15 @@ function replay3d() {
   let k = at ? Math.min(F.length - 1, Math.round(Number(at[1]) / R.dt)) : (R.live ? F.length - 1 : 0), playing = !at, last = null, phaseShown = -1;
   function draw() {
     const f = F[k], i = phaseAt(k), ph = R.phases[i];
-    for (let j = 0; j < R.tip; j++) place(links[j], v3(f[j]), v3(f[j + 1]));
-    for (let j = 0; j <= R.tip; j++) joints[j].position.copy(v3(f[j]));
+    for (let j = 0; j < R.tip; j++) { place(links[j], v3(f[j]), v3(f[j + 1])); if (covered.has(j - 1)) links[j].visible = false; }
+    for (let j = 0; j <= R.tip; j++) { joints[j].position.copy(v3(f[j])); joints[j].visible = !covered.has(j - 1) && !(looks.length && j === R.tip); }
+    looks.forEach(([g, b]) => {
+      if (b < 0) return;
+      const p = f[b + 1], q = R.rot[k];
+      g.position.set(p[0], p[1], p[2]);
+      const x = q[3 * b] / 1000, y = q[3 * b + 1] / 1000, z = q[3 * b + 2] / 1000;
+      g.quaternion.set(x, y, z, Math.sqrt(Math.max(0, 1 - x * x - y * y - z * z))).normalize();
+    });
     const tp = toolPoint(f, ph);
     place(tool, v3(f[R.tip]), v3(tp));
     tipMark.position.copy(v3(tp));

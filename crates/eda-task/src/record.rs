@@ -59,6 +59,12 @@ pub struct Replay {
     pub stride: usize,
     /// The index of the tip among the points.
     pub tip: usize,
+    /// How the links look (the model's visuals), drawn in place of the stick figure's links
+    /// where a body has them.
+    pub visuals: Vec<eda::model::Visual>,
+    /// Per frame, each body's orientation (quaternion x, y, z, w), when there are visuals
+    /// (empty otherwise).
+    pub rotations: Vec<Vec<[f64; 4]>>,
 }
 
 /// Assemble a task run's results, with the replay frames.
@@ -74,6 +80,12 @@ pub fn task_run<E: Environment>(
         frames: replay_frames(model, &run.log, stride),
         stride,
         tip: 1 + model.bodies().len(),
+        visuals: model.visuals().to_vec(),
+        rotations: if model.visuals().is_empty() {
+            Vec::new()
+        } else {
+            replay_rotations(model, &run.log, stride)
+        },
     };
     let (demonstrations, reproductions) = run.paths.into_iter().unzip();
     TaskRun {
@@ -121,6 +133,28 @@ pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3
     (0..log.rows())
         .step_by(stride)
         .map(|k| replay_points(model, &mut data, &log.row(k)[q0..q0 + n]))
+        .collect()
+}
+
+/// Each body's orientation (quaternion x, y, z, w) at every `stride`-th row.
+pub fn replay_rotations(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 4]>> {
+    let n = model.dof();
+    let Some(q0) = log.find(Quantity::JointPosition(0)) else {
+        return Vec::new();
+    };
+    let mut data = Data::new(model);
+    (0..log.rows())
+        .step_by(stride)
+        .map(|k| {
+            forward_kinematics(model, &mut data, &log.row(k)[q0..q0 + n]);
+            data.body_pose
+                .iter()
+                .map(|x| {
+                    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
+                    [q.i, q.j, q.k, q.w]
+                })
+                .collect()
+        })
         .collect()
 }
 

@@ -275,3 +275,117 @@ fn a_long_chain_loads() {
         "{msg}"
     );
 }
+
+/// A URDF's `<visual>`s are kept for drawing, each in the frame of the body its link moves
+/// with (through a fixed joint too); STL meshes beside the file are read (binary and ASCII),
+/// a missing one says why; bad shapes are refused with their line. The dynamics do not change.
+#[test]
+fn visuals_are_kept_in_their_bodies_frames_and_meshes_are_read() {
+    use eda::model::Shape;
+    let dir = std::env::temp_dir().join(format!("eda-visuals-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    // one triangle in binary, two in ASCII
+    let mut binary = vec![0u8; 80];
+    binary.extend(1u32.to_le_bytes());
+    for v in [
+        0.0f32, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+    ] {
+        binary.extend(v.to_le_bytes());
+    }
+    binary.extend([0u8; 2]);
+    std::fs::write(dir.join("meshes/one.stl"), &binary).unwrap();
+    std::fs::write(
+        dir.join("two.STL"),
+        "solid two\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid two\n",
+    )
+    .unwrap();
+    let urdf = TREE
+        .replace(
+            r#"<link name="base"/>"#,
+            r#"<link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="mount"><visual><origin xyz="0 0 0.05"/><geometry><sphere radius="0.03"/></geometry></visual></link>
+  <joint name="fixed_mount" type="fixed"><parent link="l1"/><child link="mount"/><origin xyz="0 0.1 0.2" rpy="0 0 1.5707963267948966"/></joint>"#,
+        )
+        .replace(
+            r#"<link name="l1">"#,
+            r#"<link name="l1"><visual><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.05" length="0.4"/></geometry></visual>
+    <visual><geometry><mesh filename="package://tree_description/meshes/one.stl" scale="0.001 0.001 0.001"/></geometry></visual>"#,
+        )
+        .replace(
+            r#"<link name="l2">"#,
+            r#"<link name="l2"><visual><geometry><mesh filename="two.STL"/></geometry></visual>
+    <visual><geometry><mesh filename="meshes/absent.stl"/></geometry></visual>"#,
+        );
+    let path = dir.join("tree.urdf");
+    std::fs::write(&path, &urdf).unwrap();
+    let model = Model::from_urdf_file(&path, &UrdfOptions::default()).unwrap();
+    let v = model.visuals();
+    assert_eq!(v.len(), 6, "{v:#?}");
+    let find = |link: &str, k: usize| v.iter().filter(|x| x.link == link).nth(k).unwrap();
+    assert_eq!(find("base", 0).body, None);
+    assert!(matches!(find("base", 0).shape, Shape::Box { size } if size == [0.2, 0.2, 0.1]));
+    let l1 = find("l1", 0);
+    assert_eq!(l1.body, Some(0));
+    assert!((l1.origin.translation - nalgebra::Vector3::new(0.0, 0.0, 0.2)).norm() < 1e-15);
+    // the fixed link's sphere: its joint's placement, then its own origin, in l1's body
+    let mount = find("mount", 0);
+    assert_eq!(mount.body, Some(0));
+    assert!(
+        (mount.origin.translation - nalgebra::Vector3::new(0.0, 0.1, 0.25)).norm() < 1e-12,
+        "{:?}",
+        mount.origin.translation
+    );
+    match &find("l1", 1).shape {
+        Shape::Mesh {
+            triangles,
+            missing,
+            scale,
+            ..
+        } => {
+            assert_eq!((triangles.len(), missing), (1, &None));
+            assert_eq!(scale, &[0.001; 3]);
+            assert_eq!(triangles[0], [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        }
+        other => panic!("{other:?}"),
+    }
+    match (&find("l2", 0).shape, &find("l2", 1).shape) {
+        (
+            Shape::Mesh { triangles, .. },
+            Shape::Mesh {
+                triangles: none,
+                missing: Some(why),
+                ..
+            },
+        ) => {
+            assert_eq!(triangles.len(), 2);
+            assert!(
+                none.is_empty() && why.contains("absent.stl not found"),
+                "{why}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // the dynamics are the model's without its looks
+    let plain = tree_model(None);
+    let q = [0.3, -0.4, 0.05, 0.01, 0.02];
+    let (mut a, mut b) = (eda::Data::new(&model), eda::Data::new(&plain));
+    eda::dynamics::mass_matrix(&model, &mut a, &q);
+    eda::dynamics::mass_matrix(&plain, &mut b, &q);
+    assert_eq!(a.mass_matrix, b.mass_matrix);
+    // bad shapes name their line
+    expect_err(
+        &TREE.replace(
+            r#"<link name="l2">"#,
+            "<link name=\"l2\"><visual><geometry><box size=\"0.1 0 0.1\"/></geometry></visual>",
+        ),
+        &["bad.urdf:", "link 'l2'", "<box> size 0 must be positive"],
+    );
+    expect_err(
+        &TREE.replace(
+            r#"<link name="l2">"#,
+            "<link name=\"l2\"><visual><geometry><capsule radius=\"0.1\" length=\"1\"/></geometry></visual>",
+        ),
+        &["<capsule> is not a box, cylinder, sphere or mesh"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -228,3 +228,86 @@ fn a_browser_watches_a_simulated_run_live() {
     // 6 s of phase: 300 frames, every one delivered
     assert_eq!(frames(&ended), 300.0, "{ended}");
 }
+
+/// Over FRI (eda's simulated FRI robot on loopback, in real time) the same view is fed from
+/// the client's control loop: a viewer connected before the session gets every frame of the
+/// phase and is told when the run ends.
+#[test]
+fn the_live_view_follows_a_run_over_fri() {
+    // the session over loopback meets the machine's load: one that a busy machine broke is
+    // tried once more, and says so
+    for attempt in 0..2 {
+        match watch_a_run_over_fri(attempt) {
+            Ok(()) => return,
+            Err(e) if attempt == 0 => eprintln!("{e}; trying once more"),
+            Err(e) => panic!("{e}"),
+        }
+    }
+}
+
+/// One run over fri-sim with a viewer: `Err` when the session itself broke.
+fn watch_a_run_over_fri(attempt: usize) -> Result<(), String> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let out = out_dir(&format!("live-view-fri-{attempt}"));
+    let task = tasks_dir().join("task1_submovements.toml");
+    let mut run = Command::new(env!("CARGO_BIN_EXE_eda"))
+        .args([
+            "run",
+            task.to_str().unwrap(),
+            "--robot",
+            "fri-sim",
+            "--view",
+            &addr,
+        ])
+        .args(["--time-scale", "0.3", "--report", "none", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let (mut ws, _) = loop {
+        if let Ok(c) = tungstenite::connect(format!("ws://{addr}/live")) {
+            break c;
+        }
+        assert!(Instant::now() < deadline, "the live view never answered");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    if let tungstenite::stream::MaybeTlsStream::Plain(s) = ws.get_ref() {
+        s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    }
+    let (mut task_name, mut frames, mut ended, mut phases) = (None, Vec::new(), false, 0);
+    while !ended {
+        let Ok(m) = ws.read() else { break };
+        let Message::Text(text) = m else { continue };
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if let Some(h) = v.get("hello") {
+            task_name = h["task"].as_str().map(str::to_owned);
+            phases = h["phases"].as_array().map_or(0, Vec::len);
+        }
+        frames.extend(v["frames"].as_array().cloned().unwrap_or_default());
+        ended |= v.get("end").is_some();
+    }
+    let status = run.wait().unwrap();
+    if !status.success() {
+        return Err(format!(
+            "the fri-sim session did not complete ({status}; {} frames seen)",
+            frames.len()
+        ));
+    }
+    assert_eq!(task_name.as_deref(), Some("task1-submovements"));
+    assert_eq!(phases, 1);
+    assert!(ended, "the viewer was not told that the run ended");
+    // 6 s × 0.3 of phase at 20 ms: 90 frames, and those of the approach before it
+    assert!(frames.len() >= 90, "{} frames", frames.len());
+    let times: Vec<f64> = frames.iter().map(|f| f[0].as_f64().unwrap()).collect();
+    assert!(
+        times.windows(2).all(|w| w[1] > w[0]),
+        "the frames are not in the robot's time order"
+    );
+    Ok(())
+}

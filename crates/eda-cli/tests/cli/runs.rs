@@ -537,6 +537,8 @@ fn the_html_report_loads_and_draws_in_a_real_browser() {
         painted > 20_000.0,
         "the 3-D replay is nearly blank: {painted} pixels"
     );
+    // the built-in iiwa's links drawn from its URDF's eleven visuals
+    assert_eq!(data(&dom, "looks"), Some(11.0), "the links' visuals");
     // it seeks: #t=4 opens it at 4 s (frames 20 ms apart), scrolled down to it
     let dom = dom_of(&format!("{url}#t=4"), &[]);
     assert!(dom.contains("data-status=\"drawn3d\"") && dom.contains("data-errors=\"0\""));

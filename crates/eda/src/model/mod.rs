@@ -10,10 +10,12 @@ mod data;
 mod inertia;
 mod urdf;
 mod urdf_build;
+pub mod visual;
 
 pub use data::{ArticulatedInertia, Data, Jacobian};
 pub use inertia::RigidInertia;
 pub use urdf::{LockedMass, UrdfOptions};
+pub use visual::{Shape, Visual};
 
 use nalgebra::Vector3;
 
@@ -100,6 +102,8 @@ pub struct Model {
     fixed_mass: f64,
     /// Mass of locked links dropped by [`LockedMass::Drop`].
     dropped_mass: f64,
+    /// How the links look (the URDF's `<visual>`s): drawn, never in the dynamics.
+    visuals: Vec<Visual>,
 }
 
 /// The URDF text of the built-in KUKA LBR iiwa14.
@@ -111,6 +115,11 @@ impl Model {
     pub fn iiwa14() -> Self {
         Self::from_urdf_str(IIWA14_URDF, "models/iiwa14.urdf", &UrdfOptions::default())
             .expect("the built-in iiwa14 URDF is valid")
+    }
+
+    /// How the links look: the URDF's `<visual>`s in their bodies' frames (for drawing only).
+    pub fn visuals(&self) -> &[Visual] {
+        &self.visuals
     }
 
     /// Number of degrees of freedom (n = nq = nv).

@@ -1,12 +1,13 @@
 //! URDF loading: links, joints (revolute, continuous, prismatic, fixed), inertials, limits, and
 //! Drake's `<drake:rotor_inertia>`/`<drake:gear_ratio>` transmissions as armature.
-//! Geometry (visual, collision, meshes, `package://` paths) is ignored.
+//! A link's `<visual>` geometry is kept for drawing (boxes, cylinders, spheres, meshes; see
+//! [`super::visual`]); collision geometry is ignored.
 
 use std::collections::HashMap;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{JointKind, RigidInertia};
+use super::{JointKind, RigidInertia, Shape};
 use crate::error::{Error, Result};
 use crate::spatial::Pose;
 
@@ -45,6 +46,8 @@ impl Default for UrdfOptions {
 pub(super) struct UrdfLink {
     pub(super) name: String,
     pub(super) inertial: Option<(RigidInertia, u32)>,
+    /// Its `<visual>`s: each shape at its origin in the link's frame.
+    pub(super) visuals: Vec<(Pose, Shape)>,
 }
 
 pub(super) struct UrdfJoint {
@@ -147,11 +150,85 @@ fn child<'a, 'input>(
         .find(|c| c.is_element() && c.tag_name().name() == name)
 }
 
+/// A link's `<visual>`s; a shape's sizes must be finite and positive (a mesh's scale
+/// finite and non-zero), an unknown geometry is refused with its line.
+fn parse_visuals(ctx: &Ctx, link: roxmltree::Node, name: &str) -> Result<Vec<(Pose, Shape)>> {
+    let mut out = Vec::new();
+    for v in link
+        .children()
+        .filter(|c| c.is_element() && c.tag_name().name() == "visual")
+    {
+        let origin = ctx.origin_pose(v)?;
+        let Some(g) = child(v, "geometry") else {
+            return Err(ctx.err(v, format!("link '{name}': <visual> without <geometry>")));
+        };
+        let Some(shape) = g.children().find(|c| c.is_element()) else {
+            return Err(ctx.err(g, format!("link '{name}': <geometry> without a shape")));
+        };
+        let positive = |x: f64, what: &str| {
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(ctx.err(
+                    shape,
+                    format!(
+                        "link '{name}': <{}> {what} {x} must be positive",
+                        shape.tag_name().name()
+                    ),
+                ))
+            }
+        };
+        let s = match shape.tag_name().name() {
+            "box" => {
+                let size = ctx.numbers::<3>(shape, "size", None)?;
+                for x in size {
+                    positive(x, "size")?;
+                }
+                Shape::Box { size }
+            }
+            "cylinder" => Shape::Cylinder {
+                radius: positive(ctx.number(shape, "radius", None)?, "radius")?,
+                length: positive(ctx.number(shape, "length", None)?, "length")?,
+            },
+            "sphere" => Shape::Sphere {
+                radius: positive(ctx.number(shape, "radius", None)?, "radius")?,
+            },
+            "mesh" => {
+                let file = shape
+                    .attribute("filename")
+                    .ok_or_else(|| {
+                        ctx.err(shape, format!("link '{name}': <mesh> without a filename"))
+                    })?
+                    .to_owned();
+                let scale = ctx.numbers::<3>(shape, "scale", Some([1.0; 3]))?;
+                if scale.contains(&0.0) {
+                    return Err(ctx.err(shape, format!("link '{name}': <mesh> scale with a zero")));
+                }
+                Shape::Mesh {
+                    file,
+                    scale,
+                    triangles: Default::default(),
+                    missing: Some("not loaded: the URDF was given as text, not as a file".into()),
+                }
+            }
+            other => {
+                return Err(ctx.err(
+                    shape,
+                    format!("link '{name}': <{other}> is not a box, cylinder, sphere or mesh"),
+                ))
+            }
+        };
+        out.push((origin, s));
+    }
+    Ok(out)
+}
+
 fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
     let name = node
         .attribute("name")
         .ok_or_else(|| ctx.err(node, "<link> without a name"))?
         .to_owned();
+    let visuals = parse_visuals(ctx, node, &name)?;
     let inertial = match child(node, "inertial") {
         None => None,
         Some(inode) => {
@@ -184,6 +261,7 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
                 return Ok(UrdfLink {
                     name,
                     inertial: None,
+                    visuals,
                 });
             }
             check_inertia(&name, &i_local, ctx.line(inode2)).map_err(|e| match e {
@@ -200,7 +278,11 @@ fn parse_link(ctx: &Ctx, node: roxmltree::Node) -> Result<UrdfLink> {
             ))
         }
     };
-    Ok(UrdfLink { name, inertial })
+    Ok(UrdfLink {
+        name,
+        inertial,
+        visuals,
+    })
 }
 
 /// An inertia about the centre of mass must be symmetric positive definite; the principal

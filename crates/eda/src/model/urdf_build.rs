@@ -142,6 +142,7 @@ pub(super) fn build(
         tip: FrameId(0),
         fixed_mass: 0.0,
         dropped_mass: 0.0,
+        visuals: Vec::new(),
     };
     // Depth-first from the root: (link, body it is fixed to, X_body_link, locked?)
     // (…, and the number of moving joints above it)
@@ -167,6 +168,15 @@ pub(super) fn build(
             body,
             placement: x_bl,
         });
+        // a locked link's look where it is locked, with its body
+        for (origin, shape) in &link.visuals {
+            model.visuals.push(super::Visual {
+                link: link.name.clone(),
+                body,
+                origin: x_bl * *origin,
+                shape: shape.clone(),
+            });
+        }
         if tree.children[li].is_empty() && depth >= tip_depth {
             (tip_leaf, tip_depth) = (model.frames.len() - 1, depth);
         }
@@ -312,7 +322,10 @@ impl Model {
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Self> {
         let path = path.as_ref();
         let text = crate::io::read_text(path, crate::io::MAX_INPUT_BYTES)?;
-        Self::from_urdf_str(&text, &path.display().to_string(), options)
+        let mut model = Self::from_urdf_str(&text, &path.display().to_string(), options)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        super::visual::load_meshes(&mut model.visuals, dir);
+        Ok(model)
     }
 
     /// Load a URDF from text; `origin` names it in error messages.
