@@ -123,8 +123,14 @@ pub fn replay_names(model: &Model) -> Vec<String> {
     names
 }
 
-/// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
-pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
+/// `f` of the joint positions of every `stride`-th row of `log` (none without joint columns),
+/// with one `Data` for its kinematics.
+fn each_sampled<T>(
+    model: &Model,
+    log: &Log,
+    stride: usize,
+    mut f: impl FnMut(&mut Data, &[f64]) -> T,
+) -> Vec<T> {
     let n = model.dof();
     let Some(q0) = log.find(Quantity::JointPosition(0)) else {
         return Vec::new();
@@ -132,30 +138,27 @@ pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3
     let mut data = Data::new(model);
     (0..log.rows())
         .step_by(stride)
-        .map(|k| replay_points(model, &mut data, &log.row(k)[q0..q0 + n]))
+        .map(|k| f(&mut data, &log.row(k)[q0..q0 + n]))
         .collect()
+}
+
+/// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
+pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
+    each_sampled(model, log, stride, |data, q| replay_points(model, data, q))
 }
 
 /// Each body's orientation (quaternion x, y, z, w) at every `stride`-th row.
 pub fn replay_rotations(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 4]>> {
-    let n = model.dof();
-    let Some(q0) = log.find(Quantity::JointPosition(0)) else {
-        return Vec::new();
-    };
-    let mut data = Data::new(model);
-    (0..log.rows())
-        .step_by(stride)
-        .map(|k| {
-            forward_kinematics(model, &mut data, &log.row(k)[q0..q0 + n]);
-            data.body_pose
-                .iter()
-                .map(|x| {
-                    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
-                    [q.i, q.j, q.k, q.w]
-                })
-                .collect()
-        })
-        .collect()
+    each_sampled(model, log, stride, |data, q| {
+        forward_kinematics(model, data, q);
+        data.body_pose
+            .iter()
+            .map(|x| {
+                let q = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
+                [q.i, q.j, q.k, q.w]
+            })
+            .collect()
+    })
 }
 
 /// The points of [`replay_names`] at `q` (m, world): the base, the body origins, the tip and
