@@ -10,4 +10,5 @@ pub mod figures;
 pub mod files;
 pub mod html;
 pub mod live;
+mod replay;
 mod visuals;

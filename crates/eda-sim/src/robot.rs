@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 use crate::canvas::Canvas;
 
 mod drives;
+use drives::Drives;
 mod elastic;
 use crate::contact::table_force;
 
@@ -108,60 +109,6 @@ pub struct SimRobot {
     /// The q at which `plant_data`'s poses were last computed (NaN: none): the canvas computes
     /// them at the end of a period, and the next substep, at the same q, reuses them.
     kinematics_q: Vec<f64>,
-}
-
-/// The drives: friction per joint, the applied torque lagging the command, the commands of
-/// the last periods for a torque delay, and a position servo's previous command.
-#[derive(Debug)]
-struct Drives {
-    /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
-    viscous: Vec<f64>,
-    coulomb: Vec<f64>,
-    /// Stribeck friction per joint (N·m), when the task gives it.
-    stribeck: Option<Vec<f64>>,
-    /// The Coulomb level's cosine and sine terms in the joint's angle per joint (N·m), when
-    /// the task gives them.
-    coulomb_position: Option<Vec<[f64; 2]>>,
-    /// The torque loop's constant offset per joint (N·m), when the task gives it.
-    offset: Option<Vec<f64>>,
-    /// The last command, clamped when the drives clamp (N·m).
-    tau_command: Vec<f64>,
-    /// The torque the drives apply, lagging the command (`torque_lag_s`).
-    tau_applied: Vec<f64>,
-    /// The commands of the last periods, a ring of `delay_slots` × n (`torque_delay_s`), and
-    /// how many commands have been given.
-    delay_ring: Vec<f64>,
-    delay_slots: usize,
-    commands: u64,
-    /// The delayed command over the current substep.
-    tau_delayed: Vec<f64>,
-    /// The previous position command (the servo interpolates from it), once one was given.
-    q_cmd_prev: Option<Vec<f64>>,
-}
-
-impl Drives {
-    /// `start` less joint `i`'s friction at angle `q` and velocity `w` (viscous, Coulomb
-    /// regularised over `eps` at its level for `q`, Stribeck over `v_s`), plus its torque
-    /// offset: what the drives deliver.
-    fn less_friction(&self, i: usize, start: f64, q: f64, w: f64, eps: f64, v_s: f64) -> f64 {
-        let sign = w / (w * w + eps * eps).sqrt();
-        let level = match &self.coulomb_position {
-            Some(ab) => {
-                let (s, c) = q.sin_cos();
-                (self.coulomb[i] + ab[i][0] * c + ab[i][1] * s).max(0.0)
-            }
-            None => self.coulomb[i],
-        };
-        let mut t = start - self.viscous[i] * w - level * sign;
-        if let Some(st) = &self.stribeck {
-            let v = w / v_s;
-            t -= st[i] * (-v * v).exp() * sign;
-        }
-        if let Some(o) = &self.offset {
-            t += o[i];
-        }
-        t
-    }
 }
 
 /// The tool on its frame and the table's push on it over the last substep.

@@ -1,10 +1,74 @@
-//! What the drives do with commands: a position servo's interpolation, a torque command's
-//! pure delay, their history and period, and the torque they apply.
+//! The drives: their friction (viscous, Coulomb at a level that may depend on the joint's
+//! angle, Stribeck) and torque offset; what they do with commands: a position servo's
+//! interpolation, a torque command's pure delay, their history and period, and the torque
+//! they apply.
 
 use eda::dynamics::gravity_torques;
 use eda::robot::Fault;
 
 use super::SimRobot;
+
+/// The drives: friction per joint, the applied torque lagging the command, the commands of
+/// the last periods for a torque delay, and a position servo's previous command.
+#[derive(Debug)]
+pub(super) struct Drives {
+    /// Viscous and Coulomb friction per joint (N·m·s/rad, N·m).
+    pub(super) viscous: Vec<f64>,
+    pub(super) coulomb: Vec<f64>,
+    /// Stribeck friction per joint (N·m), when the task gives it.
+    pub(super) stribeck: Option<Vec<f64>>,
+    /// The Coulomb level's cosine and sine terms in the joint's angle per joint (N·m), when
+    /// the task gives them.
+    pub(super) coulomb_position: Option<Vec<[f64; 2]>>,
+    /// The torque loop's constant offset per joint (N·m), when the task gives it.
+    pub(super) offset: Option<Vec<f64>>,
+    /// The last command, clamped when the drives clamp (N·m).
+    pub(super) tau_command: Vec<f64>,
+    /// The torque the drives apply, lagging the command (`torque_lag_s`).
+    pub(super) tau_applied: Vec<f64>,
+    /// The commands of the last periods, a ring of `delay_slots` × n (`torque_delay_s`), and
+    /// how many commands have been given.
+    pub(super) delay_ring: Vec<f64>,
+    pub(super) delay_slots: usize,
+    pub(super) commands: u64,
+    /// The delayed command over the current substep.
+    pub(super) tau_delayed: Vec<f64>,
+    /// The previous position command (the servo interpolates from it), once one was given.
+    pub(super) q_cmd_prev: Option<Vec<f64>>,
+}
+
+impl Drives {
+    /// `start` less joint `i`'s friction at angle `q` and velocity `w` (viscous, Coulomb
+    /// regularised over `eps` at its level for `q`, Stribeck over `v_s`), plus its torque
+    /// offset: what the drives deliver.
+    pub(super) fn less_friction(
+        &self,
+        i: usize,
+        start: f64,
+        q: f64,
+        w: f64,
+        eps: f64,
+        v_s: f64,
+    ) -> f64 {
+        let sign = w / (w * w + eps * eps).sqrt();
+        let level = match &self.coulomb_position {
+            Some(ab) => {
+                let (s, c) = q.sin_cos();
+                (self.coulomb[i] + ab[i][0] * c + ab[i][1] * s).max(0.0)
+            }
+            None => self.coulomb[i],
+        };
+        let mut t = start - self.viscous[i] * w - level * sign;
+        if let Some(st) = &self.stribeck {
+            let v = w / v_s;
+            t -= st[i] * (-v * v).exp() * sign;
+        }
+        if let Some(o) = &self.offset {
+            t += o[i];
+        }
+        t
+    }
+}
 
 impl SimRobot {
     /// Forget the drives' history: the last command, the lagging torque, the delayed commands
