@@ -45,6 +45,15 @@ fn tmp(name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
+/// A free TCP port on loopback (bound and released): FCI's command connection, a live view.
+fn free_tcp_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
 fn tasks_dir() -> std::path::PathBuf {
     std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks"))
 }

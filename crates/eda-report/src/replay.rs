@@ -6,7 +6,6 @@ use eda::log::Quantity;
 use eda::run::Log;
 use eda_task::record::Replay;
 use eda_task::RunRecord;
-use eda_task::ToolShape;
 
 /// Points as JSON with 0.1 mm resolution (the replay's size stays small).
 fn points_json<const N: usize>(points: impl Iterator<Item = [f64; N]>) -> String {
@@ -41,11 +40,7 @@ pub(crate) fn replay_json(record: &RunRecord, log: &Log, replay: &Replay) -> Str
             let (point, kind, width) = match &p.tool {
                 Some((name, tool)) => {
                     let point = replay.names.iter().position(|n| n == name);
-                    let (kind, width) = match tool {
-                        ToolShape::Pen => ("pen", 0.0),
-                        ToolShape::Eraser { width_m, .. } => ("eraser", *width_m),
-                        ToolShape::None => ("none", 0.0),
-                    };
+                    let (kind, width) = tool.replay_kind();
                     (point, kind, width)
                 }
                 None => (None, "none", 0.0),

@@ -199,9 +199,12 @@ function replay3d() {
   el.addEventListener('dblclick', () => { view.target.copy(home.target); view.az = home.az; view.el = home.el; view.dist = home.dist; draw(); });
   // play at the robot's pace: a frame each R.dt of the page's time (a live view stops at the
   // newest frame and goes on as frames come; a replay starts over at its end)
-  let owed = 0;
+  let owed = 0, phasesListed = R.phases.length;
   function tick(ts) {
-    if (R.live) { slider.max = String(F.length - 1); document.getElementById('phases').textContent = phasesLine(); }
+    if (R.live) {
+      slider.max = String(F.length - 1);
+      if (R.phases.length !== phasesListed) { phasesListed = R.phases.length; document.getElementById('phases').textContent = phasesLine(); }
+    }
     if (playing && last !== null) {
       owed += ts - last;
       let moved = false;

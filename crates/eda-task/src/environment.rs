@@ -30,6 +30,17 @@ pub enum ToolShape {
     },
 }
 
+impl ToolShape {
+    /// What a replay's script calls it, and its width (m; an eraser's, else 0).
+    pub fn replay_kind(&self) -> (&'static str, f64) {
+        match self {
+            ToolShape::Pen => ("pen", 0.0),
+            ToolShape::Eraser { width_m, .. } => ("eraser", *width_m),
+            ToolShape::None => ("none", 0.0),
+        }
+    }
+}
+
 /// A tool's contact geometry in a world (the tool's `contact` table).
 pub trait Contact:
     Clone + Debug + Default + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static

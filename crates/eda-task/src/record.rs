@@ -75,18 +75,7 @@ pub fn task_run<E: Environment>(
     run: PhasesRun,
 ) -> TaskRun {
     let stride = (0.02 / spec.control_period_s).round().max(1.0) as usize;
-    let replay = Replay {
-        names: replay_names(model),
-        frames: replay_frames(model, &run.log, stride),
-        stride,
-        tip: 1 + model.bodies().len(),
-        visuals: model.visuals().to_vec(),
-        rotations: if model.visuals().is_empty() {
-            Vec::new()
-        } else {
-            replay_rotations(model, &run.log, stride)
-        },
-    };
+    let replay = replay_of(model, &run.log, stride);
     let (demonstrations, reproductions) = run.paths.into_iter().unzip();
     TaskRun {
         name: spec.name.clone(),
@@ -106,7 +95,7 @@ pub fn task_run<E: Environment>(
     }
 }
 
-/// The names of the points of [`replay_frames`].
+/// The names of the points of [`replay_points`].
 pub fn replay_names(model: &Model) -> Vec<String> {
     let mut names = vec!["base".to_owned()];
     names.extend(model.bodies().iter().map(|b| b.name.clone()));
@@ -123,42 +112,42 @@ pub fn replay_names(model: &Model) -> Vec<String> {
     names
 }
 
-/// `f` of the joint positions of every `stride`-th row of `log` (none without joint columns),
-/// with one `Data` for its kinematics.
-fn each_sampled<T>(
-    model: &Model,
-    log: &Log,
-    stride: usize,
-    mut f: impl FnMut(&mut Data, &[f64]) -> T,
-) -> Vec<T> {
+/// The replay of `log` on `model`, every `stride`-th row: the points of [`replay_points`]
+/// and, when the model has visuals, each body's orientation (quaternion x, y, z, w), both from
+/// one forward-kinematics pass a frame.
+pub fn replay_of(model: &Model, log: &Log, stride: usize) -> Replay {
+    let looks = !model.visuals().is_empty();
     let n = model.dof();
-    let Some(q0) = log.find(Quantity::JointPosition(0)) else {
-        return Vec::new();
-    };
     let mut data = Data::new(model);
-    (0..log.rows())
-        .step_by(stride)
-        .map(|k| f(&mut data, &log.row(k)[q0..q0 + n]))
-        .collect()
-}
-
-/// Body origins (and the tip) at every `stride`-th row, for a stick-figure replay.
-pub fn replay_frames(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 3]>> {
-    each_sampled(model, log, stride, |data, q| replay_points(model, data, q))
-}
-
-/// Each body's orientation (quaternion x, y, z, w) at every `stride`-th row.
-pub fn replay_rotations(model: &Model, log: &Log, stride: usize) -> Vec<Vec<[f64; 4]>> {
-    each_sampled(model, log, stride, |data, q| {
-        forward_kinematics(model, data, q);
-        data.body_pose
-            .iter()
-            .map(|x| {
-                let q = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
-                [q.i, q.j, q.k, q.w]
+    let (frames, rotations): (Vec<_>, Vec<_>) = match log.find(Quantity::JointPosition(0)) {
+        None => (Vec::new(), Vec::new()),
+        Some(q0) => (0..log.rows())
+            .step_by(stride)
+            .map(|k| {
+                let points = replay_points(model, &mut data, &log.row(k)[q0..q0 + n]);
+                let rotations: Vec<[f64; 4]> = if looks {
+                    data.body_pose
+                        .iter()
+                        .map(|x| {
+                            let q = nalgebra::UnitQuaternion::from_rotation_matrix(&x.rotation);
+                            [q.i, q.j, q.k, q.w]
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                (points, rotations)
             })
-            .collect()
-    })
+            .unzip(),
+    };
+    Replay {
+        names: replay_names(model),
+        frames,
+        stride,
+        tip: 1 + model.bodies().len(),
+        visuals: model.visuals().to_vec(),
+        rotations: if looks { rotations } else { Vec::new() },
+    }
 }
 
 /// The points of [`replay_names`] at `q` (m, world): the base, the body origins, the tip and

@@ -155,9 +155,7 @@ fn sample_of(log: &Log) -> Option<Sample> {
     let rows = log.rows();
     let row = log.row(rows.checked_sub(1)?);
     let q0 = log.find(Quantity::JointPosition(0))?;
-    let joints = (0..MAX_JOINTS)
-        .take_while(|&i| log.find(Quantity::JointPosition(i)) == Some(q0 + i))
-        .count();
+    let joints = log.layout.joints().min(MAX_JOINTS);
     let mut q = [0.0; MAX_JOINTS];
     q[..joints].copy_from_slice(&row[q0..q0 + joints]);
     let axis = |axis| {

@@ -160,19 +160,17 @@ impl Shown {
             return None;
         }
         let q = &s.q[..s.joints];
+        use std::fmt::Write as _;
         let pts = eda_task::record::replay_points(&self.task.model, &mut self.data, q);
         let mut f = format!("[{:.4},{},{},[", s.t, s.phase, u8::from(s.contact));
         for (i, p) in pts.iter().enumerate() {
-            if i > 0 {
-                f.push(',');
-            }
-            f.push_str(&format!("[{:.4},{:.4},{:.4}]", p[0], p[1], p[2]));
+            let comma = if i > 0 { "," } else { "" };
+            let _ = write!(f, "{comma}[{:.4},{:.4},{:.4}]", p[0], p[1], p[2]);
         }
-        f.push_str("],");
-        match s.virtual_m {
-            Some(v) => f.push_str(&format!("[{:.4},{:.4},{:.4}]]", v[0], v[1], v[2])),
-            None => f.push_str("null]"),
-        }
+        let _ = match s.virtual_m {
+            Some(v) => write!(f, "],[{:.4},{:.4},{:.4}]]", v[0], v[1], v[2]),
+            None => write!(f, "],null]"),
+        };
         Some(f)
     }
 }
@@ -186,11 +184,9 @@ impl LiveTask {
             .iter()
             .map(|p| {
                 let tool = spec.tool_of(p);
-                let (kind, width_m) = match tool.map(|t| t.contact.shape()) {
-                    Some(ToolShape::Pen) => ("pen", 0.0),
-                    Some(ToolShape::Eraser { width_m, .. }) => ("eraser", width_m),
-                    _ => ("none", 0.0),
-                };
+                let (kind, width_m) = tool
+                    .map_or(ToolShape::None, |t| t.contact.shape())
+                    .replay_kind();
                 LivePhase {
                     name: p.name.clone(),
                     tool: tool.map(|t| t.name.clone()),
@@ -240,11 +236,20 @@ fn hello_json(task: &LiveTask) -> String {
     .to_string()
 }
 
-fn batch_json(frames: &[String]) -> String {
-    format!("{{\"frames\":[{}]}}", frames.join(","))
+fn batch_json<S: AsRef<str>>(frames: &[S]) -> String {
+    let mut s = String::from("{\"frames\":[");
+    for (i, f) in frames.iter().enumerate() {
+        if i > 0 {
+            s.push(',');
+        }
+        s.push_str(f.as_ref());
+    }
+    s.push_str("]}");
+    s
 }
 
 fn serve(listener: TcpListener, shared: &Shared) {
+    let page = eda_report::live::live_page();
     let mut viewers: Vec<WebSocket<TcpStream>> = Vec::new();
     let mut shown: Option<Shown> = None;
     let mut told_end = false;
@@ -259,12 +264,13 @@ fn serve(listener: TcpListener, shared: &Shared) {
         }
         // new viewers get the task and its frames so far
         while let Ok((stream, _)) = listener.accept() {
-            if let Some(ws) = answer(stream, &page()) {
-                let mut ws = ws;
+            if let Some(mut ws) = answer(stream, &page) {
                 if let Some(s) = &shown {
-                    let frames: Vec<String> = s.frames.iter().cloned().collect();
+                    let (a, b) = s.frames.as_slices();
                     let ok = send(&mut ws, &s.hello)
-                        && frames.chunks(500).all(|c| send(&mut ws, &batch_json(c)))
+                        && a.chunks(500)
+                            .chain(b.chunks(500))
+                            .all(|c| send(&mut ws, &batch_json(c)))
                         && (!told_end || send(&mut ws, "{\"end\":true}"));
                     if !ok {
                         continue;
@@ -273,22 +279,31 @@ fn serve(listener: TcpListener, shared: &Shared) {
                 viewers.push(ws);
             }
         }
-        // the samples since the last poll
-        let mut batch = Vec::new();
-        while let Some(sample) = shared.feed.pop() {
-            if let Some((s, f)) = shown
-                .as_mut()
-                .and_then(|s| s.frame(&sample).map(|f| (s, f)))
-            {
-                s.frames.push_back(f.clone());
-                if s.frames.len() > MAX_FRAMES {
-                    s.frames.pop_front();
+        // the samples since the last poll, kept and sent on
+        if let Some(s) = shown.as_mut() {
+            let mut added = 0;
+            while let Some(sample) = shared.feed.pop() {
+                if let Some(f) = s.frame(&sample) {
+                    s.frames.push_back(f);
+                    added += 1;
+                    if s.frames.len() > MAX_FRAMES {
+                        s.frames.pop_front();
+                    }
                 }
-                batch.push(f);
             }
-        }
-        if !batch.is_empty() {
-            broadcast(&mut viewers, &batch_json(&batch));
+            let added = added.min(s.frames.len());
+            if added > 0 {
+                let new: Vec<&str> = s
+                    .frames
+                    .iter()
+                    .skip(s.frames.len() - added)
+                    .map(String::as_str)
+                    .collect();
+                broadcast(&mut viewers, &batch_json(&new));
+            }
+        } else {
+            // no task shown: nothing to draw them with
+            while shared.feed.pop().is_some() {}
         }
         if shared.feed.is_ended() && !told_end && shown.is_some() {
             broadcast(&mut viewers, "{\"end\":true}");
@@ -312,11 +327,6 @@ fn send(ws: &mut WebSocket<TcpStream>, text: &str) -> bool {
 /// Send `text` to every viewer; one that cannot take it is dropped.
 fn broadcast(viewers: &mut Vec<WebSocket<TcpStream>>, text: &str) {
     viewers.retain_mut(|ws| send(ws, text));
-}
-
-/// The page, with the live script (built once per request: it is not on any control path).
-fn page() -> String {
-    eda_report::live::live_page()
 }
 
 /// Answer one connection: `/live` becomes a viewer's WebSocket, `/` gets the page, anything

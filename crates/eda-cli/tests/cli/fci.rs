@@ -3,16 +3,7 @@
 
 use std::process::Command;
 
-use super::{eda, out_dir, tasks_dir};
-
-/// A free TCP port on loopback (FCI's command connection).
-fn free_tcp_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
+use super::{eda, free_tcp_port, out_dir, tasks_dir};
 
 /// The simulated Franka controller in one process, eda's FCI client in another: the task
 /// runs over one motion and its checks pass; the controller serves its one session and says

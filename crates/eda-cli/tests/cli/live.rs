@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use tungstenite::Message;
 
-use super::{out_dir, tasks_dir};
+use super::{free_tcp_port, out_dir, tasks_dir};
 
 /// A headless Chromium with its DevTools endpoint.
 struct Browser {
@@ -140,15 +140,6 @@ impl Page {
             std::thread::sleep(Duration::from_millis(100));
         }
     }
-}
-
-/// A free TCP port on loopback (bound and released).
-fn free_tcp_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
 }
 
 fn frames(d: &serde_json::Value) -> f64 {

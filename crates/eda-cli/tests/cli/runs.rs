@@ -280,24 +280,22 @@ fn gzip_logs_write_log_csv_gz_that_plot_reads() {
     let size = std::fs::metadata(&gz).unwrap().len() as usize;
     // measured: 3 901 471 → 1 605 494 bytes (41 %; full-precision numbers compress little)
     assert!(size * 100 < plain.len() * 45, "{size} of {}", plain.len());
-    let (code, stdout, err) = eda(&[
-        "plot",
-        gz.to_str().unwrap(),
-        "--out",
-        out.join("replot").to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let replot = |log: &std::path::Path, into: &str| {
+        let (code, stdout, err) = eda(&[
+            "plot",
+            log.to_str().unwrap(),
+            "--out",
+            out.join(into).to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        stdout
+    };
+    let stdout = replot(&gz, "replot");
     assert!(stdout.contains("path.svg") && out.join("replot/path.svg").exists());
     // the same rows: the redrawn figure equals the one drawn from the plain log
     let plain_log = out.join("plain.csv");
     std::fs::write(&plain_log, &plain).unwrap();
-    let (code, _, err) = eda(&[
-        "plot",
-        plain_log.to_str().unwrap(),
-        "--out",
-        out.join("replot-plain").to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    replot(&plain_log, "replot-plain");
     assert_eq!(
         std::fs::read_to_string(out.join("replot/path.svg")).unwrap(),
         std::fs::read_to_string(out.join("replot-plain/path.svg")).unwrap()

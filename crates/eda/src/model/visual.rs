@@ -70,13 +70,12 @@ pub fn mesh_path(file: &str, dir: &Path) -> Option<PathBuf> {
         return p.is_file().then_some(p);
     }
     if let Some(rest) = file.strip_prefix("package://") {
-        let (package, inner) = rest.split_once('/')?;
+        let (package, inner) = rest.split_once('/').filter(|(p, _)| !p.is_empty())?;
         return dir
             .ancestors()
             .take(4)
             .flat_map(|a| [a.join(package).join(inner), a.join(inner)])
-            .find(|p| p.is_file())
-            .filter(|_| !package.is_empty());
+            .find(|p| p.is_file());
     }
     let p = dir.join(file);
     p.is_file().then_some(p)
