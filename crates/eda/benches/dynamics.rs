@@ -2,7 +2,8 @@
 //! Rigid-body algorithms on the iiwa14, the FR3 and the UR5: FK + tool pose + tool Jacobian,
 //! RNEA, CRBA, ABA, with a pen 0.2 m beyond each arm's tip. States are cycled from a fixed set
 //! of 64 random states (q at 0.9 of a uniform draw over each joint's range, q̇ and q̈ in ±1).
-//! `bench/compare_pinocchio.sh` sets these beside Pinocchio's C++ on the same URDFs.
+//! Each on the loader's model (the revolute-chain path) and on the general path
+//! (`general_…`). `bench/compare_pinocchio.sh` sets these beside Pinocchio's C++ on the same URDFs.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use eda::dynamics::{forward_dynamics, inverse_dynamics, mass_matrix};
@@ -56,41 +57,46 @@ fn bench(c: &mut Criterion) {
                 Pose::from_translation(Vector3::new(0.0, 0.0, 0.2)),
             )
             .unwrap();
-        let mut data = Data::new(&model);
-        let mut jac = Jacobian::zeros(model.dof());
+        let mut general = model.clone();
+        general.use_general_path();
         let st = states(&model);
-        let mut k = 0;
         let mut g = c.benchmark_group(name);
-        g.bench_function("fk_tool_pose_jacobian", |b| {
-            b.iter(|| {
-                k = (k + 1) & 63;
-                forward_kinematics(&model, &mut data, &st[k][0]);
-                let x = frame_pose(&model, &data, tool);
-                frame_jacobian(&model, &data, tool, &mut jac);
-                black_box((x, &jac));
-            })
-        });
-        g.bench_function("rnea", |b| {
-            b.iter(|| {
-                k = (k + 1) & 63;
-                inverse_dynamics(&model, &mut data, &st[k][0], &st[k][1], &st[k][2]);
-                black_box(&data.tau);
-            })
-        });
-        g.bench_function("crba", |b| {
-            b.iter(|| {
-                k = (k + 1) & 63;
-                mass_matrix(&model, &mut data, &st[k][0]);
-                black_box(&data.mass_matrix);
-            })
-        });
-        g.bench_function("aba", |b| {
-            b.iter(|| {
-                k = (k + 1) & 63;
-                forward_dynamics(&model, &mut data, &st[k][0], &st[k][1], &st[k][2]);
-                black_box(&data.ddq);
-            })
-        });
+        // the loader's model (the revolute-chain path where it applies), then the general path
+        for (prefix, model) in [("", &model), ("general_", &general)] {
+            let mut data = Data::new(model);
+            let mut jac = Jacobian::zeros(model.dof());
+            let mut k = 0;
+            g.bench_function(format!("{prefix}fk_tool_pose_jacobian"), |b| {
+                b.iter(|| {
+                    k = (k + 1) & 63;
+                    forward_kinematics(model, &mut data, &st[k][0]);
+                    let x = frame_pose(model, &data, tool);
+                    frame_jacobian(model, &data, tool, &mut jac);
+                    black_box((x, &jac));
+                })
+            });
+            g.bench_function(format!("{prefix}rnea"), |b| {
+                b.iter(|| {
+                    k = (k + 1) & 63;
+                    inverse_dynamics(model, &mut data, &st[k][0], &st[k][1], &st[k][2]);
+                    black_box(&data.tau);
+                })
+            });
+            g.bench_function(format!("{prefix}crba"), |b| {
+                b.iter(|| {
+                    k = (k + 1) & 63;
+                    mass_matrix(model, &mut data, &st[k][0]);
+                    black_box(&data.mass_matrix);
+                })
+            });
+            g.bench_function(format!("{prefix}aba"), |b| {
+                b.iter(|| {
+                    k = (k + 1) & 63;
+                    forward_dynamics(model, &mut data, &st[k][0], &st[k][1], &st[k][2]);
+                    black_box(&data.ddq);
+                })
+            });
+        }
         g.finish();
     }
 }

@@ -2,6 +2,7 @@
 //! Integration tests of the core crate, built as one binary.
 
 mod alloc_count;
+mod chain;
 mod common;
 mod dmp;
 mod dynamics;

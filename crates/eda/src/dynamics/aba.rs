@@ -6,7 +6,8 @@ use crate::model::{ArticulatedInertia, Data, JointKind, Model};
 use crate::spatial::{skew, Pose, Twist, Wrench};
 
 /// Forward dynamics by the articulated-body algorithm: q̈ = M(q)⁻¹ (τ − c(q, q̇) − g(q)) into
-/// `data.ddq`, in O(n), armature included. Runs forward kinematics.
+/// `data.ddq`, in O(n), armature included. Runs forward kinematics. On a revolute chain of 6
+/// or 7 joints ([`Model::revolute_chain`]) it takes the chain path (`chain.rs`).
 #[doc(alias = "aba")]
 pub fn forward_dynamics(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], tau: &[f64]) {
     forward_kinematics(model, data, q);
@@ -17,6 +18,13 @@ pub fn forward_dynamics(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], t
 /// [`forward_kinematics`] at the q the accelerations are for (a simulator that has just used
 /// them for contact saves a second pass).
 pub fn forward_dynamics_after_kinematics(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) {
+    if model.revolute_chain() {
+        match model.dof() {
+            6 => return super::chain::aba::<6>(model, data, qd, tau),
+            7 => return super::chain::aba::<7>(model, data, qd, tau),
+            _ => {}
+        }
+    }
     let n = model.dof();
     // Pass 1: velocities, velocity-product accelerations, rigid-body inertias and bias wrenches.
     for i in 0..n {

@@ -11,6 +11,7 @@ use crate::model::{Data, JointKind, Model};
 use crate::spatial::{Twist, Wrench};
 
 mod aba;
+mod chain;
 pub use aba::{forward_dynamics, forward_dynamics_after_kinematics};
 
 /// Motion of body i from its parent's, both in their own frames (`X_iλ · m`).
@@ -147,10 +148,18 @@ pub fn coriolis_torques(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
 /// `data.mass_matrix` (full and symmetric, armature on the diagonal). Runs forward kinematics.
 ///
 /// Works in world coordinates about the world origin: composite inertias then add without
-/// transforms, and M_ij = S_jᵀ I_i^c S_i with the world joint axes S.
+/// transforms, and M_ij = S_jᵀ I_i^c S_i with the world joint axes S. A revolute chain of 6 or
+/// 7 joints takes the chain path (`chain.rs`).
 #[doc(alias = "crba")]
 pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64]) {
     forward_kinematics(model, data, q);
+    if model.revolute_chain() {
+        match model.dof() {
+            6 => return chain::crba::<6>(model, data),
+            7 => return chain::crba::<7>(model, data),
+            _ => {}
+        }
+    }
     let n = model.dof();
     for i in 0..n {
         data.composite[i] = model.bodies()[i].inertia.transformed(&data.body_pose[i]);

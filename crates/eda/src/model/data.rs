@@ -29,10 +29,10 @@ pub struct Data {
     pub local_pose: Vec<Pose>,
     /// World pose of body i (`X_Wi`); `forward_kinematics`.
     pub body_pose: Vec<Pose>,
-    /// Body twists in body frames; `inverse_dynamics`, `forward_dynamics`.
+    /// Body twists in body frames; `inverse_dynamics` (`forward_dynamics` uses it as scratch).
     pub velocity: Vec<Twist>,
-    /// Body spatial accelerations (gravity included as a base acceleration); `inverse_dynamics`,
-    /// `forward_dynamics`.
+    /// Body spatial accelerations (gravity included as a base acceleration); `inverse_dynamics`
+    /// (`forward_dynamics` uses it as scratch).
     pub acceleration: Vec<Twist>,
     /// Body wrenches transmitted through each joint; `inverse_dynamics`.
     pub force: Vec<Wrench>,

@@ -104,6 +104,8 @@ pub struct Model {
     dropped_mass: f64,
     /// How the links look (the URDF's `<visual>`s): drawn, never in the dynamics.
     visuals: Vec<Visual>,
+    /// The algorithms take the revolute-chain path ([`Model::revolute_chain`]).
+    chain: bool,
 }
 
 /// The URDF text of the built-in KUKA LBR iiwa14.
@@ -125,6 +127,31 @@ impl Model {
     /// Number of degrees of freedom (n = nq = nv).
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// Whether the algorithms take their revolute-chain path: every joint revolute, each the
+    /// child of the one before, the first on the world, and 6 or 7 of them (the iiwa, the
+    /// Franka arms, the UR arms). The path's sizes are known at build time and it gives the
+    /// general path's results to within rounding (1e-13 relative, `tests/chain.rs`). The loader
+    /// selects it; [`Model::use_general_path`] turns it off.
+    pub fn revolute_chain(&self) -> bool {
+        self.chain
+    }
+
+    /// Run every algorithm on the general path (any tree of revolute and prismatic joints),
+    /// even where the revolute-chain path applies: for comparing the two.
+    pub fn use_general_path(&mut self) {
+        self.chain = false;
+    }
+
+    /// Whether the joints form a revolute chain of a size the specialised path is built for.
+    pub(crate) fn is_revolute_chain(&self) -> bool {
+        matches!(self.joints.len(), 6 | 7)
+            && self
+                .joints
+                .iter()
+                .enumerate()
+                .all(|(i, j)| j.kind == JointKind::Revolute && j.parent == i.checked_sub(1))
     }
 
     /// The joints, in an order where every parent precedes its children.

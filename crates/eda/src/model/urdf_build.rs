@@ -143,6 +143,7 @@ pub(super) fn build(
         fixed_mass: 0.0,
         dropped_mass: 0.0,
         visuals: Vec::new(),
+        chain: false,
     };
     // Depth-first from the root: (link, body it is fixed to, X_body_link, locked?)
     // (…, and the number of moving joints above it)
@@ -224,6 +225,7 @@ pub(super) fn build(
         None => FrameId(tip_leaf),
     };
     check_moving_mass(&model)?;
+    model.chain = model.is_revolute_chain();
     Ok(model)
 }
 
