@@ -528,6 +528,16 @@ impl Robot for SimRobot {
     fn signals(&self) -> &[f64] {
         &self.sensors.signals
     }
+
+    /// The plant's poses, computed at the end of every period for the next substep's contact
+    /// and dynamics: the controller's kinematics when it reads this q (no noise, rigid joints).
+    fn body_poses(&self) -> Option<eda::robot::BodyPoses<'_>> {
+        (self.kinematics_q == self.q).then_some(eda::robot::BodyPoses {
+            model: &self.plant,
+            q: &self.q,
+            poses: &self.plant_data.body_pose,
+        })
+    }
 }
 
 impl SimRobot {
@@ -544,6 +554,8 @@ impl SimRobot {
     fn finish_period(&mut self) -> Result<(), Fault> {
         self.ticks += 1;
         self.time_s = self.time_base_s + self.ticks as f64 * self.config.period_s;
+        // the next substep's kinematics now, for the controller to share (`body_poses`)
+        self.kinematics();
         self.update_canvas();
         let f = self.contact.force;
         self.sensors.signals = [f.x, f.y, f.z, if f.z > 0.0 { 1.0 } else { 0.0 }];

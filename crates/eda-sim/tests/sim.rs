@@ -440,3 +440,130 @@ fn the_time_is_exact_at_every_tick() {
     }
     assert!(t.contains(&2.5), "2.5 s reads 2.5");
 }
+
+/// A simulated robot that keeps its poses to itself: the controller computes its own.
+struct Private(SimRobot);
+
+impl Robot for Private {
+    fn dof(&self) -> usize {
+        self.0.dof()
+    }
+    fn period_s(&self) -> f64 {
+        self.0.period_s()
+    }
+    fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
+        self.0.read(state)
+    }
+    fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        self.0.command(tau)
+    }
+    fn signal_quantities(&self) -> &[Quantity] {
+        self.0.signal_quantities()
+    }
+    fn signals(&self) -> &[f64] {
+        self.0.signals()
+    }
+}
+
+/// A robot that offers poses 0.01 rad off the q it reads: a run that takes them differs.
+struct Skewed {
+    sim: SimRobot,
+    model: Model,
+    data: Data,
+    q: Vec<f64>,
+}
+
+impl Robot for Skewed {
+    fn dof(&self) -> usize {
+        self.sim.dof()
+    }
+    fn period_s(&self) -> f64 {
+        self.sim.period_s()
+    }
+    fn read(&mut self, state: &mut RobotState) -> Result<(), Fault> {
+        self.sim.read(state)?;
+        self.q.copy_from_slice(&state.q);
+        let off: Vec<f64> = state.q.iter().map(|q| q + 0.01).collect();
+        forward_kinematics(&self.model, &mut self.data, &off);
+        Ok(())
+    }
+    fn command(&mut self, tau: &[f64]) -> Result<(), Fault> {
+        self.sim.command(tau)
+    }
+    fn body_poses(&self) -> Option<eda::robot::BodyPoses<'_>> {
+        Some(eda::robot::BodyPoses {
+            model: &self.model,
+            q: &self.q,
+            poses: &self.data.body_pose,
+        })
+    }
+}
+
+#[test]
+fn the_controller_takes_the_plants_poses_and_the_log_is_the_same() {
+    let model = Model::iiwa14();
+    let kick = [0.05, 0.7, -0.03, -1.45, 0.02, 0.9, 0.1];
+    for noise in [0.0, 1e-4] {
+        let mut config = SimConfig::default();
+        config.spec.q_noise_rad = noise;
+        let mut logs = Vec::new();
+        for share in [true, false] {
+            let mut c = holding(&model, &HOME, "flange", 800.0);
+            let mut sim = SimRobot::new(model.clone(), &kick, config.clone()).unwrap();
+            let mut log = Log::for_run(&c, &sim);
+            let options = RunOptions {
+                duration_s: 0.5,
+                phase: 0,
+                velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+                progress: None,
+                stop: None,
+                stream: None,
+                continue_from: None,
+                watch: None,
+            };
+            if share {
+                run(&mut sim, &mut c, &options, &mut log).unwrap();
+                // the plant's poses at the q it reads, there to share
+                let b = sim.body_poses().expect("the plant's poses");
+                assert_eq!(b.q, sim.q());
+            } else {
+                run(&mut Private(sim), &mut c, &options, &mut log).unwrap();
+            }
+            logs.push(log.data);
+        }
+        assert_eq!(logs[0].len(), logs[1].len());
+        let same = logs[0]
+            .iter()
+            .zip(&logs[1])
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "noise {noise}: the logs differ");
+    }
+    // the run does take a robot's poses: wrong ones change the torques
+    let mut c = holding(&model, &HOME, "flange", 800.0);
+    let sim = SimRobot::new(model.clone(), &kick, SimConfig::default()).unwrap();
+    let mut skewed = Skewed {
+        sim,
+        data: Data::new(&model),
+        model: model.clone(),
+        q: vec![0.0; 7],
+    };
+    let mut log = Log::for_run(&c, &skewed);
+    let options = RunOptions {
+        duration_s: 0.01,
+        phase: 0,
+        velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
+        progress: None,
+        stop: None,
+        stream: None,
+        continue_from: None,
+        watch: None,
+    };
+    run(&mut skewed, &mut c, &options, &mut log).unwrap();
+    let mut c2 = holding(&model, &HOME, "flange", 800.0);
+    c2.step(0.0, &kick, &[0.0; 7]);
+    assert_ne!(
+        log.row(0)[16..23],
+        c2.last_torque()[..],
+        "the skewed poses were not taken"
+    );
+}

@@ -122,6 +122,25 @@ pub trait Robot {
     fn signals(&self) -> &[f64] {
         &[]
     }
+    /// The world poses of the robot's bodies as the robot computed them for itself (a
+    /// simulator's plant), with the q they are at and the model they are of; `None` on a real
+    /// robot. The run loop gives them to the controller in place of its own forward kinematics
+    /// only when that q is the one just read, bit for bit, and the model's joints are the
+    /// controller's ([`crate::Model::same_kinematics`]): the same poses, computed once.
+    fn body_poses(&self) -> Option<BodyPoses<'_>> {
+        None
+    }
+}
+
+/// What [`Robot::body_poses`] lends: `poses[i]` is body i's world pose at `q` on `model`.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyPoses<'a> {
+    /// The model the poses are of.
+    pub model: &'a crate::Model,
+    /// The joint positions they are at.
+    pub q: &'a [f64],
+    /// Each body's world pose.
+    pub poses: &'a [crate::Pose],
 }
 
 /// A robot that also takes joint position commands (FRI's POSITION client mode, a position

@@ -131,6 +131,10 @@ pub fn run(
     // a real robot reports its period with its first message: count ticks after that read
     let mut estimator = VelocityEstimator::new(n, robot.period_s(), alpha)?;
     let mut state = RobotState::new(n);
+    // a simulator's own poses stand in for the controller's kinematics when its joints are the
+    // controller's (checked once, when it first offers them) and its q is the one read (every
+    // tick)
+    let mut shares_kinematics: Option<bool> = None;
     let mut t0 = None;
     let mut end = 0.0;
     let mut ticks = usize::MAX;
@@ -171,7 +175,16 @@ pub fn run(
             } else {
                 estimated
             };
-        let tau = controller.step(t, &state.q, qd);
+        let tau = match robot.body_poses() {
+            Some(b)
+                if b.q == &state.q[..]
+                    && *shares_kinematics
+                        .get_or_insert_with(|| b.model.same_kinematics(controller.model())) =>
+            {
+                controller.step_with_body_poses(t, &state.q, qd, b.poses)
+            }
+            _ => controller.step(t, &state.q, qd),
+        };
         // record before commanding, so that a fault still leaves this tick in the log
         log.data.push(state.time_s);
         log.data.push(options.phase as f64);

@@ -50,16 +50,18 @@ fn the_loader_selects_the_chain_path_where_it_applies() {
     assert!(!m.revolute_chain());
 }
 
+/// q̈ of both paths at 200 random states per arm, and each q̈'s backward error (the general
+/// RNEA of it against τ): the chain path's at most 10× the general path's, as it rounds in
+/// another order, not worse (measured: 2.4e-15 and 1.2e-14 on the UR5).
 #[test]
 fn chain_aba_equals_the_general_path() {
     let mut rng = Rng(0x5eed_c4a1);
-    let mut worst = 0.0_f64;
     for chain in arms() {
         let mut general = chain.clone();
         general.use_general_path();
         let (mut dc, mut dg) = (Data::new(&chain), Data::new(&general));
         let n = chain.dof();
-        let (mut bc, mut bg) = (0.0_f64, 0.0_f64);
+        let (mut worst, mut bc, mut bg) = (0.0_f64, 0.0_f64, 0.0_f64);
         for _ in 0..200 {
             let q = rng.config(&chain);
             let qd = rng.vec(n, -2.0, 2.0);
@@ -67,21 +69,28 @@ fn chain_aba_equals_the_general_path() {
             forward_dynamics(&chain, &mut dc, &q, &qd, &tau);
             forward_dynamics(&general, &mut dg, &q, &qd, &tau);
             let e = rel(dc.ddq.as_slice(), dg.ddq.as_slice());
+            assert!(
+                e <= 1e-13,
+                "{}: q̈ differs by {e:e} at q = {q:?}",
+                chain.name
+            );
             worst = worst.max(e);
-            let qc = dc.ddq.as_slice().to_vec();
-            let qg = dg.ddq.as_slice().to_vec();
+            let (qc, qg) = (dc.ddq.as_slice().to_vec(), dg.ddq.as_slice().to_vec());
             inverse_dynamics(&general, &mut dg, &q, &qd, &qc);
             bc = bc.max(rel(dg.tau.as_slice(), &tau));
             inverse_dynamics(&general, &mut dg, &q, &qd, &qg);
             bg = bg.max(rel(dg.tau.as_slice(), &tau));
         }
         eprintln!(
-            "{}: {worst:e} backward chain {bc:e} general {bg:e}",
+            "{} ABA: {worst:e}, backward errors {bc:e} and {bg:e}",
             chain.name
         );
-        worst = 0.0;
+        assert!(
+            bc <= 10.0 * bg.max(1e-15),
+            "{}: {bc:e} against {bg:e}",
+            chain.name
+        );
     }
-    eprintln!("chain ABA: largest relative difference {worst:e}");
 }
 
 #[test]

@@ -165,6 +165,10 @@ impl<R: Robot> Robot for Guarded<R> {
         self.inner.dof()
     }
 
+    fn body_poses(&self) -> Option<crate::robot::BodyPoses<'_>> {
+        self.inner.body_poses()
+    }
+
     fn period_s(&self) -> f64 {
         self.inner.period_s()
     }

@@ -310,8 +310,27 @@ impl Controller {
     /// The torque τ (N·m) for measured q (rad), q̇ (rad/s) at time t (s). Infallible and
     /// allocation-free. The inputs must be finite (a guard checks this on a real robot).
     pub fn step(&mut self, t: f64, q: &[f64], qd: &[f64]) -> &[f64] {
-        let n = self.model.dof();
         forward_kinematics(&self.model, &mut self.data, q);
+        self.step_after_kinematics(t, q, qd)
+    }
+
+    /// [`Controller::step`] with the bodies' world poses at q given (`poses[i]` body i's, as
+    /// [`forward_kinematics`] computes them on a model of the same joints) instead of computed:
+    /// a simulator's, through [`crate::robot::Robot::body_poses`]. The same torque.
+    pub fn step_with_body_poses(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        poses: &[crate::Pose],
+    ) -> &[f64] {
+        self.data.body_pose.copy_from_slice(poses);
+        self.step_after_kinematics(t, q, qd)
+    }
+
+    /// The step once `self.data.body_pose` holds q's poses (nothing below reads `local_pose`).
+    fn step_after_kinematics(&mut self, t: f64, q: &[f64], qd: &[f64]) -> &[f64] {
+        let n = self.model.dof();
         self.tau.fill(0.0);
         // the frame whose Jacobian `self.jacobian` holds at this q (a position and an
         // orientation element on one frame share it)

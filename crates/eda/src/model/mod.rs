@@ -144,6 +144,15 @@ impl Model {
         self.chain = false;
     }
 
+    /// Whether forward kinematics gives the same poses on both models at every q: the same
+    /// joints (kind, parent, placement bit for bit), whatever the bodies' inertias and frames.
+    pub fn same_kinematics(&self, other: &Model) -> bool {
+        self.joints.len() == other.joints.len()
+            && self.joints.iter().zip(&other.joints).all(|(a, b)| {
+                a.kind == b.kind && a.parent == b.parent && a.placement == b.placement
+            })
+    }
+
     /// Whether the joints form a revolute chain of a size the specialised path is built for.
     pub(crate) fn is_revolute_chain(&self) -> bool {
         matches!(self.joints.len(), 6 | 7)

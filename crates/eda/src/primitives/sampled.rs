@@ -28,6 +28,28 @@ pub struct SampledTrajectory<const D: usize> {
     speed: f64,
 }
 
+/// The k with times[k] ≤ u < times[k + 1], for strictly increasing times and
+/// times[0] < u < times[n − 1]: the binary search's answer, found from the mean spacing first
+/// (a rollout's samples are evenly spaced: at most a step away), searched only when the guess
+/// is more than a few samples off.
+#[inline]
+fn segment(times: &[f64], u: f64) -> usize {
+    let n = times.len();
+    let (t0, t1) = (times[0], times[n - 1]);
+    let guess = ((u - t0) / (t1 - t0) * (n - 1) as f64) as usize;
+    let mut k = guess.min(n - 2);
+    for _ in 0..4 {
+        if times[k] > u {
+            k -= 1;
+        } else if times[k + 1] <= u {
+            k += 1;
+        } else {
+            return k;
+        }
+    }
+    times.partition_point(|&t| t <= u).clamp(1, n - 1) - 1
+}
+
 fn check_times(times: &[f64]) -> Result<()> {
     if times.len() < 2 {
         return Err(Error::InvalidValue {
@@ -161,7 +183,7 @@ impl<const D: usize> SampledTrajectory<D> {
         if u >= self.times[n - 1] {
             return Sample::at_rest(self.pos[n - 1]);
         }
-        let k = self.times.partition_point(|&t| t <= u).clamp(1, n - 1) - 1;
+        let k = segment(&self.times, u);
         let h = self.times[k + 1] - self.times[k];
         let (p0, p1) = (self.pos[k], self.pos[k + 1]);
         match self.kind {
@@ -246,5 +268,38 @@ impl<const D: usize> Primitive<D> for SampledTrajectory<D> {
             self.start_s,
             self.start_s + self.recorded_duration_s() / self.speed,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::segment;
+
+    #[test]
+    fn segment_is_the_binary_search_on_even_and_uneven_samples() {
+        let even: Vec<f64> = (0..7001).map(|k| k as f64 * 1e-3).collect();
+        // uneven: gaps from 1 to 50 units, then a long flat stretch
+        let mut uneven = vec![0.0];
+        for k in 1..400_u32 {
+            let gap = if k < 300 {
+                1.0 + (k * 37 % 50) as f64
+            } else {
+                0.01
+            };
+            uneven.push(uneven[k as usize - 1] + gap);
+        }
+        for times in [even, uneven] {
+            let (t0, t1) = (times[0], times[times.len() - 1]);
+            for j in 1..20_000 {
+                let u = t0 + (t1 - t0) * j as f64 / 20_000.0;
+                let k = times.partition_point(|&t| t <= u).clamp(1, times.len() - 1) - 1;
+                assert_eq!(segment(&times, u), k, "u = {u}");
+            }
+            // on the samples themselves
+            for &u in &times[1..times.len() - 1] {
+                let k = times.partition_point(|&t| t <= u) - 1;
+                assert_eq!(segment(&times, u), k, "u = {u}");
+            }
+        }
     }
 }
