@@ -58,7 +58,7 @@ cargo build -q --release -p eda-cli
 python3 - "$OUT" $ARMS <<'PY'
 import json, subprocess, sys
 out, arms = sys.argv[1], sys.argv[2:]
-print(f"{'arm':<7} {'work':<24} {'eda µs':>8} {'Pinocchio µs':>13} {'eda/Pinocchio':>14}  Pinocchio's fastest form (others)")
+print(f"{'arm':<7} {'work':<24} {'eda µs':>8} {'general':>8} {'Pinocchio µs':>13} {'eda/Pinocchio':>14}  Pinocchio's fastest form (others)")
 for spec in arms:
     arm, urdf, tip = spec.split(":")
     forms, checks = {}, {}
@@ -75,9 +75,12 @@ for spec in arms:
         timed.sort()
         p, form = timed[0]
         path = bench.get(row, f"{arm}/{row}")
-        e = json.load(open(f"target/criterion/{path}/new/estimates.json"))["median"]["point_estimate"] / 1000
+        median = lambda path: json.load(open(f"target/criterion/{path}/new/estimates.json"))["median"]["point_estimate"] / 1000
+        e = median(path)
+        # the general path on the same arm (the loader picks the revolute-chain path)
+        g = f"{median(f'{arm}/general_{row}'):8.3f}" if row in ("fk_tool_pose_jacobian", "rnea", "crba", "aba") else f"{'–':>8}"
         others = ", ".join(f"{f} {t:.3f}" for t, f in timed[1:])
-        print(f"{arm:<7} {row:<24} {e:8.3f} {p:13.3f} {e / p:14.2f}  {form}" + (f" ({others})" if others else ""))
+        print(f"{arm:<7} {row:<24} {e:8.3f} {g} {p:13.3f} {e / p:14.2f}  {form}" + (f" ({others})" if others else ""))
     # the same state through eda's CLI (its model of the same URDF)
     q = checks["q"]
     n = len(q)

@@ -42,7 +42,7 @@ tol = float(sys.argv[3])
 wall = {"wall_time_s", "faster_than_real_time"}
 bad = 0
 
-def rel(x, y):
+def reldiff(x, y):
     return abs(x - y) / max(1.0, abs(x))
 
 def worst(x, y):
@@ -53,7 +53,7 @@ def worst(x, y):
         if isinstance(x, list) and isinstance(y, list) and len(x) == len(y):
             return max([worst(a, b) for a, b in zip(x, y)] or [0.0])
         return 0.0 if x == y else float("inf")
-    return rel(float(x), float(y))
+    return reldiff(float(x), float(y))
 
 def cells(path):
     with open(path, newline="") as f:
@@ -69,7 +69,8 @@ for rel in files:
         if not same and tol > 0:
             ca, cb = cells(a), cells(b)
             if len(ca) == len(cb) and ca[0] == cb[0] and all(len(x) == len(y) for x, y in zip(ca, cb)):
-                d = max((worst(float(x), float(y)) for ra, rb in zip(ca[1:], cb[1:]) for x, y in zip(ra, rb)), default=0.0)
+                d, col = max(((worst(float(x), float(y)), h) for ra, rb in zip(ca[1:], cb[1:]) for h, x, y in zip(ca[0], ra, rb)), default=(0.0, ""))
+                rel = f"{rel} ({col})"
             else:
                 d = float("inf")
     else:
@@ -80,6 +81,9 @@ for rel in files:
         same = ja == jb  # floats parsed from the shortest round-trip text: equal iff the bits are
         if not same and tol > 0:
             d = worst(ja, jb)
+            keys = [k for k in ja if isinstance(ja[k], (int, float)) and worst(ja[k], jb.get(k)) == d]
+            phases = [m for p, q in zip(ja.get("phases", []), jb.get("phases", [])) for m in p.get("metrics", {}) if worst(p["metrics"][m], q["metrics"].get(m)) == d]
+            rel = f"{rel} ({', '.join(keys + phases)})"
     if not same and tol > 0:
         print(("within   " if d <= tol else "DIFFERENT"), f"{d:.1e}", rel)
         same = d <= tol

@@ -227,9 +227,15 @@ impl Canvas {
         let pad = Pad::new(centre, axis_x, length_m, width_m);
         // the previous pad a nanometre smaller: its cells were erased whatever the rounding
         let before = self.last_pad.replace(pad).map(|p| p.shrunk(1e-9));
-        let reach = pad.half[0].hypot(pad.half[1]);
-        let lo = self.cell(&(pad.c - Vector2::new(reach, reach)));
-        let hi = self.cell(&(pad.c + Vector2::new(reach, reach)));
+        // the pad's box: the rectangle's extent along x and y, a cell wider on every side (no
+        // point of the pad lies outside it, rounding included)
+        let (h, r) = (pad.half, self.config.resolution_m);
+        let reach = Vector2::new(
+            pad.ax.x.abs() * h[0] + pad.ay.x.abs() * h[1] + r,
+            pad.ax.y.abs() * h[0] + pad.ay.y.abs() * h[1] + r,
+        );
+        let lo = self.cell(&(pad.c - reach));
+        let hi = self.cell(&(pad.c + reach));
         let (i0, i1) = (lo.0.max(0), hi.0.min(self.nx as isize - 1));
         let (j0, j1) = (lo.1.max(0), hi.1.min(self.ny as isize - 1));
         // a pad wholly off the canvas, on any side
@@ -237,7 +243,7 @@ impl Canvas {
             return;
         }
         let (i0, i1, j0, j1) = (i0 as usize, i1 as usize, j0 as usize, j1 as usize);
-        let (ox, r) = (self.config.origin_m[0], self.config.resolution_m);
+        let ox = self.config.origin_m[0];
         // cells per metre: the spans below are widened by a cell and the previous pad shrunk
         // by 1e-9 m, margins that rounding a product instead of a quotient does not reach
         let per_m = 1.0 / r;

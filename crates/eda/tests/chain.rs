@@ -2,9 +2,8 @@
 //! the result's size, at random states (inertias changed after loading included).
 
 use eda::dynamics::{forward_dynamics, inverse_dynamics, mass_matrix};
-use eda::kinematics::{forward_kinematics, frame_jacobian, frame_pose};
 use eda::model::{RigidInertia, UrdfOptions};
-use eda::{Data, Jacobian, Model, Pose};
+use eda::{Data, Model};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::common::{planar2, Rng};

@@ -84,6 +84,8 @@ struct Articulated {
 /// ABA on a revolute chain in world axes, each body's quantities about its own origin: only
 /// translations between bodies (lever arms of a link's length, as in body frames), no
 /// rotations in the backward pass; each rigid inertia is turned into world axes once.
+// its own symbol (not inlined into the dispatch): profiles and instruction counts see it
+#[inline(never)]
 pub(super) fn aba<const N: usize>(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) {
     let bodies: &[_; N] = model.bodies().try_into().expect("a chain of N bodies");
     let joints: &[_; N] = model.joints().try_into().expect("a chain of N joints");
@@ -203,6 +205,7 @@ fn translate_to_parent(
 /// CRBA on a revolute chain of `N` joints, as [`super::mass_matrix`] after its forward
 /// kinematics: in world axes with each composite inertia about its body's origin (passed to
 /// the parent by a translation), F = I_c S = (z × h, I z) moved up the chain by its lever arms.
+#[inline(never)]
 pub(super) fn crba<const N: usize>(model: &Model, data: &mut Data) {
     let bodies: &[_; N] = model.bodies().try_into().expect("a chain of N bodies");
     let joints: &[_; N] = model.joints().try_into().expect("a chain of N joints");
