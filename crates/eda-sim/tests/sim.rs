@@ -511,16 +511,7 @@ fn the_controller_takes_the_plants_poses_and_the_log_is_the_same() {
             let mut c = holding(&model, &HOME, "flange", 800.0);
             let mut sim = SimRobot::new(model.clone(), &kick, config.clone()).unwrap();
             let mut log = Log::for_run(&c, &sim);
-            let options = RunOptions {
-                duration_s: 0.5,
-                phase: 0,
-                velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
-                progress: None,
-                stop: None,
-                stream: None,
-                continue_from: None,
-                watch: None,
-            };
+            let options = RunOptions::new(0.5, 0, 1.0);
             if share {
                 run(&mut sim, &mut c, &options, &mut log).unwrap();
                 // the plant's poses at the q it reads, there to share
@@ -548,16 +539,7 @@ fn the_controller_takes_the_plants_poses_and_the_log_is_the_same() {
         q: vec![0.0; 7],
     };
     let mut log = Log::for_run(&c, &skewed);
-    let options = RunOptions {
-        duration_s: 0.01,
-        phase: 0,
-        velocity: VelocitySource::FiniteDifference { alpha: 1.0 },
-        progress: None,
-        stop: None,
-        stream: None,
-        continue_from: None,
-        watch: None,
-    };
+    let options = RunOptions::new(0.01, 0, 1.0);
     run(&mut skewed, &mut c, &options, &mut log).unwrap();
     let mut c2 = holding(&model, &HOME, "flange", 800.0);
     c2.step(0.0, &kick, &[0.0; 7]);

@@ -90,20 +90,15 @@ fn main() {
 
 /// 64 states: q in ±1 rad, q̇ in ±1 rad/s, q̈ (RNEA) or τ (ABA) in ±10.
 fn states(model: &Model) -> Vec<[Vec<f64>; 3]> {
-    let mut s = 0x2545_F491_4F6C_DD1Du64;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = eda_testing::Rng(0x2545_F491_4F6C_DD1D);
     let n = model.dof();
     (0..64)
         .map(|_| {
-            let mut v = || (0..n).map(|_| 2.0 * next() - 1.0).collect::<Vec<_>>();
-            let (q, qd) = (v(), v());
-            let x = v().into_iter().map(|x| 10.0 * x).collect();
-            [q, qd, x]
+            [
+                rng.vec(n, -1.0, 1.0),
+                rng.vec(n, -1.0, 1.0),
+                rng.vec(n, -10.0, 10.0),
+            ]
         })
         .collect()
 }
