@@ -166,7 +166,7 @@ pub fn run(args: &ModelArgs) -> Result<(), Failure> {
         let doc = json!({
             "robot": model.name, "dof": model.dof(), "joints": joints,
             "total_mass_kg": model.total_mass(), "moving_mass_kg": model.moving_mass(),
-            "dropped_mass_kg": model.dropped_mass(),
+            "dropped_mass_kg": model.dropped_mass(), "revolute_chain": model.revolute_chain(),
             "frames": frames, "tip": tip_name, "states": out_states, "poses_at_q": poses,
         });
         println!(
@@ -247,8 +247,21 @@ fn summary(model: &Model, tip_name: &str) -> String {
     let frames: Vec<&str> = model.frames().iter().map(|f| f.name.as_str()).collect();
     let _ = writeln!(text, "frames: {}", frames.join(", "));
     let _ = writeln!(text, "tip: {tip_name}");
+    let _ = writeln!(text, "dynamics: {}", dynamics_path(model));
     let _ = writeln!(text, "{}", visuals_line(model));
     text
+}
+
+/// Which path the rigid-body algorithms take on this model.
+fn dynamics_path(model: &Model) -> String {
+    if model.revolute_chain() {
+        format!(
+            "the revolute-chain path ({} revolute joints in a chain: ABA and CRBA sized at build time)",
+            model.dof()
+        )
+    } else {
+        "the general path (the revolute-chain path needs 6 or 7 revolute joints in a chain)".into()
+    }
 }
 
 /// How many visuals the replay draws, and the meshes it could not load (their links keep the

@@ -11,6 +11,33 @@ fn model_summary_of_the_builtin_iiwa() {
         "{out}"
     );
     assert!(out.contains("flange"));
+    assert!(
+        out.contains("dynamics: the revolute-chain path (7 revolute"),
+        "{out}"
+    );
+}
+
+#[test]
+fn the_model_says_which_dynamics_path_it_takes() {
+    let models = super::tasks_dir().join("../models");
+    for (file, chain) in [
+        ("panda.urdf", true),
+        ("ur5.urdf", true),
+        ("planar2.urdf", false),
+    ] {
+        let urdf = models.join(file);
+        let (code, out, err) = eda(&["model", urdf.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        let path = if chain {
+            "the revolute-chain path"
+        } else {
+            "the general path"
+        };
+        assert!(out.contains(&format!("dynamics: {path}")), "{file}: {out}");
+        let (_, json, _) = eda(&["model", urdf.to_str().unwrap(), "--json"]);
+        let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert_eq!(doc["revolute_chain"], chain, "{file}");
+    }
 }
 
 #[test]
