@@ -227,6 +227,13 @@ impl Model {
         self.model.dof()
     }
 
+    /// Whether the dynamics take the revolute-chain path (6 or 7 revolute joints in a chain:
+    /// ABA and CRBA sized at build time; equal to the general path to rounding).
+    #[getter]
+    fn revolute_chain(&self) -> bool {
+        self.model.revolute_chain()
+    }
+
     /// Joint names, root to tip.
     #[getter]
     fn joint_names(&self) -> Vec<String> {

@@ -39,7 +39,7 @@ def test_dynamics_equal_the_rust_library_through_the_cli(tmp_path):
     out = subprocess.run([eda_cli(), "model", "--states", str(states), "--json"], capture_output=True, text=True, check=True)
     ref = json.loads(out.stdout)["states"][0]
     m = eda.Model.iiwa14()
-    assert m.dof == 7 and m.joint_names[0] == "iiwa_joint_1"
+    assert m.dof == 7 and m.joint_names[0] == "iiwa_joint_1" and m.revolute_chain
     np.testing.assert_allclose(m.crba(Q), np.array(ref["mass_matrix"]), rtol=0, atol=1e-12)
     np.testing.assert_allclose(m.gravity(Q), ref["gravity"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(m.rnea(Q, QD, QDD), ref["rnea"], rtol=0, atol=1e-12)

@@ -26,6 +26,7 @@ class Model:
     ) -> "Model": ...
     name: str
     dof: int
+    revolute_chain: bool
     joint_names: list[str]
     lower: Array
     upper: Array
