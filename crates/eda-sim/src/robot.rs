@@ -529,12 +529,13 @@ impl Robot for SimRobot {
         &self.sensors.signals
     }
 
-    /// The plant's poses, computed at the end of every period for the next substep's contact
-    /// and dynamics: the controller's kinematics when it reads this q (no noise, rigid joints).
+    /// The plant's poses at the q they were computed at (the end of every period, for the next
+    /// substep's contact and dynamics): the controller's kinematics when it reads that q (no
+    /// noise, rigid joints; the run loop compares).
     fn body_poses(&self) -> Option<eda::robot::BodyPoses<'_>> {
-        (self.kinematics_q == self.q).then_some(eda::robot::BodyPoses {
+        Some(eda::robot::BodyPoses {
             model: &self.plant,
-            q: &self.q,
+            q: &self.kinematics_q,
             poses: &self.plant_data.body_pose,
         })
     }

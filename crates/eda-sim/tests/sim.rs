@@ -543,8 +543,9 @@ fn the_controller_takes_the_plants_poses_and_the_log_is_the_same() {
     run(&mut skewed, &mut c, &options, &mut log).unwrap();
     let mut c2 = holding(&model, &HOME, "flange", 800.0);
     c2.step(0.0, &kick, &[0.0; 7]);
+    let tau = log.find(Quantity::JointTorque(0)).unwrap();
     assert_ne!(
-        log.row(0)[16..23],
+        log.row(0)[tau..tau + 7],
         c2.last_torque()[..],
         "the skewed poses were not taken"
     );

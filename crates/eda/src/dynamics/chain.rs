@@ -24,6 +24,9 @@ struct Sym([f64; 6]);
 /// Index of entry (a, b) of a [`Sym`], a ≤ b or not.
 const SYM: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
 
+/// The (a, b) of a [`Sym`]'s six entries, in their order.
+const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
 impl Sym {
     fn from_matrix(m: &Matrix3<f64>) -> Self {
         Sym([
@@ -112,6 +115,8 @@ pub(super) fn aba<const N: usize>(model: &Model, data: &mut Data, qd: &[f64], ta
         let body = &bodies[i].inertia;
         let h = rot * body.first_moment;
         let a = Sym::from_matrix(&body.rotational).rotated(rot);
+        // a RigidInertia for its `apply` (I v written out on the Sym instead ran 8 % slower:
+        // 0.80 of the general path against 0.74, `chain_vs_general`, alternating)
         let inertia = crate::model::RigidInertia {
             mass: body.mass,
             first_moment: h,
@@ -188,10 +193,7 @@ fn translate_to_parent(
     let wcol = |j: usize| Vector3::new(w[0][j], w[1][j], w[2][j]);
     let pw = [p.cross(&wcol(0)), p.cross(&wcol(1)), p.cross(&wcol(2))];
     let (fd, nd) = (f * d_inv, n * d_inv);
-    for (k, (ra, rb)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
-        .into_iter()
-        .enumerate()
-    {
+    for (k, (ra, rb)) in UPPER.into_iter().enumerate() {
         parent.a.0[k] += child.a.0[k] - bp[ra][rb] - bp[rb][ra] - pw[rb][ra] - nd[ra] * n[rb];
         parent.c.0[k] += c.0[k] - fd[ra] * f[rb];
     }
@@ -229,10 +231,7 @@ pub(super) fn crba<const N: usize>(model: &Model, data: &mut Data) {
         let (p, hi, mi) = (r[i], h[i], m[i]);
         let diag = 2.0 * hi.dot(&p) + mi * p.norm_squared();
         let mp = p * mi;
-        for (k, (a, b)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, (a, b)) in UPPER.into_iter().enumerate() {
             let d = if a == b { diag } else { 0.0 };
             rot[i - 1].0[k] += rot[i].0[k] - hi[a] * p[b] - hi[b] * p[a] - mp[a] * p[b] + d;
         }
